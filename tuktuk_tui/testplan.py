@@ -176,10 +176,10 @@ class TestPlan:
             if token in {"x", "runs", "run"}:
                 continue
             try:
-                if token.startswith("x"):
+                if token.endswith("m"):
+                    distance = float(token.lstrip("x")[:-1])
+                elif token.startswith("x"):
                     runs = int(token[1:])
-                elif token.endswith("m"):
-                    distance = float(token[:-1])
                 else:
                     speeds.append(float(token))
             except ValueError:
