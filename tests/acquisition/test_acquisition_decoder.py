@@ -1,0 +1,208 @@
+"""Protocol and streaming decoder: CRC, COBS, any chunking, corruption, unwrapping, scaling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from tuktuk_tui import protocol as P
+from tuktuk_tui.decoder import FrameDecoder, SampleBlock, decode_bytes
+
+
+def _stream(n, seed=0, start_seq=0, start_t=0, period_us=4000, range_g=2):
+    rng = np.random.default_rng(seed)
+    counts = rng.normal(0, 300, (n, 6)).astype(np.int16)
+    counts[:, 2] += 16384 // (range_g // 2)
+    seq = start_seq + np.arange(n)
+    t_us = start_t + np.arange(n) * period_us
+    flags = np.full(n, P.FLAG_SEAT_OK | P.FLAG_DIFF_OK, np.uint8)
+    return seq, t_us, counts, flags, P.encode_sample_frames(seq, t_us, counts, flags)
+
+
+def test_crc_check_value_and_not_xmodem():
+    import binascii
+
+    assert P.crc16_mcrf4xx(b"123456789") == 0x6F91
+    assert binascii.crc_hqx(b"123456789", 0xFFFF) != 0x6F91
+    rows = np.frombuffer(b"123456789" * 3, np.uint8).reshape(3, 9)
+    assert (P.crc16_rows(rows) == 0x6F91).all()
+
+
+@given(st.binary(max_size=600))
+def test_cobs_roundtrip_has_no_zero(data):
+    enc = P.cobs_encode(data)
+    assert 0 not in enc
+    assert P.cobs_decode(enc) == data
+
+
+def test_sample_frame_layout():
+    frame = P.encode_sample_frame(0x1234, 0xDEADBEEF, (1, -2, 16384), (-32768, 32767, 0), 0x23)
+    assert len(frame) == P.WIRE_LEN == 24 and frame[-1] == 0 and 0 not in frame[:-1]
+    raw = P.cobs_decode(frame[:-1])
+    assert len(raw) == 22
+    assert raw[0] == 1 and raw[1:3] == b"\x34\x12" and raw[3:7] == b"\xef\xbe\xad\xde"
+    assert raw[19] == 0x23
+    assert int.from_bytes(raw[20:22], "little") == P.crc16_mcrf4xx(raw[:20])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.integers(0, 0xFFFF), st.integers(0, 0xFFFFFFFF),
+            st.lists(st.integers(-32768, 32767), min_size=6, max_size=6), st.integers(0, 255),
+        ),
+        min_size=1, max_size=20,
+    )
+)
+def test_vectorised_encoder_matches_scalar(rows):
+    seq = np.array([r[0] for r in rows])
+    t_us = np.array([r[1] for r in rows])
+    counts = np.array([r[2] for r in rows], np.int16)
+    flags = np.array([r[3] for r in rows], np.uint8)
+    scalar = b"".join(P.encode_sample_frame(*r[:2], r[2][:3], r[2][3:], r[3]) for r in rows)
+    assert P.encode_sample_frames(seq, t_us, counts, flags) == scalar
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.integers(1, 200), min_size=1, max_size=60), st.integers(0, 2**31))
+def test_any_chunking_gives_the_same_frames(chunks, seed):
+    seq, t_us, counts, _, data = _stream(300, seed=seed % 1000)
+    data = P.encode_config_frame(0, 0) + data + P.encode_text_frame("hello")
+    dec = FrameDecoder()
+    pos, blocks, i = 0, [], 0
+    while pos < len(data):
+        size = chunks[i % len(chunks)]
+        blocks.append(dec.feed(data[pos : pos + size]))
+        pos += size
+        i += 1
+    block = SampleBlock.concat(blocks)
+    assert np.array_equal(block.seq, seq) and np.array_equal(block.counts, counts)
+    np.testing.assert_allclose(block.t, t_us / 1e6)
+    assert block.texts == ("hello",)
+    assert dec.stats.crc_errors == dec.stats.resyncs == dec.stats.lost_frames == 0
+
+
+def test_one_byte_at_a_time():
+    seq, _, counts, _, data = _stream(100)
+    dec = FrameDecoder()
+    block = SampleBlock.concat(dec.feed(data[i : i + 1]) for i in range(len(data)))
+    assert np.array_equal(block.counts, counts)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.binary(max_size=400), st.integers(0, 40))
+def test_garbage_never_raises_and_resyncs_within_one_frame(garbage, cut):
+    _, _, counts, _, data = _stream(6)
+    dec = FrameDecoder()
+    block = SampleBlock.concat([dec.feed(data[:48]), dec.feed(garbage), dec.feed(data[48:])])
+    # Frames 0 and 1 came before the garbage; the garbage can spoil only frame 2 (it sticks to
+    # its start when the garbage has no delimiter). Frames 3.. always decode.
+    got = {tuple(r) for r in block.counts.tolist()}
+    for k in (0, 1, 3, 4, 5):
+        assert tuple(counts[k].tolist()) in got
+    assert dec.stats.frames == len(block)
+
+
+def _corrupt(data: bytes, rate: float, seed: int):
+    """Bit flips, drops and insertions at ``rate`` per byte; returns new bytes and the
+    indices of the original bytes that were touched (an insertion touches the byte before)."""
+    rng = np.random.default_rng(seed)
+    hit = np.flatnonzero(rng.random(len(data)) < rate)
+    out = bytearray()
+    touched = set()
+    prev = 0
+    for i in hit.tolist():
+        out += data[prev:i]
+        op = rng.integers(3)
+        touched.add(i)
+        if op == 0:
+            out.append(data[i] ^ (1 << int(rng.integers(8))))
+        elif op == 1:
+            pass  # drop
+        else:
+            out.append(data[i])
+            out.append(int(rng.integers(256)))
+        prev = i + 1
+    out += data[prev:]
+    return bytes(out), touched
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_corrupted_stream_accepts_nothing_wrong_and_recovers_intact(seed):
+    n = 40000
+    seq, t_us, counts, flags, data = _stream(n, seed=seed, start_seq=65000, start_t=2**32 - 10**6)
+    bad, touched = _corrupt(data, 1e-3, seed)
+    dec = FrameDecoder()
+    rng = np.random.default_rng(seed)
+    cuts = np.sort(rng.integers(0, len(bad), 2000))
+    blocks = [dec.feed(bad[a:b]) for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(bad)])]
+    block = SampleBlock.concat(blocks)
+    # Every accepted frame is exactly one that was sent (seq unwrapped past 65535, t past 2^32).
+    idx = block.seq - 65000
+    assert idx.min() >= 0 and idx.max() < n and np.all(np.diff(idx) > 0)
+    assert np.array_equal(block.counts, counts[idx])
+    assert np.array_equal(block.flags, flags[idx])
+    np.testing.assert_allclose(block.t, t_us[idx] / 1e6)
+    # A frame is intact when its 24 bytes and the delimiter before it were untouched.
+    touched_frames = {i // 24 for i in touched} | {i // 24 + 1 for i in touched if i % 24 == 23}
+    intact = set(range(n)) - touched_frames
+    recovered = set(idx.tolist())
+    assert len(intact & recovered) >= 0.999 * len(intact)
+    # (Frames the bookkeeping calls touched may still arrive whole: an inserted byte after the
+    # delimiter, or an inserted 0x00. Their content was checked equal above.)
+    assert dec.stats.lost_frames == (idx[-1] - idx[0] + 1) - len(idx)
+    assert dec.stats.resyncs > 0 and dec.stats.bytes_discarded > 0
+
+
+def test_seq_gap_is_counted_and_reported():
+    seq, t_us, counts, flags, _ = _stream(100)
+    keep = np.r_[0:40, 55:100]
+    data = P.encode_sample_frames(seq[keep], t_us[keep], counts[keep], flags[keep])
+    block, dec = decode_bytes(data)
+    assert dec.stats.lost_frames == 15
+    assert len(block.gaps) == 1 and block.gaps[0].lost_frames == 15
+    assert block.gaps[0].seq_before == 39 and block.gaps[0].seq_after == 55
+
+
+def test_long_silence_beyond_seq_wrap_uses_device_time():
+    # 70,000 samples (280 s at 250 Hz) missing: more than one u16 wrap.
+    seq = np.array([0, 1, 70002, 70003])
+    t_us = seq * 4000
+    data = P.encode_sample_frames(seq, t_us, np.zeros((4, 6), np.int16), 3)
+    block, dec = decode_bytes(P.encode_config_frame(0, 0) + data)
+    assert block.seq.tolist() == [0, 1, 70002, 70003]
+    assert dec.stats.lost_frames == 70000
+
+
+def test_config_frame_scales_following_samples_in_same_chunk():
+    c = np.array([[0, 0, 16384, 0, 0, 8192]] * 2, np.int16)
+    data = (
+        P.encode_sample_frames([0], [0], c[:1], 3)
+        + P.encode_config_frame(1, 10, range_g=4, rate_hz=100)
+        + P.encode_sample_frames([1], [10000], c[1:], 3)
+    )
+    block, dec = decode_bytes(data)
+    np.testing.assert_allclose(block.seat[:, 2], [P.G0, 2 * P.G0])
+    np.testing.assert_allclose(block.diff[:, 2], [P.G0 / 2, P.G0])
+    assert dec.config.range_g == 4 and dec.config.rate_hz == 100 and dec.stats.config_frames == 1
+
+
+def test_bad_crc_and_length_rejected_and_counted():
+    _, _, _, _, data = _stream(3)
+    frame = bytearray(data[24:48])
+    frame[10] ^= 0x01 if frame[10] != 1 else 0x02
+    short = data[:10] + b"\x00"
+    block, dec = decode_bytes(data[:24] + bytes(frame) + short + data[48:])
+    assert block.seq.tolist() == [0, 2]
+    assert dec.stats.crc_errors + dec.stats.length_errors == 2
+    assert dec.stats.resyncs == 2 and dec.stats.lost_frames == 1
+
+
+def test_duplicates_and_restart():
+    seq, t_us, counts, flags, data = _stream(10, start_t=5_000_000)
+    restart = P.encode_sample_frames(np.arange(5), 1000 + np.arange(5) * 4000, counts[:5], flags[:5])
+    block, dec = decode_bytes(data + data[-24:] + restart)
+    assert dec.stats.duplicates == 1 and dec.stats.restarts == 1
+    assert np.all(np.diff(block.t) > 0) and np.all(np.diff(block.seq) == 1)

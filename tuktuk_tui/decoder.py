@@ -1,0 +1,459 @@
+"""Streaming decoder: serial bytes in, validated sample frames out as numpy arrays in m/s².
+
+:class:`FrameDecoder` accepts the byte stream in any chunking (one byte, a Bluetooth burst,
+megabytes of a raw log) and returns a :class:`SampleBlock` per call. The hot path is
+vectorised: delimiter positions with numpy, a vectorised COBS decode of the fixed 23-byte
+encoding of sample/config frames, and a table CRC evaluated column by column over all frames
+at once (acquisition.md, "A wire format that fits"). Text frames and damaged segments, which
+are rare, go through the scalar path.
+
+Robustness (issue 3, "Decoder"): after garbage the decoder re-locks on the next 0x00
+delimiter, so at most the frame that the garbage touched is lost; a segment whose length,
+COBS structure or CRC is wrong is rejected and counted; sequence gaps are counted as lost
+frames and reported as :class:`SeqGap`; the u16 sequence number and u32 ``micros()`` are
+unwrapped (and a long silence is disambiguated with the elapsed device time).
+
+Examples
+--------
+>>> from tuktuk_tui.protocol import encode_config_frame, encode_sample_frame
+>>> stream = encode_config_frame(0, 0) + encode_sample_frame(0, 4000, (0, 0, 16384), (0, 0, 16384))
+>>> dec = FrameDecoder()
+>>> block = dec.feed(stream[:10])
+>>> block = dec.feed(stream[10:])
+>>> len(block), round(float(block.seat[0, 2]), 5), float(block.t[0])
+(1, 9.80665, 0.004)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+from typing import Iterable
+
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+
+from tuktuk_tui.protocol import (
+    ENCODED_LEN,
+    FRAME_CONFIG,
+    FRAME_LEN,
+    FRAME_SAMPLE,
+    FRAME_TEXT,
+    G0,
+    PAYLOAD_LEN,
+    SAMPLE_DTYPE,
+    TEXT_MAX,
+    DeviceConfig,
+    cobs_decode,
+    crc16_mcrf4xx,
+    crc16_rows,
+    parse_config_payload,
+)
+
+__all__ = ["SampleBlock", "SeqGap", "DecoderStats", "FrameDecoder", "decode_bytes"]
+
+#: A text frame on the wire: type + 1..64 bytes + CRC, COBS adds one byte.
+_TEXT_MIN_ENCODED = 1 + 1 + 2 + 1
+_TEXT_MAX_ENCODED = 1 + TEXT_MAX + 2 + 1
+#: No valid frame is longer than this; a longer run without a delimiter is garbage.
+_MAX_PENDING = 1024
+_DEFAULT_RATE_HZ = 250
+_DEFAULT_RANGE_G = 2
+
+
+@dataclass(frozen=True)
+class SeqGap:
+    """Frames missing between two received samples (found from the sequence numbers)."""
+
+    seq_before: int
+    seq_after: int
+    t_before: float
+    t_after: float
+
+    @property
+    def lost_frames(self) -> int:
+        """Number of samples the device counted but the host never received."""
+        return self.seq_after - self.seq_before - 1
+
+
+@dataclass(frozen=True)
+class SampleBlock:
+    """Decoded samples in arrival order.
+
+    Attributes
+    ----------
+    seq : (n,) int64
+        Unwrapped sequence numbers.
+    t : (n,) float64
+        Device time in seconds (unwrapped ``micros()`` / 1e6).
+    seat, diff : (n, 3) float64
+        Seat (sprung) and differential (unsprung) acceleration x, y, z in m/s²; z up reads
+        +1 g at rest.
+    flags : (n,) uint8
+        Frame flags (protocol.FLAG_*).
+    counts : (n, 6) int16
+        The raw counts (seat xyz, diff xyz) as sent.
+    texts : tuple of str
+        Text frames received in this chunk.
+    gaps : tuple of SeqGap
+        Sequence gaps inside this chunk or at its start (against the previous chunk).
+    """
+
+    seq: np.ndarray
+    t: np.ndarray
+    seat: np.ndarray
+    diff: np.ndarray
+    flags: np.ndarray
+    counts: np.ndarray = field(default_factory=lambda: np.zeros((0, 6), np.int16))
+    texts: tuple[str, ...] = ()
+    gaps: tuple[SeqGap, ...] = ()
+
+    def __len__(self) -> int:
+        return int(self.seq.shape[0])
+
+    @property
+    def lost_frames(self) -> int:
+        """Frames lost inside this block (sum over its gaps)."""
+        return sum(g.lost_frames for g in self.gaps)
+
+    @classmethod
+    def empty(cls) -> "SampleBlock":
+        """A block with no samples."""
+        return cls(
+            np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)),
+            np.zeros(0, np.uint8),
+        )
+
+    @classmethod
+    def concat(cls, blocks: Iterable["SampleBlock"]) -> "SampleBlock":
+        """Join blocks in order (texts and gaps concatenated too)."""
+        blocks = list(blocks)
+        if not blocks:
+            return cls.empty()
+        return cls(
+            np.concatenate([b.seq for b in blocks]),
+            np.concatenate([b.t for b in blocks]),
+            np.concatenate([b.seat for b in blocks]),
+            np.concatenate([b.diff for b in blocks]),
+            np.concatenate([b.flags for b in blocks]),
+            np.concatenate([b.counts for b in blocks]),
+            tuple(t for b in blocks for t in b.texts),
+            tuple(g for b in blocks for g in b.gaps),
+        )
+
+
+@dataclass
+class DecoderStats:
+    """Link statistics, cumulative since the decoder was created.
+
+    ``resyncs`` counts the damaged segments after which the decoder re-locked on the next
+    delimiter; each is also counted by its cause (``crc_errors``, ``length_errors`` for a
+    wrong length or COBS structure, ``unknown_type``).
+    """
+
+    bytes_in: int = 0
+    frames: int = 0
+    config_frames: int = 0
+    text_frames: int = 0
+    crc_errors: int = 0
+    length_errors: int = 0
+    unknown_type: int = 0
+    resyncs: int = 0
+    bytes_discarded: int = 0
+    lost_frames: int = 0
+    duplicates: int = 0
+    restarts: int = 0
+    tx_dropped_total: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        """Plain-dict copy (a snapshot, safe to hand to another thread)."""
+        return {f.name: int(getattr(self, f.name)) for f in fields(self)}
+
+
+class FrameDecoder:
+    """Incremental decoder of the tuktuk binary protocol.
+
+    Parameters
+    ----------
+    range_g : int
+        Full-scale range used to scale counts until a config frame announces the real one.
+    rate_hz : float
+        Nominal sample rate used to disambiguate very long gaps until a config frame arrives.
+
+    Notes
+    -----
+    Not thread-safe: one producer (the acquisition thread) feeds it. ``stats`` and
+    ``config`` may be read from other threads as snapshots (``stats.as_dict()``).
+    """
+
+    def __init__(self, range_g: int = _DEFAULT_RANGE_G, rate_hz: float = _DEFAULT_RATE_HZ):
+        self.stats = DecoderStats()
+        #: Latest config frame (``None`` until one arrives).
+        self.config: DeviceConfig | None = None
+        self._range_g = int(range_g)
+        self._rate_hz = float(rate_hz)
+        self._pending = b""
+        self._synced = False
+        self._last_seq16: int | None = None
+        self._last_t32 = 0
+        self._last_seq = 0
+        self._last_t_us = 0
+
+    @property
+    def range_g(self) -> int:
+        """Full-scale range currently used for scaling."""
+        return self._range_g
+
+    def feed(self, data: bytes | bytearray | memoryview) -> SampleBlock:
+        """Decode the next piece of the stream; return the samples it completed."""
+        data = bytes(data)
+        self.stats.bytes_in += len(data)
+        if not data:
+            return SampleBlock.empty()
+        if 0 not in data:
+            self._pending += data
+            self._trim_pending()
+            return SampleBlock.empty()
+        buf = self._pending + data
+        arr = np.frombuffer(buf, dtype=np.uint8)
+        zeros = np.flatnonzero(arr == 0)
+        self._pending = buf[int(zeros[-1]) + 1 :]
+        starts = np.empty_like(zeros)
+        starts[0] = 0
+        starts[1:] = zeros[:-1] + 1
+        lengths = zeros - starts
+        first_unsynced = not self._synced
+        self._synced = True
+        return self._decode_segments(arr, buf, starts, lengths, first_unsynced)
+
+    def _trim_pending(self) -> None:
+        if len(self._pending) > _MAX_PENDING:
+            # Keep a tail longer than any frame, so the segment still fails the length test.
+            cut = len(self._pending) - (_TEXT_MAX_ENCODED + 1)
+            self.stats.bytes_discarded += cut
+            self._pending = self._pending[cut:]
+
+    # -- the vectorised path --------------------------------------------------------------
+    def _decode_segments(self, arr, buf, starts, lengths, first_unsynced) -> SampleBlock:
+        stats = self.stats
+        nseg = starts.shape[0]
+        valid_kind = np.zeros(nseg, dtype=np.int8)  # 0 bad/empty, 1 sample, 2 config, 3 text
+        fixed = np.flatnonzero(lengths == ENCODED_LEN)
+        frames = np.zeros((0, FRAME_LEN), np.uint8)
+        fixed_ok = np.zeros(0, bool)
+        if fixed.size:
+            # Row gather through a strided window view: one 23-byte copy per frame.
+            mat = sliding_window_view(arr, ENCODED_LEN)[starts[fixed]]
+            frames, cobs_ok = _cobs_decode_fixed(mat)
+            crc_ok = crc16_rows(frames[:, :PAYLOAD_LEN]) == (
+                frames[:, PAYLOAD_LEN].astype(np.uint16)
+                | (frames[:, PAYLOAD_LEN + 1].astype(np.uint16) << 8)
+            )
+            fixed_ok = cobs_ok & crc_ok
+            kinds = frames[:, 0]
+            valid_kind[fixed[fixed_ok & (kinds == FRAME_SAMPLE)]] = 1
+            valid_kind[fixed[fixed_ok & (kinds == FRAME_CONFIG)]] = 2
+            valid_kind[fixed[fixed_ok & (kinds == FRAME_TEXT)]] = 3
+        # Classify the rejects (the scalar path; rare on a healthy link).
+        seg_bad = (valid_kind == 0) & (lengths > 0)
+        texts: list[tuple[int, str]] = []
+        configs: list[tuple[int, DeviceConfig]] = []
+        for s in np.flatnonzero(seg_bad | (valid_kind >= 2)):
+            s = int(s)
+            row = int(np.searchsorted(fixed, s)) if fixed.size else 0
+            fixed_row = row if row < fixed.size and int(fixed[row]) == s else None
+            start, length = int(starts[s]), int(lengths[s])
+            kind = int(valid_kind[s])
+            if kind == 2:
+                try:
+                    configs.append((s, parse_config_payload(frames[fixed_row, :PAYLOAD_LEN].tobytes())))
+                    continue
+                except ValueError:
+                    valid_kind[s] = 0
+                    kind = 0
+            elif kind == 3:
+                texts.append((s, frames[fixed_row, 1:PAYLOAD_LEN].tobytes().decode("ascii", "replace")))
+                stats.text_frames += 1
+                continue
+            if first_unsynced and s == 0:
+                # Bytes before the first delimiter seen: we joined mid-frame. Not an error.
+                stats.bytes_discarded += length
+                continue
+            segment = buf[start : start + length]
+            cause = self._classify_reject(segment, length, fixed_row)
+            if cause == "text":
+                try:
+                    texts.append((s, cobs_decode(segment)[1:-2].decode("ascii", "replace")))
+                except ValueError:  # pragma: no cover - _classify_reject decoded it already
+                    pass
+                stats.text_frames += 1
+                continue
+            stats.resyncs += 1
+            stats.bytes_discarded += length + 1
+            if cause == "crc":
+                stats.crc_errors += 1
+            elif cause == "type":
+                stats.unknown_type += 1
+            else:
+                stats.length_errors += 1
+        stats.config_frames += len(configs)
+        sample_segs = np.flatnonzero(valid_kind == 1)
+        if sample_segs.size == 0:
+            self._apply_configs(configs)
+            if texts:
+                return replace(SampleBlock.empty(), texts=tuple(t for _, t in texts))
+            return SampleBlock.empty()
+        rows = np.searchsorted(fixed, sample_segs)
+        payload = np.ascontiguousarray(frames[rows, :PAYLOAD_LEN])
+        rec = payload.view(SAMPLE_DTYPE).reshape(-1)
+        # Scaling: a config frame applies to the samples after it (within this chunk too).
+        ranges = np.full(sample_segs.shape[0], self._range_g, dtype=np.float64)
+        rates = np.full(sample_segs.shape[0], self._rate_hz)
+        for seg, cfg in configs:
+            after = sample_segs > seg
+            ranges[after] = cfg.range_g
+            rates[after] = cfg.rate_hz or self._rate_hz
+        self._apply_configs(configs)
+        block = self._samples(rec, ranges, rates)
+        if texts:
+            block = replace(block, texts=tuple(t for _, t in texts))
+        return block
+
+    def _classify_reject(self, segment, length, fixed_row) -> str:
+        if fixed_row is not None:
+            # Right length; either COBS structure, CRC or the type byte failed.
+            try:
+                frame = cobs_decode(segment)
+            except ValueError:
+                return "length"
+            if len(frame) != FRAME_LEN:
+                return "length"
+            if crc16_mcrf4xx(frame[:PAYLOAD_LEN]) != int.from_bytes(frame[PAYLOAD_LEN:], "little"):
+                return "crc"
+            return "type" if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG, FRAME_TEXT) else "length"
+        if _TEXT_MIN_ENCODED <= length <= _TEXT_MAX_ENCODED:
+            try:
+                frame = cobs_decode(segment)
+            except ValueError:
+                return "length"
+            if len(frame) < 4:
+                return "length"
+            if crc16_mcrf4xx(frame[:-2]) != int.from_bytes(frame[-2:], "little"):
+                return "crc"
+            if frame[0] == FRAME_TEXT:
+                return "text"
+            return "type" if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG) else "length"
+        return "length"
+
+    def _apply_configs(self, configs: list[tuple[int, DeviceConfig]]) -> None:
+        for _, cfg in configs:
+            self.config = cfg
+            self._range_g = cfg.range_g
+            if cfg.rate_hz:
+                self._rate_hz = float(cfg.rate_hz)
+            self.stats.tx_dropped_total = cfg.tx_dropped_total
+
+    def _samples(self, rec: np.ndarray, ranges: np.ndarray, rates: np.ndarray) -> SampleBlock:
+        stats = self.stats
+        seq16 = rec["seq"].astype(np.int64)
+        t32 = rec["t_us"].astype(np.int64)
+        n = seq16.shape[0]
+        prev_seq16 = np.empty(n, np.int64)
+        prev_t32 = np.empty(n, np.int64)
+        prev_seq16[1:] = seq16[:-1]
+        prev_t32[1:] = t32[:-1]
+        first_ever = self._last_seq16 is None
+        if first_ever:
+            prev_seq16[0] = seq16[0] - 1
+            prev_t32[0] = t32[0]
+        else:
+            prev_seq16[0] = self._last_seq16
+            prev_t32[0] = self._last_t32
+        dseq = (seq16 - prev_seq16) & 0xFFFF
+        dt = (t32 - prev_t32) & 0xFFFFFFFF
+        period_us = 1e6 / rates
+        # Time running backwards by more than half the u32 range: the device restarted.
+        restart = dt >= (1 << 31)
+        if first_ever:
+            dt[0] = 0
+            dseq[0] = 1
+        if restart.any():
+            stats.restarts += int(restart.sum())
+            dt[restart] = np.rint(period_us[restart]).astype(np.int64)
+            dseq[restart] = 1
+        duplicate = (dseq == 0) & (dt == 0)
+        # A silence longer than 65536 samples aliases the u16 counter: the device clock says
+        # how many wraps happened (acquisition.md: seq counts every sample attempt).
+        expected = dt / period_us
+        wraps = np.rint((expected - dseq) / 65536.0)
+        wraps[wraps < 0] = 0
+        dseq = dseq + (wraps.astype(np.int64) << 16)
+        if duplicate.any():
+            stats.duplicates += int(duplicate.sum())
+            keep = ~duplicate
+            rec, ranges, dseq, dt = rec[keep], ranges[keep], dseq[keep], dt[keep]
+            seq16, t32 = seq16[keep], t32[keep]
+            n = int(keep.sum())
+            if n == 0:
+                return SampleBlock.empty()
+        seq = self._last_seq + np.cumsum(dseq) if not first_ever else (
+            seq16[0] + np.cumsum(dseq) - 1
+        )
+        t_us = (self._last_t_us if not first_ever else t32[0]) + np.cumsum(dt)
+        gap_idx = np.flatnonzero(dseq > 1)
+        gaps = []
+        t = t_us / 1e6
+        for i in gap_idx:
+            i = int(i)
+            before_seq = int(seq[i] - dseq[i])
+            before_t = float(t[i - 1]) if i > 0 else self._last_t_us / 1e6
+            gaps.append(SeqGap(before_seq, int(seq[i]), before_t, float(t[i])))
+        lost = int((dseq[gap_idx] - 1).sum())
+        stats.lost_frames += lost
+        stats.frames += n
+        self._last_seq16 = int(seq16[-1])
+        self._last_t32 = int(t32[-1])
+        self._last_seq = int(seq[-1])
+        self._last_t_us = int(t_us[-1])
+        counts = rec["counts"]
+        scale = (G0 * ranges / 32768.0)[:, None]
+        return SampleBlock(
+            seq=seq.astype(np.int64),
+            t=t,
+            seat=counts[:, :3] * scale,
+            diff=counts[:, 3:] * scale,
+            flags=rec["flags"].copy(),
+            counts=counts.copy(),
+            gaps=tuple(gaps),
+        )
+
+
+def _cobs_decode_fixed(mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised COBS decode of ``(n, 23)`` encoded rows into ``(n, 22)`` frames.
+
+    The chain of code bytes is followed for all rows at once; the loop runs once per zero
+    in the longest row (at most 22 times). A row is valid when its chain lands exactly on
+    the end. Codes are never 0xFF here: a 22-byte frame has no 254-byte run.
+    """
+    n = mat.shape[0]
+    out = mat[:, 1:].copy()
+    pos = mat[:, 0].astype(np.int64)
+    rows = np.flatnonzero(pos < ENCODED_LEN)
+    while rows.size:
+        p = pos[rows]
+        out[rows, p - 1] = 0
+        p = p + mat[rows, p]
+        pos[rows] = p
+        rows = rows[p < ENCODED_LEN]
+    ok = pos == ENCODED_LEN
+    del n
+    return out, ok
+
+
+def decode_bytes(data: bytes, range_g: int = _DEFAULT_RANGE_G) -> tuple[SampleBlock, FrameDecoder]:
+    """Decode a whole byte log at once (e.g. a session's ``raw.bin``).
+
+    Returns the samples and the decoder (for ``.stats`` and ``.config``).
+    """
+    dec = FrameDecoder(range_g=range_g)
+    block = dec.feed(data)
+    return block, dec
