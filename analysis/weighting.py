@@ -409,6 +409,14 @@ class WeightingFilter:
         return y.reshape(x.shape)
 
 
+def _odd_extension(x: np.ndarray, length: int) -> np.ndarray:
+    """``length`` samples continuing ``x`` past its end by odd reflection, then held constant."""
+    m = min(length, x.shape[0] - 1)
+    refl = 2 * x[-1:] - x[-2:-2 - m:-1] if m > 0 else x[-1:][:0]
+    last = refl[-1:] if m > 0 else x[-1:]
+    return np.concatenate([refl, np.repeat(last, length - m, axis=0)])
+
+
 def _fft_weight(x: np.ndarray, fs: float, name: str) -> np.ndarray:
     """Frequency-domain weighting along axis 0 with edge-value padding (linear, not circular)."""
     n = x.shape[0]
@@ -416,14 +424,13 @@ def _fft_weight(x: np.ndarray, fs: float, name: str) -> np.ndarray:
     # Pad long enough for the slowest stage's impulse response to decay (>= 40 time constants of
     # the f1 high-pass and at least 8 s), with edge values so that no step is made at the ends.
     pad = int(math.ceil(fs * max(8.0, 40.0 / (2 * math.pi * min(d.f1, d.f6 or d.f1) / _SQRT2))))
-    half = pad // 2
-    ext = np.concatenate([x, np.repeat(x[-1:], half, axis=0), np.repeat(x[:1], pad - half, axis=0)])
-    nfft = 1 << int(math.ceil(math.log2(ext.shape[0])))
-    if nfft != ext.shape[0]:
-        # Fill up to a power of two: keep the wrap point in the middle of the padding.
-        extra = nfft - ext.shape[0]
-        ext = np.concatenate([x, np.repeat(x[-1:], half + extra // 2, axis=0),
-                              np.repeat(x[:1], pad - half + extra - extra // 2, axis=0)])
+    nfft = 1 << int(math.ceil(math.log2(n + pad)))
+    after = (nfft - n) // 2
+    before = nfft - n - after
+    # Odd reflection about the end points continues value and slope, so the record's edges do not
+    # ring the filter (a plain cut would add a start transient to the peak and crest factor); the
+    # circular wrap then falls in the middle of the padding, where it decays before reaching data.
+    ext = np.concatenate([x, _odd_extension(x, after), _odd_extension(x[::-1], before)[::-1]])
     spec = np.fft.rfft(ext, axis=0)
     h = analog_response(name, np.fft.rfftfreq(nfft, 1.0 / fs))
     if nfft % 2 == 0:

@@ -1,0 +1,670 @@
+"""ISO 2631-1:1997 whole-body vibration evaluation: a_w, running r.m.s., MTVV, VDV, crest factor,
+total value, comfort (Annex C), health (Annex B), daily exposure A(8) (Directive 2002/44/EC), MSDV.
+
+Every result is a frozen dataclass that names the weighting, the realisation of the filter, the
+clause or equation, and the settings it was computed with, so a number in a report can be traced.
+
+Layers:
+
+* plain functions on an already weighted signal (:func:`weighted_rms`, :func:`running_rms`,
+  :func:`vibration_dose_value`, ...);
+* :func:`evaluate_axis` - weight one axis and compute everything clause 6 asks for;
+* :func:`evaluate_triaxial` - x, y (Wd) and z (Wk) on the seat surface: total values with the
+  comfort and health k factors, the Annex C comfort reaction with its overlap, the health guidance
+  caution zone verdict and the daily exposure A(8) with the driving time to the EU values;
+* :class:`LiveEvaluator` - the streaming Wk running r.m.s. (1 s) and a_w since lap start for the
+  live view, fed chunk by chunk.
+
+Examples
+--------
+>>> import numpy as np
+>>> fs = 250.0
+>>> t = np.arange(int(60 * fs)) / fs
+>>> z = 1.0 * np.sqrt(2) * np.sin(2 * np.pi * 6.3 * t)
+>>> r = evaluate_axis(z, fs, axis="z")
+>>> round(r.weighted_rms, 2)    # |Wk(6.3 Hz)| = 1.054
+1.05
+>>> comfort_reaction(0.985).label
+'fairly uncomfortable'
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from analysis.errors import AnalysisInputError
+from analysis.weighting import WEIGHTINGS, WeightingFilter, band_coverage, weight
+
+__all__ = [
+    "TAU_S",
+    "COMFORT_BANDS",
+    "K_FACTORS",
+    "weighted_rms",
+    "running_rms",
+    "vibration_dose_value",
+    "combine_vdv",
+    "crest_factor",
+    "AxisEvaluation",
+    "evaluate_axis",
+    "TotalValue",
+    "total_value",
+    "ComfortReaction",
+    "comfort_reaction",
+    "HealthVerdict",
+    "health_verdict",
+    "DailyExposure",
+    "daily_exposure",
+    "MotionSicknessDose",
+    "motion_sickness_dose",
+    "TriaxialEvaluation",
+    "evaluate_triaxial",
+    "LiveState",
+    "LiveEvaluator",
+]
+
+#: Integration time of the running r.m.s., s (ISO 2631-1 6.3.1, "1 s recommended").
+TAU_S = 1.0
+
+#: Annex C (public transport) comfort reactions: (label, lower, upper) in m/s²; they overlap.
+COMFORT_BANDS: tuple[tuple[str, float | None, float | None], ...] = (
+    ("not uncomfortable", None, 0.315),
+    ("a little uncomfortable", 0.315, 0.63),
+    ("fairly uncomfortable", 0.5, 1.0),
+    ("uncomfortable", 0.8, 1.6),
+    ("very uncomfortable", 1.25, 2.5),
+    ("extremely uncomfortable", 2.0, None),
+)
+
+#: Multiplying factors k and weightings by purpose and axis (ISO 2631-1 7.2.3 health, 8.2.2 comfort).
+K_FACTORS: dict[str, dict[str, tuple[float, str]]] = {
+    "comfort_seat": {"x": (1.0, "Wd"), "y": (1.0, "Wd"), "z": (1.0, "Wk")},
+    "health_seated": {"x": (1.4, "Wd"), "y": (1.4, "Wd"), "z": (1.0, "Wk")},
+}
+
+_MTVV_RATIO = 1.5  # ISO 2631-1 6.3.3 Eq. (6)
+_VDV_RATIO = 1.75  # ISO 2631-1 6.3.3 Eq. (7)
+_CREST_LIMIT = 9.0  # ISO 2631-1 6.2.1: the basic method is normally sufficient for CF <= 9
+_HGCZ_VDV = (8.5, 17.0)  # Annex B.3.1, m/s^1.75
+_HGCZ_RMS_8H = (0.43, 0.87)  # Annex B Figure B.1 read at 8 h (Eq. B.1 boundaries), m/s²
+_EU_A8 = {"action": 0.5, "limit": 1.15}  # Directive 2002/44/EC Art. 3(2), m/s²
+_EU_VDV = {"action": 9.1, "limit": 21.0}  # Directive 2002/44/EC Art. 3(2), m/s^1.75
+_EIGHT_HOURS_S = 8 * 3600.0
+
+
+def _as_signal(x, fs: float, *, min_duration_s: float = 0.0) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    if a.ndim != 1:
+        raise AnalysisInputError(f"expected a 1-D signal, got shape {a.shape}")
+    if a.size == 0:
+        raise AnalysisInputError("empty signal: no samples to evaluate")
+    if not np.all(np.isfinite(a)):
+        raise AnalysisInputError(
+            f"signal has {int(np.sum(~np.isfinite(a)))} NaN/inf samples; clean or trim the record"
+        )
+    if not np.isfinite(fs) or fs <= 0:
+        raise AnalysisInputError(f"sample rate {fs!r} is not a positive number")
+    if a.size / fs < min_duration_s:
+        raise AnalysisInputError(
+            f"record is {a.size / fs:.3g} s long; at least {min_duration_s:g} s is needed for the "
+            f"{TAU_S:g} s running r.m.s. (ISO 2631-1 6.3.1); use a longer record"
+        )
+    return a
+
+
+def weighted_rms(aw) -> float:
+    """a_w = √((1/T)∫a_w² dt) of an already weighted signal, m/s² (ISO 2631-1 6.1, Eq. 1)."""
+    a = np.asarray(aw, dtype=float)
+    return float(np.sqrt(np.mean(a * a)))
+
+
+def running_rms(aw, fs: float, *, tau_s: float = TAU_S, method: str = "linear") -> np.ndarray:
+    """Running r.m.s. of a weighted signal (ISO 2631-1 6.3.1).
+
+    ``method="linear"``: Eq. (2), √((1/τ)∫_{t0-τ}^{t0} a_w² dt); the first τ seconds integrate only
+    what exists (so they read low, never high). ``method="exponential"``: Eq. (3) as in ISO 8041,
+    P[n] = (1-α)P[n-1] + α·x[n]², α = 1 - e^(-1/(τ fs)), starting from P = 0.
+    """
+    a = np.asarray(aw, dtype=float)
+    sq = a * a
+    if method == "linear":
+        n = max(1, int(round(tau_s * fs)))
+        c = np.concatenate([[0.0], np.cumsum(sq)])
+        start = np.maximum(np.arange(1, len(a) + 1) - n, 0)
+        win = c[1:] - c[start]
+        return np.sqrt(np.maximum(win, 0.0) / n)
+    if method == "exponential":
+        from scipy.signal import lfilter
+
+        alpha = 1.0 - math.exp(-1.0 / (tau_s * fs))
+        return np.sqrt(np.maximum(lfilter([alpha], [1.0, alpha - 1.0], sq), 0.0))
+    raise AnalysisInputError(f"unknown running r.m.s. method {method!r}; use linear or exponential")
+
+
+def vibration_dose_value(aw, fs: float) -> float:
+    """VDV = (∫a_w⁴ dt)^¼ in m/s^1.75 (ISO 2631-1 6.3.2, Eq. 5)."""
+    a = np.asarray(aw, dtype=float)
+    return float((np.sum(a**4) / fs) ** 0.25)
+
+
+def combine_vdv(vdvs) -> float:
+    """VDV_tot = (Σ VDV_i⁴)^¼ over several periods (ISO 2631-1 6.3.2)."""
+    v = np.asarray(list(vdvs), dtype=float)
+    return float(np.sum(v**4) ** 0.25)
+
+
+def crest_factor(aw) -> float:
+    """Crest factor = max|a_w(t)| / a_w on the weighted signal (ISO 2631-1 6.2.1)."""
+    a = np.asarray(aw, dtype=float)
+    rms = weighted_rms(a)
+    return float(np.max(np.abs(a)) / rms) if rms > 0 else float("nan")
+
+
+@dataclass(frozen=True)
+class AxisEvaluation:
+    """Clause 6 quantities of one axis.
+
+    Attributes
+    ----------
+    axis, weighting : e.g. ``"z"``, ``"Wk"``.
+    filter_method : ``"fft"`` (analog H per bin), ``"matched"`` or ``"bilinear"`` IIR.
+    fs, n_samples, duration_s : the record.
+    weighted_rms : a_w, m/s² (6.1 Eq. 1).
+    mtvv, mtvv_time_s : max of the running r.m.s. (6.3.1 Eq. 4) with ``running_method`` and τ.
+    mtvv_linear, mtvv_exponential : both running r.m.s. variants (Eq. 2 and Eq. 3).
+    vdv : m/s^1.75 (6.3.2 Eq. 5).
+    peak : max |a_w(t)|, m/s². peak_unweighted : max |a(t)| of the input.
+    crest_factor : peak / a_w (6.2.1).
+    mtvv_ratio, vdv_ratio : MTVV/a_w and VDV/(a_w T^¼) (6.3.3 Eqs. 6, 7).
+    additional_methods_needed : any of CF > 9, MTVV/a_w > 1.5, VDV/(a_w T^¼) > 1.75.
+    reasons : which criteria fired, in words.
+    valid_band_hz : the band the weighting is realised correctly in at this fs.
+    warnings : sentences for the user (rate cannot represent the band, ...).
+    """
+
+    axis: str
+    weighting: str
+    filter_method: str
+    fs: float
+    n_samples: int
+    duration_s: float
+    weighted_rms: float
+    mtvv: float
+    mtvv_time_s: float
+    running_method: str
+    tau_s: float
+    mtvv_linear: float
+    mtvv_exponential: float
+    vdv: float
+    peak: float
+    peak_unweighted: float
+    crest_factor: float
+    mtvv_ratio: float
+    vdv_ratio: float
+    additional_methods_needed: bool
+    reasons: tuple[str, ...]
+    valid_band_hz: tuple[float, float]
+    warnings: tuple[str, ...]
+    clause: str = "ISO 2631-1:1997 6.1 (Eq. 1), 6.2.1, 6.3.1 (Eqs. 2-4), 6.3.2 (Eq. 5), 6.3.3"
+
+
+def evaluate_axis(x, fs: float, *, axis: str = "z", weighting: str | None = None,
+                  filter_method: str = "fft", running_method: str = "linear",
+                  tau_s: float = TAU_S) -> AxisEvaluation:
+    """Weight one axis of acceleration and compute the clause 6 quantities.
+
+    Parameters
+    ----------
+    x : array_like
+        Acceleration in m/s² (gravity may be present: the weighting removes DC).
+    fs : float
+        Sample rate in Hz.
+    axis : str
+        ``"x"``, ``"y"`` or ``"z"`` (chooses the default weighting: Wd for x/y, Wk for z).
+    weighting : str, optional
+        Override the weighting (``"Wk"``, ``"Wd"``, ``"Wc"``, ...).
+    filter_method : {"fft", "matched", "bilinear"}
+        Realisation of the weighting (see :func:`analysis.weighting.weight`).
+    running_method : {"linear", "exponential"}
+        Which running r.m.s. defines :attr:`AxisEvaluation.mtvv`; both are reported.
+    tau_s : float
+        Running r.m.s. integration time (1 s).
+
+    Returns
+    -------
+    AxisEvaluation
+    """
+    a = _as_signal(x, fs, min_duration_s=tau_s)
+    w_name = weighting or ("Wk" if axis == "z" else "Wd")
+    if w_name not in WEIGHTINGS:
+        raise AnalysisInputError(f"unknown weighting {w_name!r}; use one of {', '.join(WEIGHTINGS)}")
+    aw = weight(a, fs, w_name, method=filter_method)
+    return _evaluate_weighted(aw, a, fs, axis, w_name, filter_method, running_method, tau_s)
+
+
+def _evaluate_weighted(aw, a, fs, axis, w_name, filter_method, running_method, tau_s):
+    valid, band_warning = band_coverage(w_name, fs, filter_method)
+    n = len(aw)
+    duration = n / fs
+    rms = weighted_rms(aw)
+    lin = running_rms(aw, fs, tau_s=tau_s, method="linear")
+    expo = running_rms(aw, fs, tau_s=tau_s, method="exponential")
+    # MTVV: only running values with a full window count (the first tau_s integrates less).
+    first = min(n - 1, max(0, int(round(tau_s * fs)) - 1))
+    run = lin if running_method == "linear" else expo
+    if running_method not in ("linear", "exponential"):
+        raise AnalysisInputError(f"unknown running r.m.s. method {running_method!r}")
+    i_max = first + int(np.argmax(run[first:]))
+    mtvv = float(run[i_max])
+    vdv = vibration_dose_value(aw, fs)
+    peak = float(np.max(np.abs(aw)))
+    cf = peak / rms if rms > 0 else float("nan")
+    mtvv_ratio = mtvv / rms if rms > 0 else float("nan")
+    vdv_ratio = vdv / (rms * duration**0.25) if rms > 0 else float("nan")
+    reasons = []
+    if cf > _CREST_LIMIT:
+        reasons.append(f"crest factor {cf:.2f} > {_CREST_LIMIT:g} (6.2.1)")
+    if mtvv_ratio > _MTVV_RATIO:
+        reasons.append(f"MTVV/a_w = {mtvv_ratio:.2f} > {_MTVV_RATIO:g} (6.3.3 Eq. 6)")
+    if vdv_ratio > _VDV_RATIO:
+        reasons.append(f"VDV/(a_w T^1/4) = {vdv_ratio:.2f} > {_VDV_RATIO:g} (6.3.3 Eq. 7)")
+    warnings = [band_warning] if band_warning else []
+    if rms == 0:
+        warnings.append(f"{axis}: the weighted signal is zero (a constant input?)")
+    return AxisEvaluation(
+        axis=axis, weighting=w_name, filter_method=filter_method, fs=float(fs), n_samples=n,
+        duration_s=duration, weighted_rms=rms, mtvv=mtvv, mtvv_time_s=i_max / fs,
+        running_method=running_method, tau_s=tau_s,
+        mtvv_linear=float(np.max(lin[first:])), mtvv_exponential=float(np.max(expo[first:])),
+        vdv=vdv, peak=peak, peak_unweighted=float(np.max(np.abs(a - np.mean(a)))),
+        crest_factor=cf, mtvv_ratio=mtvv_ratio, vdv_ratio=vdv_ratio,
+        additional_methods_needed=bool(reasons), reasons=tuple(reasons),
+        valid_band_hz=(float(valid[0]), float(valid[1])), warnings=tuple(warnings),
+    )
+
+
+@dataclass(frozen=True)
+class TotalValue:
+    """Vibration total value a_v = √(Σ k_i² a_wi²) (ISO 2631-1 6.5, Eq. 10), also for VDV."""
+
+    purpose: str
+    value: float
+    k: tuple[float, ...]
+    axes: tuple[str, ...]
+    weightings: tuple[str, ...]
+    components: tuple[float, ...]
+    clause: str = "ISO 2631-1:1997 6.5 Eq. (10)"
+
+
+def total_value(values, k, *, axes=("x", "y", "z"), weightings=("Wd", "Wd", "Wk"),
+                purpose: str = "comfort_seat") -> TotalValue:
+    """Root-sum-of-squares total value with multiplying factors ``k``."""
+    v = np.asarray(values, dtype=float)
+    kk = np.asarray(k, dtype=float)
+    return TotalValue(purpose, float(np.sqrt(np.sum((kk * v) ** 2))), tuple(float(i) for i in kk),
+                      tuple(axes), tuple(weightings), tuple(float(i) for i in v))
+
+
+@dataclass(frozen=True)
+class ComfortReaction:
+    """Annex C comfort reaction of a total value.
+
+    ``label`` is the first band whose upper edge is not below the value (the paper's reading:
+    0.985 → fairly uncomfortable, 0.537 → a little uncomfortable); ``bands`` lists every band the
+    value lies in, because the Annex C ranges overlap by design.
+    """
+
+    value: float
+    label: str
+    bands: tuple[str, ...]
+    clause: str = "ISO 2631-1:1997 Annex C (public transport)"
+
+
+def comfort_reaction(a_v: float) -> ComfortReaction:
+    """Annex C reaction for a total value a_v in m/s², with the overlapping bands."""
+    if not np.isfinite(a_v) or a_v < 0:
+        raise AnalysisInputError(f"comfort needs a finite, non-negative a_v, got {a_v!r}")
+    label = COMFORT_BANDS[-1][0]
+    for name, _lo, hi in COMFORT_BANDS:
+        if hi is not None and a_v <= hi:
+            label = name
+            break
+    bands = tuple(name for name, lo, hi in COMFORT_BANDS
+                  if (lo is None or a_v >= lo) and (hi is None or a_v <= hi))
+    return ComfortReaction(float(a_v), label, bands)
+
+
+def _zone(value: float, lo: float, hi: float) -> str:
+    if value < lo:
+        return "below"
+    return "within" if value <= hi else "above"
+
+
+_ZONE_TEXT = {
+    "below": "below the caution zone: health effects not clearly documented",
+    "within": "in the caution zone: potential health risk",
+    "above": "above the caution zone: health risks likely",
+}
+
+
+@dataclass(frozen=True)
+class HealthVerdict:
+    """Annex B health guidance caution zone for a daily exposure of ``daily_exposure_h``.
+
+    rms_8h : the highest k-weighted axis r.m.s. scaled to 8 h by Eq. B.1 (a·√(T/8 h)).
+    vdv_daily : the highest k-weighted axis VDV scaled to the daily time by Eq. B.2
+        (VDV·(T_day/T_meas)^¼).
+    rms_zone / vdv_zone : ``"below"``, ``"within"`` or ``"above"`` the zone.
+    """
+
+    daily_exposure_h: float
+    dominant_axis: str
+    rms_8h: float
+    rms_zone: str
+    vdv_daily: float
+    vdv_zone: str
+    zone_rms_8h: tuple[float, float]
+    zone_vdv: tuple[float, float]
+    text: str
+    clause: str = "ISO 2631-1:1997 Annex B (B.1, B.2, Figure B.1); k = 1.4, 1.4, 1 (7.2.3)"
+
+
+def health_verdict(a_w: dict[str, float], vdv: dict[str, float], measured_s: float, *,
+                   daily_exposure_h: float = 8.0) -> HealthVerdict:
+    """Caution-zone verdict from per-axis a_w and VDV (seated, health k factors)."""
+    if daily_exposure_h <= 0 or measured_s <= 0:
+        raise AnalysisInputError("daily exposure time and measured duration must be positive")
+    k = K_FACTORS["health_seated"]
+    kaw = {ax: k[ax][0] * v for ax, v in a_w.items()}
+    kvdv = {ax: k[ax][0] * v for ax, v in vdv.items()}
+    dom = max(kaw, key=kaw.get)
+    rms_8h = kaw[dom] * math.sqrt(daily_exposure_h / 8.0)
+    dom_v = max(kvdv, key=kvdv.get)
+    vdv_day = kvdv[dom_v] * (daily_exposure_h * 3600.0 / measured_s) ** 0.25
+    rz, vz = _zone(rms_8h, *_HGCZ_RMS_8H), _zone(vdv_day, *_HGCZ_VDV)
+    text = (f"r.m.s. {rms_8h:.2f} m/s² (8 h equivalent) {_ZONE_TEXT[rz]}; "
+            f"VDV {vdv_day:.1f} m/s^1.75 over {daily_exposure_h:g} h {_ZONE_TEXT[vz]}")
+    return HealthVerdict(daily_exposure_h, dom, rms_8h, rz, vdv_day, vz, _HGCZ_RMS_8H,
+                         _HGCZ_VDV, text)
+
+
+@dataclass(frozen=True)
+class DailyExposure:
+    """Directive 2002/44/EC daily exposure of a driver.
+
+    a8 : A(8) = max(1.4 a_wx, 1.4 a_wy, a_wz)·√(T/8 h) for ``daily_exposure_h`` of driving.
+    a8_per_hour : A(8) of one hour of driving.
+    hours_to_action / hours_to_limit : driving hours per day at which A(8) reaches 0.5 / 1.15 m/s².
+    vdv_daily : highest k·VDV scaled to the daily time ((T_day/T_meas)^¼).
+    hours_to_vdv_action / hours_to_vdv_limit : hours per day at which VDV reaches 9.1 / 21.
+    """
+
+    daily_exposure_h: float
+    dominant_axis: str
+    k_aw: float
+    a8: float
+    a8_per_hour: float
+    hours_to_action: float
+    hours_to_limit: float
+    exceeds_action: bool
+    exceeds_limit: bool
+    vdv_dominant_axis: str
+    vdv_daily: float
+    hours_to_vdv_action: float
+    hours_to_vdv_limit: float
+    action_a8: float = _EU_A8["action"]
+    limit_a8: float = _EU_A8["limit"]
+    action_vdv: float = _EU_VDV["action"]
+    limit_vdv: float = _EU_VDV["limit"]
+    clause: str = "Directive 2002/44/EC Art. 3 and Annex B (highest of 1.4a_wx, 1.4a_wy, a_wz)"
+
+
+def daily_exposure(a_w: dict[str, float], vdv: dict[str, float], measured_s: float, *,
+                   daily_exposure_h: float = 8.0) -> DailyExposure:
+    """A(8), A(8) per hour of driving and the driving time that reaches the EU values."""
+    if daily_exposure_h <= 0 or measured_s <= 0:
+        raise AnalysisInputError("daily exposure time and measured duration must be positive")
+    k = K_FACTORS["health_seated"]
+    kaw = {ax: k[ax][0] * v for ax, v in a_w.items()}
+    dom = max(kaw, key=kaw.get)
+    ka = kaw[dom]
+    a8 = ka * math.sqrt(daily_exposure_h / 8.0)
+    inf = float("inf")
+    h_act = 8.0 * (_EU_A8["action"] / ka) ** 2 if ka > 0 else inf
+    h_lim = 8.0 * (_EU_A8["limit"] / ka) ** 2 if ka > 0 else inf
+    kvdv = {ax: k[ax][0] * v for ax, v in vdv.items()}
+    dv = max(kvdv, key=kvdv.get)
+    kv = kvdv[dv]
+    vdv_day = kv * (daily_exposure_h * 3600.0 / measured_s) ** 0.25
+    # VDV grows as T^(1/4): T = T_meas·(VDV_target / VDV_meas)^4.
+    hv_act = measured_s * (_EU_VDV["action"] / kv) ** 4 / 3600.0 if kv > 0 else inf
+    hv_lim = measured_s * (_EU_VDV["limit"] / kv) ** 4 / 3600.0 if kv > 0 else inf
+    return DailyExposure(daily_exposure_h, dom, ka, a8, ka * math.sqrt(1.0 / 8.0), h_act, h_lim,
+                         a8 >= _EU_A8["action"], a8 >= _EU_A8["limit"], dv, vdv_day, hv_act,
+                         hv_lim)
+
+
+@dataclass(frozen=True)
+class MotionSicknessDose:
+    """MSDV_z = √(∫a_w² dt) with Wf, m/s^1.5 (ISO 2631-1 clause 9, Eq. 12)."""
+
+    msdv: float
+    weighted_rms: float
+    duration_s: float
+    weighting: str = "Wf"
+    filter_method: str = "fft"
+    warnings: tuple[str, ...] = ()
+    clause: str = "ISO 2631-1:1997 9.2.2 / Annex D"
+
+
+def motion_sickness_dose(z, fs: float, *, filter_method: str = "fft") -> MotionSicknessDose:
+    """MSDV of vertical acceleration ``z`` (m/s²) with the Wf weighting."""
+    a = _as_signal(z, fs)
+    aw = weight(a, fs, "Wf", method=filter_method)
+    warnings = []
+    if len(a) / fs < 20.0:
+        warnings.append(f"MSDV over {len(a) / fs:.1f} s: Wf covers 0.1-0.5 Hz, which needs minutes "
+                        f"of record to mean much")
+    return MotionSicknessDose(float(np.sqrt(np.sum(aw * aw) / fs)), weighted_rms(aw),
+                              len(a) / fs, "Wf", filter_method, tuple(warnings))
+
+
+@dataclass(frozen=True)
+class TriaxialEvaluation:
+    """Seat-surface evaluation of a triaxial sensor (x, y: Wd; z: Wk)."""
+
+    axes: tuple[AxisEvaluation, ...]
+    comfort_total: TotalValue
+    health_total: TotalValue
+    vdv_total: TotalValue
+    comfort: ComfortReaction
+    comfort_z: ComfortReaction
+    health: HealthVerdict
+    exposure: DailyExposure
+    msdv: MotionSicknessDose
+    warnings: tuple[str, ...]
+    settings: dict = field(default_factory=dict)
+
+    def axis(self, name: str) -> AxisEvaluation:
+        """The :class:`AxisEvaluation` of axis ``name``."""
+        for a in self.axes:
+            if a.axis == name:
+                return a
+        raise KeyError(name)
+
+
+def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
+                      running_method: str = "linear", daily_exposure_h: float = 8.0,
+                      tau_s: float = TAU_S) -> TriaxialEvaluation:
+    """Evaluate a seated person's triaxial seat-surface acceleration.
+
+    Parameters
+    ----------
+    acc : array_like, shape (n, 3)
+        x, y (horizontal) and z (vertical) acceleration in m/s²; gravity may be present.
+    fs : float
+        Sample rate in Hz.
+    filter_method, running_method, tau_s
+        See :func:`evaluate_axis`.
+    daily_exposure_h : float
+        Hours of such riding per day, for the health verdict and A(8).
+
+    Returns
+    -------
+    TriaxialEvaluation
+    """
+    a = np.asarray(acc, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise AnalysisInputError(f"expected (n, 3) acceleration x, y, z; got shape {a.shape}")
+    for i in range(3):
+        _as_signal(a[:, i], fs, min_duration_s=tau_s)
+    # Weight the two Wd axes together in one pass, z with Wk.
+    aw_xy = weight(a[:, :2], fs, "Wd", method=filter_method)
+    aw_z = weight(a[:, 2], fs, "Wk", method=filter_method)
+    axes = (
+        _evaluate_weighted(aw_xy[:, 0], a[:, 0], fs, "x", "Wd", filter_method, running_method, tau_s),
+        _evaluate_weighted(aw_xy[:, 1], a[:, 1], fs, "y", "Wd", filter_method, running_method, tau_s),
+        _evaluate_weighted(aw_z, a[:, 2], fs, "z", "Wk", filter_method, running_method, tau_s),
+    )
+    rms = {e.axis: e.weighted_rms for e in axes}
+    vdv = {e.axis: e.vdv for e in axes}
+    kc = [K_FACTORS["comfort_seat"][ax][0] for ax in "xyz"]
+    kh = [K_FACTORS["health_seated"][ax][0] for ax in "xyz"]
+    comfort_total = total_value([rms[a_] for a_ in "xyz"], kc, purpose="comfort_seat")
+    health_total = total_value([rms[a_] for a_ in "xyz"], kh, purpose="health_seated")
+    vdv_total = total_value([vdv[a_] for a_ in "xyz"], kc, purpose="comfort_seat_vdv")
+    duration = axes[0].duration_s
+    warnings = []
+    for e in axes:
+        for w in e.warnings:
+            if w not in warnings:
+                warnings.append(w)
+        if e.additional_methods_needed:
+            warnings.append(f"{e.axis}: additional methods needed: " + "; ".join(e.reasons))
+    return TriaxialEvaluation(
+        axes=axes,
+        comfort_total=comfort_total,
+        health_total=health_total,
+        vdv_total=vdv_total,
+        comfort=comfort_reaction(comfort_total.value),
+        comfort_z=comfort_reaction(rms["z"]),
+        health=health_verdict(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
+        exposure=daily_exposure(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
+        msdv=motion_sickness_dose(a[:, 2], fs, filter_method=filter_method),
+        warnings=tuple(warnings),
+        settings={"fs_hz": float(fs), "filter_method": filter_method,
+                  "running_method": running_method, "tau_s": tau_s,
+                  "daily_exposure_h": daily_exposure_h,
+                  "k_comfort": dict(zip("xyz", kc)), "k_health": dict(zip("xyz", kh)),
+                  "weightings": {"x": "Wd", "y": "Wd", "z": "Wk"}},
+    )
+
+
+@dataclass(frozen=True)
+class LiveState:
+    """What the live view shows after a chunk (all in m/s²).
+
+    running_rms : the linear 1 s running r.m.s. of the last weighted sample (Eq. 2); during the
+        first second since the start it integrates what exists (reads low).
+    weighted_rms : a_w since the lap start (or the last :meth:`LiveEvaluator.reset`).
+    mtvv : max running r.m.s. since the start (full 1 s windows only; 0 before).
+    peak : max |a_w| since the start.
+    duration_s, n_samples : since the start.
+    comfort : Annex C label of ``weighted_rms``.
+    """
+
+    running_rms: float
+    weighted_rms: float
+    mtvv: float
+    peak: float
+    duration_s: float
+    n_samples: int
+    comfort: str
+    weighting: str
+
+
+class LiveEvaluator:
+    """Streaming Wk evaluation for the live view: feed chunks of raw vertical acceleration.
+
+    Uses the causal IIR weighting (:class:`analysis.weighting.WeightingFilter`, ``"matched"``), a
+    ring of the last τ·fs squared samples for the linear running r.m.s., and running sums for a_w
+    since the start. Cost per chunk is O(chunk), memory O(τ·fs).
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate in Hz (>= 50).
+    weighting : str
+        ``"Wk"`` by default (vertical seat).
+    tau_s : float
+        Running r.m.s. integration time.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> live = LiveEvaluator(250.0)
+    >>> s = live.update(9.81 + np.zeros(250))
+    >>> s.weighted_rms
+    0.0
+    """
+
+    def __init__(self, fs: float, *, weighting: str = "Wk", tau_s: float = TAU_S,
+                 method: str = "matched"):
+        self.fs = float(fs)
+        self.weighting = weighting
+        self.tau_s = tau_s
+        self._filter = WeightingFilter(weighting, fs, method=method)
+        self.design = self._filter.design
+        self._n_win = max(1, int(round(tau_s * fs)))
+        self.reset(keep_filter_state=False)
+
+    def reset(self, *, keep_filter_state: bool = True) -> None:
+        """Start a new lap: a_w, MTVV and peak restart; the weighting filter keeps its state
+        (so the lap does not begin with a filter transient) unless ``keep_filter_state=False``."""
+        if not keep_filter_state:
+            self._filter.reset()
+        self._ring = np.zeros(self._n_win)
+        self._win_sum = 0.0
+        self._sum_sq = 0.0
+        self._n = 0
+        self._mtvv = 0.0
+        self._peak = 0.0
+
+    def update(self, chunk) -> LiveState:
+        """Feed raw samples (m/s², gravity allowed), return the state after the last sample."""
+        x = np.asarray(chunk, dtype=float).ravel()
+        if x.size:
+            if not np.all(np.isfinite(x)):
+                raise AnalysisInputError("live chunk contains NaN/inf samples")
+            aw = self._filter.process(x)
+            sq = aw * aw
+            self._sum_sq += float(np.sum(sq))
+            self._peak = max(self._peak, float(np.max(np.abs(aw))))
+            # Window sums at every sample of this chunk (for MTVV), from the ring + the chunk.
+            nw = self._n_win
+            hist = np.concatenate([self._ring, sq])  # the ring holds the last nw squares
+            c = np.concatenate([[0.0], np.cumsum(hist)])
+            idx = np.arange(nw + 1, len(hist) + 1)
+            win = c[idx] - c[idx - nw]
+            n_before = self._n
+            self._n += x.size
+            full = np.arange(n_before + 1, self._n + 1) >= nw
+            if np.any(full):
+                self._mtvv = max(self._mtvv, float(np.sqrt(max(np.max(win[full]), 0.0) / nw)))
+            self._win_sum = float(max(win[-1], 0.0))
+            tail = hist[-nw:]
+            self._ring = tail.copy()
+        n = self._n
+        a_w = math.sqrt(self._sum_sq / n) if n else 0.0
+        return LiveState(
+            running_rms=math.sqrt(self._win_sum / self._n_win),
+            weighted_rms=a_w,
+            mtvv=self._mtvv,
+            peak=self._peak,
+            duration_s=n / self.fs,
+            n_samples=n,
+            comfort=comfort_reaction(a_w).label,
+            weighting=self.weighting,
+        )
