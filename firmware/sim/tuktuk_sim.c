@@ -1,0 +1,634 @@
+/*
+ * tuktuk_sim.c - run the real tuktuk UNO firmware (.elf) in simavr with two virtual MPU-6050
+ * on its I2C bus and its UART0 on a pseudo-terminal, like the HC-05 (issue 7).
+ *
+ * Written against the libsimavr 1.6 API (Debian libsimavr-dev): the TWI master raises
+ * messages on its TWI_IRQ_OUTPUT (START+address, WRITE, READ, STOP) and a slave answers on
+ * TWI_IRQ_INPUT (ACK, READ data), synchronously. No answer = NACK.
+ *
+ * Virtual MPU-6050 (RM-MPU-6000A-00): registers SMPLRT_DIV 0x19, CONFIG 0x1A, ACCEL_CONFIG
+ * 0x1C, INT_STATUS 0x3A, ACCEL_XOUT_H..ACCEL_ZOUT_L 0x3B..0x40 (big-endian), PWR_MGMT_1 0x6B
+ * (reset value 0x40 = sleep), WHO_AM_I 0x75 (0x68); every other register reads back what was
+ * written. A read transaction whose register pointer is in 0x3A..0x40 latches the next sample
+ * of that sensor from the feed (the n-th latch of a sensor returns row n), unless the sensor
+ * sleeps (then the data registers read 0 and no row is used).
+ *
+ * Feed: text lines "sx sy sz dx dy dz" of raw counts (spaces or commas), from a file or a
+ * pipe ("-" = stdin). At the end of the feed the last row is held.
+ *
+ * Faults (simulated seconds; T1 may be "inf"):
+ *   --fault nack:ADDR:T0:T1   the sensor at ADDR does not acknowledge its address
+ *   --fault stuck:T0:T1       the bus is stuck: no TWI operation completes (TWCR writes ignored)
+ *   --fault oflow:ADDR:T0:T1  INT_STATUS.FIFO_OFLOW_INT (bit 4) reads 1
+ *
+ * Output: "pty /dev/pts/N" on stdout once the pty exists; the event log (--log, default
+ * stderr) has one line per event: "write ADDR REG VALUE CYCLE", "latch ADDR ROW CYCLE",
+ * "fault ...", "mark ..." (profile builds) and a closing "summary ...".
+ *
+ * Usage: tuktuk_sim [--feed FILE|-] [--seconds S] [--realtime] [--no-pty] [--uart-out FILE]
+ *                   [--log FILE] [--frame-times FILE] [--fault SPEC]... [--whoami ADDR:VALUE]
+ *                   FIRMWARE.elf
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <pty.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "avr_twi.h"
+#include "avr_uart.h"
+#include "sim_avr.h"
+#include "sim_elf.h"
+#include "sim_io.h"
+#include "sim_irq.h"
+
+#define F_CPU_HZ 16000000u
+#define TWCR_ADDR 0xBC  /* ATmega328P data-space address of TWCR */
+#define GPIOR0_ADDR 0x3E
+#define MAX_FAULTS 16
+#define PTY_RING 4096   /* bytes held while nobody reads the pty (~0.35 s at 250 Hz) */
+
+/* ---- the feed ------------------------------------------------------------------------------ */
+typedef struct {
+    FILE *f;
+    int16_t (*rows)[6];
+    size_t cap, count; /* rows[0..count) hold feed rows base .. base+count-1 */
+    uint64_t base;
+    int eof;
+    int16_t last[6];
+} feed_t;
+
+static int feed_read_row(feed_t *fd, int16_t row[6])
+{
+    char line[256];
+    while (fd->f && fgets(line, sizeof line, fd->f)) {
+        long v[6];
+        char *p = line;
+        int k;
+        for (k = 0; k < 6; k++) {
+            char *end;
+            while (*p == ' ' || *p == ',' || *p == '\t')
+                p++;
+            v[k] = strtol(p, &end, 10);
+            if (end == p)
+                break;
+            p = end;
+        }
+        if (k < 6)
+            continue; /* blank or comment line */
+        for (k = 0; k < 6; k++)
+            row[k] = (int16_t)(v[k] < -32768 ? -32768 : v[k] > 32767 ? 32767 : v[k]);
+        return 1;
+    }
+    return 0;
+}
+
+/* Row `index` of the feed for sensor columns [col, col+3). Rows are kept until every sensor has
+ * passed them (a sensor that is down lags; after 65536 rows of lag its rows are dropped). */
+static void feed_get(feed_t *fd, uint64_t index, int col, int16_t out[3])
+{
+    while (!fd->eof && index >= fd->base + fd->count) {
+        int16_t row[6];
+        if (!feed_read_row(fd, row)) {
+            fd->eof = 1;
+            break;
+        }
+        if (fd->count == fd->cap) {
+            fd->cap = fd->cap ? fd->cap * 2 : 1024;
+            fd->rows = realloc(fd->rows, fd->cap * sizeof *fd->rows);
+        }
+        memcpy(fd->rows[fd->count++], row, sizeof row);
+        memcpy(fd->last, row, sizeof row);
+    }
+    if (index >= fd->base && index < fd->base + fd->count)
+        memcpy(out, &fd->rows[index - fd->base][col], 3 * sizeof(int16_t));
+    else
+        memcpy(out, &fd->last[col], 3 * sizeof(int16_t));
+}
+
+static void feed_trim(feed_t *fd, uint64_t keep_from)
+{
+    if (fd->count - 0 > 65536 && keep_from < fd->base + fd->count - 65536)
+        keep_from = fd->base + fd->count - 65536;
+    if (keep_from > fd->base && keep_from - fd->base > 4096) {
+        size_t drop = (size_t)(keep_from - fd->base);
+        if (drop > fd->count)
+            drop = fd->count;
+        memmove(fd->rows, fd->rows + drop, (fd->count - drop) * sizeof *fd->rows);
+        fd->count -= drop;
+        fd->base += drop;
+    }
+}
+
+/* ---- faults -------------------------------------------------------------------------------- */
+typedef enum { FAULT_NACK, FAULT_STUCK, FAULT_OFLOW } fault_kind;
+typedef struct {
+    fault_kind kind;
+    uint8_t addr;
+    double t0, t1;
+} fault_t;
+
+static fault_t faults[MAX_FAULTS];
+static int n_faults;
+
+static avr_t *avr;
+static FILE *logf;
+
+static double sim_seconds(void) { return (double)avr->cycle / F_CPU_HZ; }
+
+static int fault_active(fault_kind kind, uint8_t addr)
+{
+    double t = sim_seconds();
+    for (int i = 0; i < n_faults; i++)
+        if (faults[i].kind == kind && (kind == FAULT_STUCK || faults[i].addr == addr) &&
+            t >= faults[i].t0 && t < faults[i].t1)
+            return 1;
+    return 0;
+}
+
+/* ---- virtual MPU-6050 ----------------------------------------------------------------------- */
+typedef struct {
+    avr_irq_t *irq; /* [0] = our output to the TWI input, [1] = TWI output to us */
+    uint8_t addr;   /* 7-bit */
+    int col;        /* feed columns */
+    uint8_t regs[128];
+    uint8_t ptr;    /* register pointer */
+    int selected, reading, index;
+    int16_t sample[3];
+    uint64_t latches; /* rows used so far */
+    uint64_t writes, nacks;
+    int nacking;     /* for logging fault edges */
+} mpu_t;
+
+static mpu_t mpus[2];
+static feed_t feed;
+
+static void mpu_reset(mpu_t *m, uint8_t whoami)
+{
+    memset(m->regs, 0, sizeof m->regs);
+    m->regs[0x6B] = 0x40; /* PWR_MGMT_1 reset value: SLEEP */
+    m->regs[0x75] = whoami;
+}
+
+static uint8_t mpu_read_reg(mpu_t *m, uint8_t reg)
+{
+    if (reg == 0x3A)
+        return (uint8_t)(0x01 | (fault_active(FAULT_OFLOW, m->addr) ? 0x10 : 0x00));
+    if (reg >= 0x3B && reg <= 0x40) {
+        uint16_t v = (uint16_t)m->sample[(reg - 0x3B) / 2];
+        return (uint8_t)(((reg - 0x3B) % 2 == 0) ? (v >> 8) : (v & 0xFF));
+    }
+    return m->regs[reg & 0x7F];
+}
+
+static void mpu_latch(mpu_t *m)
+{
+    if (m->regs[0x6B] & 0x40) { /* asleep: the data registers are not updated */
+        memset(m->sample, 0, sizeof m->sample);
+        return;
+    }
+    feed_get(&feed, m->latches, m->col, m->sample);
+    fprintf(logf, "latch 0x%02x %llu %llu\n", m->addr, (unsigned long long)m->latches,
+            (unsigned long long)avr->cycle);
+    m->latches++;
+    uint64_t lo = mpus[0].latches < mpus[1].latches ? mpus[0].latches : mpus[1].latches;
+    feed_trim(&feed, lo);
+}
+
+static void mpu_ack(mpu_t *m, uint8_t addr8)
+{
+    avr_raise_irq(m->irq + TWI_IRQ_INPUT, avr_twi_irq_msg(TWI_COND_ACK, addr8, 1));
+}
+
+static void mpu_twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    mpu_t *m = (mpu_t *)param;
+    avr_twi_msg_irq_t v;
+    v.u.v = value;
+    uint8_t msg = v.u.twi.msg;
+
+    if (msg & TWI_COND_STOP)
+        m->selected = 0;
+    if (msg & TWI_COND_START) {
+        m->selected = 0;
+        if ((v.u.twi.addr >> 1) == m->addr) {
+            int nack = fault_active(FAULT_NACK, m->addr) || fault_active(FAULT_STUCK, 0);
+            if (nack != m->nacking) {
+                fprintf(logf, "fault nack 0x%02x %s %llu\n", m->addr, nack ? "on" : "off",
+                        (unsigned long long)avr->cycle);
+                m->nacking = nack;
+            }
+            if (nack) {
+                m->nacks++;
+                return;
+            }
+            m->selected = 1;
+            m->reading = v.u.twi.addr & 1;
+            m->index = 0;
+            mpu_ack(m, v.u.twi.addr);
+            if (m->reading && m->ptr >= 0x3A && m->ptr <= 0x40)
+                mpu_latch(m);
+        }
+    }
+    if (!m->selected)
+        return;
+    if ((msg & TWI_COND_WRITE) && !m->reading) {
+        mpu_ack(m, v.u.twi.addr);
+        if (m->index == 0) {
+            m->ptr = v.u.twi.data & 0x7F;
+        } else {
+            uint8_t reg = m->ptr;
+            m->writes++;
+            fprintf(logf, "write 0x%02x 0x%02x 0x%02x %llu\n", m->addr, reg, v.u.twi.data,
+                    (unsigned long long)avr->cycle);
+            if (reg == 0x6B && (v.u.twi.data & 0x80)) { /* DEVICE_RESET */
+                mpu_reset(m, m->regs[0x75]);
+            } else if (reg != 0x75 && reg != 0x3A && !(reg >= 0x3B && reg <= 0x40)) {
+                m->regs[reg] = v.u.twi.data;
+            }
+            m->ptr = (uint8_t)((m->ptr + 1) & 0x7F);
+        }
+        m->index++;
+    }
+    if ((msg & TWI_COND_READ) && m->reading) {
+        uint8_t data = mpu_read_reg(m, m->ptr);
+        avr_raise_irq(m->irq + TWI_IRQ_INPUT, avr_twi_irq_msg(TWI_COND_READ, v.u.twi.addr, data));
+        m->ptr = (uint8_t)((m->ptr + 1) & 0x7F);
+        m->index++;
+    }
+}
+
+static const char *mpu_irq_names[2] = {"8>mpu6050.out", "32<mpu6050.in"};
+
+static void mpu_attach(mpu_t *m, uint8_t addr, int col, uint8_t whoami)
+{
+    memset(m, 0, sizeof *m);
+    m->addr = addr;
+    m->col = col;
+    mpu_reset(m, whoami);
+    m->irq = avr_alloc_irq(&avr->irq_pool, 0, 2, mpu_irq_names);
+    avr_irq_register_notify(m->irq + TWI_IRQ_OUTPUT, mpu_twi_hook, m);
+    avr_connect_irq(m->irq + TWI_IRQ_INPUT, avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT));
+    avr_connect_irq(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT), m->irq + TWI_IRQ_OUTPUT);
+}
+
+/* ---- stuck bus: TWCR writes do not reach the TWI while the fault lasts --------------------- */
+static avr_io_write_t twcr_write_orig;
+static void *twcr_param_orig;
+static int stuck_logged;
+static uint64_t stuck_dropped;
+
+static void twcr_write_hook(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *param)
+{
+    (void)param;
+    int stuck = fault_active(FAULT_STUCK, 0);
+    if (stuck != stuck_logged) {
+        fprintf(logf, "fault stuck %s %llu\n", stuck ? "on" : "off", (unsigned long long)a->cycle);
+        stuck_logged = stuck;
+    }
+    if (stuck) {
+        stuck_dropped++;
+        return; /* SDA held low: no START, no byte ever completes; TWINT never rises */
+    }
+    twcr_write_orig(a, addr, v, twcr_param_orig);
+}
+
+/* ---- UART0 -> pty / file -------------------------------------------------------------------- */
+static int pty_master = -1, pty_slave = -1;
+static uint8_t ring[PTY_RING];
+static size_t ring_head, ring_len;
+static uint64_t uart_bytes, pty_dropped, frames_seen;
+static FILE *uart_out, *frame_times;
+
+static void uart_byte_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)param;
+    uint8_t b = (uint8_t)value;
+    uart_bytes++;
+    if (uart_out)
+        fputc(b, uart_out);
+    if (b == 0) {
+        frames_seen++;
+        if (frame_times)
+            fprintf(frame_times, "%llu\n", (unsigned long long)avr->cycle);
+    }
+    if (pty_master >= 0) {
+        if (ring_len == PTY_RING) { /* nobody reads: drop the oldest, like a full HC-05 */
+            ring_head = (ring_head + 1) % PTY_RING;
+            ring_len--;
+            pty_dropped++;
+        }
+        ring[(ring_head + ring_len) % PTY_RING] = b;
+        ring_len++;
+    }
+}
+
+static void pty_flush(void)
+{
+    while (pty_master >= 0 && ring_len) {
+        size_t chunk = ring_len;
+        if (ring_head + chunk > PTY_RING)
+            chunk = PTY_RING - ring_head;
+        ssize_t w = write(pty_master, ring + ring_head, chunk);
+        if (w <= 0) {
+            if (w < 0 && errno == EINTR)
+                continue;
+            /* EAGAIN: the kernel buffer is full (nobody reads); keep the ring */
+            if (w < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EIO)
+                perror("tuktuk_sim: pty write");
+            return;
+        }
+        ring_head = (ring_head + (size_t)w) % PTY_RING;
+        ring_len -= (size_t)w;
+    }
+}
+
+static void pty_drain_input(void)
+{
+    /* Bytes the host sends (none expected) are read and ignored so the pty never fills. */
+    uint8_t buf[256];
+    while (pty_master >= 0 && read(pty_master, buf, sizeof buf) > 0) {
+    }
+}
+
+/* ---- profiling marks (GPIOR0 writes of the TT_PROFILE build) -------------------------------- */
+typedef struct {
+    uint64_t count, sum, min, max;
+} stat_t;
+static stat_t stage_stats[16];   /* stage k = cycles from mark k-1 to mark k */
+static stat_t period_stats;      /* mark 1 to mark 1: the sample clock */
+static uint64_t last_mark_cycle, last_sample_cycle;
+static uint8_t last_mark;
+
+static void stat_add(stat_t *s, uint64_t v)
+{
+    if (!s->count || v < s->min)
+        s->min = v;
+    if (v > s->max)
+        s->max = v;
+    s->count++;
+    s->sum += v;
+}
+
+static void gpior0_hook(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *param)
+{
+    (void)param;
+    a->data[addr] = v;
+    uint64_t now = a->cycle;
+    if (v == 1) {
+        if (last_sample_cycle)
+            stat_add(&period_stats, now - last_sample_cycle);
+        last_sample_cycle = now;
+    } else if (v < 16 && last_mark == v - 1) {
+        stat_add(&stage_stats[v], now - last_mark_cycle);
+    }
+    last_mark = v;
+    last_mark_cycle = now;
+}
+
+static void print_stat(const char *name, const stat_t *s)
+{
+    if (!s->count)
+        return;
+    fprintf(logf, "profile %s count %llu mean_cycles %.1f min %llu max %llu mean_us %.2f\n", name,
+            (unsigned long long)s->count, (double)s->sum / s->count, (unsigned long long)s->min,
+            (unsigned long long)s->max, (double)s->sum / s->count * 1e6 / F_CPU_HZ);
+}
+
+/* ---- main ---------------------------------------------------------------------------------- */
+static volatile sig_atomic_t stop_requested;
+static void on_signal(int sig) { (void)sig; stop_requested = 1; }
+
+static double parse_time(const char *s)
+{
+    if (strcmp(s, "inf") == 0)
+        return 1e300;
+    return atof(s);
+}
+
+static int parse_fault(const char *spec)
+{
+    char kind[16];
+    unsigned addr = 0;
+    char t0[32], t1[32];
+    if (n_faults == MAX_FAULTS)
+        return -1;
+    fault_t *f = &faults[n_faults];
+    if (sscanf(spec, "%15[a-z]:", kind) != 1)
+        return -1;
+    if (strcmp(kind, "stuck") == 0) {
+        if (sscanf(spec, "stuck:%31[^:]:%31s", t0, t1) != 2)
+            return -1;
+        f->kind = FAULT_STUCK;
+    } else if (strcmp(kind, "nack") == 0 || strcmp(kind, "oflow") == 0) {
+        if (sscanf(spec + strlen(kind), ":%x:%31[^:]:%31s", &addr, t0, t1) != 3)
+            return -1;
+        f->kind = kind[0] == 'n' ? FAULT_NACK : FAULT_OFLOW;
+    } else {
+        return -1;
+    }
+    f->addr = (uint8_t)addr;
+    f->t0 = parse_time(t0);
+    f->t1 = parse_time(t1);
+    n_faults++;
+    return 0;
+}
+
+static void usage(void)
+{
+    fprintf(stderr,
+            "usage: tuktuk_sim [--feed FILE|-] [--seconds S] [--realtime] [--no-pty]\n"
+            "                  [--uart-out FILE] [--log FILE] [--frame-times FILE]\n"
+            "                  [--fault nack:ADDR:T0:T1 | stuck:T0:T1 | oflow:ADDR:T0:T1]...\n"
+            "                  [--whoami ADDR:VALUE] FIRMWARE.elf\n");
+    exit(2);
+}
+
+int main(int argc, char **argv)
+{
+    const char *elf = NULL, *feed_path = NULL, *log_path = NULL;
+    double seconds = 0;
+    int realtime = 0, use_pty = 1;
+    uint8_t whoami[2] = {0x68, 0x68};
+    logf = stderr;
+
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *val = (i + 1 < argc) ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--feed") && val) { feed_path = val; i++; }
+        else if (!strcmp(a, "--seconds") && val) { seconds = atof(val); i++; }
+        else if (!strcmp(a, "--realtime")) realtime = 1;
+        else if (!strcmp(a, "--no-pty")) use_pty = 0;
+        else if (!strcmp(a, "--uart-out") && val) {
+            uart_out = fopen(val, "wb");
+            if (!uart_out) { perror(val); return 1; }
+            i++;
+        } else if (!strcmp(a, "--frame-times") && val) {
+            frame_times = fopen(val, "w");
+            if (!frame_times) { perror(val); return 1; }
+            i++;
+        } else if (!strcmp(a, "--log") && val) { log_path = val; i++; }
+        else if (!strcmp(a, "--fault") && val) {
+            if (parse_fault(val) != 0) {
+                fprintf(stderr, "tuktuk_sim: bad --fault %s\n", val);
+                usage();
+            }
+            i++;
+        } else if (!strcmp(a, "--whoami") && val) {
+            unsigned ad, wv;
+            if (sscanf(val, "%x:%x", &ad, &wv) != 2 || (ad != 0x68 && ad != 0x69)) usage();
+            whoami[ad - 0x68] = (uint8_t)wv;
+            i++;
+        } else if (a[0] == '-') {
+            usage();
+        } else {
+            elf = a;
+        }
+    }
+    if (!elf)
+        usage();
+    if (log_path) {
+        logf = fopen(log_path, "w");
+        if (!logf) { perror(log_path); return 1; }
+    }
+    setvbuf(logf, NULL, _IOFBF, 1 << 16);
+
+    if (feed_path) {
+        feed.f = strcmp(feed_path, "-") == 0 ? stdin : fopen(feed_path, "r");
+        if (!feed.f) { perror(feed_path); return 1; }
+    } else {
+        feed.eof = 1; /* no feed: at rest, z up, +1 g at +-4 g */
+        int16_t rest[6] = {0, 0, 8192, 0, 0, 8192};
+        memcpy(feed.last, rest, sizeof rest);
+    }
+
+    elf_firmware_t fw;
+    memset(&fw, 0, sizeof fw);
+    if (elf_read_firmware(elf, &fw) != 0) {
+        fprintf(stderr, "tuktuk_sim: cannot read %s\n", elf);
+        return 1;
+    }
+    strcpy(fw.mmcu, "atmega328p");
+    fw.frequency = F_CPU_HZ;
+    avr = avr_make_mcu_by_name(fw.mmcu);
+    if (!avr) {
+        fprintf(stderr, "tuktuk_sim: no atmega328p core in libsimavr\n");
+        return 1;
+    }
+    avr_init(avr);
+    avr_load_firmware(avr, &fw);
+    avr->frequency = F_CPU_HZ;
+    avr->log = 0;
+
+    mpu_attach(&mpus[0], 0x68, 0, whoami[0]);
+    mpu_attach(&mpus[1], 0x69, 3, whoami[1]);
+
+    /* Wrap the TWI's TWCR write handler (stuck-bus fault). */
+    twcr_write_orig = avr->io[AVR_DATA_TO_IO(TWCR_ADDR)].w.c;
+    twcr_param_orig = avr->io[AVR_DATA_TO_IO(TWCR_ADDR)].w.param;
+    if (!twcr_write_orig) {
+        fprintf(stderr, "tuktuk_sim: TWI not found at TWCR\n");
+        return 1;
+    }
+    avr->io[AVR_DATA_TO_IO(TWCR_ADDR)].w.c = twcr_write_hook;
+    avr_register_io_write(avr, GPIOR0_ADDR, gpior0_hook, NULL);
+
+    /* UART0: binary bytes to us, not the simavr console. */
+    uint32_t flags = 0;
+    avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+    flags &= ~AVR_UART_FLAG_STDIO;
+    avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                            uart_byte_hook, NULL);
+
+    if (use_pty) {
+        char name[128];
+        struct termios tio;
+        if (openpty(&pty_master, &pty_slave, name, NULL, NULL) < 0) {
+            perror("tuktuk_sim: openpty");
+            return 1;
+        }
+        /* Raw on both ends: binary frames, no echo, no CR/LF translation. The harness keeps the
+         * slave open so the pty survives the host closing and reopening it. */
+        tcgetattr(pty_slave, &tio);
+        cfmakeraw(&tio);
+        cfsetispeed(&tio, B115200);
+        cfsetospeed(&tio, B115200);
+        tcsetattr(pty_slave, TCSANOW, &tio);
+        fcntl(pty_master, F_SETFL, fcntl(pty_master, F_GETFL) | O_NONBLOCK);
+        printf("pty %s\n", name);
+        fflush(stdout);
+    }
+    printf("firmware %s\n", elf);
+    fflush(stdout);
+
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGPIPE, SIG_IGN);
+
+    uint64_t limit = seconds > 0 ? (uint64_t)(seconds * F_CPU_HZ) : UINT64_MAX;
+    uint64_t next_service = 0;
+    const uint64_t service_every = F_CPU_HZ / 1000; /* 1 ms of simulated time */
+    struct timespec wall0;
+    clock_gettime(CLOCK_MONOTONIC, &wall0);
+    int state = cpu_Running;
+    while (!stop_requested) {
+        state = avr_run(avr);
+        if (state == cpu_Done || state == cpu_Crashed)
+            break;
+        if (avr->cycle >= next_service) {
+            next_service = avr->cycle + service_every;
+            if (avr->cycle >= limit)
+                break;
+            pty_flush();
+            pty_drain_input();
+            if (realtime) {
+                struct timespec now;
+                clock_gettime(CLOCK_MONOTONIC, &now);
+                double wall = (now.tv_sec - wall0.tv_sec) + (now.tv_nsec - wall0.tv_nsec) * 1e-9;
+                double ahead = sim_seconds() - wall;
+                if (ahead > 0.002) {
+                    struct timespec d = {0, (long)(ahead * 1e9)};
+                    nanosleep(&d, NULL);
+                }
+            }
+        }
+    }
+    pty_flush();
+    struct timespec wall1;
+    clock_gettime(CLOCK_MONOTONIC, &wall1);
+    double wall = (wall1.tv_sec - wall0.tv_sec) + (wall1.tv_nsec - wall0.tv_nsec) * 1e-9;
+
+    print_stat("seat_i2c", &stage_stats[2]);
+    print_stat("diff_i2c", &stage_stats[3]);
+    print_stat("frame_build", &stage_stats[4]);
+    print_stat("uart_enqueue", &stage_stats[5]);
+    print_stat("crc20", &stage_stats[11]);
+    print_stat("cobs22", &stage_stats[12]);
+    print_stat("build_sample", &stage_stats[13]);
+    print_stat("sample_period", &period_stats);
+    fprintf(logf,
+            "summary cycles %llu sim_seconds %.6f wall_seconds %.3f state %d uart_bytes %llu "
+            "frames %llu pty_dropped %llu latches_seat %llu latches_diff %llu writes_seat %llu "
+            "writes_diff %llu nacks_seat %llu nacks_diff %llu stuck_twcr_writes %llu\n",
+            (unsigned long long)avr->cycle, sim_seconds(), wall, state,
+            (unsigned long long)uart_bytes, (unsigned long long)frames_seen,
+            (unsigned long long)pty_dropped, (unsigned long long)mpus[0].latches,
+            (unsigned long long)mpus[1].latches, (unsigned long long)mpus[0].writes,
+            (unsigned long long)mpus[1].writes, (unsigned long long)mpus[0].nacks,
+            (unsigned long long)mpus[1].nacks, (unsigned long long)stuck_dropped);
+    fflush(logf);
+    if (uart_out)
+        fclose(uart_out);
+    if (frame_times)
+        fclose(frame_times);
+    return (state == cpu_Crashed) ? 1 : 0;
+}
