@@ -1,0 +1,128 @@
+"""Fixtures of the app tests: a deterministic replay of recorded bytes and app factories.
+
+The replay feeds wire bytes (encoded exactly as the firmware frames them) through the real
+:class:`~tuktuk_tui.decoder.FrameDecoder` into the real ring buffer and, when recording, into a
+real :class:`~tuktuk_tui.session.Session` on disk; only the port is replaced, and only in the
+tests that need a fixed picture (snapshots) or full control of time (lap timer). The pty tests
+use the real acquisition thread and ``tuktuk simulate``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tuktuk_tui.decoder import FrameDecoder
+from tuktuk_tui.protocol import encode_config_frame, encode_sample_frames
+
+FS = 250
+
+
+def road_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1) -> bytes:
+    """Wire bytes of a seeded, tuk-tuk-like signal: body ≈1.1 Hz on the seat, wheel ≈10 Hz
+    on the differential, at 250 Hz and ±2 g (16384 LSB/g)."""
+    rng = np.random.default_rng(seed)
+    i0 = int(round(start_s * FS))
+    n = int(round(seconds * FS))
+    idx = np.arange(i0, i0 + n)
+    t = idx / FS
+    g = 16384
+    counts = np.zeros((n, 6))
+    counts[:, 2] = g * (1 + 0.06 * np.sin(2 * np.pi * 1.1 * t) + 0.02 * np.sin(2 * np.pi * 5 * t))
+    counts[:, 5] = g * (1 + 0.15 * np.sin(2 * np.pi * 10 * t))
+    counts[:, [0, 1, 3, 4]] = rng.normal(0, 200, (n, 4))
+    counts[:, [2, 5]] += rng.normal(0, 60, (n, 2))
+    head = encode_config_frame(i0, i0 * 4000) if i0 == 0 else b""
+    return head + encode_sample_frames(idx, idx * 4000, counts.astype(np.int16), 3)
+
+
+class ReplayAcquisition:
+    """Stands where :class:`tuktuk_tui.acquisition.Acquisition` stands, without a thread:
+    :meth:`advance` decodes the next seconds of recorded bytes into the ring and the session."""
+
+    def __init__(self, ring, *, seed: int = 1, initial_s: float = 20.0) -> None:
+        self.ring = ring
+        self.seed = seed
+        self.decoder = FrameDecoder()
+        self.session = None
+        self.position_s = 0.0
+        self.initial_s = initial_s
+        self.started = self.stopped = False
+
+    def start(self) -> None:
+        self.started = True
+        self.advance(self.initial_s)
+
+    def stop(self) -> None:
+        self.stopped = True
+
+    def advance(self, seconds: float) -> None:
+        data = road_bytes(seconds, start_s=self.position_s, seed=self.seed)
+        self.position_s += seconds
+        block = self.decoder.feed(data)
+        if self.session is not None:
+            self.session.write_raw(data)
+            self.session.write_samples(block)
+        self.ring.append(block)
+
+    def stats(self) -> dict:
+        s = self.decoder.stats.as_dict()
+        return {"state": "streaming", "frames": s.get("frames", 0), "frames_per_s": 250.0,
+                "lost_frames": s.get("lost_frames", 0), "crc_errors": s.get("crc_errors", 0),
+                "reconnects": 0, "silence_s": 0.0, "rate_hz": 250}
+
+    def start_recording(self, session) -> None:
+        self.session = session
+
+    def stop_recording(self) -> None:
+        self.session = None
+
+
+@pytest.fixture
+def recordings(tmp_path) -> Path:
+    """An empty recordings folder."""
+    path = tmp_path / "recordings"
+    path.mkdir()
+    return path
+
+
+@pytest.fixture
+def options(recordings):
+    """App options with a fixed free-disk figure (no machine-dependent text)."""
+    from tuktuk_tui.app import AppOptions
+
+    return AppOptions(recordings_dir=recordings, disk_free=lambda _p: 12_345_678_901)
+
+
+@pytest.fixture
+def replay_feed(options):
+    """A factory of LiveFeeds over a replay (``feed.acquisition.advance(s)`` moves time)."""
+    from tuktuk_tui.ringbuffer import RingBuffer
+    from tuktuk_tui.screens.live_feed import LiveFeed
+
+    def make(**kwargs) -> LiveFeed:
+        ring = RingBuffer(30.0, 1000.0)
+        return LiveFeed("replay://seed-1", ring=ring,
+                        acquisition=ReplayAcquisition(ring, **kwargs),
+                        recordings_dir=options.recordings_dir, disk_free=options.disk_free)
+
+    return make
+
+
+async def wait_for(pilot, condition, timeout: float = 10.0, what: str = "condition") -> None:
+    """Poll ``condition()`` between pilot pauses until it holds or the deadline passes."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
+        await pilot.pause(0.05)
+
+
+@pytest.fixture
+def wait():
+    """The :func:`wait_for` helper as a fixture (importlib mode: no sibling imports)."""
+    return wait_for

@@ -1,0 +1,1 @@
+"""Modal dialogs with typed results (``ModalScreen[bool]``, ``ModalScreen[str | None]``)."""

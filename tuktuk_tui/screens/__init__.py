@@ -1,0 +1,1 @@
+"""Screens of the field-test app: connect, live, test plan, route, recordings, reports, help."""

@@ -1,0 +1,63 @@
+"""The help screen: every key of the screen underneath, plus the app's own, in one table."""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import VerticalScroll
+from textual.screen import ModalScreen, Screen
+from textual.widgets import DataTable, Label
+
+__all__ = ["HelpScreen", "key_rows"]
+
+_INTRO = (
+    "tuktuk records tuk-tuk ride-comfort laps. Every action is one key; the footer lists the "
+    "keys of this screen and ctrl+p searches them. Marks and laps are saved at once; u undoes "
+    "the last segment mark."
+)
+
+
+def key_rows(screen: Screen) -> list[tuple[str, str]]:
+    """``(key, description)`` for every described binding active on ``screen``."""
+    rows: list[tuple[str, str]] = []
+    seen: set[str] = set()
+    for _key, active in screen.active_bindings.items():
+        binding = active.binding
+        if not binding.description or (binding.action, binding.description) in seen:
+            continue
+        seen.add((binding.action, binding.description))
+        rows.append((screen.app.get_key_display(binding), binding.description))
+    return rows
+
+
+class HelpScreen(ModalScreen[None]):
+    """Keys of the screen it was opened from; ``escape`` (or ``?``) closes it."""
+
+    BINDINGS = [
+        Binding("escape,question_mark,q,f1", "close", "Close"),
+    ]
+    """Any of the usual keys closes the help."""
+
+    def __init__(self, under: Screen, *, name: str | None = None, id: str | None = None,
+                 classes: str | None = None) -> None:
+        super().__init__(name=name, id=id, classes=classes)
+        self.under = under
+
+    def compose(self) -> ComposeResult:
+        """Intro, then the key table."""
+        with VerticalScroll(id="dialog", classes="dialog help"):
+            yield Label(f"[b]Keys: {self.under.title or type(self.under).__name__}[/]",
+                        id="help-title")
+            yield Label(_INTRO, id="help-intro")
+            yield DataTable(id="help-keys", show_cursor=False, zebra_stripes=True)
+
+    def on_mount(self) -> None:
+        """Fill the table from the screen underneath."""
+        table = self.query_one(DataTable)
+        table.add_columns("key", "action")
+        for key, description in key_rows(self.under):
+            table.add_row(key, description)
+
+    def action_close(self) -> None:
+        """Back to the screen underneath."""
+        self.dismiss(None)

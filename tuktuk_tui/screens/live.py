@@ -1,0 +1,297 @@
+"""The live screen: traces, spectrum, comfort gauge, link health, recording, lap and segments.
+
+Data rate is not frame rate (STYLE.md): the acquisition thread fills a ring buffer and posts
+only rare events; this screen pulls a snapshot on its own timer (``refresh_hz``, 5 Hz by
+default), downsampled to the plot width, and the widgets redraw themselves. Laps and segment
+marks go straight to the session (saved at once, acquisition contract).
+"""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import Header, Label
+
+from tuktuk_tui.errors import InputError
+from tuktuk_tui.screens.live_feed import LiveFeed
+from tuktuk_tui.widgets.comfort_gauge import ComfortGauge
+from tuktuk_tui.widgets.key_footer import KeyFooter
+from tuktuk_tui.widgets.lap_panel import LapPanel, LapReading
+from tuktuk_tui.widgets.link_health import LinkHealth
+from tuktuk_tui.widgets.recording_status import RecordingStatus
+from tuktuk_tui.widgets.segment_strip import SegmentStrip
+from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
+from tuktuk_tui.widgets.trace_plot import AXIS_NAMES, TracePlot
+
+__all__ = ["LiveScreen"]
+
+_AXIS_ORDER = (2, 0, 1)  # z first (vertical is what comfort is judged on), then x, y
+
+
+class LiveScreen(Screen[None]):
+    """Streaming from one port (an HC-05, a pty of the virtual tuk-tuk, a URL)."""
+
+    TITLE = "Live"
+    BINDINGS = [
+        Binding("l", "start_lap", "Lap start"),
+        Binding("e", "end_lap", "Lap end"),
+        Binding("space", "next_segment", "Next seg", priority=True),
+        Binding("u", "undo_mark", "Undo mark"),
+        Binding("a", "cycle_axis", "Axis"),
+        Binding("f", "freeze", "Freeze"),
+        Binding("r", "toggle_recording", "Record"),
+        Binding("p", "plan", "Plan"),
+        Binding("g", "route", "Route"),
+        Binding("o", "recordings", "Recordings"),
+        Binding("d", "disconnect", "Disconnect"),
+        *[Binding(str(n % 10), f"jump_segment({n})", f"Segment {n}", show=False)
+          for n in range(1, 11)],
+    ]
+    """One key per action; digits 1–9, 0 (= 10) jump to a segment."""
+
+    def __init__(self, port: str, *, baud: int = 115200, virtual: bool = False,
+                 feed: LiveFeed | None = None, name: str | None = None,
+                 id: str | None = None, classes: str | None = None) -> None:
+        super().__init__(name=name, id=id, classes=classes)
+        self.port = port
+        self.baud = baud
+        self.virtual = virtual
+        self.feed = feed
+        self.frozen = False
+        self.axis = 2
+        self.message = ""
+
+    def compose(self) -> ComposeResult:
+        """Two rows of plots with side panels, the segment strip, the footer."""
+        yield Header(icon="")
+        with Horizontal(id="live-top"):
+            yield TracePlot(id="traces")
+            with Vertical(id="live-side-top", classes="side"):
+                yield ComfortGauge(id="gauge", classes="panel")
+                yield LapPanel(id="lap", classes="panel")
+        with Horizontal(id="live-bottom"):
+            yield SpectrumPlot(id="spectrum")
+            with Vertical(id="live-side-bottom", classes="side"):
+                yield LinkHealth(id="health", classes="panel")
+                yield RecordingStatus(id="recording", classes="panel")
+        yield SegmentStrip(id="segments")
+        yield Label("", id="live-message")
+        yield KeyFooter(compact=True)
+
+    # -- lifecycle: start the producer in on_mount, stop it in on_unmount (toolong) -------------
+    def on_mount(self) -> None:
+        """Open the port and start the redraw timer."""
+        opts = self.app.options
+        self.sub_title = f"{self.port} @ {self.baud}" + (" (virtual tuk-tuk)" if self.virtual else "")
+        if self.feed is None:
+            self.feed = LiveFeed(self.port, baud=self.baud, target=self,
+                                 recordings_dir=opts.recordings_dir, vehicle=opts.vehicle,
+                                 window_s=opts.window_s, disk_free=opts.disk_free)
+        try:
+            self.feed.start()
+        except InputError as exc:
+            self.say(str(exc))
+        self.redraw()
+        self.set_interval(1.0 / max(1.0, min(10.0, opts.refresh_hz)), self.redraw)
+
+    def on_unmount(self) -> None:
+        """Close the port and the session."""
+        if self.feed is not None:
+            self.feed.stop()
+
+    # -- redraw (timer) ---------------------------------------------------------------------
+    def redraw(self) -> None:
+        """Pull a snapshot and update every widget (never called per sample)."""
+        feed = self.feed
+        if feed is None:
+            return
+        view = feed.view(self.axis, spectrum=not self.frozen)
+        if not self.frozen:
+            self.query_one(TracePlot).show(view.t, view.seat, view.diff)
+            if view.spectrum is not None:
+                s = view.spectrum
+                self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
+                                                  s.sprung_hz, s.unsprung_hz)
+        self.query_one(ComfortGauge).show(view.comfort)
+        self.query_one(LinkHealth).show(view.link)
+        self.query_one(RecordingStatus).show(view.recording)
+        self.query_one(LapPanel).show(self.lap_reading())
+        self.query_one(SegmentStrip).show(self.app.route, self.current_segment())
+
+    def lap_reading(self) -> LapReading:
+        """The lap panel's figures from the session and the plan."""
+        feed = self.feed
+        plan = self.app.plan
+        laps = feed.laps() if feed else []
+        done = sum(1 for s in plan.states(laps) if s.done)
+        pending = plan.next_pending(laps)
+        open_lap = feed.open_lap() if feed else None
+        route = self.app.route
+        if open_lap is None:
+            return LapReading("", None, None, None, route.segments[0],
+                              pending.label if pending else "plan complete", done, len(plan.laps))
+        from tuktuk_tui.testplan import PlannedLap, lap_timing
+
+        planned = PlannedLap(float(open_lap["speed_kmh"]), int(open_lap["run"]),
+                             float(open_lap.get("distance_m") or 700.0))
+        elapsed = max(0.0, feed.latest_t() - float(open_lap["t_start"]))
+        segment = self.current_segment()
+        number = route.index(segment) + 1 if segment else None
+        return LapReading(planned.label, lap_timing(elapsed, planned.expected_s, finished=False),
+                          segment, number, route.next_after(segment),
+                          pending.label if pending else "plan complete", done, len(plan.laps))
+
+    def current_segment(self) -> str | None:
+        """Name of the last segment marked in the open lap."""
+        lap = self.feed.open_lap() if self.feed else None
+        if not lap or not lap.get("segments"):
+            return None
+        return lap["segments"][-1]["name"]
+
+    def say(self, text: str) -> None:
+        """One message line above the footer (errors, confirmations)."""
+        self.message = text
+        self.query_one("#live-message", Label).update(text)
+
+    # -- feed events (posted by the producer thread) -------------------------------------------
+    def on_live_feed_link_changed(self, message: LiveFeed.LinkChanged) -> None:
+        """Link opened / lost / reconnected: say it; the lap goes on."""
+        if message.state == "reconnecting":
+            self.say(f"link lost: reconnecting… the lap goes on, the gap is marked ({message.detail})")
+        elif message.state == "streaming":
+            self.say(f"link up {message.detail}")
+        else:
+            self.say(f"link {message.state} {message.detail}")
+        self.redraw()
+
+    def on_live_feed_recording_stopped(self, message: LiveFeed.RecordingStopped) -> None:
+        """Disk full or a write error: recording stopped, the live view goes on."""
+        self.say(f"RECORDING STOPPED: {message.reason}. Live view continues; free space and press r.")
+        self.app.notify(message.reason, title="recording stopped", severity="error", timeout=10)
+
+    # -- actions ----------------------------------------------------------------------------
+    def _guarded(self, action, *args) -> None:
+        try:
+            action(*args)
+        except InputError as exc:
+            self.say(str(exc))
+            self.app.bell()
+        self.redraw()
+
+    def action_start_lap(self) -> None:
+        """Start the next pending lap of the plan (recording starts if it was off)."""
+        def start() -> None:
+            laps = self.feed.laps()
+            pending = self.app.plan.next_pending(laps)
+            if self.feed.open_lap() is not None:
+                raise InputError("a lap is already running; e ends it first")
+            if pending is None:
+                raise InputError("the test plan is complete; p edits the plan to add laps")
+            self.feed.start_lap(pending.speed_kmh, pending.run, pending.distance_m)
+            self.say(f"lap {pending.label} started; expected {pending.expected_s:.0f} s; "
+                     "space marks segments")
+        self._guarded(start)
+
+    def action_end_lap(self) -> None:
+        """End the lap in progress."""
+        def end() -> None:
+            lap = self.feed.open_lap()
+            if lap is None:
+                raise InputError("no lap is running; l starts the next one")
+            reading = self.lap_reading()
+            self.feed.end_lap()
+            timing = reading.timing
+            note = ""
+            if timing is not None:
+                from tuktuk_tui.testplan import lap_timing
+
+                final = lap_timing(timing.elapsed_s, timing.expected_s, finished=True)
+                note = f"; {final.deviation:+.0%} against {final.expected_s:.0f} s" + (
+                    " — OFF BY MORE THAN 10 %, consider repeating it" if final.off else "")
+            self.say(f"lap {reading.lap} ended after {timing.elapsed_s:.1f} s{note}"
+                     if timing else "lap ended")
+        self._guarded(end)
+
+    def action_next_segment(self) -> None:
+        """The vehicle passes the start of the next segment now."""
+        self._guarded(lambda: self._mark(self.app.route.next_after(self.current_segment())))
+
+    def action_jump_segment(self, number: int) -> None:
+        """Mark segment ``number`` (digits 1–9, 0 = 10) as starting now."""
+        self._guarded(lambda: self._mark(self.app.route.by_number(number)))
+
+    def _mark(self, segment: str) -> None:
+        if self.feed.open_lap() is None:
+            raise InputError("segments are marked inside a lap; l starts the next lap")
+        self.feed.mark_segment(segment)
+        self.say(f"segment {segment} from now (u undoes)")
+
+    def action_undo_mark(self) -> None:
+        """Remove the last segment mark of the open lap."""
+        def undo() -> None:
+            if self.feed.open_lap() is None or self.current_segment() is None:
+                raise InputError("no segment mark to undo in this lap")
+            removed = self.current_segment()
+            self.feed.undo_last_mark()
+            self.say(f"mark {removed} removed")
+        self._guarded(undo)
+
+    def action_cycle_axis(self) -> None:
+        """z → x → y traces."""
+        self.axis = _AXIS_ORDER[(_AXIS_ORDER.index(self.axis) + 1) % 3]
+        self.query_one(TracePlot).axis = self.axis
+        self.say(f"traces show the {AXIS_NAMES[self.axis]} axis")
+        self.redraw()
+
+    def action_freeze(self) -> None:
+        """Freeze or unfreeze the plots (recording and comfort go on)."""
+        self.frozen = not self.frozen
+        self.set_class(self.frozen, "-frozen")
+        self.say("plots FROZEN (f resumes); recording goes on" if self.frozen else "plots live")
+
+    def action_toggle_recording(self) -> None:
+        """Start or stop recording to a session folder."""
+        def toggle() -> None:
+            if self.feed.recording:
+                if self.feed.open_lap() is not None:
+                    raise InputError("a lap is running; e ends it before recording stops")
+                self.feed.stop_recording()
+                self.say("recording stopped; the session is saved")
+            else:
+                name = self.feed.start_recording()
+                self.say(f"recording to {name}")
+        self._guarded(toggle)
+
+    def action_plan(self) -> None:
+        """The test plan (done and pending laps, editable)."""
+        from tuktuk_tui.screens.plan import PlanScreen
+
+        self.app.push_screen(PlanScreen(self.feed))
+
+    def action_route(self) -> None:
+        """The route template (segment order, editable) and this lap's marks."""
+        from tuktuk_tui.screens.route import RouteScreen
+
+        self.app.push_screen(RouteScreen(self.feed))
+
+    def action_recordings(self) -> None:
+        """Browse recordings (live keeps streaming underneath)."""
+        from tuktuk_tui.screens.recordings import RecordingsScreen
+
+        self.app.push_screen(RecordingsScreen())
+
+    def action_disconnect(self) -> None:
+        """Back to the connect screen (asks first when a lap runs)."""
+        from tuktuk_tui.dialogs.confirm import ConfirmDialog
+
+        def answer(yes: bool | None) -> None:
+            if yes:
+                self.dismiss(None)
+
+        if self.feed is not None and self.feed.open_lap() is not None:
+            self.app.push_screen(ConfirmDialog("A lap is running. End it and disconnect?"),
+                                 answer)
+        else:
+            self.dismiss(None)

@@ -1,0 +1,50 @@
+"""Link health: frames/s, lost frames, CRC errors, reconnects, silence and the link state."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rich.text import Text
+from textual.widgets import Static
+
+__all__ = ["LinkHealth", "LinkReading"]
+
+
+@dataclass(frozen=True)
+class LinkReading:
+    """Figures from the acquisition's statistics, as the panel shows them."""
+
+    state: str
+    """``connecting`` / ``streaming`` / ``reconnecting`` / ``silent`` / ``closed``."""
+    frames_per_s: float
+    lost_percent: float
+    crc_errors: int
+    reconnects: int
+    silence_s: float
+    port: str = ""
+    detail: str = ""
+
+
+class LinkHealth(Static):
+    """Four lines; the state word takes the ``-bad`` class when the link is not streaming."""
+
+    DEFAULT_CSS = """
+    LinkHealth { height: auto; min-height: 4; }
+    """
+    """Intrinsic size only; colours in tuktuk.tcss."""
+
+    def show(self, reading: LinkReading) -> None:
+        """Redraw with new figures."""
+        bad = reading.state != "streaming"
+        self.set_class(bad, "-bad")
+        colours = self.app.theme_variables
+        text = Text()
+        text.append("link ", style="bold")
+        text.append(reading.state.upper() if bad else reading.state,
+                    style=f"bold {colours.get('error' if bad else 'success', '')}")
+        if reading.detail:
+            text.append(f" {reading.detail}"[:40], style="dim")
+        text.append(f"\n{reading.frames_per_s:4.0f} fr/s  lost {reading.lost_percent:.1f} %")
+        text.append(f"\nCRC {reading.crc_errors}  reconnects {reading.reconnects}")
+        text.append(f"\nsilence {reading.silence_s:.1f} s")
+        self.update(text)
