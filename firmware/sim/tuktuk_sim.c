@@ -292,6 +292,12 @@ static void twcr_write_hook(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void
     if (stuck != stuck_logged) {
         fprintf(logf, "fault stuck %s %llu\n", stuck ? "on" : "off", (unsigned long long)a->cycle);
         stuck_logged = stuck;
+        if (!stuck) {
+            /* The bus is free again. The firmware's Wire timeout reset (twi_disable, TWEN=0)
+             * was among the writes that never reached the TWI: deliver it now, so the TWI
+             * starts from a clean state as the real one would. */
+            twcr_write_orig(a, addr, 0x00, twcr_param_orig);
+        }
     }
     if (stuck) {
         stuck_dropped++;

@@ -46,6 +46,7 @@
 #define TT_FW_PATCH 0
 
 #define TT_PERIOD_US (1000000UL / TT_RATE_HZ)
+#define TT_TX_CAPACITY (SERIAL_TX_BUFFER_SIZE - 1) /* HardwareSerial's ring keeps one free */
 #define TT_CONFIG_PERIOD_US 2000000UL /* config frame every 2 s (team contract) */
 #define TT_REINIT_PERIOD_US 1000000UL /* retry a lost sensor once a second */
 
@@ -162,9 +163,9 @@ static bool sensor_init(Sensor &s)
     uint8_t who;
     if (!mpu_read(s.addr, MPU_WHO_AM_I, &who, 1))
         return false;
+    if (who != MPU_WHOAMI_VALUE && who != s.whoami)
+        s.msg |= MSG_CLONE; /* clones read 0x98, 0x70, ...: warn (once per value), don't refuse */
     s.whoami = who;
-    if (who != MPU_WHOAMI_VALUE)
-        s.msg |= MSG_CLONE; /* clones read 0x98, 0x70, ...: warn, don't refuse */
     if (!mpu_write(s.addr, MPU_PWR_MGMT_1, 0x01))
         return false;
     if (!mpu_write(s.addr, MPU_SMPLRT_DIV, TT_SMPLRT_DIV))
@@ -192,7 +193,7 @@ static void sensor_lost(Sensor &s)
 {
     if (s.ok) {
         s.ok = false;
-        s.msg |= MSG_LOST;
+        s.msg = (uint8_t)((s.msg & ~(MSG_BACK | MSG_CONFIGURED)) | MSG_LOST);
     }
 }
 
@@ -200,7 +201,7 @@ static void sensor_try_init(Sensor &s)
 {
     if (sensor_init(s)) {
         s.ok = true;
-        s.msg |= s.was_ok ? MSG_BACK : MSG_CONFIGURED;
+        s.msg = (uint8_t)((s.msg & ~MSG_LOST) | (s.was_ok ? MSG_BACK : MSG_CONFIGURED));
         s.was_ok = true;
         config_pending = true; /* WHO_AM_I may have changed: announce it */
     } else if (!s.was_ok && !(s.msg & MSG_LOST)) {
@@ -256,12 +257,17 @@ static char *put_hex8(char *p, uint8_t v)
     return p;
 }
 
-/* Build the text of one pending message into wire_buf; returns its wire length or 0. The
- * longest text is < 58 bytes, so its frame (text + 5) fits the 63 free bytes of the TX ring. */
-static size_t build_message(uint8_t *sensor_index, uint8_t *bit)
+static uint8_t msg_buf[TT_WIRE_MAX]; /* the next text frame, built once, sent when room */
+static uint8_t msg_len;
+static uint8_t msg_sensor, msg_bit;
+
+/* Build the next pending message into msg_buf (msg_len = 0 when nothing is pending). Texts stay
+ * under 50 bytes so that a frame (text + 5) fits the TX ring beside a sample frame. */
+static void build_message(void)
 {
     char text[TT_TEXT_MAX];
     char *p = text;
+    msg_len = 0;
     for (uint8_t i = 0; i < 2; i++) {
         Sensor &s = sensors[i];
         if (!s.msg)
@@ -270,32 +276,47 @@ static size_t build_message(uint8_t *sensor_index, uint8_t *bit)
         *p++ = ' ';
         p = put_hex8(p, s.addr);
         if (s.msg & MSG_CLONE) {
-            *bit = MSG_CLONE;
+            msg_bit = MSG_CLONE;
             p = put_P(p, PSTR(" WHO_AM_I "));
             p = put_hex8(p, s.whoami);
-            p = put_P(p, PSTR(" (expected 0x68): clone? continuing"));
+            p = put_P(p, PSTR(": clone? continuing"));
         } else if (s.msg & MSG_LOST) {
-            *bit = MSG_LOST;
-            p = put_P(p, PSTR(" not answering: flagged, retrying 1/s"));
+            msg_bit = MSG_LOST;
+            p = put_P(p, PSTR(" not answering: retry 1/s"));
         } else if (s.msg & MSG_BACK) {
-            *bit = MSG_BACK;
-            p = put_P(p, PSTR(" answering again: reconfigured"));
+            msg_bit = MSG_BACK;
+            p = put_P(p, PSTR(" back: reconfigured"));
         } else {
-            *bit = MSG_CONFIGURED;
+            msg_bit = MSG_CONFIGURED;
             p = put_P(p, PSTR(" configured"));
         }
-        *sensor_index = i;
-        return tt_build_text(wire_buf, text, (size_t)(p - text));
+        msg_sensor = i;
+        msg_len = (uint8_t)tt_build_text(msg_buf, text, (size_t)(p - text));
+        return;
     }
     if (timeout_msg_pending) {
-        *sensor_index = 0xFF;
+        msg_sensor = 0xFF;
         p = put_P(p, PSTR("i2c timeout (bus stuck?): Wire reset"));
-        return tt_build_text(wire_buf, text, (size_t)(p - text));
+        msg_len = (uint8_t)tt_build_text(msg_buf, text, (size_t)(p - text));
     }
-    return 0;
 }
 
-/* Send what is pending between samples, one frame at a time, only if the TX ring has room. */
+/* May a frame of len bytes go now? Only if the TX ring holds it now AND, after what the line
+ * drains before the next sample (86.8 us per byte at 115200 8N1), still has room for that
+ * sample's frame: extra frames must never cost a sample frame. */
+static bool room_for(uint8_t len, uint32_t now)
+{
+    int room = Serial.availableForWrite();
+    if (room < len)
+        return false;
+    int32_t until_sample = (int32_t)(next_sample_us - now);
+    int32_t drained = until_sample > 0 ? until_sample / (int32_t)(10000000L / TT_BAUD + 1) : 0;
+    int32_t queued_then = (int32_t)(TT_TX_CAPACITY - room) + len - drained;
+    return queued_then + TT_WIRE_LEN <= TT_TX_CAPACITY;
+}
+
+/* Between samples: a config frame when due, else the next text frame, each only when room_for()
+ * says so (checked before building, never waiting). */
 static void send_pending(uint32_t now)
 {
     if (!config_pending && (int32_t)(now - next_config_us) >= 0) {
@@ -303,26 +324,28 @@ static void send_pending(uint32_t now)
         next_config_us += TT_CONFIG_PERIOD_US;
     }
     if (config_pending) {
-        size_t len = build_config();
-        if (!send_now(wire_buf, len))
+        if (!room_for(TT_WIRE_LEN, now))
             return;
+        Serial.write(wire_buf, build_config());
         config_pending = false;
-    }
-    uint8_t index, bit = 0;
-    size_t len = build_message(&index, &bit);
-    if (len == 0)
-        return;
-    if (index == 0xFF && (uint32_t)(now - last_timeout_msg_us) < TT_CONFIG_PERIOD_US) {
-        timeout_msg_pending = false; /* at most one timeout message per 2 s */
         return;
     }
-    if (!send_now(wire_buf, len))
+    if (msg_len == 0) {
+        if (timeout_msg_pending && (uint32_t)(now - last_timeout_msg_us) < TT_CONFIG_PERIOD_US)
+            timeout_msg_pending = false; /* at most one timeout message per 2 s */
+        build_message();
+        if (msg_len == 0)
+            return;
+    }
+    if (!room_for(msg_len, now))
         return;
-    if (index == 0xFF) {
+    Serial.write(msg_buf, msg_len);
+    msg_len = 0;
+    if (msg_sensor == 0xFF) {
         timeout_msg_pending = false;
         last_timeout_msg_us = now;
     } else {
-        sensors[index].msg &= (uint8_t)~bit;
+        sensors[msg_sensor].msg &= (uint8_t)~msg_bit;
     }
 }
 
@@ -398,6 +421,9 @@ void setup()
 #ifdef TT_PROFILE
     profile_stages();
 #endif
+    /* A delimiter first: whatever partial frame the host holds from before a reset ends here,
+     * so the first frame after boot is read in sync. */
+    Serial.write((uint8_t)0);
     delay(50); /* MPU-6050 start-up time after power-on (PS 6.3: 30 ms typ.) */
     {
         char text[48];
@@ -426,8 +452,10 @@ void setup()
 void loop()
 {
     uint32_t now = micros();
-    if ((int32_t)(now - next_sample_us) < 0)
+    if ((int32_t)(now - next_sample_us) < 0) {
+        send_pending(now); /* idle time: config and text frames */
         return;
+    }
     /* Deadline scheduling: the clock does not drift with the loop's own run time. After a
      * stall longer than one period (should not happen), restart the clock instead of bursting. */
     next_sample_us += TT_PERIOD_US;
@@ -435,13 +463,12 @@ void loop()
         next_sample_us = now + TT_PERIOD_US;
     take_sample();
 
-    /* The rest of the period: retry lost sensors (at most one per second, each stopping at
-     * its first failure), then config and text frames. */
+    /* Retry lost sensors at most once a second, right after a sample so the retry has most of
+     * the period; each retry stops at its first failure (one Wire timeout at worst). */
     if ((int32_t)(now - next_reinit_us) >= 0) {
         next_reinit_us = now + TT_REINIT_PERIOD_US;
         for (uint8_t i = 0; i < 2; i++)
             if (!sensors[i].ok)
                 sensor_try_init(sensors[i]);
     }
-    send_pending(micros());
 }

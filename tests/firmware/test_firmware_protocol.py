@@ -1,0 +1,158 @@
+"""The firmware's C protocol code (host build) against the Python side, byte for byte.
+
+``firmware/build/tuktuk_vectors`` is ``firmware/protocol/tuktuk_protocol.c`` compiled with gcc,
+the same source the sketch links. Its frames must equal ``firmware/protocol/vectors.json``
+(expected bytes from ``tuktuk_tui.protocol``), the Python encoders must still produce those
+bytes, and ``tuktuk_tui.decoder`` must decode the C frames back to their inputs.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import subprocess
+
+import numpy as np
+import pytest
+
+from tuktuk_tui import protocol as P
+from tuktuk_tui.decoder import FrameDecoder
+
+
+def _run(tool, lines: list[str]) -> list[str]:
+    proc = subprocess.run(
+        [str(tool)], input="\n".join(lines) + "\n", capture_output=True, text=True, timeout=60
+    )
+    assert proc.returncode == 0, proc.stdout[-500:] + proc.stderr
+    out = proc.stdout.splitlines()
+    assert len(out) == len(lines)
+    return out
+
+
+@pytest.fixture(scope="module")
+def vectors(firmware_dir) -> dict:
+    return json.loads((firmware_dir / "protocol" / "vectors.json").read_text())
+
+
+def _sample_line(v) -> str:
+    return "sample {} {} {} {} {} {} {} {} {}".format(
+        v["seq"], v["t_us"], *v["seat"], *v["diff"], v["flags"]
+    )
+
+
+def _config_line(v) -> str:
+    return "config {} {} {} {} {} {} {} {} {} {} {} {}".format(
+        v["seq"], v["t_us"], v["rate_hz"], v["range_g"], v["dlpf_cfg"], v["smplrt_div"],
+        *v["fw"], v["whoami_seat"], v["whoami_diff"], v["tx_dropped_total"],
+    )
+
+
+def test_crc_check_value_of_the_spec(firmware_build):
+    """CRC-16/MCRF4XX check("123456789") = 0x6F91 (acquisition.md), from the C code."""
+    assert _run(firmware_build.vectors_tool, ["crc " + b"123456789".hex()]) == ["6f91"]
+
+
+def test_c_crc_and_cobs_match_the_vectors(firmware_build, vectors):
+    crc = _run(firmware_build.vectors_tool, [f"crc {v['data']}" for v in vectors["crc"]])
+    assert crc == [v["crc"] for v in vectors["crc"]]
+    cobs = _run(firmware_build.vectors_tool, [f"cobs {v['data']}" for v in vectors["cobs"]])
+    assert cobs == [v["encoded"] for v in vectors["cobs"]]
+
+
+def test_c_frames_match_the_vectors_byte_for_byte(firmware_build, vectors):
+    tool = firmware_build.vectors_tool
+    assert _run(tool, [_sample_line(v) for v in vectors["sample"]]) == [
+        v["wire"] for v in vectors["sample"]
+    ]
+    assert _run(tool, [_config_line(v) for v in vectors["config"]]) == [
+        v["wire"] for v in vectors["config"]
+    ]
+    assert _run(tool, ["text " + v["text"].encode().hex() for v in vectors["text"]]) == [
+        v["wire"] for v in vectors["text"]
+    ]
+
+
+def test_python_encoders_still_match_the_vectors(vectors):
+    """If the Python side changes its bytes, this fails before the firmware and app disagree."""
+    for v in vectors["sample"]:
+        wire = P.encode_sample_frame(v["seq"], v["t_us"], v["seat"], v["diff"], v["flags"])
+        assert wire.hex() == v["wire"]
+    for v in vectors["config"]:
+        wire = P.encode_config_frame(
+            v["seq"], v["t_us"], v["rate_hz"], v["range_g"], v["dlpf_cfg"], v["smplrt_div"],
+            tuple(v["fw"]), v["whoami_seat"], v["whoami_diff"], v["tx_dropped_total"],
+        )
+        assert wire.hex() == v["wire"]
+    for v in vectors["text"]:
+        assert P.encode_text_frame(v["text"]).hex() == v["wire"]
+    for v in vectors["crc"]:
+        assert f"{P.crc16_mcrf4xx(bytes.fromhex(v['data'])):04x}" == v["crc"]
+    for v in vectors["cobs"]:
+        assert P.cobs_encode(bytes.fromhex(v["data"])).hex() == v["encoded"]
+
+
+def test_random_frames_c_equals_python_and_the_decoder_reads_them_back(firmware_build):
+    """3000 seeded random samples in one stream (consecutive seq, wrapping micros): the C bytes
+    equal the Python encoders', and the decoder returns every input exactly."""
+    rng = random.Random(7)
+    n = 3000
+    seq0, t0 = 65000, 2**32 - 3_000_000  # both counters wrap inside the stream
+    counts = np.array(
+        [[rng.choice([0, 256, -256, -32768, 32767, rng.randrange(-32768, 32768)])
+          for _ in range(6)] for _ in range(n)], dtype=np.int16,
+    )
+    flags = np.array([rng.randrange(64) for _ in range(n)], dtype=np.uint8)
+    t_us = [(t0 + 4000 * k + rng.randrange(8)) & 0xFFFFFFFF for k in range(n)]
+    lines = [_config_line({
+        "seq": seq0, "t_us": t0 - 100, "rate_hz": 250, "range_g": 8, "dlpf_cfg": 2,
+        "smplrt_div": 3, "fw": [1, 0, 0], "whoami_seat": 0x68, "whoami_diff": 0x68,
+        "tx_dropped_total": 0})]
+    for k in range(n):
+        lines.append("sample {} {} {} {} {} {} {} {} {}".format(
+            (seq0 + k) & 0xFFFF, t_us[k], *counts[k].tolist(), int(flags[k])))
+    out = _run(firmware_build.vectors_tool, lines)
+    stream = b"".join(bytes.fromhex(h) for h in out)
+    python = P.encode_config_frame(seq0, t0 - 100, 250, 8, 2, 3) + b"".join(
+        P.encode_sample_frame(seq0 + k, t_us[k], counts[k, :3], counts[k, 3:], int(flags[k]))
+        for k in range(n)
+    )
+    assert stream == python
+
+    dec = FrameDecoder()
+    blocks = [dec.feed(stream[i : i + 97]) for i in range(0, len(stream), 97)]
+    block = type(blocks[0]).concat(blocks)
+    assert len(block) == n
+    assert dec.config is not None and dec.config.range_g == 8
+    np.testing.assert_array_equal(block.counts, counts)
+    np.testing.assert_array_equal(block.flags, flags)
+    np.testing.assert_array_equal(np.diff(block.seq), np.ones(n - 1))
+    # Scaling from the config frame: counts / (32768 / 8) * g0, exactly.
+    np.testing.assert_allclose(block.seat, counts[:, :3] / 4096.0 * P.G0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.diff(block.t), np.diff(np.array(t_us, dtype=np.int64)
+                                                         + (np.array(t_us) < t0) * 2**32) * 1e-6,
+                               atol=1e-9)
+    assert dec.stats.crc_errors == dec.stats.length_errors == dec.stats.bytes_discarded == 0
+
+
+def test_c_text_frames_decode_as_text(firmware_build):
+    texts = ["seat 0x68 configured", "x" * 64, "i2c timeout (bus stuck?): Wire reset"]
+    out = _run(firmware_build.vectors_tool, ["text " + t.encode().hex() for t in texts])
+    dec = FrameDecoder()
+    # A leading 0x00, as the firmware sends at boot: the decoder treats the bytes before the
+    # first delimiter it sees as the tail of a frame it joined in the middle of.
+    block = dec.feed(b"\x00" + b"".join(bytes.fromhex(h) for h in out))
+    assert list(block.texts) == texts
+    # Too long: the C builder clips to 64 bytes; empty becomes "?".
+    clipped = _run(firmware_build.vectors_tool, ["text " + ("y" * 70).encode().hex()])[0]
+    assert bytes.fromhex(clipped) == P.encode_text_frame("y" * 64)
+    empty = _run(firmware_build.vectors_tool, ["text "])[0]
+    assert bytes.fromhex(empty) == P.encode_text_frame("?")
+
+
+def test_bad_input_lines_make_the_tool_fail(firmware_build):
+    proc = subprocess.run(
+        [str(firmware_build.vectors_tool)], input="sample 1 2\ncrc zz\n", capture_output=True,
+        text=True, timeout=30,
+    )
+    assert proc.returncode == 1
+    assert proc.stdout.splitlines() == ["error sample", "error hex"]
