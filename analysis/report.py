@@ -436,7 +436,8 @@ class SpeedSpectrum:
     ``frequency_hz`` with ``psd_seat_z`` and ``psd_diff_z`` (Welch, (m/s²)²/Hz, gravity
     removed); ``sprung_peak_hz`` (seat, body mode near 1 Hz) and ``unsprung_peak_hz``
     (differential, wheel mode near 10 Hz); ``transmissibility`` |H1| seat z / diff z with
-    ``coherence`` (both on ``frequency_hz``; empty without a differential sensor).
+    ``coherence`` on ``transmissibility_frequency_hz`` (empty without a differential sensor).
+    Spectra are kept up to ``ReportSettings.spectrum_max_hz``.
     """
 
     speed_kmh: float | None
@@ -447,6 +448,7 @@ class SpeedSpectrum:
     psd_diff_z: tuple[float, ...]
     sprung_peak_hz: Value
     unsprung_peak_hz: Value
+    transmissibility_frequency_hz: tuple[float, ...]
     transmissibility: tuple[float, ...]
     coherence: tuple[float, ...]
     transmissibility_at_sprung: Value
@@ -590,7 +592,9 @@ class ReportSettings:
     running_rms_tau_s: float = 1.0
     agreement_threshold: float = 0.10
     modal_tolerance: float = 0.10
-    psd_segment_s: float = 8.0
+    psd_resolution_hz: float = 0.1
+    transmissibility_resolution_hz: float = 0.25
+    spectrum_max_hz: float = 50.0
     sprung_band_hz: tuple[float, float] = (0.5, 3.0)
     unsprung_band_hz: tuple[float, float] = (5.0, 20.0)
     eu_action_a8: float = 0.5

@@ -1,0 +1,737 @@
+"""Build a :class:`analysis.report.Report` from a :class:`analysis.report.RecordingData`.
+
+The numbers come from the owners' modules -- ISO 2631-1 quantities from
+:mod:`analysis.iso2631`, spectra from :mod:`analysis.spectra`, the identified suspension from
+:mod:`analysis.identification`, model frequencies from :mod:`analysis.quarter_car`, the
+recommended suspension from :mod:`analysis.tuning` -- and this module only chooses the
+stretches (recording, lap, segment, speed), wraps each number with its
+:class:`~analysis.report.Trace`, and compares (repeated runs, model vs measurement).
+
+Use :func:`analysis.report.build_report`; this module is its implementation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from analysis import __version__ as _analysis_version
+from analysis.errors import AnalysisInputError
+from analysis.report import (
+    AXES,
+    AxisComfort,
+    ComfortRow,
+    ComfortSection,
+    DataQualitySection,
+    ExposureRow,
+    FileHash,
+    Lap,
+    LapQuality,
+    MetricValidity,
+    ModalCheck,
+    ModalSection,
+    Provenance,
+    RecordingData,
+    Report,
+    ReportSettings,
+    RunAgreement,
+    SpectraSection,
+    SpeedSpectrum,
+    Trace,
+    TuningRow,
+    TuningSection,
+    Value,
+)
+
+__all__ = ["build", "CLAUSES"]
+
+NAN = float("nan")
+
+#: The clause or equation behind each kind of number (also listed in the provenance).
+CLAUSES: dict[str, str] = {
+    "a_w": "ISO 2631-1:1997 6.1 Eq. (1), weighted r.m.s.",
+    "mtvv": "ISO 2631-1:1997 6.3.1 Eqs. (2), (4): max running r.m.s., linear, tau = 1 s",
+    "vdv": "ISO 2631-1:1997 6.3.2 Eq. (5)",
+    "crest_factor": "ISO 2631-1:1997 6.2.1: max|a_w(t)| / a_w",
+    "peak": "ISO 2631-1:1997 6.2.1: max|a_w(t)| of the weighted signal",
+    "a_v": "ISO 2631-1:1997 6.5 Eq. (10), comfort k = 1, 1, 1 (8.2.2)",
+    "label": "ISO 2631-1:1997 Annex C (public transport), first band whose upper edge >= a_v",
+    "a_w_equivalent": "ISO 2631-1:1997 Annex B Eq. (B.3): energy-equivalent a_w over the laps",
+    "a8": "Directive 2002/44/EC Annex A: A(8) = max(1.4 a_wx, 1.4 a_wy, a_wz) sqrt(T / 8 h)",
+    "hours_eu": "Directive 2002/44/EC Art. 3: action 0.5, limit 1.15 m/s²; T = 8 h (value / k a_w)²",
+    "hours_vdv": "Directive 2002/44/EC Art. 3: VDV action 9.1, limit 21 m/s^1.75; VDV ~ T^(1/4)",
+    "sprung_peak": "Welch PSD of seat z, peak in the sprung band, parabolic interpolation",
+    "unsprung_peak": "Welch PSD of differential z, peak in the unsprung band",
+    "transmissibility": "H1 = G_xy / G_xx (differential -> seat), coherence G_xy² / (G_xx G_yy)",
+    "identified": "fit of eq. 4 transmissibility (C_s s + k_s)/(m_s s² + C_s s + k_s)",
+    "model_frequency": "undamped natural frequencies, det(K - w² M) = 0 (paper eq. 36)",
+    "modal_check": "paper section III.C: model within 10 % of the measured natural frequency",
+    "tuning": "sprung mass driven by the measured differential acceleration (eq. 4)",
+}
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _trace(data: RecordingData, sl: slice, sensor: str, weighting: str, clause: str) -> Trace:
+    n = max(0, sl.stop - sl.start)
+    t0 = float(data.t[sl.start]) if n else NAN
+    t1 = float(data.t[sl.stop - 1]) if n else NAN
+    return Trace(t0, t1, n, sensor, weighting, clause)
+
+
+def _value(name: str, value: float, unit: str, trace: Trace, note: str = "") -> Value:
+    value = float(value)
+    valid = math.isfinite(value)
+    return Value(name, value if valid else NAN, unit, trace, valid, note)
+
+
+def _invalid(name: str, unit: str, trace: Trace, note: str) -> Value:
+    return Value(name, NAN, unit, trace, False, note)
+
+
+@dataclass(frozen=True)
+class _Stretch:
+    scope: str
+    lap: Lap | None
+    segment: str | None
+    sl: slice
+
+
+def _stretches(data: RecordingData, settings: ReportSettings) -> list[_Stretch]:
+    out = [_Stretch("recording", None, None, slice(0, data.n_samples))]
+    for lap in data.laps:
+        out.append(_Stretch("lap", lap, None, data.index_range(lap.t_start, lap.t_end)))
+        if settings.segments:
+            for seg in lap.segments:
+                out.append(_Stretch("segment", lap, seg.name, data.index_range(seg.t_start, seg.t_end)))
+    return out
+
+
+# --------------------------------------------------------------------------- comfort
+
+
+def _axis_comfort(data, sl, axis, settings) -> tuple[AxisComfort | None, tuple[str, ...]]:
+    from analysis import iso2631
+
+    i = AXES.index(axis)
+    x = data.seat[sl, i]
+    w_name = "Wk" if axis == "z" else "Wd"
+    tr = _trace(data, sl, "seat", w_name, "")
+
+    def mk(key, name, unit, value, note=""):
+        t = Trace(tr.t_start, tr.t_end, tr.n_samples, tr.sensor, tr.weighting, CLAUSES[key])
+        return _value(name, value, unit, t, note)
+
+    def bad(note):
+        vals = [mk(k, f"{k}_{axis}", u, NAN, note) for k, u in (
+            ("a_w", "m/s²"), ("mtvv", "m/s²"), ("vdv", "m/s^1.75"), ("crest_factor", "1"),
+            ("peak", "m/s²"))]
+        return AxisComfort(axis, w_name, *vals, False), (note,)
+
+    if x.size == 0:
+        return bad("no samples in this stretch")
+    n_nan = int(np.count_nonzero(~np.isfinite(x)))
+    if n_nan:
+        return bad(f"{n_nan} missing samples on seat {axis}: not evaluated")
+    try:
+        ev = iso2631.evaluate_axis(x, data.fs, axis=axis, weighting=w_name,
+                                   tau_s=settings.running_rms_tau_s)
+    except AnalysisInputError as exc:
+        return bad(str(exc))
+    note = "; ".join(ev.reasons)
+    return (
+        AxisComfort(
+            axis,
+            w_name,
+            mk("a_w", f"a_w{axis}", "m/s²", ev.weighted_rms),
+            mk("mtvv", f"mtvv_{axis}", "m/s²", ev.mtvv),
+            mk("vdv", f"vdv_{axis}", "m/s^1.75", ev.vdv),
+            mk("crest_factor", f"crest_factor_{axis}", "1", ev.crest_factor, note),
+            mk("peak", f"peak_{axis}", "m/s²", ev.peak),
+            ev.additional_methods_needed,
+        ),
+        tuple(ev.warnings),
+    )
+
+
+def _comfort_row(data, stretch: _Stretch, settings) -> tuple[ComfortRow, list[str]]:
+    from analysis import iso2631
+
+    sl = stretch.sl
+    axes, warnings = [], []
+    for axis in data.seat_axes():
+        ac, w = _axis_comfort(data, sl, axis, settings)
+        axes.append(ac)
+        warnings.extend(w)
+    tr = _trace(data, sl, "seat", "Wd x, Wd y, Wk z", CLAUSES["a_v"])
+    have = {a.axis: a for a in axes if a.a_w.valid}
+    if all(a in have for a in AXES):
+        tv = iso2631.total_value([have[a].a_w.value for a in AXES],
+                                 [iso2631.K_FACTORS["comfort_seat"][a][0] for a in AXES])
+        a_v = _value("a_v", tv.value, "m/s²", tr)
+    else:
+        missing = ", ".join(a for a in AXES if a not in have)
+        a_v = _invalid("a_v", "m/s²", tr, f"total value needs x, y and z; missing {missing}")
+    # The Annex C label is read off a_v; with only z, the reaction to a_wz is shown and said so.
+    basis = a_v.value if a_v.valid else (have["z"].a_w.value if "z" in have else NAN)
+    if math.isfinite(basis):
+        reaction = iso2631.comfort_reaction(basis)
+        label = reaction.label if a_v.valid else f"{reaction.label} (from a_wz only)"
+        overlap = reaction.bands
+    else:
+        label, overlap = "not evaluated", ()
+    lap = stretch.lap
+    row = ComfortRow(
+        scope=stretch.scope,
+        lap_id=None if lap is None else lap.id,
+        segment=stretch.segment,
+        speed_kmh=None if lap is None else lap.speed_kmh,
+        run=None if lap is None else lap.run,
+        trace=_trace(data, sl, "seat", "Wd x, Wd y, Wk z", "ISO 2631-1:1997 clause 6"),
+        axes=tuple(axes),
+        a_v=a_v,
+        label=label,
+        labels_overlap=tuple(overlap),
+    )
+    return row, warnings
+
+
+def _agreement(rows: list[ComfortRow], settings: ReportSettings) -> tuple[RunAgreement, ...]:
+    """Repeated runs at one speed: spread (max − min)/mean of a_v (or a_wz) per lap and segment."""
+    out = []
+    groups: dict[tuple[float, str | None], list[ComfortRow]] = {}
+    for r in rows:
+        if r.scope in ("lap", "segment"):
+            groups.setdefault((r.speed_kmh, r.segment), []).append(r)
+    for (speed, segment), members in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1] or "")):
+        for metric in ("a_v", "a_wz"):
+            vals = []
+            for r in sorted(members, key=lambda r: (r.run, r.lap_id)):
+                if metric == "a_v":
+                    v = r.a_v
+                else:
+                    z = r.axis("z")
+                    v = z.a_w if z else None
+                if v is not None and v.valid:
+                    vals.append((r.run, r.lap_id, v.value))
+            if len({run for run, _, _ in vals}) < 2:
+                continue
+            values = tuple(v for _, _, v in vals)
+            mean = float(np.mean(values))
+            spread = (max(values) - min(values)) / mean if mean > 0 else NAN
+            out.append(
+                RunAgreement(
+                    speed_kmh=speed,
+                    segment=segment,
+                    metric=metric,
+                    runs=tuple(run for run, _, _ in vals),
+                    lap_ids=tuple(lap_id for _, lap_id, _ in vals),
+                    values=values,
+                    spread=spread,
+                    threshold=settings.agreement_threshold,
+                    flagged=bool(spread > settings.agreement_threshold),
+                )
+            )
+    return tuple(out)
+
+
+def _exposure(data, rows: list[ComfortRow], settings) -> tuple[ExposureRow, ...]:
+    """A(8) per hour of driving like the laps (per speed and all laps), Directive 2002/44/EC."""
+    from analysis import iso2631
+
+    laps = [r for r in rows if r.scope == "lap"]
+    groups: list[tuple[float | None, list[ComfortRow]]] = []
+    for speed in sorted({r.speed_kmh for r in laps}):
+        groups.append((speed, [r for r in laps if r.speed_kmh == speed]))
+    if len(groups) > 1:
+        groups.append((None, laps))
+    out = []
+    for speed, members in groups:
+        durations = np.array([r.trace.n_samples / data.fs for r in members])
+        total_s = float(durations.sum())
+        if total_s <= 0:
+            continue
+        tr = Trace(min(r.trace.t_start for r in members), max(r.trace.t_end for r in members),
+                   sum(r.trace.n_samples for r in members), "seat", "Wd x, Wd y, Wk z",
+                   CLAUSES["a_w_equivalent"])
+        a_w, vdv, a_w_values = {}, {}, []
+        for axis in AXES:
+            parts = [(r.axis(axis), d) for r, d in zip(members, durations)]
+            if all(p is not None and p.a_w.valid for p, _ in parts):
+                # B.3: a_w,e = sqrt(sum a_wi² T_i / sum T_i); VDV_tot = (sum VDV_i^4)^(1/4) (6.3.2)
+                a_w[axis] = math.sqrt(sum(p.a_w.value ** 2 * d for p, d in parts) / total_s)
+                vdv[axis] = iso2631.combine_vdv([p.vdv.value for p, _ in parts])
+                a_w_values.append(_value(f"a_w{axis}_equivalent", a_w[axis], "m/s²", tr))
+            else:
+                a_w_values.append(_invalid(f"a_w{axis}_equivalent", "m/s²", tr,
+                                           f"seat {axis} not recorded or not evaluated"))
+        lap_ids = tuple(r.lap_id for r in members)
+        tr8 = Trace(tr.t_start, tr.t_end, tr.n_samples, "seat", "Wd x, Wd y, Wk z", CLAUSES["a8"])
+        trh = Trace(tr.t_start, tr.t_end, tr.n_samples, "seat", "Wd x, Wd y, Wk z", CLAUSES["hours_eu"])
+        trv = Trace(tr.t_start, tr.t_end, tr.n_samples, "seat", "Wd x, Wd y, Wk z", CLAUSES["hours_vdv"])
+        if not a_w:
+            note = "no seat axis evaluated"
+            out.append(ExposureRow(speed, lap_ids, total_s, tuple(a_w_values), "",
+                                   _invalid("a8_per_hour", "m/s²", tr8, note),
+                                   _invalid("hours_to_action", "h", trh, note),
+                                   _invalid("hours_to_limit", "h", trh, note),
+                                   _invalid("vdv_hours_to_action", "h", trv, note),
+                                   _invalid("vdv_hours_to_limit", "h", trv, note)))
+            continue
+        ex = iso2631.daily_exposure(a_w, vdv, total_s, daily_exposure_h=1.0)
+        note = "" if len(a_w) == 3 else (
+            f"only {', '.join(a_w)} recorded: A(8) is a lower bound (needs x, y, z)")
+        out.append(
+            ExposureRow(
+                speed_kmh=speed,
+                lap_ids=lap_ids,
+                driving_s=total_s,
+                a_w_axes=tuple(a_w_values),
+                dominant_axis=ex.dominant_axis,
+                a8_per_hour=_value("a8_per_hour", ex.a8_per_hour, "m/s²", tr8, note),
+                hours_to_action=_value("hours_to_action", ex.hours_to_action, "h", trh, note),
+                hours_to_limit=_value("hours_to_limit", ex.hours_to_limit, "h", trh, note),
+                vdv_hours_to_action=_value("vdv_hours_to_action", ex.hours_to_vdv_action, "h", trv, note),
+                vdv_hours_to_limit=_value("vdv_hours_to_limit", ex.hours_to_vdv_limit, "h", trv, note),
+            )
+        )
+    return tuple(out)
+
+
+def _comfort(data, settings) -> tuple[ComfortSection, list[str]]:
+    rows, warnings = [], []
+    if "z" not in data.seat_axes():
+        reason = "the seat z axis was not recorded: no ISO 2631-1 comfort evaluation"
+        return ComfortSection(False, reason, (), (), ()), [reason]
+    for stretch in _stretches(data, settings):
+        row, w = _comfort_row(data, stretch, settings)
+        rows.append(row)
+        for item in w:
+            if item not in warnings:
+                warnings.append(item)
+    return (
+        ComfortSection(True, "", tuple(rows), _agreement(rows, settings), _exposure(data, rows, settings)),
+        warnings,
+    )
+
+
+# --------------------------------------------------------------------------- spectra
+
+
+def _speed_groups(data: RecordingData) -> list[tuple[float | None, tuple[Lap, ...]]]:
+    if not data.laps:
+        return [(None, ())]
+    speeds = sorted({lap.speed_kmh for lap in data.laps})
+    return [(s, tuple(lap for lap in data.laps if lap.speed_kmh == s)) for s in speeds]
+
+
+def _joined(data: RecordingData, laps: tuple[Lap, ...], column: int, sensor: str) -> tuple[np.ndarray, int, float, float]:
+    """Vertical acceleration of the laps, each lap's mean removed, joined end to end."""
+    arr = data.seat if sensor == "seat" else data.diff
+    if not laps:
+        x = arr[:, column]
+        return x - np.nanmean(x), x.size, float(data.t[0]), float(data.t[-1])
+    parts = []
+    t0, t1 = math.inf, -math.inf
+    for lap in laps:
+        sl = data.index_range(lap.t_start, lap.t_end)
+        if sl.stop - sl.start < 2:
+            continue
+        x = arr[sl, column]
+        parts.append(x - np.nanmean(x))
+        t0, t1 = min(t0, float(data.t[sl.start])), max(t1, float(data.t[sl.stop - 1]))
+    if not parts:
+        return np.zeros(0), 0, NAN, NAN
+    x = np.concatenate(parts)
+    return x, x.size, t0, t1
+
+
+def _speed_spectrum(data, speed, laps, settings) -> SpeedSpectrum:
+    from analysis import spectra
+
+    seat_z, n, t0, t1 = _joined(data, laps, 2, "seat")
+    fmax = min(settings.spectrum_max_hz, data.fs / 2)
+    tr_seat = Trace(t0, t1, n, "seat", "none", CLAUSES["sprung_peak"])
+    tr_diff = Trace(t0, t1, n, "diff", "none", CLAUSES["unsprung_peak"])
+    tr_t = Trace(t0, t1, n, "seat+diff", "none", CLAUSES["transmissibility"])
+    nf = spectra.natural_frequency_peaks(seat_z, data.fs, resolution_hz=settings.psd_resolution_hz,
+                                         sprung_band_hz=settings.sprung_band_hz,
+                                         unsprung_band_hz=settings.unsprung_band_hz)
+    keep = nf.spectrum.frequency_hz <= fmax
+    freq = nf.spectrum.frequency_hz[keep]
+    psd_seat = nf.spectrum.psd[keep]
+    sp = nf.sprung
+    sprung = (_value("sprung_peak_hz", sp.frequency_hz, "Hz", tr_seat,
+                     "at the band edge: a slope, not a resonance" if sp.at_band_edge else
+                     f"resolution {sp.resolution_hz:.3g} Hz")
+              if sp is not None else _invalid("sprung_peak_hz", "Hz", tr_seat, "; ".join(nf.warnings)))
+    psd_diff: tuple[float, ...] = ()
+    t_f: tuple[float, ...] = ()
+    t_mag: tuple[float, ...] = ()
+    t_coh: tuple[float, ...] = ()
+    if "z" in data.diff_axes():
+        diff_z, _, _, _ = _joined(data, laps, 2, "diff")
+        nfd = spectra.natural_frequency_peaks(diff_z, data.fs, resolution_hz=settings.psd_resolution_hz,
+                                              sprung_band_hz=settings.sprung_band_hz,
+                                              unsprung_band_hz=settings.unsprung_band_hz)
+        psd_diff = tuple(float(v) for v in nfd.spectrum.psd[keep])
+        up = nfd.unsprung
+        unsprung = (_value("unsprung_peak_hz", up.frequency_hz, "Hz", tr_diff,
+                           "at the band edge: a slope, not a resonance" if up.at_band_edge else
+                           f"resolution {up.resolution_hz:.3g} Hz")
+                    if up is not None else _invalid("unsprung_peak_hz", "Hz", tr_diff, "; ".join(nfd.warnings)))
+        tm = spectra.transmissibility(diff_z, seat_z, data.fs,
+                                      resolution_hz=settings.transmissibility_resolution_hz)
+        keep_t = tm.frequency_hz <= fmax
+        t_f = tuple(float(v) for v in tm.frequency_hz[keep_t])
+        t_mag = tuple(float(v) for v in tm.magnitude[keep_t])
+        t_coh = tuple(float(v) for v in tm.coherence[keep_t])
+        if sprung.valid:
+            i = int(np.argmin(np.abs(tm.frequency_hz - sprung.value)))
+            t_at = _value("transmissibility_at_sprung", tm.magnitude[i], "1", tr_t,
+                          f"coherence {tm.coherence[i]:.2f} at {tm.frequency_hz[i]:.2f} Hz")
+        else:
+            t_at = _invalid("transmissibility_at_sprung", "1", tr_t, "no sprung peak")
+    else:
+        unsprung = _invalid("unsprung_peak_hz", "Hz", tr_diff, "differential z not recorded")
+        t_at = _invalid("transmissibility_at_sprung", "1", tr_t, "differential z not recorded")
+    return SpeedSpectrum(
+        speed_kmh=speed,
+        lap_ids=tuple(lap.id for lap in laps),
+        trace=Trace(t0, t1, n, "seat+diff" if psd_diff else "seat", "none",
+                    "Welch PSD, Hann, 50 % overlap, laps' means removed and joined"),
+        frequency_hz=tuple(float(v) for v in freq),
+        psd_seat_z=tuple(float(v) for v in psd_seat),
+        psd_diff_z=psd_diff,
+        sprung_peak_hz=sprung,
+        unsprung_peak_hz=unsprung,
+        transmissibility_frequency_hz=t_f,
+        transmissibility=t_mag,
+        coherence=t_coh,
+        transmissibility_at_sprung=t_at,
+    )
+
+
+def _spectra(data, settings) -> tuple[SpectraSection, list[str]]:
+    if "z" not in data.seat_axes():
+        reason = "the seat z axis was not recorded"
+        return SpectraSection(False, reason, ()), []
+    out, warnings = [], []
+    for speed, laps in _speed_groups(data):
+        try:
+            out.append(_speed_spectrum(data, speed, laps, settings))
+        except AnalysisInputError as exc:
+            tag = "the recording" if speed is None else f"{speed:g} km/h"
+            warnings.append(f"spectra of {tag} not evaluated: {exc}")
+    if not out:
+        return SpectraSection(False, "; ".join(warnings) or "no stretch long enough", ()), warnings
+    return SpectraSection(True, "", tuple(out)), warnings
+
+
+# --------------------------------------------------------------------------- modal
+
+
+def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSection, list[str]]:
+    """The paper's check: model natural frequencies within 10 % of the measured peaks."""
+    try:
+        from analysis import modal as _modal_mod  # noqa: F401  (models owner, issue 4)
+    except ImportError:
+        _modal_mod = None
+    return _modal_impl(data, settings, spectra_section)
+
+
+def _modal_impl(data, settings, spectra_section) -> tuple[ModalSection, list[str]]:
+    from analysis import quarter_car
+    from analysis.parameters import quarter_car_preset
+
+    warnings: list[str] = []
+    if not spectra_section.available:
+        return ModalSection(False, "no spectra: " + spectra_section.reason, (), (), ""), warnings
+    # The measured frequencies: the speed group with the most samples (the 1,200 s straight
+    # run when there is one) gives the finest resolution.
+    best = max(spectra_section.speeds, key=lambda s: s.trace.n_samples)
+    measured = {"body (sprung)": best.sprung_peak_hz, "wheel (unsprung)": best.unsprung_peak_hz}
+    identified: list[Value] = []
+    models = []
+    for name in settings.model_presets:
+        try:
+            models.append(quarter_car_preset(name))
+        except AnalysisInputError as exc:
+            warnings.append(f"model preset {name!r}: {exc}")
+    if "z" in data.diff_axes() and "z" in data.seat_axes():
+        fit, note = _identify(data, best, settings)
+        if fit is not None:
+            tr = Trace(best.trace.t_start, best.trace.t_end, best.trace.n_samples, "seat+diff",
+                       "none", CLAUSES["identified"])
+            identified = [
+                _value("k_s", fit.k_s, "N/m", tr, f"± {fit.k_s_std:.3g}; m_s = {fit.m_s:g} kg assumed"),
+                _value("C_s", fit.C_s, "N·s/m", tr, f"± {fit.C_s_std:.3g}"),
+                _value("k_t", fit.k_t if fit.k_t is not None else NAN, "N/m", tr,
+                       f"± {fit.k_t_std:.3g}" if fit.k_t_std is not None else
+                       "not identified: " + "; ".join(n for n in fit.notes if "k_t" in n)),
+                _value("xi_s", fit.xi_s, "1", tr, "C_s / (2 sqrt(k_s m_s))"),
+                _value("f_body_identified", fit.f_body_hz, "Hz", tr, "sqrt(k_s / m_s) / 2 pi"),
+                _value("mean_coherence", fit.mean_coherence, "1", tr,
+                       f"band {fit.band_hz[0]:g}-{fit.band_hz[1]:g} Hz"),
+            ]
+            if fit.k_t is not None:
+                from analysis.parameters import QuarterCarParameters
+
+                models.append(QuarterCarParameters(m_s=fit.m_s, m_u=fit.m_u, k_s=fit.k_s,
+                                                   k_t=fit.k_t, C_s=fit.C_s, name="identified"))
+        else:
+            warnings.append(f"identification not possible: {note}")
+    checks = []
+    for p in models:
+        f_body, f_wheel = quarter_car.undamped_natural_frequencies(p)
+        for mode, f_model in (("body (sprung)", f_body), ("wheel (unsprung)", f_wheel)):
+            meas = measured[mode]
+            trm = Trace(NAN, NAN, 0, "model", "none", CLAUSES["model_frequency"])
+            model_v = _value(f"{mode.split()[0]}_model_hz", f_model, "Hz", trm,
+                             f"{p.name}: k_s {p.k_s:.4g}, k_t {p.k_t:.4g}, m_s {p.m_s:g}, m_u {p.m_u:g}")
+            if not meas.valid:
+                rel, ok = NAN, False
+            else:
+                rel = abs(f_model - meas.value) / meas.value
+                ok = rel <= settings.modal_tolerance
+            checks.append(ModalCheck(mode, meas, model_v, p.name, rel, settings.modal_tolerance, ok))
+    verdict = _modal_verdict(checks, settings)
+    return ModalSection(True, "", tuple(identified), tuple(checks), verdict), warnings
+
+
+def _identify(data, best: SpeedSpectrum, settings):
+    from analysis import identification
+
+    laps = tuple(lap for lap in data.laps if lap.id in best.lap_ids)
+    seat_z, _, _, _ = _joined(data, laps, 2, "seat")
+    diff_z, _, _, _ = _joined(data, laps, 2, "diff")
+    try:
+        return identification.identify(seat_z, diff_z, data.fs, speed_kmh=best.speed_kmh), ""
+    except AnalysisInputError as exc:
+        return None, str(exc)
+
+
+def _modal_verdict(checks, settings) -> str:
+    if not checks:
+        return "no model to check"
+    parts = []
+    for name in dict.fromkeys(c.model for c in checks):
+        mine = [c for c in checks if c.model == name]
+        if any(not math.isfinite(c.relative_difference) for c in mine):
+            parts.append(f"{name}: not checkable (a measured peak is missing)")
+            continue
+        worst = max(mine, key=lambda c: c.relative_difference)
+        state = "passes" if all(c.passed for c in mine) else "FAILS"
+        parts.append(f"{name} {state} (worst: {worst.mode} {100 * worst.relative_difference:.0f} %)")
+    return f"the {100 * settings.modal_tolerance:.0f} % rule: " + "; ".join(parts)
+
+
+# --------------------------------------------------------------------------- tuning
+
+
+def _tuning(data, settings) -> tuple[TuningSection, list[str]]:
+    return TuningSection(False, "analysis.tuning is not available yet", (), (), "", ()), []
+
+
+# --------------------------------------------------------------------------- data quality
+
+
+def _quality(data: RecordingData, settings) -> DataQualitySection:
+    dt = np.diff(data.t)
+    nominal = 1.0 / data.fs
+    if data.seq is not None:
+        jumps = np.diff(data.seq)
+        lost_each = np.maximum(jumps - 1, 0)
+    else:
+        # Without sequence numbers a gap shows as an interval of 1.5 periods or more.
+        lost_each = np.maximum(np.rint(dt / nominal).astype(np.int64) - 1, 0)
+    regular = lost_each == 0
+    dt_reg = dt[regular] if np.any(regular) else dt
+    fs_measured = 1.0 / float(np.mean(dt_reg))
+    jitter = dt_reg - nominal
+    jitter_rms = float(np.sqrt(np.mean((dt_reg - dt_reg.mean()) ** 2)))
+    jitter_max = float(np.max(np.abs(jitter))) if jitter.size else 0.0
+    clipped = _clipped_mask(data)
+    held = _held_mask(data)
+    laps = [(None, slice(0, data.n_samples))] + [
+        (lap.id, data.index_range(lap.t_start, lap.t_end)) for lap in data.laps
+    ]
+    rows = []
+    for lap_id, sl in laps:
+        n = sl.stop - sl.start
+        inner = slice(sl.start, max(sl.start, sl.stop - 1))
+        lost = lost_each[inner]
+        gap_s = float(np.sum(dt[inner][lost > 0] - nominal)) if n > 1 else 0.0
+        duration = float(data.t[sl.stop - 1] - data.t[sl.start]) if n > 1 else 0.0
+        rows.append(
+            LapQuality(
+                lap_id=lap_id,
+                n_samples=int(n),
+                lost_frames=int(lost.sum()),
+                gaps=int(np.count_nonzero(lost)),
+                gap_s=gap_s,
+                clipped_samples=int(np.count_nonzero(clipped[sl])),
+                held_samples=int(np.count_nonzero(held[sl])),
+                rate_hz=(n - 1) / duration if duration > 0 else NAN,
+            )
+        )
+    seat_axes, diff_axes = data.seat_axes(), data.diff_axes()
+    warnings = []
+    validity = _validity(data, seat_axes, diff_axes)
+    total = rows[0]
+    if total.lost_frames:
+        warnings.append(f"{total.lost_frames} frames lost in {total.gaps} gaps "
+                        f"({total.gap_s:.2f} s); metrics span the gaps as if joined")
+    if data.gaps:
+        warnings.append(f"the manifest lists {len(data.gaps)} gap(s) "
+                        f"({sum(g.lost_frames for g in data.gaps)} lost frames)")
+    if total.clipped_samples:
+        warnings.append(f"{total.clipped_samples} samples at the accelerometer's full scale "
+                        f"(±{data.range_g:g} g): peaks and VDV are underestimated")
+    if total.held_samples:
+        warnings.append(f"{total.held_samples} held (repeated) samples")
+    if abs(fs_measured - data.fs) / data.fs > 0.01:
+        warnings.append(f"measured rate {fs_measured:.2f} Hz differs from the nominal {data.fs:g} Hz "
+                        "by more than 1 %")
+    return DataQualitySection(
+        fs_nominal=float(data.fs),
+        fs_measured=fs_measured,
+        jitter_rms_s=jitter_rms,
+        jitter_max_s=jitter_max,
+        seat_axes=seat_axes,
+        diff_axes=diff_axes,
+        laps=tuple(rows),
+        validity=validity,
+        warnings=tuple(warnings),
+    )
+
+
+def _clipped_mask(data: RecordingData) -> np.ndarray:
+    """Samples at full scale on any axis (within 2 LSB of ±range_g)."""
+    mask = np.zeros(data.n_samples, bool)
+    if data.range_g is None:
+        return mask
+    full = data.range_g * 9.80665
+    lsb = full / 32768.0
+    for arr in (data.seat, data.diff):
+        if arr is not None:
+            with np.errstate(invalid="ignore"):
+                mask |= np.any(np.abs(arr) >= full - 2 * lsb, axis=1)
+    return mask
+
+
+def _held_mask(data: RecordingData) -> np.ndarray:
+    """Samples identical to the previous one on all three axes of a sensor (a stale read)."""
+    mask = np.zeros(data.n_samples, bool)
+    for arr in (data.seat, data.diff):
+        if arr is None:
+            continue
+        same = np.all(arr[1:] == arr[:-1], axis=1) & np.all(np.isfinite(arr[1:]), axis=1)
+        mask[1:] |= same
+    return mask
+
+
+def _validity(data, seat_axes, diff_axes) -> tuple[MetricValidity, ...]:
+    from analysis.weighting import band_coverage
+
+    out = []
+    band_wk, warn_wk = band_coverage("Wk", data.fs, "fft")
+    z = "z" in seat_axes
+    out.append(MetricValidity("a_wz, MTVV, VDV, crest factor, peak (Wk)", z and warn_wk is None,
+                              "seat z recorded" + (f"; {warn_wk}" if warn_wk else "; Wk exact to "
+                                                   f"{band_wk[1]:g} Hz (FFT weighting)")
+                              if z else "seat z not recorded"))
+    xy = all(a in seat_axes for a in ("x", "y"))
+    out.append(MetricValidity("a_v total value, Annex C label", xy and z,
+                              "x, y, z recorded" if xy and z else
+                              f"needs x, y, z; recorded {', '.join(seat_axes) or 'none'}"))
+    out.append(MetricValidity("A(8), daily time to EU values", xy and z,
+                              "x, y, z recorded" if xy and z else
+                              "lower bound only: the highest of 1.4 a_wx, 1.4 a_wy, a_wz needs all axes"))
+    dz = "z" in diff_axes
+    out.append(MetricValidity("unsprung peak, transmissibility, identification, tuning", dz and z,
+                              "seat z and differential z recorded" if dz and z else
+                              "needs the differential z axis"))
+    long_enough = data.duration_s >= 60.0
+    out.append(MetricValidity("identification (k_s, C_s, k_t)", long_enough and dz and z,
+                              f"{data.duration_s:.0f} s recorded" + ("" if long_enough else
+                                                                    "; needs >= 60 s")))
+    return tuple(out)
+
+
+# --------------------------------------------------------------------------- provenance
+
+
+def _recording_sha(files: tuple[FileHash, ...]) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for f in sorted(files, key=lambda f: f.name):
+        h.update(f"{f.name}\0{f.sha256}\n".encode("utf-8"))
+    return h.hexdigest()
+
+
+def _library_versions() -> tuple[tuple[str, str], ...]:
+    import scipy
+
+    out = [("numpy", np.__version__), ("scipy", scipy.__version__)]
+    try:
+        import control
+
+        out.append(("control", control.__version__))
+    except ImportError:  # control is a declared dependency; say so if it is missing
+        out.append(("control", "not installed"))
+    return tuple(out)
+
+
+# --------------------------------------------------------------------------- build
+
+
+def build(data: RecordingData, settings: ReportSettings, *, files: tuple[FileHash, ...],
+          tool_version: str, generated_at: str) -> Report:
+    """Evaluate every section; see :func:`analysis.report.build_report`."""
+    if not isinstance(data, RecordingData):
+        raise AnalysisInputError("build_report needs a RecordingData; use RecordingData.from_arrays")
+    warnings: list[str] = []
+    comfort, w = _comfort(data, settings)
+    warnings += w
+    spectra_section, w = _spectra(data, settings)
+    warnings += w
+    modal, w = _modal(data, settings, spectra_section)
+    warnings += w
+    tuning, w = _tuning(data, settings)
+    warnings += w
+    quality = _quality(data, settings)
+    warnings += list(quality.warnings)
+    flagged = [a for a in comfort.agreement if a.flagged]
+    if flagged:
+        warnings.append(f"{len(flagged)} repeated-run comparisons differ by more than "
+                        f"{100 * settings.agreement_threshold:.0f} %")
+    provenance = Provenance(
+        tool="tuktuk",
+        tool_version=tool_version,
+        analysis_version=_analysis_version,
+        recording=data.name,
+        files=tuple(sorted(files, key=lambda f: f.name)),
+        recording_sha256=_recording_sha(files),
+        settings=settings.items() + tuple(("recording." + k, v) for k, v in data.metadata),
+        clauses=tuple(sorted(CLAUSES.items())),
+        library_versions=_library_versions(),
+        generated_at=generated_at,
+    )
+    return Report(
+        title=f"Ride comfort report: {data.name}",
+        recording=data.name,
+        duration_s=data.duration_s,
+        n_samples=data.n_samples,
+        comfort=comfort,
+        spectra=spectra_section,
+        modal=modal,
+        tuning=tuning,
+        data_quality=quality,
+        provenance=provenance,
+        warnings=tuple(dict.fromkeys(warnings)),
+    )
