@@ -126,3 +126,81 @@ async def wait_for(pilot, condition, timeout: float = 10.0, what: str = "conditi
 def wait():
     """The :func:`wait_for` helper as a fixture (importlib mode: no sibling imports)."""
     return wait_for
+
+
+class PtyTukTuk:
+    """A pseudo-terminal with a writer thread that plays :func:`road_bytes` in real time,
+    as ``tuktuk simulate`` does; ``pause()``/``resume()`` make the link fall silent (a Bluetooth
+    drop that does not close the port, acquisition.md) and come back with frames lost."""
+
+    def __init__(self, *, seed: int = 1, rate_x: float = 1.0) -> None:
+        import os
+        import threading
+        import tty
+
+        self.master, self.slave = os.openpty()
+        tty.setraw(self.slave)
+        self.port = os.ttyname(self.slave)
+        self.seed = seed
+        self.rate_x = rate_x
+        self._stop = threading.Event()
+        self._paused = threading.Event()
+        self.sent_s = 0.0
+        self._thread = threading.Thread(target=self._run, daemon=True, name="pty-tuktuk")
+
+    def start(self) -> "PtyTukTuk":
+        self._thread.start()
+        return self
+
+    def _run(self) -> None:
+        import os
+
+        chunk_s = 0.04  # HC-05-like bursts of ≈10 frames
+        t0 = time.monotonic()
+        position = 0.0
+        while not self._stop.is_set():
+            due = t0 + position / self.rate_x
+            wait = due - time.monotonic()
+            if wait > 0 and self._stop.wait(wait):
+                break
+            data = road_bytes(chunk_s, start_s=position, seed=self.seed)
+            position += chunk_s
+            if self._paused.is_set():
+                continue  # samples produced but never sent: lost frames, as on the radio
+            try:
+                os.write(self.master, data)
+            except OSError:
+                break
+            self.sent_s = position
+
+    def pause(self) -> None:
+        self._paused.set()
+
+    def resume(self) -> None:
+        self._paused.clear()
+
+    def stop(self) -> None:
+        import os
+
+        self._stop.set()
+        self._thread.join(2)
+        for fd in (self.master, self.slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+
+@pytest.fixture
+def pty_tuktuk():
+    """A running pty tuk-tuk (stopped after the test)."""
+    started: list[PtyTukTuk] = []
+
+    def make(**kwargs) -> PtyTukTuk:
+        sim = PtyTukTuk(**kwargs).start()
+        started.append(sim)
+        return sim
+
+    yield make
+    for sim in started:
+        sim.stop()

@@ -80,10 +80,11 @@ class LiveFeed:
     def __init__(self, port: str, *, baud: int = 115200, target=None,
                  recordings_dir: Path = Path("recordings"), vehicle: str = "tuktuk",
                  window_s: float = 10.0, disk_free: Callable[[Path], int] | None = None,
-                 acquisition=None, ring=None, session_name: str = "field") -> None:
-        from tuktuk_tui.ringbuffer import RingBuffer
-
+                 acquisition=None, ring=None, session_name: str = "field",
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self.port = port
+        self.clock = clock
+        """Host clock for silence and rate limits (tests inject a fixed one)."""
         self.baud = baud
         self.target = target
         self.recordings_dir = Path(recordings_dir)
@@ -91,8 +92,8 @@ class LiveFeed:
         self.window_s = window_s
         self.disk_free = disk_free
         self.session_name = session_name
-        self.ring = ring if ring is not None else RingBuffer(BUFFER_S, 1000.0)
         self.acquisition = acquisition
+        self.ring = ring if ring is not None else getattr(acquisition, "ring", None)
         self.session = None
         self.link_state = "connecting"
         self.link_detail = ""
@@ -105,6 +106,9 @@ class LiveFeed:
         self._spectrum_at = -1e9
         self._free_at = -1e9
         self._free: int | None = None
+        self._recording_failed = ""
+        self._arrived_total = 0
+        self._arrived_at = clock()
 
     # -- lifecycle ---------------------------------------------------------------------------
     def start(self) -> None:
@@ -112,8 +116,9 @@ class LiveFeed:
         if self.acquisition is None:
             from tuktuk_tui.acquisition import Acquisition
 
-            self.acquisition = Acquisition(self.port, baud=self.baud, ring=self.ring,
-                                           on_event=self._on_event)
+            self.acquisition = Acquisition(self.port, baudrate=self.baud, on_event=self._on_event,
+                                           ring_seconds=BUFFER_S)
+            self.ring = self.acquisition.ring
         self.acquisition.start()
 
     def stop(self) -> None:
@@ -135,36 +140,51 @@ class LiveFeed:
         if self.target is not None:
             self.target.post_message(message)
 
-    def _on_event(self, kind: str, **info) -> None:
-        """Acquisition callback (runs in the reader thread): only cheap work and post_message."""
-        detail = str(info.get("detail", info.get("message", "")))
+    def _on_event(self, event) -> None:
+        """Acquisition callback (runs in the reader thread): only cheap work and post_message.
+
+        ``stats`` (once a second) is ignored here: the redraw timer pulls statistics itself.
+        """
+        kind, detail = event.kind, event.detail
         if kind in ("opened", "reconnected"):
-            self.link_state, self.link_detail = "streaming", detail
-            self._post(self.LinkChanged("streaming", detail))
-        elif kind in ("lost", "closed_error"):
+            self.link_state, self.link_detail = "streaming", ""
+            self._post(self.LinkChanged("streaming", f"{kind}: {detail}"))
+        elif kind == "lost":
             self.link_state, self.link_detail = "reconnecting", detail
             self._post(self.LinkChanged("reconnecting", detail))
-        elif kind == "silent":
-            self.link_state, self.link_detail = "silent", detail
-            self._post(self.LinkChanged("silent", detail))
-        elif kind in ("disk_full", "write_error", "recording_stopped"):
-            self.stopped_reason = detail or "disk full"
-            self._post(self.RecordingStopped(self.stopped_reason))
+        elif kind == "open_failed":
+            self.link_state, self.link_detail = "connecting", detail
+            self._post(self.LinkChanged("connecting", detail))
+        elif kind == "gap":
+            self._post(self.LinkChanged("gap", detail))
+        elif kind in ("disk_full", "record_error"):
+            # The acquisition has already closed the session; the UI thread forgets it.
+            self._recording_failed = detail or kind.replace("_", " ")
+            self._post(self.RecordingStopped(self._recording_failed))
 
     # -- time and laps -------------------------------------------------------------------------
     def latest_t(self) -> float:
         """Device time (s) of the newest sample; InputError before the first one."""
-        t = self.ring.latest_t()
+        t = self.ring.latest_t() if self.ring is not None else None
         if t is None:
             raise InputError("no data from the sensor yet; wait for the link (see link panel)")
         return t
 
+    def _check_recording(self) -> None:
+        """Forget a session the acquisition closed after a write failure (UI thread)."""
+        if self._recording_failed and self.session is not None:
+            self.stopped_reason = self._recording_failed
+            self._stopped_session = self.session
+            self.session = None
+
     def laps(self) -> list[dict]:
         """The session's laps (empty when not recording)."""
+        self._check_recording()
         return self.session.laps if self.session is not None else []
 
     def open_lap(self) -> dict | None:
         """The lap in progress."""
+        self._check_recording()
         return self.session.open_lap() if self.session is not None else None
 
     def start_lap(self, speed_kmh: float, run: int, distance_m: float) -> int:
@@ -175,7 +195,6 @@ class LiveFeed:
         lap_id = self.session.start_lap(speed_kmh, run, t, distance_m=distance_m)
         if self._evaluator is not None:
             self._evaluator.reset()
-        self._lap_started = True
         return lap_id
 
     def end_lap(self) -> dict:
@@ -207,7 +226,7 @@ class LiveFeed:
             raise InputError(f"less than 1 MB free under {self.recordings_dir}; free space first")
         self.session = Session.create(self.recordings_dir, self.session_name,
                                       vehicle=self.vehicle, port=self.port)
-        self.stopped_reason = ""
+        self.stopped_reason = self._recording_failed = ""
         self.acquisition.start_recording(self.session)
         return self.session.path.name
 
@@ -217,13 +236,13 @@ class LiveFeed:
         if session is None:
             return
         if self.acquisition is not None:
-            self.acquisition.stop_recording()
-        session.close()
+            self.acquisition.stop_recording()  # closes the session (flush, fsync, manifest)
+        session.close()  # idempotent; closes it when no acquisition did
 
     def _disk_free(self) -> int | None:
         if self.disk_free is None:
             return None
-        now = time.monotonic()
+        now = self.clock()
         if now - self._free_at > 2.0:  # statvfs is cheap, but not per redraw
             self._free_at = now
             try:
@@ -235,7 +254,15 @@ class LiveFeed:
     # -- the redraw's view ---------------------------------------------------------------------
     def view(self, axis: int = 2, *, spectrum: bool = True) -> LiveView:
         """Snapshot the ring, update comfort (new samples only) and, once a second, the spectrum."""
-        block = self.ring.snapshot()
+        self._check_recording()
+        if self.ring is None:
+            from tuktuk_tui.decoder import SampleBlock
+
+            block = SampleBlock.empty()
+        else:
+            block = self.ring.snapshot()
+        if self.ring is not None and self.ring.total != self._arrived_total:
+            self._arrived_total, self._arrived_at = self.ring.total, self.clock()
         self._update_comfort(block)
         if spectrum:
             self._update_spectrum(block)
@@ -267,7 +294,7 @@ class LiveFeed:
     def _update_spectrum(self, block) -> None:
         from analysis.spectra import natural_frequency_peaks
 
-        now = time.monotonic()
+        now = self.clock()
         if now - self._spectrum_at < SPECTRUM_EVERY_S:
             return
         keep = block.t >= block.t[-1] - SPECTRUM_S if len(block) else None
@@ -284,7 +311,7 @@ class LiveFeed:
 
     def _rate(self) -> float:
         stats = self._stats()
-        rate = stats.get("rate_hz") or stats.get("config_rate_hz")
+        rate = (stats.get("device") or {}).get("rate_hz") or stats.get("rate_hz")
         return float(rate) if rate else _DEFAULT_FS
 
     def _stats(self) -> dict:
@@ -298,12 +325,13 @@ class LiveFeed:
         frames = float(s.get("frames", 0) or 0)
         lost = float(s.get("lost_frames", 0) or 0)
         return LinkReading(
-            state=str(s.get("state", self.link_state)),
+            state="silent" if self.clock() - self._arrived_at > 1.0 and
+            s.get("state", self.link_state) == "streaming" else str(s.get("state", self.link_state)),
             frames_per_s=float(s.get("frames_per_s", 0.0) or 0.0),
             lost_percent=100.0 * lost / (frames + lost) if frames + lost else 0.0,
             crc_errors=int(s.get("crc_errors", 0) or 0),
             reconnects=int(s.get("reconnects", 0) or 0),
-            silence_s=float(s.get("silence_s", 0.0) or 0.0),
+            silence_s=self.clock() - self._arrived_at,
             port=self.port, detail=self.link_detail)
 
     def _recording_reading(self) -> RecordingReading:

@@ -1,0 +1,51 @@
+"""The live screen on the real path: pty → pyserial link → acquisition thread → decoder →
+session on disk → ring buffer → widgets. A link drop mid-lap shows "reconnecting", the lap
+goes on and the gap is written to the manifest."""
+
+from __future__ import annotations
+
+import json
+
+from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.widgets.link_health import LinkHealth
+
+
+async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_tuktuk, wait):
+    sim = pty_tuktuk()
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen(sim.port))
+        await pilot.pause()
+        live = app.screen
+        feed = live.feed
+        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 10,
+                   "a second of samples through the pty")
+        await wait(pilot, lambda: live.query_one(LinkHealth).has_class("-bad") is False and
+                   feed.view().link.state == "streaming", 5, "link streaming")
+        await pilot.press("l")
+        await pilot.press("space")
+        folder = feed.session.path
+        sim.pause()
+        await wait(pilot, lambda: "reconnecting" in live.message or feed.view().link.state
+                   in ("reconnecting", "silent"), 10, "the drop to be noticed")
+        assert feed.open_lap() is not None  # the lap goes on
+        total = feed.ring.total
+        sim.resume()
+        await wait(pilot, lambda: feed.ring.total > total + 125, 15, "data after the drop")
+        await wait(pilot, lambda: json.loads((folder / "manifest.json").read_text())["gaps"],
+                   10, "the gap in the manifest")
+        await pilot.press("space")
+        await pilot.press("e")
+        manifest = json.loads((folder / "manifest.json").read_text())
+        lap = manifest["laps"][0]
+        assert [m["name"] for m in lap["segments"]] == ["straight 1", "left curve 1"]
+        gap = manifest["gaps"][0]
+        assert lap["t_start"] < gap["t_start"] < gap["t_end"] < lap["t_end"]
+        assert gap["lost_frames"] > 0
+        await pilot.press("d")
+        await pilot.pause()
+    assert (folder / "raw.bin").stat().st_size > 0
+    final = json.loads((folder / "manifest.json").read_text())
+    assert final["status"] == "closed" and final["frames"] > 250
+    assert (folder / "samples.csv").read_text().count("\n") == final["frames"] + 1
