@@ -1,0 +1,382 @@
+"""Getting an accelerometer record ready for ISO 2631-1: gravity projection, held samples,
+irregular-sampling resampling, clipping, trimming.
+
+Each step returns a frozen dataclass that says what it found (and therefore what it did), so the
+report can say "74 % of rows repeated the previous one; true rate 50 Hz" rather than quietly
+evaluating a staircase. :func:`prepare` runs the steps in the order that makes sense:
+trim → held samples → resample to a uniform grid → clipping → gravity projection.
+
+Gravity is removed by rotating the sensor frame so that the measured mean acceleration (the
+specific force of gravity, "up" for a sensor at rest) becomes +z, then subtracting its magnitude
+from the vertical: never by subtracting 9.81 from a tilted axis.
+
+Examples
+--------
+>>> import numpy as np
+>>> g = project_gravity(np.tile([0.0, 1.7, 9.66], (100, 1)))
+>>> round(g.tilt_deg, 1), round(g.gravity_magnitude, 2)
+(10.0, 9.81)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from analysis.errors import AnalysisInputError
+
+__all__ = [
+    "G0",
+    "GravityProjection",
+    "project_gravity",
+    "HeldSamples",
+    "detect_held_samples",
+    "SamplingJitter",
+    "sampling_jitter",
+    "resample_uniform",
+    "Clipping",
+    "detect_clipping",
+    "PreparedRecord",
+    "prepare",
+]
+
+#: Standard gravity, m/s² (ISO 80000-3).
+G0 = 9.80665
+_COMMON_RANGES_G = (2.0, 4.0, 8.0, 16.0)
+
+
+@dataclass(frozen=True)
+class GravityProjection:
+    """Acceleration in a gravity-aligned frame, gravity removed.
+
+    acceleration : (n, 3) m/s²; z is along the measured gravity direction (up), x and y are the
+        sensor's x and y tilted into the horizontal plane (smallest rotation), all without their mean
+        along z (the gravity magnitude).
+    gravity_vector : mean sensor-frame acceleration (the specific force of gravity), m/s².
+    gravity_magnitude : its length, m/s² (≈ 9.81 when the units are right).
+    tilt_deg : angle between the sensor's +z and the measured vertical.
+    rotation : (3, 3) matrix R with acceleration = (R @ a_sensor.T).T - [0, 0, |g|].
+    """
+
+    acceleration: np.ndarray = field(repr=False)
+    gravity_vector: tuple[float, float, float]
+    gravity_magnitude: float
+    tilt_deg: float
+    rotation: np.ndarray = field(repr=False)
+    method: str = "rotate mean acceleration to +z, subtract its magnitude"
+
+
+def project_gravity(acc) -> GravityProjection:
+    """Rotate a triaxial record so gravity is +z and remove it (see module docstring)."""
+    a = np.asarray(acc, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] == 0:
+        raise AnalysisInputError(f"gravity projection needs (n, 3) acceleration, got {a.shape}")
+    g = a.mean(axis=0)
+    mag = float(np.linalg.norm(g))
+    if mag == 0 or not np.isfinite(mag):
+        raise AnalysisInputError("cannot find gravity: the mean acceleration is zero; is gravity "
+                                 "included in the data (it must be, to find the vertical)?")
+    u = g / mag
+    ez = np.array([0.0, 0.0, 1.0])
+    c = float(np.dot(u, ez))
+    v = np.cross(u, ez)
+    s = float(np.linalg.norm(v))
+    if s < 1e-12:
+        rot = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    else:
+        vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+        rot = np.eye(3) + vx + vx @ vx * ((1 - c) / (s * s))  # Rodrigues: smallest rotation u → ez
+    out = a @ rot.T
+    out[:, 2] -= mag
+    tilt = math.degrees(math.acos(max(-1.0, min(1.0, c))))
+    return GravityProjection(out, (float(g[0]), float(g[1]), float(g[2])), mag, tilt, rot)
+
+
+@dataclass(frozen=True)
+class HeldSamples:
+    """Rows that repeat the previous row exactly in every channel (sample-and-hold or duplicates).
+
+    nominal_rate_hz : rows per second. true_rate_hz : distinct updates per second.
+    keep : boolean mask of the rows that carry a new value (the first row is always kept).
+    """
+
+    n_rows: int
+    n_held: int
+    fraction: float
+    nominal_rate_hz: float
+    true_rate_hz: float
+    keep: np.ndarray = field(repr=False)
+
+
+def detect_held_samples(values, t) -> HeldSamples:
+    """Find rows equal to the previous row in all columns of ``values`` (n, k)."""
+    v = np.asarray(values, dtype=float)
+    tt = np.asarray(t, dtype=float)
+    v2 = v.reshape(len(v), -1)
+    keep = np.ones(len(v2), dtype=bool)
+    keep[1:] = np.any(v2[1:] != v2[:-1], axis=1)
+    span = float(tt[-1] - tt[0]) if len(tt) > 1 else 0.0
+    n_held = int(np.sum(~keep))
+    nominal = (len(tt) - 1) / span if span > 0 else float("nan")
+    true = (int(np.sum(keep)) - 1) / span if span > 0 else float("nan")
+    return HeldSamples(len(v2), n_held, n_held / max(1, len(v2)), nominal, true, keep)
+
+
+@dataclass(frozen=True)
+class SamplingJitter:
+    """Statistics of the sample intervals, s; ``irregular`` when the spread exceeds 1 % of dt."""
+
+    dt_median_s: float
+    dt_mean_s: float
+    dt_std_s: float
+    dt_p5_s: float
+    dt_p95_s: float
+    dt_max_s: float
+    n_gaps: int
+    n_backwards: int
+    irregular: bool
+
+    @property
+    def jitter_fraction(self) -> float:
+        """Standard deviation of dt relative to its median."""
+        return self.dt_std_s / self.dt_median_s if self.dt_median_s > 0 else float("nan")
+
+
+def sampling_jitter(t) -> SamplingJitter:
+    """Sample-interval statistics of a time axis; a gap is an interval over 3 median intervals."""
+    tt = np.asarray(t, dtype=float)
+    if tt.size < 3:
+        raise AnalysisInputError(f"only {tt.size} samples: too few to find the sample rate")
+    dt = np.diff(tt)
+    med = float(np.median(dt))
+    if not med > 0:
+        raise AnalysisInputError("the time column does not increase (median interval <= 0); "
+                                 "check the time column or give the rate with --fs")
+    p5, p95 = (float(q) for q in np.percentile(dt, [5, 95]))
+    std = float(np.std(dt))
+    irregular = bool(std > 0.01 * med or (p95 - p5) > 0.02 * med)
+    return SamplingJitter(med, float(np.mean(dt)), std, p5, p95, float(np.max(dt)),
+                          int(np.sum(dt > 3 * med)), int(np.sum(dt <= 0)), irregular)
+
+
+def resample_uniform(t, values, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """Linear interpolation of ``values`` (n, k) at times ``t`` onto a uniform grid at ``fs``.
+
+    Rows with non-increasing time are dropped first (duplicated timestamps of batched loggers).
+    Returns ``(t_uniform, values_uniform)``; the grid starts at ``t[0]``.
+    """
+    tt = np.asarray(t, dtype=float)
+    v = np.asarray(values, dtype=float).reshape(len(tt), -1)
+    inc = np.ones(len(tt), dtype=bool)
+    inc[1:] = np.diff(tt) > 0
+    if not np.all(inc):
+        # keep the first of each run of equal timestamps; a time step backwards is dropped too
+        running = np.maximum.accumulate(tt)
+        inc = np.ones(len(tt), dtype=bool)
+        inc[1:] = tt[1:] > running[:-1]
+    tt, v = tt[inc], v[inc]
+    n = int(math.floor((tt[-1] - tt[0]) * fs + 1e-9)) + 1
+    tu = tt[0] + np.arange(n) / fs
+    out = np.empty((n, v.shape[1]))
+    for j in range(v.shape[1]):
+        out[:, j] = np.interp(tu, tt, v[:, j])
+    return tu, out
+
+
+@dataclass(frozen=True)
+class Clipping:
+    """Clipping per column: samples at the column's extreme value, or at the sensor range.
+
+    clipped : per column, True when >= 3 new-value samples sit exactly at the maximum or minimum
+        (a flat top), or when |a| reaches 99.5 % of ``full_scale`` (if known).
+    near_range_g : per column, a common sensor range (2/4/8/16 g) that the peak sits just under
+        (within 2 %), or None: "possible clipping" worth a look, not a verdict.
+    """
+
+    n_at_max: tuple[int, ...]
+    n_at_min: tuple[int, ...]
+    maximum: tuple[float, ...]
+    minimum: tuple[float, ...]
+    clipped: tuple[bool, ...]
+    near_range_g: tuple[float | None, ...]
+    full_scale: float | None
+    fraction_clipped: float
+
+
+def detect_clipping(values, *, full_scale: float | None = None, gravity: float = G0) -> Clipping:
+    """Look for clipping in ``values`` (n, k) in m/s² (pass distinct updates, not held rows)."""
+    v = np.asarray(values, dtype=float).reshape(len(values), -1)
+    mx, mn = v.max(axis=0), v.min(axis=0)
+    at_max = (v == mx).sum(axis=0)
+    at_min = (v == mn).sum(axis=0)
+    clipped = []
+    near = []
+    n_clip = 0
+    for j in range(v.shape[1]):
+        flat = bool(at_max[j] >= 3 or at_min[j] >= 3)
+        rail = False
+        if full_scale:
+            hits = np.abs(v[:, j]) >= 0.995 * full_scale
+            rail = bool(hits.any())
+            n_clip += int(hits.sum())
+        elif flat:
+            n_clip += int(at_max[j] if at_max[j] >= 3 else 0) + int(at_min[j] if at_min[j] >= 3 else 0)
+        clipped.append(flat or rail)
+        peak_g = max(abs(mx[j]), abs(mn[j])) / gravity
+        near.append(next((r for r in _COMMON_RANGES_G if 0.98 * r <= peak_g <= r), None))
+    return Clipping(tuple(int(i) for i in at_max), tuple(int(i) for i in at_min),
+                    tuple(float(i) for i in mx), tuple(float(i) for i in mn), tuple(clipped),
+                    tuple(near), full_scale, n_clip / max(1, v.size))
+
+
+@dataclass(frozen=True)
+class PreparedRecord:
+    """A record on a uniform grid, gravity removed, with everything that was found on the way.
+
+    channels : name → (n, 3) gravity-aligned dynamic acceleration (x, y horizontal; z vertical).
+    raw_channels : name → (n, 3) the same samples before the gravity projection (sensor frame).
+    gravity : name → GravityProjection (without the arrays' copies elsewhere).
+    notes : plain sentences of what was done; warnings : sentences a user must read.
+    """
+
+    fs: float
+    t: np.ndarray = field(repr=False)
+    channels: dict = field(repr=False)
+    raw_channels: dict = field(repr=False)
+    gravity: dict = field(repr=False)
+    held: HeldSamples | None
+    jitter: SamplingJitter | None
+    clipping: dict
+    resampled: bool
+    trimmed_s: tuple[float, float]
+    notes: tuple[str, ...]
+    warnings: tuple[str, ...]
+
+
+def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float | None = None,
+            end_s: float | None = None, drop_held: bool = True,
+            full_scale: float | None = None, min_duration_s: float = 1.0) -> PreparedRecord:
+    """Trim, de-hold, resample, check clipping and project gravity for one or more sensors.
+
+    Parameters
+    ----------
+    channels : dict
+        Sensor name → (n, 3) acceleration in m/s², gravity included, all on the same rows.
+    t : array_like, optional
+        Time of each row in s. Needed unless ``fs`` is given (then rows are taken as uniform).
+    fs : float, optional
+        The sample rate if the rows are uniform (no time column), or the rate to resample to.
+    start_s, end_s : float, optional
+        Keep only ``start_s <= t - t[0] <= end_s``.
+    drop_held : bool
+        Treat rows that repeat the previous row in every channel as held, not as samples, when they
+        are more than 1 % of the rows (then the record is resampled at the true update rate).
+    full_scale : float, optional
+        Sensor range in m/s², to detect clipping at the rail.
+    min_duration_s : float
+        Reject records shorter than this after trimming (1 s running r.m.s.).
+    """
+    if not channels:
+        raise AnalysisInputError("no acceleration columns to evaluate")
+    names = list(channels)
+    arrs = [np.asarray(channels[k], dtype=float) for k in names]
+    n = arrs[0].shape[0]
+    for k, a in zip(names, arrs):
+        if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] != n:
+            raise AnalysisInputError(f"{k}: expected (n, 3) acceleration like the others, "
+                                     f"got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            bad = int(np.sum(~np.isfinite(a)))
+            raise AnalysisInputError(f"{k}: {bad} values are NaN or empty; fix the file or trim "
+                                     f"with --start/--end")
+    if t is None:
+        if not fs:
+            raise AnalysisInputError("no time column and no sample rate: give the rate with --fs")
+        tt = np.arange(n) / float(fs)
+    else:
+        tt = np.asarray(t, dtype=float)
+        if tt.shape != (n,) or not np.all(np.isfinite(tt)):
+            raise AnalysisInputError("the time column has missing or non-numeric values")
+    notes: list[str] = []
+    warnings: list[str] = []
+    t0 = float(tt[0]) if n else 0.0
+    rel = tt - t0
+    lo = 0.0 if start_s is None else float(start_s)
+    hi = float(rel[-1]) if (end_s is None and n) else float(end_s if end_s is not None else 0)
+    sel = (rel >= lo - 1e-12) & (rel <= hi + 1e-12)
+    if start_s is not None or end_s is not None:
+        notes.append(f"trimmed to {lo:g}-{hi:g} s")
+    tt = tt[sel]
+    arrs = [a[sel] for a in arrs]
+    if tt.size < 3:
+        raise AnalysisInputError(f"only {tt.size} samples left (after trimming): nothing to "
+                                 f"evaluate; check --start/--end")
+    both = np.hstack(arrs)
+    held = detect_held_samples(both, tt)
+    if drop_held and held.fraction > 0.01:
+        if held.fraction > 0.2:
+            warnings.append(
+                f"{100 * held.fraction:.1f} % of rows repeat the previous row exactly "
+                f"(sample and hold): logged at {held.nominal_rate_hz:.1f} Hz, the sensor updated "
+                f"at about {held.true_rate_hz:.1f} Hz; evaluated at the true rate")
+        else:
+            notes.append(f"{100 * held.fraction:.1f} % of rows repeat the previous row exactly; "
+                         f"dropped as duplicates (true rate {held.true_rate_hz:.1f} Hz)")
+        tt, both = tt[held.keep], both[held.keep]
+    jitter = sampling_jitter(tt)
+    resampled = False
+    if t is None and not (drop_held and held.fraction > 0.01):
+        fs_out = float(fs)
+        tu, vu = tt, both
+    else:
+        fs_out = float(fs) if fs else _nice_rate(1.0 / jitter.dt_mean_s)  # = distinct samples per second
+        if jitter.irregular or jitter.n_gaps or (drop_held and held.fraction > 0.01) or fs:
+            tu, vu = resample_uniform(tt, both, fs_out)
+            resampled = True
+            msg = (f"sampling is irregular (dt median {1e3 * jitter.dt_median_s:.2f} ms, std "
+                   f"{1e3 * jitter.dt_std_s:.2f} ms, 5-95 % {1e3 * jitter.dt_p5_s:.1f}-"
+                   f"{1e3 * jitter.dt_p95_s:.1f} ms, max {1e3 * jitter.dt_max_s:.1f} ms"
+                   f"{f', {jitter.n_gaps} gaps' if jitter.n_gaps else ''}); resampled linearly "
+                   f"to a uniform {fs_out:g} Hz grid")
+            if jitter.irregular or jitter.n_gaps:
+                warnings.append(msg)
+            else:
+                notes.append(f"resampled linearly to a uniform {fs_out:g} Hz grid")
+        else:
+            fs_out = 1.0 / jitter.dt_mean_s
+            tu, vu = tt, both
+    if tu.size / fs_out < min_duration_s:
+        raise AnalysisInputError(
+            f"record is {tu.size / fs_out:.3g} s long; at least {min_duration_s:g} s is needed for "
+            f"the 1 s running r.m.s. (ISO 2631-1 6.3.1); use a longer record or wider --start/--end")
+    out_raw, out_dyn, grav, clip = {}, {}, {}, {}
+    for i, k in enumerate(names):
+        raw = vu[:, 3 * i:3 * i + 3]
+        c = detect_clipping(both[:, 3 * i:3 * i + 3], full_scale=full_scale)
+        clip[k] = c
+        for j, ax in enumerate("xyz"):
+            mx, mn = c.maximum[j], c.minimum[j]
+            if c.clipped[j]:
+                warnings.append(f"{k} {ax}: clipping: {max(c.n_at_max[j], c.n_at_min[j])} samples "
+                                f"at the extreme ({mx:.3f} / {mn:.3f} m/s²)")
+            elif c.near_range_g[j] is not None:
+                warnings.append(f"{k} {ax}: possible clipping: the peak "
+                                f"{max(abs(mx), abs(mn)):.3f} m/s² is just under a "
+                                f"±{c.near_range_g[j]:g} g range")
+        gp = project_gravity(raw)
+        grav[k] = gp
+        out_raw[k] = raw
+        out_dyn[k] = gp.acceleration
+        notes.append(f"{k}: gravity {gp.gravity_magnitude:.3f} m/s² "
+                     f"({gp.gravity_magnitude / G0:.3f} g), tilt {gp.tilt_deg:.1f}°, removed by "
+                     f"projection on the measured vertical")
+    return PreparedRecord(fs_out, tu, out_dyn, out_raw, grav, held, jitter, clip, resampled,
+                          (lo, float(tu[-1] - t0)), tuple(notes), tuple(warnings))
+
+
+def _nice_rate(rate: float) -> float:
+    """Round a measured rate to a whole Hz when it is within 2 % of one (50.3 → 50)."""
+    r = round(rate)
+    return float(r) if r > 0 and abs(rate - r) <= 0.02 * r else float(rate)

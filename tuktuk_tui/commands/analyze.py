@@ -1,0 +1,234 @@
+"""ISO 2631-1 evaluation of a recording or an accelerometer file.
+
+PATH is a tuktuk session folder (manifest.json + samples.csv) or a text file from another tool
+(comma, semicolon, tab or space separated; header or not; decimal commas; time in s, ms, clock
+HH:MM:SS:mmm or a dt column; or give --fs). Gravity is removed by projecting on the measured
+vertical; irregular or held samples are resampled to a uniform grid (with a warning).
+
+Prints a table: a_w, MTVV, VDV, peak, crest factor per axis (Wd, Wd, Wk), the total value and
+Annex C comfort reaction (with the overlapping bands), the health caution zone, A(8) and the
+daily driving time to the EU action/limit values, MSDV, the sprung/unsprung natural-frequency
+peaks, the 4-8 Hz band r.m.s., and for two-sensor recordings the seat/differential
+transmissibility. --json prints every number and the settings instead.
+
+examples:
+  tuktuk analyze recordings/demo-paper-plan
+  tuktuk analyze bus.csv --start 10
+  tuktuk analyze log.txt --fs 100 --units g --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+
+__all__ = ["add_arguments", "run", "analyze_path", "to_jsonable"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``tuktuk analyze``."""
+    parser.add_argument("path", metavar="PATH", help="session folder or accelerometer text file")
+    parser.add_argument("--fs", type=float, default=None, metavar="HZ",
+                        help="sample rate, for files without a time column (or to resample to)")
+    parser.add_argument("--units", choices=("m/s^2", "g", "counts"), default=None,
+                        help="units of the file (default: detected from gravity, always checked)")
+    parser.add_argument("--range-g", type=float, default=None, metavar="G",
+                        help="sensor range in g: scales counts, detects clipping at the rail")
+    parser.add_argument("--start", type=float, default=None, metavar="S",
+                        help="analyse from S seconds after the first sample")
+    parser.add_argument("--end", type=float, default=None, metavar="S",
+                        help="analyse up to S seconds after the first sample")
+    parser.add_argument("--lap", type=int, default=None, help="only this lap of a session")
+    parser.add_argument("--filter", dest="filter_method", default="fft",
+                        choices=("fft", "matched", "bilinear"),
+                        help="realisation of the weightings (default fft: exact analog H)")
+    parser.add_argument("--running", default="linear", choices=("linear", "exponential"),
+                        help="running r.m.s. that defines MTVV (both are reported)")
+    parser.add_argument("--daily-hours", type=float, default=8.0, metavar="H",
+                        help="hours of such riding per day, for health and A(8) (default 8)")
+    parser.add_argument("--resolution", type=float, default=0.1, metavar="HZ",
+                        help="PSD frequency resolution for the peaks (default 0.1 Hz)")
+    parser.add_argument("--keep-held", action="store_true",
+                        help="keep rows that repeat the previous one (default: treat as held)")
+    parser.add_argument("--json", action="store_true", help="print JSON with every number")
+
+
+def analyze_path(args) -> dict:
+    """Load, prepare and evaluate; return ``{"recording", "prepared", "evaluation"}``."""
+    from analysis.evaluation import evaluate_record
+    from analysis.preprocess import prepare
+    from tuktuk_tui.errors import InputError
+    from tuktuk_tui.importer import load
+
+    if args.daily_hours <= 0 or not math.isfinite(args.daily_hours):
+        raise InputError("--daily-hours must be a positive number of hours")
+    if args.resolution <= 0:
+        raise InputError("--resolution must be a positive frequency in Hz")
+    if args.start is not None and args.end is not None and args.end <= args.start:
+        raise InputError(f"--end {args.end:g} is not after --start {args.start:g}")
+    rec = load(args.path, fs=args.fs, units=args.units, range_g=args.range_g, lap=args.lap)
+    prep = prepare(rec.channels, t=rec.t, fs=args.fs, start_s=args.start, end_s=args.end,
+                   drop_held=not args.keep_held, full_scale=rec.full_scale)
+    ev = evaluate_record(prep.channels, prep.fs, filter_method=args.filter_method,
+                         running_method=args.running, daily_exposure_h=args.daily_hours,
+                         resolution_hz=args.resolution)
+    return {"recording": rec, "prepared": prep, "evaluation": ev}
+
+
+def to_jsonable(obj, _depth: int = 0):
+    """Dataclasses → dicts of plain numbers; arrays longer than 16 are left out (use export)."""
+    import numpy as np
+
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        out = {}
+        for f in dataclasses.fields(obj):
+            v = getattr(obj, f.name)
+            if isinstance(v, np.ndarray) and v.size > 16:
+                continue
+            out[f.name] = to_jsonable(v, _depth + 1)
+        return out
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v, _depth + 1) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v, _depth + 1) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    return obj
+
+
+def _json_report(res: dict, args) -> dict:
+    rec, prep, ev = res["recording"], res["prepared"], res["evaluation"]
+    return {
+        "tool": "tuktuk analyze",
+        "path": rec.path,
+        "input": {
+            "format": rec.source_format, "separator": rec.separator, "decimal": rec.decimal,
+            "header": rec.header, "units": rec.units, "units_source": rec.units_source,
+            "time_source": rec.time_source, "columns": rec.columns,
+            "full_scale_m_s2": to_jsonable(rec.full_scale), "notes": list(rec.notes),
+        },
+        "preprocessing": {
+            "fs_hz": prep.fs, "n_samples": int(prep.t.size), "resampled": prep.resampled,
+            "trimmed_s": to_jsonable(prep.trimmed_s),
+            "held": to_jsonable(prep.held), "jitter": to_jsonable(prep.jitter),
+            "clipping": to_jsonable(prep.clipping),
+            "gravity": {k: to_jsonable(g) for k, g in prep.gravity.items()},
+            "notes": list(prep.notes),
+        },
+        "settings": dict(to_jsonable(ev.settings), start_s=args.start, end_s=args.end,
+                         lap=args.lap, keep_held=args.keep_held,
+                         fs_given=args.fs, units_given=args.units, range_g=args.range_g),
+        "evaluation_sensor": ev.evaluation_sensor,
+        "sensors": {s.name: to_jsonable(s) for s in ev.sensors},
+        "transmissibility": to_jsonable(ev.transmissibility),
+        "warnings": list(prep.warnings) + list(ev.warnings),
+    }
+
+
+def _fmt(v, digits=3) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return f"{v:.{digits}g}" if abs(v) >= 1000 else f"{v:.{digits}f}"
+
+
+def _hours(h: float) -> str:
+    if not math.isfinite(h):
+        return "never"
+    if h < 1.0:
+        return f"{60 * h:.0f} min" if h >= 1 / 60 else f"{3600 * h:.0f} s"
+    return f"{h:.1f} h" if h < 100 else f"{h:.0f} h"
+
+
+def _table(res: dict, args) -> str:
+    rec, prep, ev = res["recording"], res["prepared"], res["evaluation"]
+    out = []
+    src = (f"{rec.source_format}" + (f", {rec.separator}-separated, decimal '{rec.decimal}', "
+                                     f"{'header' if rec.header else 'no header'}"
+                                     if rec.source_format == "text" else ""))
+    out.append(f"tuktuk analyze {rec.path}")
+    out.append(f"  input: {src}; units {rec.units} ({rec.units_source}); time: {rec.time_source}")
+    out.append(f"  record: {ev.duration_s:.1f} s at {prep.fs:g} Hz"
+               f"{' (resampled)' if prep.resampled else ''}, {ev.n_samples} samples; weighting "
+               f"realised by {ev.settings['filter_method']}")
+    for n in list(rec.notes) + list(prep.notes):
+        out.append(f"  note: {n}")
+    for w in list(prep.warnings) + list(ev.warnings):
+        out.append(f"  WARNING: {w}")
+    for s in ev.sensors:
+        iso = s.iso
+        role = ("evaluation position" if s.name == ev.evaluation_sensor
+                else "for comparison, not a seat")
+        out.append("")
+        out.append(f"ISO 2631-1 {s.name} ({role})")
+        rows = [
+            ("weighting", [a.weighting for a in iso.axes], None),
+            ("a_w (m/s²)", [a.weighted_rms for a in iso.axes], 3),
+            (f"MTVV (m/s², {args.running} 1 s)", [a.mtvv for a in iso.axes], 3),
+            ("VDV (m/s^1.75)", [a.vdv for a in iso.axes], 3),
+            ("peak |a_w| (m/s²)", [a.peak for a in iso.axes], 3),
+            ("crest factor", [a.crest_factor for a in iso.axes], 2),
+            ("MTVV/a_w (>1.5)", [a.mtvv_ratio for a in iso.axes], 2),
+            ("VDV/(a_w T^¼) (>1.75)", [a.vdv_ratio for a in iso.axes], 2),
+            ("additional methods", ["yes" if a.additional_methods_needed else "no"
+                                    for a in iso.axes], None),
+        ]
+        out.append(f"  {'':<26}{'x':>9}{'y':>9}{'z':>9}")
+        for label, vals, d in rows:
+            cells = "".join(f"{(v if d is None else _fmt(v, d)):>9}" for v in vals)
+            out.append(f"  {label:<26}{cells}")
+        c = iso.comfort
+        also = [b for b in c.bands if b != c.label]
+        out.append(f"  a_v comfort (k 1,1,1): {c.value:.3f} m/s² → {c.label}"
+                   + (f" (overlaps: {', '.join(also)})" if also else ""))
+        out.append(f"  a_v health  (k 1.4,1.4,1): {iso.health_total.value:.3f} m/s²; "
+                   f"VDV total {iso.vdv_total.value:.2f} m/s^1.75")
+        out.append(f"  health ({iso.health.daily_exposure_h:g} h/day): {iso.health.text}")
+        e = iso.exposure
+        out.append(f"  A(8) ({e.daily_exposure_h:g} h/day): {e.a8:.3f} m/s² ({e.dominant_axis}); "
+                   f"per hour of driving {e.a8_per_hour:.3f} m/s²")
+        out.append(f"  EU 2002/44/EC: action 0.5 m/s² after {_hours(e.hours_to_action)}/day, "
+                   f"limit 1.15 after {_hours(e.hours_to_limit)}/day; VDV action 9.1 after "
+                   f"{_hours(e.hours_to_vdv_action)}, limit 21 after {_hours(e.hours_to_vdv_limit)}")
+        out.append(f"  MSDV (Wf, z): {iso.msdv.msdv:.3f} m/s^1.5")
+        pk = s.peaks
+        res_hz = pk.spectrum.resolution_hz
+
+        def _peak(p):
+            return "-" if p is None else f"{p.frequency_hz:.2f} Hz (±{res_hz / 2:.2f})"
+
+        out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz): sprung {_peak(pk.sprung)}, "
+                   f"unsprung {_peak(pk.unsprung)}")
+        out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted): "
+                   f"{s.band.rms:.3f} m/s² ({100 * s.band.fraction_of_power:.0f} % of the power)")
+    t = ev.transmissibility
+    if t is not None:
+        out.append("")
+        out.append(f"transmissibility seat z / diff z (H1, Δf {t.spectrum.resolution_hz:.3g} Hz, "
+                   f"{t.spectrum.n_averages} averages)")
+        for a in (t.at_sprung, t.at_unsprung, t.max_in_band):
+            if a is not None:
+                out.append(f"  {a.label:<9} {a.frequency_hz:6.2f} Hz  |H| {a.magnitude:.3f}  "
+                           f"coherence {a.coherence:.2f}")
+        out.append(f"  mean coherence {t.band_hz[0]:g}-{t.band_hz[1]:g} Hz: {t.mean_coherence:.2f}")
+    return "\n".join(out)
+
+
+def run(args) -> int:
+    """Run ``tuktuk analyze``."""
+    res = analyze_path(args)
+    if args.json:
+        json.dump(_json_report(res, args), sys.stdout, indent=1, ensure_ascii=False)
+        sys.stdout.write("\n")
+    else:
+        print(_table(res, args))
+    return 0
