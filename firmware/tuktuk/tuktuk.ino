@@ -46,6 +46,7 @@
 #define TT_FW_PATCH 0
 
 #define TT_PERIOD_US (1000000UL / TT_RATE_HZ)
+#define TT_IDLE_GUARD_US 300 /* no config/text frame built closer than this to a sample */
 #define TT_TX_CAPACITY (SERIAL_TX_BUFFER_SIZE - 1) /* HardwareSerial's ring keeps one free */
 #define TT_CONFIG_PERIOD_US 2000000UL /* config frame every 2 s (team contract) */
 #define TT_REINIT_PERIOD_US 1000000UL /* retry a lost sensor once a second */
@@ -319,6 +320,9 @@ static bool room_for(uint8_t len, uint32_t now)
  * says so (checked before building, never waiting). */
 static void send_pending(uint32_t now)
 {
+    /* Building a frame takes ~0.1 ms: not when the next sample is due sooner (clock jitter). */
+    if ((int32_t)(next_sample_us - now) < TT_IDLE_GUARD_US)
+        return;
     if (!config_pending && (int32_t)(now - next_config_us) >= 0) {
         config_pending = true;
         next_config_us += TT_CONFIG_PERIOD_US;

@@ -1,0 +1,255 @@
+"""The exact UNO firmware in simavr with two virtual MPU-6050s (issue 7).
+
+Each scenario runs the harness once (a few simulated seconds, faster than real time) on the
+same ``tuktuk.elf`` that build.sh makes for the board, feeding known accelerations, and the
+tests check the firmware's bytes with the app's own decoder.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+import serial
+
+from tuktuk_tui import protocol as P
+from tuktuk_tui.decoder import FrameDecoder, SampleBlock
+from tuktuk_tui.firmware_sim import FirmwareSim, SimLog, parse_log
+
+F_CPU = 16_000_000
+RATE = 250
+RANGE_G = 4
+LSB_PER_G = 32768 / RANGE_G
+
+
+@dataclass(frozen=True)
+class Run:
+    """One harness run: the UART bytes, what the decoder made of them, and the harness log."""
+
+    uart: bytes
+    block: SampleBlock
+    decoder: FrameDecoder
+    log: SimLog
+    frame_cycles: np.ndarray
+    accel: np.ndarray  # injected accelerations (m/s²), row per feed row
+    feed: np.ndarray   # the counts fed (quantised accel)
+
+
+def _injected(n: int, seed: int) -> np.ndarray:
+    """Accelerations with gravity, a body and a wheel mode and noise (m/s²), some beyond 4 g."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / RATE
+    a = rng.normal(0.0, 0.3, size=(n, 6))
+    a[:, 2] += P.G0 + 2.0 * np.sin(2 * np.pi * 1.1 * t)
+    a[:, 5] += P.G0 + 12.0 * np.sin(2 * np.pi * 10.5 * t)
+    a[:, 3] += 45.0 * (np.arange(n) % 97 == 0)  # rare spikes past +4 g: the sensor clips
+    return a
+
+
+def _simulate(tmp: Path, seconds: float, faults=(), whoami=None, elf=None, seed=3) -> Run:
+    n = int(seconds * RATE) + 50
+    accel = _injected(n, seed)
+    feed = P.ms2_to_counts(accel, RANGE_G)  # round and clip, like the MPU-6050's ADC
+    uart, log, times = tmp / "uart.bin", tmp / "log.txt", tmp / "frames.txt"
+    sim = FirmwareSim(elf, seconds=seconds, realtime=False, pty=False, feed=feed, faults=faults,
+                      whoami=whoami, uart_out=uart, log=log, frame_times=times)
+    with sim:
+        assert sim.wait(timeout=60) == 0
+    data = uart.read_bytes()
+    decoder = FrameDecoder()
+    block = decoder.feed(data)
+    cycles = np.array([int(v) for v in times.read_text().split()], dtype=np.int64)
+    return Run(data, block, decoder, parse_log(log.read_text()), cycles, accel, feed)
+
+
+@pytest.fixture(scope="module")
+def clean_run(simavr, tmp_path_factory) -> Run:
+    return _simulate(tmp_path_factory.mktemp("clean"), seconds=3.0)
+
+
+FAULTS = ("oflow:0x68:0.3:0.5", "nack:0x69:0.6:1.2", "stuck:2.5:2.9")
+
+
+@pytest.fixture(scope="module")
+def fault_run(simavr, tmp_path_factory) -> Run:
+    return _simulate(tmp_path_factory.mktemp("faults"), seconds=4.3, faults=FAULTS,
+                     whoami={0x69: 0x98})
+
+
+def _writes(log: SimLog, addr: int) -> list[tuple[int, int]]:
+    return [(reg, value) for a, reg, value, _ in log.writes if a == addr]
+
+
+# ---- boot and configuration ------------------------------------------------------------------
+
+def test_boots_and_configures_both_sensors(clean_run):
+    expected = [(0x6B, 0x01), (0x19, 0x03), (0x1A, 0x02), (0x1C, 0x08)]  # wake, 250 Hz, 94 Hz, 4 g
+    for addr in (0x68, 0x69):
+        assert _writes(clean_run.log, addr) == expected
+        first_write = min(c for a, _, _, c in clean_run.log.writes if a == addr)
+        # Data are read only after the sensor was woken and configured.
+        assert clean_run.log.latches[addr][0, 1] > first_write
+    cfg = clean_run.decoder.config
+    assert cfg is not None
+    assert (cfg.rate_hz, cfg.range_g, cfg.dlpf_cfg, cfg.smplrt_div) == (250, 4, 2, 3)
+    assert (cfg.whoami_seat, cfg.whoami_diff, cfg.protocol_version) == (0x68, 0x68, 1)
+    assert cfg.firmware == "1.0.0"
+    texts = clean_run.block.texts
+    assert texts[0] == "tuktuk fw 1.0.0 rate 250 Hz range 4 g dlpf 2"
+    assert "seat 0x68 configured" in texts and "diff 0x69 configured" in texts
+
+
+def test_decoder_accepts_every_frame(clean_run):
+    delimiters = clean_run.uart.count(0)
+    stats = clean_run.decoder.stats
+    # One leading 0x00 at boot (an empty segment), then frames only.
+    assert stats.frames + stats.config_frames + stats.text_frames == delimiters - 1
+    assert stats.crc_errors == stats.length_errors == stats.resyncs == 0
+    assert stats.bytes_discarded == stats.lost_frames == stats.unknown_type == 0
+    # Config frames at start and every 2 s: in 3 s, t = 0 and t = 2 s.
+    assert stats.config_frames == 2
+    assert clean_run.decoder.stats.tx_dropped_total == 0
+
+
+def test_streams_at_the_configured_rate_within_1_percent_of_simulated_time(clean_run):
+    block, log = clean_run.block, clean_run.log
+    n = len(block)
+    assert abs(n - 3.0 * RATE) < 20  # 3 s minus the 55 ms boot
+    np.testing.assert_array_equal(block.seq, np.arange(n))  # no sample lost or dropped
+    # The harness's clock: the cycle at which the seat sensor was read for each sample.
+    read_s = log.latches[0x68][:n, 1] / F_CPU
+    rate_sim = (n - 1) / (read_s[-1] - read_s[0])
+    assert abs(rate_sim / RATE - 1) < 0.01
+    # The firmware's clock (micros in the frames) against simulated time.
+    rate_fw = (n - 1) / (block.t[-1] - block.t[0])
+    assert abs(rate_fw / RATE - 1) < 0.01
+    slope = np.polyfit(read_s, block.t, 1)[0]
+    assert abs(slope - 1) < 0.01
+    # Fixed clock: every period 4 ms, jitter only from interrupts (< 20 us).
+    assert np.max(np.abs(np.diff(block.t) - 1 / RATE)) < 20e-6
+    # Frames leave the UART at the sample rate as well (harness cycle of each delimiter).
+    sample_frames = clean_run.frame_cycles[-n // 2:]
+    rate_line = (len(sample_frames) - 1) * F_CPU / (sample_frames[-1] - sample_frames[0])
+    assert abs(rate_line / RATE - 1) < 0.01
+
+
+def test_decoded_accelerations_equal_the_injected_ones_after_quantisation(clean_run):
+    block, n = clean_run.block, len(clean_run.block)
+    # Sample k holds the k-th read of each sensor = feed row k.
+    np.testing.assert_array_equal(clean_run.log.latches[0x68][:n, 0], np.arange(n))
+    np.testing.assert_array_equal(block.counts, clean_run.feed[:n])
+    expected = clean_run.feed[:n].astype(np.float64) / LSB_PER_G * P.G0
+    np.testing.assert_allclose(np.hstack([block.seat, block.diff]), expected, rtol=0, atol=1e-9)
+    # Against the unquantised input: within half an LSB, except where the sensor clips.
+    injected = clean_run.accel[:n]
+    full_scale = 32767 / LSB_PER_G * P.G0
+    inside = np.abs(injected) < full_scale
+    decoded = np.hstack([block.seat, block.diff])
+    half_lsb = 0.5 / LSB_PER_G * P.G0
+    assert np.all(np.abs(decoded - injected)[inside] <= half_lsb + 1e-9)
+    assert (~inside).sum() > 0 and np.all(np.abs(decoded[~inside]) >= full_scale - 1e-9)
+    assert np.all(block.flags == P.FLAG_SEAT_OK | P.FLAG_DIFF_OK)
+
+
+# ---- faults --------------------------------------------------------------------------------
+
+def _window(block: SampleBlock, t0: float, t1: float) -> np.ndarray:
+    """Samples whose reads happened inside [t0, t1) of simulated time (micros offset removed)."""
+    return (block.t >= t0) & (block.t < t1)
+
+
+def test_firmware_keeps_running_through_every_fault(fault_run):
+    block = fault_run.block
+    n = len(block)
+    np.testing.assert_array_equal(block.seq, np.arange(n))  # the clock never stopped
+    assert abs(n - 4.3 * RATE) < 20
+    # The longest sample period stays well below two periods, even with the bus stuck.
+    assert np.max(np.diff(block.t)) < 1.5 / RATE
+    stats = fault_run.decoder.stats
+    assert stats.crc_errors == stats.length_errors == stats.bytes_discarded == 0
+    assert stats.lost_frames == 0 and stats.tx_dropped_total == 0
+
+
+def test_a_nacking_sensor_is_flagged_and_reconfigured_when_it_returns(fault_run):
+    block, log = fault_run.block, fault_run.log
+    offset = block.t[0] - fault_run.log.latches[0x68][0, 1] / F_CPU  # micros vs sim time
+    t = block.t - offset
+    during = (t > 0.61) & (t < 1.19)
+    assert during.sum() > 140
+    assert np.all(block.flags[during] & P.FLAG_DIFF_OK == 0)
+    assert np.all(block.flags[during] & P.FLAG_SEAT_OK != 0)
+    assert np.all(block.counts[during, 3:] == 0)
+    # Retries once a second: back within 1.1 s after the sensor answers again.
+    back = (t > 1.2 + 1.05) & (t < 2.5)
+    assert back.sum() > 0 and np.all(block.flags[back] & P.FLAG_DIFF_OK != 0)
+    assert "nack 0x69 on" in " ".join(log.faults)
+    # Reconfigured as at boot: the same four writes again after the fault.
+    nack_end = 1.2 * F_CPU
+    again = [(reg, v) for a, reg, v, c in log.writes if a == 0x69 and nack_end < c < 2.5 * F_CPU]
+    assert again == [(0x6B, 0x01), (0x19, 0x03), (0x1A, 0x02), (0x1C, 0x08)]
+    texts = " | ".join(block.texts)
+    assert "diff 0x69 not answering" in texts and "diff 0x69 back: reconfigured" in texts
+
+
+def test_a_stuck_bus_is_flagged_and_the_firmware_recovers(fault_run):
+    block = fault_run.block
+    offset = block.t[0] - fault_run.log.latches[0x68][0, 1] / F_CPU
+    t = block.t - offset
+    during = (t > 2.51) & (t < 2.89)
+    assert np.all(block.flags[during] & (P.FLAG_SEAT_OK | P.FLAG_DIFF_OK) == 0)
+    # The timeout is flagged on the frame that hit it (or the next one sent).
+    first = np.flatnonzero(t >= 2.5 - 1 / RATE)[0]
+    assert np.any(block.flags[first : first + 3] & P.FLAG_I2C_TIMEOUT)
+    assert "i2c timeout (bus stuck?): Wire reset" in block.texts
+    after = (t > 2.9 + 1.05) & (t < 4.3)
+    assert after.sum() > 0
+    assert np.all(block.flags[after] & (P.FLAG_SEAT_OK | P.FLAG_DIFF_OK) == 3)
+    assert fault_run.log.summary["stuck_twcr_writes"] > 0
+
+
+def test_fifo_overflow_and_clone_whoami_are_reported(fault_run):
+    block = fault_run.block
+    offset = block.t[0] - fault_run.log.latches[0x68][0, 1] / F_CPU
+    t = block.t - offset
+    oflow = (t > 0.31) & (t < 0.49)
+    assert np.all(block.flags[oflow] & P.FLAG_SEAT_FIFO_OVERFLOW)
+    assert not np.any(block.flags[~((t > 0.29) & (t < 0.51))] & P.FLAG_SEAT_FIFO_OVERFLOW)
+    assert not np.any(block.flags & P.FLAG_DIFF_FIFO_OVERFLOW)
+    # A clone's WHO_AM_I: warned once, announced in the config frame, and still used.
+    assert fault_run.decoder.config.whoami_diff == 0x98
+    assert block.texts.count("diff 0x69 WHO_AM_I 0x98: clone? continuing") == 1
+    assert np.all(block.flags[t < 0.6] & P.FLAG_DIFF_OK)
+
+
+# ---- the pty, as the app opens the HC-05 --------------------------------------------------------
+
+def test_uart_on_a_pty_reads_like_the_hc05(simavr, tmp_path):
+    """pyserial opens the harness's pty like /dev/rfcomm0 and receives intact frames that are
+    exactly the firmware's bytes (a contiguous part of the UART stream)."""
+    uart = tmp_path / "uart.bin"
+    feed = P.ms2_to_counts(_injected(800, 5), RANGE_G)
+    sim = FirmwareSim(seconds=2.5, realtime=False, pty=True, feed=feed, uart_out=uart)
+    received = bytearray()
+    with sim:
+        assert sim.pty_path and sim.pty_path.startswith("/dev/")
+        port = serial.serial_for_url(sim.pty_path, baudrate=115200, timeout=0.1)
+        deadline = time.monotonic() + 30
+        try:
+            while time.monotonic() < deadline:
+                received += port.read(4096)
+        except serial.SerialException:
+            # The harness ended (its 2.5 s) and closed the pty: like an HC-05 link lost.
+            assert sim.process.wait(timeout=10) == 0
+        finally:
+            port.close()
+        assert sim.wait(timeout=30) == 0
+    dec = FrameDecoder()
+    block = dec.feed(bytes(received))
+    assert len(block) > 300
+    assert dec.stats.crc_errors == dec.stats.length_errors == 0
+    assert np.all(np.diff(block.seq) == 1)
+    start = received.index(0) + 1
+    assert bytes(received[start:]) in uart.read_bytes()

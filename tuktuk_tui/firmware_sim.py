@@ -1,0 +1,363 @@
+"""The real UNO firmware in the loop: simavr with two virtual MPU-6050s (issue 7).
+
+Builds ``firmware/`` if needed (``bash firmware/build.sh``), starts the harness
+``firmware/build/tuktuk_sim`` on the built ``tuktuk.elf`` and feeds it raw accelerometer counts
+from the virtual tuk-tuk's sensor model through a pipe. The firmware's UART0 appears on a
+pseudo-terminal that the app, ``tuktuk record`` or pyserial open exactly like the HC-05's
+``/dev/rfcomm0``. Used by ``tuktuk simulate --firmware``.
+
+The harness serves feed row *n* to the *n*-th burst read of each sensor, so with the
+firmware's sample clock the feed is consumed at the configured rate (250 Hz by default).
+
+Examples
+--------
+>>> from tuktuk_tui.firmware_sim import FirmwareSim            # doctest: +SKIP
+>>> with FirmwareSim(seconds=3.0, realtime=False) as sim:      # doctest: +SKIP
+...     print(sim.pty_path)
+...     sim.wait()
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterator, Sequence
+
+import numpy as np
+
+from tuktuk_tui.errors import InputError
+from tuktuk_tui.protocol import G0, lsb_per_g
+
+__all__ = [
+    "FIRMWARE_RANGE_G",
+    "FIRMWARE_RATE_HZ",
+    "SimLog",
+    "FirmwareSim",
+    "firmware_dir",
+    "ensure_built",
+    "fallback_counts",
+    "feed_chunks",
+    "parse_log",
+    "run",
+]
+
+#: The firmware's defaults (firmware/tuktuk/tuktuk.ino TT_RATE_HZ, TT_RANGE_G).
+FIRMWARE_RATE_HZ = 250
+FIRMWARE_RANGE_G = 4
+
+_SOURCES = ("tuktuk/tuktuk.ino", "protocol/tuktuk_protocol.c", "protocol/tuktuk_protocol.h",
+            "sim/tuktuk_sim.c", "build.sh")
+
+
+def firmware_dir() -> Path:
+    """The repository's ``firmware/`` folder (the app must run from a source checkout)."""
+    path = Path(__file__).resolve().parents[1] / "firmware"
+    if not (path / "build.sh").is_file():
+        raise InputError(
+            f"firmware sources not found at {path}; run from a git checkout of tuktuk"
+        )
+    return path
+
+
+def ensure_built(force: bool = False) -> Path:
+    """Run ``firmware/build.sh`` when the harness or the .elf is missing or older than its
+    sources; return the build folder.
+
+    Raises
+    ------
+    InputError
+        When the AVR toolchain or libsimavr-dev is missing, or the build fails.
+    """
+    root = firmware_dir()
+    build = root / "build"
+    outputs = [build / "tuktuk.elf", build / "tuktuk_sim"]
+    newest_source = max((root / s).stat().st_mtime for s in _SOURCES)
+    stale = force or any(
+        not p.is_file() or p.stat().st_mtime < newest_source for p in outputs
+    )
+    if stale:
+        missing = [t for t in ("avr-gcc", "avr-g++", "gcc") if shutil.which(t) is None]
+        if missing or not Path("/usr/include/simavr/sim_avr.h").is_file():
+            raise InputError(
+                "the firmware simulator needs gcc-avr, avr-libc, arduino-core-avr and "
+                "libsimavr-dev; install them with: sudo apt-get install gcc-avr avr-libc "
+                "arduino-core-avr libsimavr-dev"
+            )
+        proc = subprocess.run(["bash", str(root / "build.sh")], capture_output=True, text=True)
+        if proc.returncode != 0 or not all(p.is_file() for p in outputs):
+            tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["no output"]
+            raise InputError(f"firmware build failed ({tail[0]}); run 'bash firmware/build.sh'")
+    return build
+
+
+def fallback_counts(
+    n: int, start: int = 0, rate_hz: float = FIRMWARE_RATE_HZ, range_g: int = FIRMWARE_RANGE_G,
+    seed: int = 1,
+) -> np.ndarray:
+    """A simple stand-in for the virtual tuk-tuk: (n, 6) int16 counts of rows start..start+n.
+
+    Seat: gravity on z plus a 1.2 Hz body bounce (0.8 m/s²); differential: gravity plus an
+    11 Hz wheel hop (3 m/s²) and broadband road noise; both with MPU-6050 noise (≈ 0.04 m/s²
+    r.m.s., acquisition.md), quantised and clipped like the sensor. Row k is a pure function of
+    (seed, k), so chunks join seamlessly.
+    """
+    k = np.arange(start, start + n, dtype=np.float64)
+    t = k / rate_hz
+    noise = np.random.default_rng([seed, start]).normal(0.0, 0.04, size=(n, 6))
+    road = np.random.default_rng([seed, start, 1]).normal(0.0, 0.6, size=n)
+    accel = np.zeros((n, 6))
+    accel[:, 0] = 0.15 * np.sin(2 * np.pi * 0.7 * t)
+    accel[:, 1] = 0.10 * np.sin(2 * np.pi * 1.9 * t + 0.4)
+    accel[:, 2] = G0 + 0.8 * np.sin(2 * np.pi * 1.2 * t)
+    accel[:, 3] = 0.4 * np.sin(2 * np.pi * 3.1 * t)
+    accel[:, 4] = 0.3 * np.sin(2 * np.pi * 5.3 * t + 1.0)
+    accel[:, 5] = G0 + 3.0 * np.sin(2 * np.pi * 11.0 * t) + road
+    accel += noise
+    counts = np.rint(accel * (lsb_per_g(range_g) / G0))
+    return np.clip(counts, -32768, 32767).astype(np.int16)
+
+
+def _virtual_counts() -> Callable[..., np.ndarray] | None:
+    """The virtual tuk-tuk's raw-counts function when tuktuk_tui.virtual provides one."""
+    try:
+        from tuktuk_tui import virtual  # noqa: PLC0415 - optional, owned by acquisition
+    except ImportError:
+        return None
+    for name in ("raw_counts", "sensor_counts", "counts"):
+        fn = getattr(virtual, name, None)
+        if callable(fn):
+            return fn
+    return None
+
+
+def feed_chunks(
+    rate_hz: float = FIRMWARE_RATE_HZ, range_g: int = FIRMWARE_RANGE_G, seed: int = 1,
+    chunk: int = 250, speed_kmh: float = 30.0,
+) -> Iterator[np.ndarray]:
+    """Endless (chunk, 6) int16 blocks of the sample feed (seat xyz, differential xyz).
+
+    Uses the virtual tuk-tuk's raw-counts function when it exists, else
+    :func:`fallback_counts`.
+    """
+    virtual = _virtual_counts()
+    start = 0
+    while True:
+        rows = None
+        if virtual is not None:
+            try:
+                out = virtual(chunk, fs=rate_hz, range_g=range_g, seed=seed + start,
+                              speed_kmh=speed_kmh)
+                rows = np.asarray(out[0] if isinstance(out, tuple) else out, dtype=np.int16)
+                if rows.shape != (chunk, 6):
+                    rows = None
+            except TypeError:
+                rows = None  # another signature: fall back rather than guess
+        if rows is None:
+            rows = fallback_counts(chunk, start, rate_hz, range_g, seed)
+        yield rows
+        start += chunk
+
+
+@dataclass(frozen=True)
+class SimLog:
+    """The harness's event log, parsed (cycles at 16 MHz)."""
+
+    writes: tuple[tuple[int, int, int, int], ...]  # (addr, reg, value, cycle)
+    latches: dict[int, np.ndarray]                 # addr -> (n, 2) [row, cycle]
+    faults: tuple[str, ...]
+    profile: dict[str, dict[str, float]]
+    summary: dict[str, float] = field(default_factory=dict)
+
+
+def parse_log(text: str) -> SimLog:
+    """Parse the ``--log`` output of ``tuktuk_sim`` (see firmware/sim/tuktuk_sim.c)."""
+    writes: list[tuple[int, int, int, int]] = []
+    latches: dict[int, list[tuple[int, int]]] = {0x68: [], 0x69: []}
+    faults: list[str] = []
+    profile: dict[str, dict[str, float]] = {}
+    summary: dict[str, float] = {}
+    for line in text.splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "write":
+            writes.append((int(parts[1], 16), int(parts[2], 16), int(parts[3], 16), int(parts[4])))
+        elif parts[0] == "latch":
+            latches[int(parts[1], 16)].append((int(parts[2]), int(parts[3])))
+        elif parts[0] == "fault":
+            faults.append(" ".join(parts[1:]))
+        elif parts[0] == "profile":
+            profile[parts[1]] = {parts[i]: float(parts[i + 1]) for i in range(2, len(parts) - 1, 2)}
+        elif parts[0] == "summary":
+            summary = {parts[i]: float(parts[i + 1]) for i in range(1, len(parts) - 1, 2)}
+    return SimLog(
+        tuple(writes),
+        {a: np.array(v, dtype=np.int64).reshape(-1, 2) for a, v in latches.items()},
+        tuple(faults), profile, summary,
+    )
+
+
+class FirmwareSim:
+    """The harness as a subprocess: the firmware on a pty, fed by a thread.
+
+    Parameters
+    ----------
+    elf : path, optional
+        Firmware to run (default: ``firmware/build/tuktuk.elf``, built if needed).
+    seconds : float, optional
+        Simulated seconds to run (``None``: until :meth:`stop`).
+    realtime : bool
+        Pace simulated time to the wall clock (what a live app wants).
+    feed : (n, 6) int16 array, optional
+        Fixed sample feed; default: an endless feed from :func:`feed_chunks`.
+    faults : sequence of str
+        Harness fault specs: ``nack:0x69:1.0:2.0``, ``stuck:2.5:3.0``, ``oflow:0x68:0:1``.
+    whoami : dict, optional
+        WHO_AM_I per address, e.g. ``{0x69: 0x98}`` (a clone).
+    pty : bool
+        Expose UART0 on a pty (else only ``uart_out``).
+    uart_out, log, frame_times : path, optional
+        Files for every UART byte, the event log and the cycle of every frame delimiter.
+    """
+
+    def __init__(
+        self,
+        elf: str | os.PathLike | None = None,
+        *,
+        seconds: float | None = None,
+        realtime: bool = True,
+        feed: np.ndarray | None = None,
+        faults: Sequence[str] = (),
+        whoami: dict[int, int] | None = None,
+        pty: bool = True,
+        uart_out: str | os.PathLike | None = None,
+        log: str | os.PathLike | None = None,
+        frame_times: str | os.PathLike | None = None,
+        seed: int = 1,
+        speed_kmh: float = 30.0,
+    ) -> None:
+        build = ensure_built()
+        self.elf = Path(elf) if elf is not None else build / "tuktuk.elf"
+        if not self.elf.is_file():
+            raise InputError(f"firmware {self.elf} not found; run 'bash firmware/build.sh'")
+        self.harness = build / "tuktuk_sim"
+        self._feed = feed
+        self._seed = seed
+        self._speed = speed_kmh
+        args = [str(self.harness), "--feed", "-"]
+        if seconds is not None:
+            args += ["--seconds", f"{seconds:.6f}"]
+        if realtime:
+            args.append("--realtime")
+        if not pty:
+            args.append("--no-pty")
+        # The log has a line per sensor read: never leave it on a pipe nobody drains.
+        log = os.devnull if log is None else log
+        for name, value in (("--uart-out", uart_out), ("--log", log),
+                            ("--frame-times", frame_times)):
+            if value is not None:
+                args += [name, str(value)]
+        for spec in faults:
+            args += ["--fault", spec]
+        for addr, value in (whoami or {}).items():
+            args += ["--whoami", f"0x{addr:02x}:0x{value:02x}"]
+        args.append(str(self.elf))
+        self.args = args
+        self.process: subprocess.Popen | None = None
+        self.pty_path: str | None = None
+        self._feeder: threading.Thread | None = None
+        self._stop = threading.Event()
+
+    def start(self) -> "FirmwareSim":
+        """Start the harness and the feeder; return once the pty path is known."""
+        self.process = subprocess.Popen(
+            self.args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        )
+        self._feeder = threading.Thread(target=self._feed_loop, name="firmware-feed", daemon=True)
+        self._feeder.start()
+        assert self.process.stdout is not None
+        for raw in self.process.stdout:
+            line = raw.decode(errors="replace").strip()
+            if line.startswith("pty "):
+                self.pty_path = line[4:]
+            if line.startswith("firmware "):
+                break
+        else:
+            err = self.process.stderr.read().decode(errors="replace") if self.process.stderr else ""
+            raise InputError(f"firmware simulator did not start: {err.strip()[-200:]}")
+        return self
+
+    def _feed_loop(self) -> None:
+        assert self.process is not None and self.process.stdin is not None
+        stdin = self.process.stdin
+        try:
+            if self._feed is not None:
+                rows = np.asarray(self._feed, dtype=np.int16)
+                stdin.write(_rows_text(rows))
+            else:
+                for rows in feed_chunks(seed=self._seed, speed_kmh=self._speed):
+                    if self._stop.is_set():
+                        break
+                    stdin.write(_rows_text(rows))  # blocks while the pipe is full
+                    stdin.flush()
+            stdin.close()
+        except (BrokenPipeError, ValueError, OSError):
+            pass  # the harness ended (its time limit) or was stopped: nothing left to feed
+
+    def wait(self, timeout: float | None = None) -> int:
+        """Wait for the harness to finish (a ``seconds`` limit); return its exit status."""
+        assert self.process is not None
+        code = self.process.wait(timeout)
+        self._stop.set()
+        return code
+
+    def stop(self) -> int:
+        """Stop the harness (SIGTERM: it prints its summary and exits)."""
+        self._stop.set()
+        if self.process is None:
+            return 0
+        if self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(10)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        return self.process.returncode
+
+    def __enter__(self) -> "FirmwareSim":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+        for stream in (self.process.stdout, self.process.stderr) if self.process else ():
+            if stream:
+                stream.close()
+
+
+def _rows_text(rows: np.ndarray) -> bytes:
+    return ("\n".join(" ".join(str(v) for v in r) for r in rows.tolist()) + "\n").encode()
+
+
+def run(
+    seconds: float | None = None, faults: Sequence[str] = (), seed: int = 1,
+    speed_kmh: float = 30.0, echo: Callable[[str], None] = print,
+) -> int:
+    """``tuktuk simulate --firmware``: run the firmware in real time on a pty until Ctrl-C.
+
+    Prints the pty path first (open it like the HC-05: ``tuktuk record --port PATH``).
+    """
+    sim = FirmwareSim(seconds=seconds, realtime=True, faults=faults, seed=seed,
+                      speed_kmh=speed_kmh)
+    with sim:
+        echo(f"firmware simulator: {sim.elf.name} in simavr, UART0 on {sim.pty_path}")
+        echo(f"open it like the HC-05, e.g.: tuktuk record --port {sim.pty_path}")
+        try:
+            code = sim.wait()
+        except KeyboardInterrupt:
+            code = 0
+    return 0 if code in (0, -15) else 1
