@@ -322,7 +322,7 @@ def bounce_pitch_preset(name: str = "table1") -> BouncePitchParameters:
 #: dimension -> {unit spelling (normalised) -> factor to SI}
 _UNITS: dict[str, dict[str, float]] = {
     "mass": {"kg": 1.0, "g": 1e-3, "t": 1e3},
-    "stiffness": {"n/m": 1.0, "kn/m": 1e3, "n/mm": 1e3, "mn/m": 1e6},
+    "stiffness": {"n/m": 1.0, "kn/m": 1e3, "n/mm": 1e3},
     "damping": {"ns/m": 1.0, "kns/m": 1e3, "n/(m/s)": 1.0, "kg/s": 1.0},
     "inertia": {"kgm^2": 1.0, "kgm2": 1.0},
     "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2},
