@@ -148,6 +148,9 @@ class RecordingData:
         Accelerometer full scale (±g), for the clipping check; None if unknown.
     metadata : tuple of (key, value) str pairs
         Anything else worth keeping in the provenance (vehicle, notes, firmware version).
+    problems : tuple of str
+        Problems met while reading the recording (a truncated last line, ...): shown as
+        report warnings.
     """
 
     t: np.ndarray
@@ -161,6 +164,7 @@ class RecordingData:
     name: str = "recording"
     range_g: float | None = None
     metadata: tuple[tuple[str, str], ...] = ()
+    problems: tuple[str, ...] = ()
 
     @classmethod
     def from_arrays(
@@ -177,6 +181,7 @@ class RecordingData:
         name: str = "recording",
         range_g: float | None = None,
         metadata: Mapping[str, object] | None = None,
+        problems: Iterable[str] = (),
     ) -> "RecordingData":
         """Validate and freeze arrays into a :class:`RecordingData`.
 
@@ -186,7 +191,7 @@ class RecordingData:
             See the class attributes; copied and made read-only.
         fs : float, optional
             Nominal sample rate; default 1 / median(diff(t)).
-        laps, gaps, name, range_g
+        laps, gaps, name, range_g, problems
             See the class attributes.
         metadata : mapping, optional
             Stored as sorted (key, str(value)) pairs so that the report is deterministic.
@@ -243,6 +248,7 @@ class RecordingData:
             name=name,
             range_g=range_g,
             metadata=meta,
+            problems=tuple(str(p) for p in problems),
         )
 
     @property
@@ -468,13 +474,18 @@ class SpectraSection:
 
 @dataclass(frozen=True)
 class ModalCheck:
-    """The paper's validation rule for one mode: model within 10 % of the measurement.
+    """The paper's validation rule for one mode of one model: within 10 % of the measurement.
 
-    ``relative_difference`` = |model − measured| / measured.
+    ``measured_hz`` is the geometric centre of ``measured_range_hz``, the range of the peaks
+    over this recording's speeds (the paper's measured ranges are over conditions too).
+    ``relative_difference`` = (model − measured)/measured against the nearest end of the
+    range (0 inside it), as :func:`analysis.modal.validation_check` defines it; ``passed``
+    when its magnitude is within ``tolerance``.
     """
 
     mode: str
     measured_hz: Value
+    measured_range_hz: tuple[float, float]
     model_hz: Value
     model: str
     relative_difference: float
@@ -484,13 +495,18 @@ class ModalCheck:
 
 @dataclass(frozen=True)
 class ModalSection:
-    """Identified parameters and natural frequencies against the models (10 % check)."""
+    """Identified parameters and natural frequencies against the models (10 % check).
+
+    ``verdicts`` holds one (model, line) pair per model from
+    :func:`analysis.modal.validation_check`, ``verdict`` the summary line.
+    """
 
     available: bool
     reason: str
     identified: tuple[Value, ...]
     checks: tuple[ModalCheck, ...]
     verdict: str
+    verdicts: tuple[tuple[str, str], ...] = ()
 
 
 # --------------------------------------------------------------------------- tuning

@@ -434,34 +434,35 @@ def _spectra(data, settings) -> tuple[SpectraSection, list[str]]:
 # --------------------------------------------------------------------------- modal
 
 
+def _measured_range(spectra_section: SpectraSection, attr: str) -> tuple[tuple[float, float], Value | None]:
+    """(low, high) of one peak over the speeds, and the first valid peak's Value."""
+    vals = [getattr(s, attr) for s in spectra_section.speeds if getattr(s, attr).valid]
+    if not vals:
+        return (NAN, NAN), None
+    return (min(v.value for v in vals), max(v.value for v in vals)), vals[0]
+
+
 def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSection, list[str]]:
-    """The paper's check: model natural frequencies within 10 % of the measured peaks."""
-    try:
-        from analysis import modal as _modal_mod  # noqa: F401  (models owner, issue 4)
-    except ImportError:
-        _modal_mod = None
-    return _modal_impl(data, settings, spectra_section)
-
-
-def _modal_impl(data, settings, spectra_section) -> tuple[ModalSection, list[str]]:
-    from analysis import quarter_car
-    from analysis.parameters import quarter_car_preset
+    """The paper's check (section III.C): model natural frequencies within 10 % of measured."""
+    from analysis import modal
+    from analysis.parameters import QuarterCarParameters, quarter_car_preset
 
     warnings: list[str] = []
     if not spectra_section.available:
         return ModalSection(False, "no spectra: " + spectra_section.reason, (), (), ""), warnings
-    # The measured frequencies: the speed group with the most samples (the 1,200 s straight
-    # run when there is one) gives the finest resolution.
+    body_range, body_v = _measured_range(spectra_section, "sprung_peak_hz")
+    wheel_range, wheel_v = _measured_range(spectra_section, "unsprung_peak_hz")
+    # Identification uses the speed group with the most samples (the 1,200 s straight run
+    # when there is one): the finest transmissibility.
     best = max(spectra_section.speeds, key=lambda s: s.trace.n_samples)
-    measured = {"body (sprung)": best.sprung_peak_hz, "wheel (unsprung)": best.unsprung_peak_hz}
     identified: list[Value] = []
-    models = []
+    models: list[QuarterCarParameters] = []
     for name in settings.model_presets:
         try:
             models.append(quarter_car_preset(name))
         except AnalysisInputError as exc:
             warnings.append(f"model preset {name!r}: {exc}")
-    if "z" in data.diff_axes() and "z" in data.seat_axes():
+    if "z" in data.diff_axes():
         fit, note = _identify(data, best, settings)
         if fit is not None:
             tr = Trace(best.trace.t_start, best.trace.t_end, best.trace.n_samples, "seat+diff",
@@ -470,36 +471,41 @@ def _modal_impl(data, settings, spectra_section) -> tuple[ModalSection, list[str
                 _value("k_s", fit.k_s, "N/m", tr, f"± {fit.k_s_std:.3g}; m_s = {fit.m_s:g} kg assumed"),
                 _value("C_s", fit.C_s, "N·s/m", tr, f"± {fit.C_s_std:.3g}"),
                 _value("k_t", fit.k_t if fit.k_t is not None else NAN, "N/m", tr,
-                       f"± {fit.k_t_std:.3g}" if fit.k_t_std is not None else
-                       "not identified: " + "; ".join(n for n in fit.notes if "k_t" in n)),
+                       f"± {fit.k_t_std:.3g}; m_u = {fit.m_u:g} kg assumed" if fit.k_t_std is not None
+                       else "not identified: " + "; ".join(n for n in fit.notes if "k_t" in n)),
                 _value("xi_s", fit.xi_s, "1", tr, "C_s / (2 sqrt(k_s m_s))"),
                 _value("f_body_identified", fit.f_body_hz, "Hz", tr, "sqrt(k_s / m_s) / 2 pi"),
                 _value("mean_coherence", fit.mean_coherence, "1", tr,
                        f"band {fit.band_hz[0]:g}-{fit.band_hz[1]:g} Hz"),
             ]
             if fit.k_t is not None:
-                from analysis.parameters import QuarterCarParameters
-
                 models.append(QuarterCarParameters(m_s=fit.m_s, m_u=fit.m_u, k_s=fit.k_s,
                                                    k_t=fit.k_t, C_s=fit.C_s, name="identified"))
         else:
             warnings.append(f"identification not possible: {note}")
-    checks = []
+    if body_v is None or wheel_v is None:
+        missing = "sprung (seat)" if body_v is None else "unsprung (differential)"
+        return ModalSection(True, "", tuple(identified), (),
+                            f"the 10 % rule cannot be checked: no {missing} peak measured"), warnings
+    checks, verdicts = [], []
+    trm = Trace(NAN, NAN, 0, "model", "none", CLAUSES["model_frequency"])
     for p in models:
-        f_body, f_wheel = quarter_car.undamped_natural_frequencies(p)
-        for mode, f_model in (("body (sprung)", f_body), ("wheel (unsprung)", f_wheel)):
-            meas = measured[mode]
-            trm = Trace(NAN, NAN, 0, "model", "none", CLAUSES["model_frequency"])
-            model_v = _value(f"{mode.split()[0]}_model_hz", f_model, "Hz", trm,
+        try:
+            vc = modal.validation_check(p, (body_range, wheel_range), tolerance=settings.modal_tolerance)
+        except AnalysisInputError as exc:
+            warnings.append(f"modal check of {p.name}: {exc}")
+            continue
+        verdicts.append((p.name, vc.verdict))
+        for i, (mode, meas_v, rng) in enumerate((("body (sprung)", body_v, body_range),
+                                                 ("wheel (unsprung)", wheel_v, wheel_range))):
+            meas = Value(f"{mode.split()[0]}_measured_hz", math.sqrt(rng[0] * rng[1]), "Hz",
+                         meas_v.trace, True, f"range {rng[0]:.3f}-{rng[1]:.3f} Hz over the speeds")
+            model_v = _value(f"{mode.split()[0]}_model_hz", vc.model_hz[i], "Hz", trm,
                              f"{p.name}: k_s {p.k_s:.4g}, k_t {p.k_t:.4g}, m_s {p.m_s:g}, m_u {p.m_u:g}")
-            if not meas.valid:
-                rel, ok = NAN, False
-            else:
-                rel = abs(f_model - meas.value) / meas.value
-                ok = rel <= settings.modal_tolerance
-            checks.append(ModalCheck(mode, meas, model_v, p.name, rel, settings.modal_tolerance, ok))
-    verdict = _modal_verdict(checks, settings)
-    return ModalSection(True, "", tuple(identified), tuple(checks), verdict), warnings
+            checks.append(ModalCheck(mode, meas, (float(rng[0]), float(rng[1])), model_v, p.name,
+                                     float(vc.deviation[i]), vc.tolerance, bool(vc.within[i])))
+    return ModalSection(True, "", tuple(identified), tuple(checks), _modal_verdict(checks, settings),
+                        tuple(verdicts)), warnings
 
 
 def _identify(data, best: SpeedSpectrum, settings):
@@ -520,12 +526,9 @@ def _modal_verdict(checks, settings) -> str:
     parts = []
     for name in dict.fromkeys(c.model for c in checks):
         mine = [c for c in checks if c.model == name]
-        if any(not math.isfinite(c.relative_difference) for c in mine):
-            parts.append(f"{name}: not checkable (a measured peak is missing)")
-            continue
-        worst = max(mine, key=lambda c: c.relative_difference)
+        worst = max(mine, key=lambda c: abs(c.relative_difference))
         state = "passes" if all(c.passed for c in mine) else "FAILS"
-        parts.append(f"{name} {state} (worst: {worst.mode} {100 * worst.relative_difference:.0f} %)")
+        parts.append(f"{name} {state} (worst: {worst.mode} {100 * worst.relative_difference:+.0f} %)")
     return f"the {100 * settings.modal_tolerance:.0f} % rule: " + "; ".join(parts)
 
 
@@ -540,22 +543,27 @@ def _tuning(data, settings) -> tuple[TuningSection, list[str]]:
 
 
 def _quality(data: RecordingData, settings) -> DataQualitySection:
+    from analysis import preprocess
+
     dt = np.diff(data.t)
     nominal = 1.0 / data.fs
+    jit = preprocess.sampling_jitter(data.t) if data.n_samples >= 3 else None
     if data.seq is not None:
-        jumps = np.diff(data.seq)
-        lost_each = np.maximum(jumps - 1, 0)
+        lost_each = np.maximum(np.diff(data.seq) - 1, 0)
     else:
-        # Without sequence numbers a gap shows as an interval of 1.5 periods or more.
+        # Without sequence numbers a lost frame shows as an interval of 1.5 periods or more.
         lost_each = np.maximum(np.rint(dt / nominal).astype(np.int64) - 1, 0)
     regular = lost_each == 0
     dt_reg = dt[regular] if np.any(regular) else dt
     fs_measured = 1.0 / float(np.mean(dt_reg))
-    jitter = dt_reg - nominal
-    jitter_rms = float(np.sqrt(np.mean((dt_reg - dt_reg.mean()) ** 2)))
-    jitter_max = float(np.max(np.abs(jitter))) if jitter.size else 0.0
-    clipped = _clipped_mask(data)
-    held = _held_mask(data)
+    channels = [data.seat] + ([data.diff] if data.diff is not None else [])
+    values = np.concatenate(channels, axis=1)
+    values = values[:, np.all(np.isfinite(values), axis=0)]
+    if values.shape[1]:
+        held_rows = ~preprocess.detect_held_samples(values, data.t).keep
+    else:
+        held_rows = np.zeros(data.n_samples, bool)
+    full_scale = data.range_g * 9.80665 if data.range_g else None
     laps = [(None, slice(0, data.n_samples))] + [
         (lap.id, data.index_range(lap.t_start, lap.t_end)) for lap in data.laps
     ]
@@ -566,6 +574,12 @@ def _quality(data: RecordingData, settings) -> DataQualitySection:
         lost = lost_each[inner]
         gap_s = float(np.sum(dt[inner][lost > 0] - nominal)) if n > 1 else 0.0
         duration = float(data.t[sl.stop - 1] - data.t[sl.start]) if n > 1 else 0.0
+        clipped = 0
+        if n and values.shape[1]:
+            fresh = values[sl][~held_rows[sl]]
+            if fresh.shape[0]:
+                clip = preprocess.detect_clipping(fresh, full_scale=full_scale)
+                clipped = int(round(clip.fraction_clipped * fresh.size))
         rows.append(
             LapQuality(
                 lap_id=lap_id,
@@ -573,14 +587,13 @@ def _quality(data: RecordingData, settings) -> DataQualitySection:
                 lost_frames=int(lost.sum()),
                 gaps=int(np.count_nonzero(lost)),
                 gap_s=gap_s,
-                clipped_samples=int(np.count_nonzero(clipped[sl])),
-                held_samples=int(np.count_nonzero(held[sl])),
+                clipped_samples=clipped,
+                held_samples=int(np.count_nonzero(held_rows[sl])),
                 rate_hz=(n - 1) / duration if duration > 0 else NAN,
             )
         )
     seat_axes, diff_axes = data.seat_axes(), data.diff_axes()
     warnings = []
-    validity = _validity(data, seat_axes, diff_axes)
     total = rows[0]
     if total.lost_frames:
         warnings.append(f"{total.lost_frames} frames lost in {total.gaps} gaps "
@@ -589,49 +602,30 @@ def _quality(data: RecordingData, settings) -> DataQualitySection:
         warnings.append(f"the manifest lists {len(data.gaps)} gap(s) "
                         f"({sum(g.lost_frames for g in data.gaps)} lost frames)")
     if total.clipped_samples:
-        warnings.append(f"{total.clipped_samples} samples at the accelerometer's full scale "
-                        f"(±{data.range_g:g} g): peaks and VDV are underestimated")
+        scale = f"±{data.range_g:g} g full scale" if data.range_g else "a flat top"
+        warnings.append(f"{total.clipped_samples} clipped values ({scale}): peaks and VDV are "
+                        "underestimated")
     if total.held_samples:
-        warnings.append(f"{total.held_samples} held (repeated) samples")
+        warnings.append(f"{total.held_samples} held (repeated) samples: the sensor delivered "
+                        "fewer new values than frames")
     if abs(fs_measured - data.fs) / data.fs > 0.01:
         warnings.append(f"measured rate {fs_measured:.2f} Hz differs from the nominal {data.fs:g} Hz "
                         "by more than 1 %")
+    if jit is not None and jit.irregular:
+        warnings.append(f"irregular sampling: interval std {1e6 * jit.dt_std_s:.0f} µs "
+                        f"({100 * jit.jitter_fraction:.1f} % of the interval)")
+    jitter = dt_reg - nominal
     return DataQualitySection(
         fs_nominal=float(data.fs),
         fs_measured=fs_measured,
-        jitter_rms_s=jitter_rms,
-        jitter_max_s=jitter_max,
+        jitter_rms_s=float(np.std(dt_reg)),
+        jitter_max_s=float(np.max(np.abs(jitter))) if jitter.size else 0.0,
         seat_axes=seat_axes,
         diff_axes=diff_axes,
         laps=tuple(rows),
-        validity=validity,
+        validity=_validity(data, seat_axes, diff_axes),
         warnings=tuple(warnings),
     )
-
-
-def _clipped_mask(data: RecordingData) -> np.ndarray:
-    """Samples at full scale on any axis (within 2 LSB of ±range_g)."""
-    mask = np.zeros(data.n_samples, bool)
-    if data.range_g is None:
-        return mask
-    full = data.range_g * 9.80665
-    lsb = full / 32768.0
-    for arr in (data.seat, data.diff):
-        if arr is not None:
-            with np.errstate(invalid="ignore"):
-                mask |= np.any(np.abs(arr) >= full - 2 * lsb, axis=1)
-    return mask
-
-
-def _held_mask(data: RecordingData) -> np.ndarray:
-    """Samples identical to the previous one on all three axes of a sensor (a stale read)."""
-    mask = np.zeros(data.n_samples, bool)
-    for arr in (data.seat, data.diff):
-        if arr is None:
-            continue
-        same = np.all(arr[1:] == arr[:-1], axis=1) & np.all(np.isfinite(arr[1:]), axis=1)
-        mask[1:] |= same
-    return mask
 
 
 def _validity(data, seat_axes, diff_axes) -> tuple[MetricValidity, ...]:
@@ -695,7 +689,7 @@ def build(data: RecordingData, settings: ReportSettings, *, files: tuple[FileHas
     """Evaluate every section; see :func:`analysis.report.build_report`."""
     if not isinstance(data, RecordingData):
         raise AnalysisInputError("build_report needs a RecordingData; use RecordingData.from_arrays")
-    warnings: list[str] = []
+    warnings: list[str] = list(data.problems)
     comfort, w = _comfort(data, settings)
     warnings += w
     spectra_section, w = _spectra(data, settings)

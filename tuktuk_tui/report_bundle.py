@@ -266,7 +266,8 @@ def _modal_table(report) -> Table:
         (
             c.mode,
             c.model,
-            _v(c.measured_hz),
+            c.measured_range_hz[0],
+            c.measured_range_hz[1],
             _v(c.model_hz),
             100.0 * c.relative_difference,
             100.0 * c.tolerance,
@@ -276,9 +277,11 @@ def _modal_table(report) -> Table:
     )
     return Table(
         "modal",
-        "Natural frequencies: measured (spectral peaks of this recording) against each model; "
-        "the paper's rule: agreement within 10 %.",
-        ("mode", "model", "measured_hz", "model_hz", "difference_pct", "tolerance_pct", "verdict"),
+        "Natural frequencies: measured (spectral peaks of this recording, range over the speeds) "
+        "against each model's undamped frequencies; difference to the nearest end of the range; "
+        "the paper's rule: within 10 %.",
+        ("mode", "model", "measured_low_hz", "measured_high_hz", "model_hz", "difference_pct",
+         "tolerance_pct", "verdict"),
         rows,
     )
 
@@ -562,6 +565,8 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
             b.append(("table", tables["identified"]))
         b.append(("table", tables["modal"]))
         b.append(("p", f"**Verdict:** {report.modal.verdict}"))
+        if report.modal.verdicts:
+            b.append(("list", tuple(f"{name}: {line}" for name, line in report.modal.verdicts)))
         if "modal" in figs:
             b.append(("figure", "modal", "Measured against model natural frequencies, ±10 % band."))
 
@@ -800,24 +805,29 @@ def _fig_modal(report):
     if not report.modal.available or not checks:
         return None
     fig = _new_figure(8, 4.2)
-    ax = fig.add_subplot()
-    x = list(range(len(checks)))
-    meas = [_v(c.measured_hz) for c in checks]
-    model = [_v(c.model_hz) for c in checks]
-    ax.bar([i - 0.2 for i in x], meas, 0.4, label="measured", color="#1f77b4")
-    ax.bar([i + 0.2 for i in x], model, 0.4, label="model", color="#ff7f0e")
-    for i, c in enumerate(checks):
-        m = _v(c.measured_hz)
-        if math.isfinite(m):
-            ax.errorbar(i - 0.2, m, yerr=[[m * c.tolerance], [m * c.tolerance]], color="k",
-                        capsize=4, lw=1)
-        ax.text(i + 0.2, max(_v(c.model_hz), 1e-3), "pass" if c.passed else "FAIL",
-                ha="center", va="bottom", fontsize=8, color="#060" if c.passed else "#a00")
-    ax.set_yscale("log")
-    ax.set_xticks(x, [f"{c.mode}\n{c.model}" for c in checks], fontsize=8)
-    ax.set_ylabel("natural frequency (Hz)")
-    ax.set_title("Modal check: model within ±10 % of measured (error bar)")
-    ax.legend(fontsize=8)
+    modes = list(dict.fromkeys(c.mode for c in checks))
+    axes = fig.subplots(1, len(modes), squeeze=False)[0]
+    for ax, mode in zip(axes, modes):
+        mine = [c for c in checks if c.mode == mode]
+        lo, hi = mine[0].measured_range_hz
+        tol = mine[0].tolerance
+        ax.axhspan(lo * (1 - tol), hi * (1 + tol), color="#cfe3f5", label=f"measured ±{tol:.0%}")
+        ax.axhspan(lo, hi if hi > lo else lo * 1.002, color="#1f77b4", alpha=0.6,
+                   label=f"measured {lo:.2f}–{hi:.2f} Hz")
+        for i, c in enumerate(mine):
+            colour = "#2a2" if c.passed else "#c00"
+            ax.plot(i, _v(c.model_hz), "D", color=colour, ms=8, mec="k")
+            ax.annotate(f"{_v(c.model_hz):.3g} Hz\n{'pass' if c.passed else 'FAIL'} "
+                        f"({100 * c.relative_difference:+.0f} %)", (i, _v(c.model_hz)),
+                        textcoords="offset points", xytext=(8, -4), fontsize=7, color=colour)
+        ax.set_xticks(range(len(mine)), [c.model for c in mine], fontsize=8)
+        ax.set_xlim(-0.5, len(mine) - 0.1)
+        top = max([hi * (1 + tol)] + [_v(c.model_hz) for c in mine if math.isfinite(_v(c.model_hz))])
+        ax.set_ylim(0, top * 1.2)
+        ax.set_title(f"{mode}", fontsize=10)
+        ax.set_ylabel("natural frequency (Hz)")
+        ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle("Modal check: model (diamond) against the measured peaks, 10 % rule")
     return fig
 
 
@@ -962,12 +972,89 @@ def recording_files(folder: Path | str, *, exclude: Sequence[Path] = ()):
 def load_recording(path: Path | str):
     """Read a session folder into an :class:`analysis.report.RecordingData`.
 
-    Goes through ``tuktuk_tui.session.Session.open``; raises :class:`InputError` with one
-    clear line for a missing folder, a folder that is not a recording, or a corrupt manifest.
+    Goes through ``tuktuk_tui.session.Session`` (samples.csv, or raw.bin re-decoded).
+    Raises :class:`InputError` with one clear line for a missing folder, a folder that is
+    not a recording, a missing or corrupt manifest (a report needs the laps), or no samples.
+    Problems the session reader tolerates (a truncated last line) become report warnings.
     """
-    from tuktuk_tui.report_load import load_recording as _load
+    import warnings
 
-    return _load(path)
+    import numpy as np
+
+    from analysis.errors import AnalysisInputError
+    from analysis.report import Gap, Lap, RecordingData, Segment
+    from tuktuk_tui import session as _session
+
+    folder = Path(path)
+    if not folder.exists():
+        raise InputError(f"no recording at {folder}; give a session folder (one with manifest.json)")
+    if not folder.is_dir():
+        raise InputError(f"{folder} is a file, not a recording; give the session folder that holds it")
+    with warnings.catch_warnings():
+        # The session reader warns about what it tolerates; the report lists it instead.
+        warnings.simplefilter("ignore", _session.SessionWarning)
+        sess = _session.Session.open(folder)
+        fatal = [p for p in sess.problems if _session.MANIFEST in p]
+        if fatal:
+            raise InputError(f"{folder}: {fatal[0].split(';')[0]}; a report needs the laps in a "
+                             f"valid {_session.MANIFEST} (restore it from a backup, or re-record)")
+        block = sess.samples()
+    manifest = sess.manifest
+    problems = list(dict.fromkeys(sess.problems))
+    if len(block) < 2:
+        raise InputError(f"{folder} holds {len(block)} samples; record for longer before a report")
+    t, seat, diff = block.t, block.seat.astype(float), block.diff.astype(float)
+    seq, flags = block.seq, block.flags
+    order = np.argsort(t, kind="stable")
+    keep = np.concatenate([[True], np.diff(t[order]) > 0])
+    if not np.all(order == np.arange(t.size)) or not np.all(keep):
+        problems.append(f"{int(np.count_nonzero(~keep))} samples with repeated times dropped, "
+                        "samples sorted by time")
+        order = order[keep]
+        t, seat, diff, seq, flags = t[order], seat[order], diff[order], seq[order], flags[order]
+    # A sensor whose ok flag (protocol bit0 seat, bit1 diff) is never set was not there.
+    if flags.size and not np.any(flags & 0x01):
+        seat[:] = np.nan
+        problems.append("seat sensor flagged not ok in every sample: seat not recorded")
+    diff_present = bool(flags.size == 0 or np.any(flags & 0x02))
+    device = manifest.get("device") or {}
+    t_last = float(t[-1])
+    laps = []
+    for entry in manifest.get("laps", []):
+        try:
+            lap_id = int(entry["id"])
+            t0 = float(entry["t_start"])
+            t1 = entry.get("t_end")
+            if t1 is None:
+                t1 = t_last
+                problems.append(f"lap {lap_id} was never ended: it runs to the last sample")
+            segs = tuple(Segment(str(n), float(a), float(b) if math.isfinite(b) else float(t1))
+                         for n, a, b in sess.segment_ranges(lap_id))
+            dist = entry.get("distance_m")
+            laps.append(Lap(lap_id, float(entry.get("speed_kmh") or math.nan), int(entry.get("run") or 0),
+                            None if dist is None else float(dist), t0, float(t1), segs))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"{folder}: lap entry {entry!r:.80} in {_session.MANIFEST} is malformed "
+                             f"({type(exc).__name__}); fix it with the app's lap editor") from exc
+    gaps = []
+    for g in manifest.get("gaps", []):
+        try:
+            gaps.append(Gap(float(g["t_start"]), float(g["t_end"]), int(g.get("lost_frames", 0))))
+        except (KeyError, TypeError, ValueError):
+            problems.append(f"a gap entry in {_session.MANIFEST} is malformed and was skipped")
+    meta = {k: manifest.get(k) for k in ("vehicle", "created", "notes", "status") if manifest.get(k)}
+    if device.get("firmware"):
+        meta["firmware"] = device["firmware"]
+    try:
+        return RecordingData.from_arrays(
+            t, seat, diff if diff_present else None,
+            fs=float(device["rate_hz"]) if device.get("rate_hz") else None,
+            seq=seq, flags=flags, laps=laps, gaps=gaps, name=folder.resolve().name,
+            range_g=float(device["range_g"]) if device.get("range_g") else None,
+            metadata=meta, problems=problems,
+        )
+    except AnalysisInputError as exc:
+        raise InputError(f"{folder}: {exc}") from exc
 
 
 def generated_at_now() -> str:
