@@ -619,7 +619,8 @@ class ReportSettings:
     eu_limit_vdv: float = 21.0
     health_k_xy: float = 1.4
     model_presets: tuple[str, ...] = ("normal", "field")
-    tuning_preset: str = "normal"
+    tuning_preset: str = "field"
+    zeta: float = 0.3
     segments: bool = True
 
     def items(self) -> tuple[tuple[str, str], ...]:

@@ -474,6 +474,8 @@ def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSectio
                        f"± {fit.k_t_std:.3g}; m_u = {fit.m_u:g} kg assumed" if fit.k_t_std is not None
                        else "not identified: " + "; ".join(n for n in fit.notes if "k_t" in n)),
                 _value("xi_s", fit.xi_s, "1", tr, "C_s / (2 sqrt(k_s m_s))"),
+                _value("m_s", fit.m_s, "kg", tr, "assumed (Table II)"),
+                _value("m_u", fit.m_u, "kg", tr, "assumed (Table II)"),
                 _value("f_body_identified", fit.f_body_hz, "Hz", tr, "sqrt(k_s / m_s) / 2 pi"),
                 _value("mean_coherence", fit.mean_coherence, "1", tr,
                        f"band {fit.band_hz[0]:g}-{fit.band_hz[1]:g} Hz"),
@@ -535,8 +537,97 @@ def _modal_verdict(checks, settings) -> str:
 # --------------------------------------------------------------------------- tuning
 
 
-def _tuning(data, settings) -> tuple[TuningSection, list[str]]:
-    return TuningSection(False, "analysis.tuning is not available yet", (), (), "", ()), []
+def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection, list[str]]:
+    """Original against recommended suspension on this recording's laps ("what if on my road").
+
+    The original is the suspension identified from this recording (or the preset
+    ``settings.tuning_preset`` when identification was not possible); the recommendation is
+    the paper's damping-ratio design C_s = 2ζ√(k_s m_s), ζ = 0.3 (section III.F), checked on
+    the longest speed group by :func:`analysis.tuning.tuning_report`. Each lap's measured
+    differential acceleration drives the sprung mass of both (quarter_car.simulate_on_wheel).
+    """
+    from analysis import tuning
+    from analysis.parameters import QuarterCarParameters, quarter_car_preset
+    from analysis.quarter_car import simulate_on_wheel
+
+    warnings: list[str] = []
+    if "z" not in data.diff_axes() or "z" not in data.seat_axes():
+        return TuningSection(False, "needs the seat z and differential z axes", (), (), "", ()), warnings
+    ident = {v.name: v for v in modal_section.identified}
+    if all(k in ident and ident[k].valid for k in ("k_s", "C_s")):
+        k_t = ident["k_t"].value if ident.get("k_t") is not None and ident["k_t"].valid else \
+            quarter_car_preset(settings.tuning_preset).k_t
+        base = QuarterCarParameters(m_s=ident["m_s"].value, m_u=ident["m_u"].value,
+                                    k_s=ident["k_s"].value, k_t=k_t,
+                                    C_s=ident["C_s"].value, name="identified")
+        origin = "the suspension identified from this recording (modal section)"
+    else:
+        base = quarter_car_preset(settings.tuning_preset)
+        origin = f"the preset '{settings.tuning_preset}' (identification was not possible)"
+    groups = [(speed, laps) for speed, laps in _speed_groups(data)]
+    longest = max(groups, key=lambda g: sum(l.duration_s for l in g[1]) if g[1] else data.duration_s)
+    wheel, n, t0, t1 = _joined(data, longest[1], 2, "diff")
+    settle = min(10.0, 0.2 * n / data.fs)
+    try:
+        rep = tuning.tuning_report(base, wheel_acceleration=wheel, fs=data.fs, zeta=settings.zeta,
+                                   settle_s=settle)
+    except AnalysisInputError as exc:
+        return TuningSection(False, f"tuning not evaluated: {exc}", (), (), "", ()), warnings
+    rec_params = rep.zeta_design
+    cands = {c.name: c for c in rep.tables[0].candidates}
+    best = cands.get("best in box")
+    tr_p = Trace(t0, t1, n, "seat+diff", "none", CLAUSES["identified"] if base.name == "identified"
+                 else "preset (analysis.parameters)")
+    tr_r = Trace(t0, t1, n, "diff", "Wk", "paper section III.F: C_s = 2 zeta sqrt(k_s m_s)")
+
+    def params(p: QuarterCarParameters, tr: Trace) -> tuple[Value, ...]:
+        return (
+            _value("k_s", p.k_s, "N/m", tr), _value("C_s", p.C_s, "N·s/m", tr),
+            _value("k_t", p.k_t, "N/m", tr), _value("m_s", p.m_s, "kg", tr),
+            _value("xi_s", p.xi_s, "1", tr, "C_s / (2 sqrt(k_s m_s))"),
+        )
+
+    method = (f"Original: {origin}. Recommended: the paper's damping-ratio design "
+              f"ζ = {settings.zeta:g} (C_s = 2ζ√(k_s·m_s), springs unchanged). Each lap's measured "
+              "differential acceleration drives the sprung mass of both (the wheel moves as "
+              f"measured); the first {settle:.0f} s of each lap settle and are left out.")
+    if best is not None and best.params is not None:
+        method += (f" For comparison, the full-quadratic response surface's best point within "
+                   f"±20 % is k_s = {best.params.k_s:.4g} N/m, C_s = {best.params.C_s:.4g} N·s/m "
+                   f"(a_w {best.weighted_rms:.3f} m/s² on {longest[0] or 'the recording'}"
+                   f"{' km/h' if longest[0] else ''}).")
+    method += " Notes: " + "; ".join(rep.notes) + "."
+    rows = []
+    for lap in data.laps:
+        sl = data.index_range(lap.t_start, lap.t_end)
+        wheel_lap = data.diff[sl, 2]
+        skip = int(round(min(10.0, 0.2 * wheel_lap.size / data.fs) * data.fs))
+        if wheel_lap.size - skip < 2 * data.fs or not np.all(np.isfinite(wheel_lap)):
+            warnings.append(f"lap {lap.id}: too short or incomplete for the tuning comparison")
+            continue
+        wheel_lap = wheel_lap - wheel_lap.mean()
+        tr = Trace(float(data.t[sl.start + skip]), float(data.t[sl.stop - 1]), wheel_lap.size - skip,
+                   "diff", "Wk", CLAUSES["tuning"])
+        out = {}
+        for key, p in (("original", base), ("recommended", rec_params)):
+            resp = simulate_on_wheel(p, wheel_lap, data.fs)
+            out[key] = tuning.evaluate_candidate(key, "", p, resp, data.fs, skip)
+        o, r = out["original"], out["recommended"]
+        rows.append(TuningRow(
+            lap_id=lap.id, speed_kmh=lap.speed_kmh, run=lap.run,
+            original_a_w=_value("a_w_body", o.weighted_rms, "m/s²", tr),
+            recommended_a_w=_value("a_w_body", r.weighted_rms, "m/s²", tr),
+            original_peak=_value("peak_body", o.peak, "m/s²", tr),
+            recommended_peak=_value("peak_body", r.peak, "m/s²", tr),
+            original_label=o.comfort,
+            recommended_label=r.comfort,
+            original_travel_rms=_value("travel_rms", o.travel_rms, "m", tr),
+            recommended_travel_rms=_value("travel_rms", r.travel_rms, "m", tr),
+            original_tyre_load_rms=_value("tyre_load_rms", o.tyre_load_rms, "N", tr),
+            recommended_tyre_load_rms=_value("tyre_load_rms", r.tyre_load_rms, "N", tr),
+        ))
+    return TuningSection(True, "", params(base, tr_p), params(rec_params, tr_r), method,
+                         tuple(rows)), warnings
 
 
 # --------------------------------------------------------------------------- data quality
@@ -696,7 +787,7 @@ def build(data: RecordingData, settings: ReportSettings, *, files: tuple[FileHas
     warnings += w
     modal, w = _modal(data, settings, spectra_section)
     warnings += w
-    tuning, w = _tuning(data, settings)
+    tuning, w = _tuning(data, settings, modal)
     warnings += w
     quality = _quality(data, settings)
     warnings += list(quality.warnings)
