@@ -69,7 +69,11 @@ class TransmissibilityAt:
 
 @dataclass(frozen=True)
 class TransmissibilitySummary:
-    """Transmissibility seat z / differential z (H1) and the numbers a report quotes."""
+    """Transmissibility seat z / differential z (H1) and the numbers a report quotes.
+
+    at_sprung : at the seat's sprung peak; at_unsprung : at the differential's unsprung peak;
+    max_in_band : the largest |H1| in ``band_hz``.
+    """
 
     at_sprung: TransmissibilityAt | None
     at_unsprung: TransmissibilityAt | None
@@ -164,12 +168,14 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
                              fs)
         lo, hi = transmissibility_band_hz
         sel = (t.frequency_hz >= lo) & (t.frequency_hz <= min(hi, fs / 2))
+        # Body bounce shows best on the seat, wheel hop on the differential.
         seat_peaks = next(s.peaks for s in sensors if s.name == "seat")
+        diff_peaks = next(s.peaks for s in sensors if s.name == "diff")
         i = np.flatnonzero(sel)[int(np.nanargmax(t.magnitude[sel]))]
         trans = TransmissibilitySummary(
             at_sprung=_at(t, "sprung", seat_peaks.sprung.frequency_hz) if seat_peaks.sprung else None,
-            at_unsprung=(_at(t, "unsprung", seat_peaks.unsprung.frequency_hz)
-                         if seat_peaks.unsprung else None),
+            at_unsprung=(_at(t, "unsprung", diff_peaks.unsprung.frequency_hz)
+                         if diff_peaks.unsprung else None),
             max_in_band=TransmissibilityAt("max", float(t.frequency_hz[i]), float(t.magnitude[i]),
                                            float(t.coherence[i])),
             mean_coherence=float(np.nanmean(t.coherence[sel])),

@@ -161,8 +161,12 @@ def sampling_jitter(t) -> SamplingJitter:
                           int(np.sum(dt > 3 * med)), int(np.sum(dt <= 0)), irregular)
 
 
-def resample_uniform(t, values, fs: float) -> tuple[np.ndarray, np.ndarray]:
-    """Linear interpolation of ``values`` (n, k) at times ``t`` onto a uniform grid at ``fs``.
+def resample_uniform(t, values, fs: float, *, method: str = "cubic") -> tuple[np.ndarray, np.ndarray]:
+    """Interpolate ``values`` (n, k) at times ``t`` onto a uniform grid at ``fs``.
+
+    ``method="cubic"`` (default): a cubic spline through the samples; linear interpolation
+    attenuates like sinc²(f·dt) (-3.6 % at 9.5 Hz with 11 ms steps), the spline by < 0.5 % there.
+    ``method="linear"``: straight lines, never overshoots.
 
     Rows with non-increasing time are dropped first (duplicated timestamps of batched loggers).
     Returns ``(t_uniform, values_uniform)``; the grid starts at ``t[0]``.
@@ -179,6 +183,12 @@ def resample_uniform(t, values, fs: float) -> tuple[np.ndarray, np.ndarray]:
     tt, v = tt[inc], v[inc]
     n = int(math.floor((tt[-1] - tt[0]) * fs + 1e-9)) + 1
     tu = tt[0] + np.arange(n) / fs
+    if method == "cubic" and tt.size >= 4:
+        from scipy.interpolate import CubicSpline
+
+        return tu, CubicSpline(tt, v, axis=0)(tu)
+    if method not in ("cubic", "linear"):
+        raise AnalysisInputError(f"unknown resampling method {method!r}; use cubic or linear")
     out = np.empty((n, v.shape[1]))
     for j in range(v.shape[1]):
         out[:, j] = np.interp(tu, tt, v[:, j])
@@ -189,8 +199,8 @@ def resample_uniform(t, values, fs: float) -> tuple[np.ndarray, np.ndarray]:
 class Clipping:
     """Clipping per column: samples at the column's extreme value, or at the sensor range.
 
-    clipped : per column, True when >= 3 new-value samples sit exactly at the maximum or minimum
-        (a flat top), or when |a| reaches 99.5 % of ``full_scale`` (if known).
+    clipped : per column, True when >= 3 samples sit exactly at the maximum or minimum next to
+        another such sample (a flat top), or when |a| reaches 99.5 % of ``full_scale`` (if known).
     near_range_g : per column, a common sensor range (2/4/8/16 g) that the peak sits just under
         (within 2 %), or None: "possible clipping" worth a look, not a verdict.
     """
@@ -215,7 +225,9 @@ def detect_clipping(values, *, full_scale: float | None = None, gravity: float =
     near = []
     n_clip = 0
     for j in range(v.shape[1]):
-        flat = bool(at_max[j] >= 3 or at_min[j] >= 3)
+        # A flat top: samples at the extreme whose neighbour is at the extreme too (a clipped
+        # signal rides the rail for several samples; a peak that merely recurs does not).
+        flat = bool(_flat_samples(v[:, j] == mx[j]) >= 3 or _flat_samples(v[:, j] == mn[j]) >= 3)
         rail = False
         if full_scale:
             hits = np.abs(v[:, j]) >= 0.995 * full_scale
@@ -229,6 +241,14 @@ def detect_clipping(values, *, full_scale: float | None = None, gravity: float =
     return Clipping(tuple(int(i) for i in at_max), tuple(int(i) for i in at_min),
                     tuple(float(i) for i in mx), tuple(float(i) for i in mn), tuple(clipped),
                     tuple(near), full_scale, n_clip / max(1, v.size))
+
+
+def _flat_samples(at: np.ndarray) -> int:
+    """Number of True samples with a True neighbour."""
+    nb = np.zeros_like(at)
+    nb[1:] |= at[:-1]
+    nb[:-1] |= at[1:]
+    return int(np.sum(at & nb))
 
 
 @dataclass(frozen=True)
@@ -325,6 +345,9 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
             notes.append(f"{100 * held.fraction:.1f} % of rows repeat the previous row exactly; "
                          f"dropped as duplicates (true rate {held.true_rate_hz:.1f} Hz)")
         tt, both = tt[held.keep], both[held.keep]
+        if tt.size < 3:
+            raise AnalysisInputError("the signal is constant (every row repeats the first): no "
+                                     "vibration was recorded; check the sensor or the columns")
     jitter = sampling_jitter(tt)
     resampled = False
     if t is None and not (drop_held and held.fraction > 0.01):
@@ -338,12 +361,12 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
             msg = (f"sampling is irregular (dt median {1e3 * jitter.dt_median_s:.2f} ms, std "
                    f"{1e3 * jitter.dt_std_s:.2f} ms, 5-95 % {1e3 * jitter.dt_p5_s:.1f}-"
                    f"{1e3 * jitter.dt_p95_s:.1f} ms, max {1e3 * jitter.dt_max_s:.1f} ms"
-                   f"{f', {jitter.n_gaps} gaps' if jitter.n_gaps else ''}); resampled linearly "
-                   f"to a uniform {fs_out:g} Hz grid")
+                   f"{f', {jitter.n_gaps} gaps' if jitter.n_gaps else ''}); resampled (cubic "
+                   f"spline) to a uniform {fs_out:g} Hz grid")
             if jitter.irregular or jitter.n_gaps:
                 warnings.append(msg)
             else:
-                notes.append(f"resampled linearly to a uniform {fs_out:g} Hz grid")
+                notes.append(f"resampled (cubic spline) to a uniform {fs_out:g} Hz grid")
         else:
             fs_out = 1.0 / jitter.dt_mean_s
             tu, vu = tt, both
