@@ -121,44 +121,28 @@ def fallback_counts(
     return np.clip(counts, -32768, 32767).astype(np.int16)
 
 
-def _virtual_counts() -> Callable[..., np.ndarray] | None:
-    """The virtual tuk-tuk's raw-counts function when tuktuk_tui.virtual provides one."""
-    try:
-        from tuktuk_tui import virtual  # noqa: PLC0415 - optional, owned by acquisition
-    except ImportError:
-        return None
-    for name in ("raw_counts", "sensor_counts", "counts"):
-        fn = getattr(virtual, name, None)
-        if callable(fn):
-            return fn
-    return None
-
-
 def feed_chunks(
-    rate_hz: float = FIRMWARE_RATE_HZ, range_g: int = FIRMWARE_RANGE_G, seed: int = 1,
-    chunk: int = 250, speed_kmh: float = 30.0,
+    rate_hz: int = FIRMWARE_RATE_HZ, range_g: int = FIRMWARE_RANGE_G, seed: int = 1,
+    chunk: int = 250, speed_kmh: float = 30.0, road_class: str = "C",
 ) -> Iterator[np.ndarray]:
     """Endless (chunk, 6) int16 blocks of the sample feed (seat xyz, differential xyz).
 
-    Uses the virtual tuk-tuk's raw-counts function when it exists, else
-    :func:`fallback_counts`.
+    The virtual tuk-tuk's sensor model (:class:`tuktuk_tui.virtual.VirtualTukTuk`, the same
+    quarter car, road and MPU-6050 errors that ``tuktuk simulate`` frames), one continuous
+    drive; :func:`fallback_counts` only if that module cannot be imported.
     """
-    virtual = _virtual_counts()
+    try:
+        from tuktuk_tui.virtual import VirtualTukTuk  # noqa: PLC0415 - numpy/scipy/control
+    except ImportError:
+        VirtualTukTuk = None
+    if VirtualTukTuk is not None:
+        tuk = VirtualTukTuk(speed_kmh, road_class, seed, rate_hz, range_g)
+        while True:
+            counts, _flags = tuk.counts(chunk)
+            yield counts
     start = 0
     while True:
-        rows = None
-        if virtual is not None:
-            try:
-                out = virtual(chunk, fs=rate_hz, range_g=range_g, seed=seed + start,
-                              speed_kmh=speed_kmh)
-                rows = np.asarray(out[0] if isinstance(out, tuple) else out, dtype=np.int16)
-                if rows.shape != (chunk, 6):
-                    rows = None
-            except TypeError:
-                rows = None  # another signature: fall back rather than guess
-        if rows is None:
-            rows = fallback_counts(chunk, start, rate_hz, range_g, seed)
-        yield rows
+        yield fallback_counts(chunk, start, rate_hz, range_g, seed)
         start += chunk
 
 

@@ -27,7 +27,8 @@
  *
  * Usage: tuktuk_sim [--feed FILE|-] [--seconds S] [--realtime] [--no-pty] [--uart-out FILE]
  *                   [--log FILE] [--frame-times FILE] [--fault SPEC]... [--whoami ADDR:VALUE]
- *                   FIRMWARE.elf
+ *                   [--profile-isr] FIRMWARE.elf
+ * --profile-isr times the UART-UDRE, TWI and timer-0 interrupt routines ("profile isr_*").
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -400,6 +401,36 @@ static void gpior0_hook(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *pa
     last_mark_cycle = now;
 }
 
+/* Interrupt service routines, timed from the vector fetch to the reti that sets I again
+ * (Arduino ISRs do not nest). Byte addresses of the ATmega328P vectors (4 bytes each). */
+typedef struct {
+    const char *name;
+    uint32_t vector_pc;
+    stat_t stat;
+} isr_prof_t;
+static isr_prof_t isrs[] = {
+    {"isr_usart_udre", 19 * 4, {0, 0, 0, 0}},
+    {"isr_twi", 24 * 4, {0, 0, 0, 0}},
+    {"isr_timer0_ovf", 16 * 4, {0, 0, 0, 0}},
+};
+static int isr_active = -1;
+static uint64_t isr_start;
+
+static void isr_track(void)
+{
+    if (isr_active < 0) {
+        for (int i = 0; i < (int)(sizeof isrs / sizeof isrs[0]); i++)
+            if (avr->pc == isrs[i].vector_pc) {
+                isr_active = i;
+                isr_start = avr->cycle;
+                return;
+            }
+    } else if (avr->sreg[S_I]) {
+        stat_add(&isrs[isr_active].stat, avr->cycle - isr_start);
+        isr_active = -1;
+    }
+}
+
 static void print_stat(const char *name, const stat_t *s)
 {
     if (!s->count)
@@ -454,7 +485,7 @@ static void usage(void)
             "usage: tuktuk_sim [--feed FILE|-] [--seconds S] [--realtime] [--no-pty]\n"
             "                  [--uart-out FILE] [--log FILE] [--frame-times FILE]\n"
             "                  [--fault nack:ADDR:T0:T1 | stuck:T0:T1 | oflow:ADDR:T0:T1]...\n"
-            "                  [--whoami ADDR:VALUE] FIRMWARE.elf\n");
+            "                  [--whoami ADDR:VALUE] [--profile-isr] FIRMWARE.elf\n");
     exit(2);
 }
 
@@ -462,7 +493,7 @@ int main(int argc, char **argv)
 {
     const char *elf = NULL, *feed_path = NULL, *log_path = NULL;
     double seconds = 0;
-    int realtime = 0, use_pty = 1;
+    int realtime = 0, use_pty = 1, profile_isr = 0;
     uint8_t whoami[2] = {0x68, 0x68};
     logf = stderr;
 
@@ -472,6 +503,7 @@ int main(int argc, char **argv)
         if (!strcmp(a, "--feed") && val) { feed_path = val; i++; }
         else if (!strcmp(a, "--seconds") && val) { seconds = atof(val); i++; }
         else if (!strcmp(a, "--realtime")) realtime = 1;
+        else if (!strcmp(a, "--profile-isr")) profile_isr = 1;
         else if (!strcmp(a, "--no-pty")) use_pty = 0;
         else if (!strcmp(a, "--uart-out") && val) {
             uart_out = fopen(val, "wb");
@@ -590,6 +622,8 @@ int main(int argc, char **argv)
         state = avr_run(avr);
         if (state == cpu_Done || state == cpu_Crashed)
             break;
+        if (profile_isr)
+            isr_track();
         if (avr->cycle >= next_service) {
             next_service = avr->cycle + service_every;
             if (avr->cycle >= limit)
@@ -621,6 +655,8 @@ int main(int argc, char **argv)
     print_stat("cobs22", &stage_stats[12]);
     print_stat("build_sample", &stage_stats[13]);
     print_stat("sample_period", &period_stats);
+    for (int i = 0; i < (int)(sizeof isrs / sizeof isrs[0]); i++)
+        print_stat(isrs[i].name, &isrs[i].stat);
     fprintf(logf,
             "summary cycles %llu sim_seconds %.6f wall_seconds %.3f state %d uart_bytes %llu "
             "frames %llu pty_dropped %llu latches_seat %llu latches_diff %llu writes_seat %llu "
