@@ -274,12 +274,12 @@ class FrameDecoder:
                 texts.append((s, frames[fixed_row, 1:PAYLOAD_LEN].tobytes().decode("ascii", "replace")))
                 stats.text_frames += 1
                 continue
-            if first_unsynced and s == 0:
+            segment = buf[start : start + length]
+            cause = self._classify_reject(segment, length, fixed_row)
+            if first_unsynced and s == 0 and cause != "text":
                 # Bytes before the first delimiter seen: we joined mid-frame. Not an error.
                 stats.bytes_discarded += length
                 continue
-            segment = buf[start : start + length]
-            cause = self._classify_reject(segment, length, fixed_row)
             if cause == "text":
                 try:
                     texts.append((s, cobs_decode(segment)[1:-2].decode("ascii", "replace")))

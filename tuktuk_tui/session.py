@@ -16,8 +16,8 @@ A session is a folder ``recordings/<YYYY-MM-DD>_<vehicle>_<name>/`` holding
     process loses at most the chunk in flight; a truncated last line is dropped on reading
     with a warning.
 
-A shipped recording may hold ``samples.csv.gz`` / ``raw.bin.gz`` instead; reading is
-transparent. Lap entries follow the acquisition contract::
+A shipped recording may hold ``samples.csv.xz`` / ``raw.bin.xz`` (or ``.gz``) instead;
+reading is transparent. Lap entries follow the acquisition contract::
 
     {"id", "speed_kmh", "run", "distance_m", "t_start", "t_end", "segments": [{"name", "t"}]}
 
@@ -43,6 +43,7 @@ import errno
 import gzip
 import io
 import json
+import lzma
 import os
 import re
 import threading
@@ -82,6 +83,8 @@ _FORMAT_VERSION = 1
 _ROW_FMT = "%d,%.6f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d"
 _FSYNC_EVERY_S = 1.0
 _PROGRESS_EVERY_S = 5.0
+#: Compressed forms read transparently (a shipped recording; the recorder writes plain files).
+_COMPRESSED = (".gz", ".xz")
 
 
 class DiskFullError(InputError):
@@ -213,11 +216,10 @@ def read_samples_csv(path: Path, problems: list[str] | None = None) -> SampleBlo
     """
     problems = [] if problems is None else problems
     path = Path(path)
-    opener = gzip.open if path.suffix == ".gz" else open
     try:
-        with opener(path, "rb") as fh:
+        with _open_read(path) as fh:
             raw = fh.read()
-    except EOFError:
+    except (EOFError, lzma.LZMAError):
         # A gzip file cut short: read what decompresses.
         raw = _read_truncated_gzip(path)
         problems.append(f"{path.name}: compressed file is truncated; read up to the damage")
@@ -241,6 +243,19 @@ def read_samples_csv(path: Path, problems: list[str] | None = None) -> SampleBlo
         diff=table[:, 5:8].copy(),
         flags=table[:, 8].astype(np.uint8),
     )
+
+
+def _open_read(path: Path):
+    """Open a data file for reading bytes, decompressing ``.gz`` and ``.xz`` transparently."""
+    if path.suffix == ".gz":
+        return gzip.open(path, "rb")
+    if path.suffix == ".xz":
+        return lzma.open(path, "rb")
+    return open(path, "rb")
+
+
+def _data_files(base: str) -> tuple[str, ...]:
+    return (base,) + tuple(base + ext for ext in _COMPRESSED)
 
 
 def _read_truncated_gzip(path: Path) -> bytes:
@@ -291,6 +306,7 @@ class Session:
         port: str = "",
         created: str | None = None,
         folder: str | None = None,
+        record: bool = True,
     ) -> "Session":
         """Create a new session folder under ``root`` and open its files for appending.
 
@@ -307,6 +323,9 @@ class Session:
             ISO 8601 UTC creation time (default now).
         folder : str, optional
             Exact folder name instead of the generated one (the demo recording).
+        record : bool
+            Open raw.bin and samples.csv for appending (default); ``False`` writes only the
+            manifest (a tool that writes the data files itself, e.g. the demo generator).
         """
         root = Path(root)
         created = created or _now_iso()
@@ -352,6 +371,8 @@ class Session:
         }
         session = cls(path, manifest)
         session._save()
+        if not record:
+            return session
         try:
             session._raw_fh = open(path / RAW, "ab")
             session._csv_fh = open(path / SAMPLES, "a", encoding="utf-8", newline="\n")
@@ -390,7 +411,7 @@ class Session:
                 manifest = None
         else:
             problems.append(f"{MANIFEST} is missing; laps and labels unknown, samples are read")
-        has_data = any((path / f).is_file() for f in (SAMPLES, SAMPLES + ".gz", RAW, RAW + ".gz"))
+        has_data = any((path / f).is_file() for f in _data_files(SAMPLES) + _data_files(RAW))
         if manifest is None:
             if not has_data:
                 raise InputError(f"{path} is not a recording (no {MANIFEST}, {SAMPLES} or {RAW})")
@@ -680,7 +701,7 @@ class Session:
 
     # -- reading ------------------------------------------------------------------------------
     def _file(self, base: str) -> Path | None:
-        for candidate in (self.path / base, self.path / (base + ".gz")):
+        for candidate in (self.path / name for name in _data_files(base)):
             if candidate.is_file():
                 return candidate
         return None
@@ -746,12 +767,11 @@ class Session:
         range_g = int(self._manifest.get("device", {}).get("range_g", 2) or 2)
         decoder = FrameDecoder(range_g=range_g)
         blocks = []
-        opener = gzip.open if raw_path.suffix == ".gz" else open
         try:
-            with opener(raw_path, "rb") as fh:
+            with _open_read(raw_path) as fh:
                 for chunk in iter(lambda: fh.read(1 << 20), b""):
                     blocks.append(decoder.feed(chunk))
-        except EOFError:
+        except (EOFError, lzma.LZMAError):
             self.problems.append(f"{raw_path.name} is truncated; decoded up to the damage")
         self.last_decoder_stats = decoder.stats.as_dict()
         return SampleBlock.concat(blocks)
@@ -845,7 +865,7 @@ def list_sessions(root: str | Path) -> list[SessionInfo]:
     for path in sorted(root.iterdir()):
         if not path.is_dir():
             continue
-        files = [path / f for f in (MANIFEST, SAMPLES, SAMPLES + ".gz", RAW, RAW + ".gz")]
+        files = [path / f for f in (MANIFEST,) + _data_files(SAMPLES) + _data_files(RAW)]
         if not any(f.is_file() for f in files):
             continue
         size = sum(f.stat().st_size for f in path.iterdir() if f.is_file())

@@ -1,0 +1,100 @@
+"""Run the virtual tuk-tuk: a quarter car on an ISO 8608 road, sensed like two MPU-6050,
+framed exactly like the firmware, streamed in real time on a pseudo-terminal.
+
+The first line on stdout is the port to open (a /dev/pts/N path, or --link PATH), e.g.
+'tuktuk record --port /dev/pts/5' or the app's connect screen. With --out FILE the byte
+stream is written to a file as fast as possible instead ('-' = stdout). Faults:
+--corrupt RATE (byte errors), --dropout and --link-loss DUR[@START][/PERIOD] in seconds
+(e.g. 2@10: 2 s from t = 10 s; 1/30: 1 s every 30 s). A summary (frames generated, sent,
+dropped by cause) goes to stderr at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``tuktuk simulate``."""
+    parser.add_argument("--speed", type=float, default=30.0, metavar="KMH",
+                        help="driving speed in km/h (default 30)")
+    parser.add_argument("--road", default="C", metavar="CLASS",
+                        help="ISO 8608 road class A..H (default C)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of road, sensors, noise")
+    parser.add_argument("--rate", type=int, default=250, metavar="HZ",
+                        help="sample rate (default 250, the firmware's)")
+    parser.add_argument("--range", type=int, default=4, choices=(2, 4, 8, 16), dest="range_g",
+                        metavar="G", help="accelerometer full scale ±G (default 4)")
+    parser.add_argument("--preset", default="field-soft",
+                        help="quarter-car preset of analysis.parameters (default field-soft: "
+                             "k_s 18.2 kN/m, k_t 104.3 kN/m, the measured 1.06/9.43 Hz)")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="stop after S seconds (default: run until Ctrl-C)")
+    parser.add_argument("--out", metavar="FILE",
+                        help="write the byte stream to FILE as fast as possible ('-' = stdout)")
+    parser.add_argument("--corrupt", type=float, default=0.0, metavar="RATE",
+                        help="byte error rate: bit flips, drops, insertions (e.g. 1e-3)")
+    parser.add_argument("--dropout", action="append", default=[], metavar="SPEC",
+                        help="frames lost on the radio: DUR[@START][/PERIOD] s (repeatable)")
+    parser.add_argument("--link-loss", action="append", default=[], metavar="SPEC",
+                        help="the port vanishes and returns: DUR[@START][/PERIOD] s (repeatable)")
+    parser.add_argument("--link", metavar="PATH",
+                        help="keep a symlink PATH pointing at the current pty (stable across "
+                             "link losses, like /dev/rfcomm0)")
+    parser.add_argument("--start-micros", type=int, default=None, metavar="US",
+                        help="micros() of the first sample (e.g. 4294000000 to test wrapping)")
+    parser.add_argument("--start-seq", type=int, default=0, metavar="N",
+                        help="seq of the first sample (e.g. 65000 to test wrapping)")
+    parser.add_argument("--json", action="store_true",
+                        help="the end summary as one JSON line on stderr")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Build the model and stream it."""
+    import json
+    import signal
+    import sys
+
+    from tuktuk_tui.errors import InputError
+    from tuktuk_tui.virtual import (FirmwareStream, VirtualTukTuk, parse_faults, run_pty,
+                                    write_stream)
+
+    if args.speed < 0:
+        raise InputError("--speed must be 0 or positive (km/h)")
+    if args.duration is not None and args.duration <= 0:
+        raise InputError("--duration must be positive (seconds)")
+    model = VirtualTukTuk(args.speed, args.road, args.seed, args.rate, args.range_g, args.preset)
+    kwargs = {}
+    if args.start_micros is not None:
+        kwargs["start_us"] = args.start_micros
+    stream = FirmwareStream(
+        model, corrupt=args.corrupt, dropouts=parse_faults(args.dropout, "--dropout"),
+        link_losses=parse_faults(args.link_loss, "--link-loss"), start_seq=args.start_seq,
+        **kwargs)
+    if args.out:
+        if args.duration is None:
+            raise InputError("--out needs --duration S (how much stream to write)")
+        counters = write_stream(args.out, args.duration, stream)
+    else:
+        stopping = []
+
+        def _stop(signum, frame):  # noqa: ARG001 - signal API
+            stopping.append(signum)
+
+        signal.signal(signal.SIGTERM, _stop)
+        signal.signal(signal.SIGINT, _stop)
+        counters = run_pty(stream, args.duration, link=args.link,
+                           print_fn=lambda line: print(line, flush=True),
+                           stop_check=lambda: bool(stopping))
+    summary = counters.as_dict()
+    if args.json:
+        print(json.dumps(summary), file=sys.stderr)
+    else:
+        dropped = summary["dropped_dropout"] + summary["dropped_link"] + summary["dropped_tx"]
+        print(f"simulate: {summary['generated']} samples generated, {summary['sent']} sent, "
+              f"{dropped} dropped (dropout {summary['dropped_dropout']}, link "
+              f"{summary['dropped_link']}, tx {summary['dropped_tx']}), "
+              f"{summary['corrupted_bytes']} bytes corrupted", file=sys.stderr)
+    return 0
