@@ -835,15 +835,23 @@ def _fig_tuning(report):
     rows = report.tuning.rows
     if not report.tuning.available or not rows:
         return None
-    fig = _new_figure(8, 4.2)
-    ax = fig.add_subplot()
+    fig = _new_figure(8, 5.5)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
     x = list(range(len(rows)))
-    ax.bar([i - 0.2 for i in x], [_v(r.original_a_w) for r in rows], 0.4, label="original")
-    ax.bar([i + 0.2 for i in x], [_v(r.recommended_a_w) for r in rows], 0.4, label="recommended")
-    ax.set_xticks(x, [f"L{r.lap_id}\n{r.speed_kmh:g} km/h r{r.run}" for r in rows], fontsize=8)
-    ax.set_ylabel("a_w body, Wk (m/s²)")
-    ax.set_title("Tuning on this recording's laps: original vs recommended")
-    ax.legend(fontsize=8)
+    for ax, key, ylabel in ((ax1, "a_w", "a_w body, Wk (m/s²)"),
+                            (ax2, "travel_rms", "suspension travel r.m.s. (mm)")):
+        scale = 1000.0 if key == "travel_rms" else 1.0
+        orig = [scale * _v(getattr(r, f"original_{key}")) for r in rows]
+        rec = [scale * _v(getattr(r, f"recommended_{key}")) for r in rows]
+        ax.bar([i - 0.2 for i in x], orig, 0.4, label="original", color="#7f7f7f")
+        ax.bar([i + 0.2 for i in x], rec, 0.4, label="recommended", color="#2ca02c")
+        for i, (o, r) in enumerate(zip(orig, rec)):
+            if math.isfinite(o) and o > 0 and math.isfinite(r):
+                ax.text(i + 0.2, r, f"{100 * (r / o - 1):+.0f} %", ha="center", va="bottom", fontsize=7)
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=8, loc="lower right")
+    ax1.set_title("Tuning on this recording's laps: comfort (top) and rattle space (bottom)")
+    ax2.set_xticks(x, [f"L{r.lap_id}\n{r.speed_kmh:g} km/h r{r.run}" for r in rows], fontsize=8)
     return fig
 
 
