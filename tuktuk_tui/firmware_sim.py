@@ -20,8 +20,10 @@ Examples
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
+import sys
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,11 +45,17 @@ __all__ = [
     "feed_chunks",
     "parse_log",
     "run",
+    "main",
 ]
 
 #: The firmware's defaults (firmware/tuktuk/tuktuk.ino TT_RATE_HZ, TT_RANGE_G).
 FIRMWARE_RATE_HZ = 250
 FIRMWARE_RANGE_G = 4
+
+_TIME = r"(?:\d+(?:\.\d*)?|\.\d+)"
+_FAULT_RE = re.compile(
+    rf"(?:nack|oflow):0x6[89]:{_TIME}:(?:{_TIME}|inf)|stuck:{_TIME}:(?:{_TIME}|inf)"
+)
 
 _SOURCES = ("tuktuk/tuktuk.ino", "protocol/tuktuk_protocol.c", "protocol/tuktuk_protocol.h",
             "sim/tuktuk_sim.c", "build.sh")
@@ -246,6 +254,11 @@ class FirmwareSim:
             if value is not None:
                 args += [name, str(value)]
         for spec in faults:
+            if not _FAULT_RE.fullmatch(spec):
+                raise InputError(
+                    f"bad firmware fault {spec!r}: use nack:0x69:1.0:2.0, stuck:2.5:3.0 or "
+                    "oflow:0x68:0:1 (address, start and end in simulated seconds, end may be inf)"
+                )
             args += ["--fault", spec]
         for addr, value in (whoami or {}).items():
             args += ["--whoami", f"0x{addr:02x}:0x{value:02x}"]
@@ -345,3 +358,28 @@ def run(
         except KeyboardInterrupt:
             code = 0
     return 0 if code in (0, -15) else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m tuktuk_tui.firmware_sim``: the same as ``tuktuk simulate --firmware``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m tuktuk_tui.firmware_sim",
+        description="Run the UNO firmware in simavr with two virtual MPU-6050s; UART0 on a pty.",
+    )
+    parser.add_argument("--duration", type=float, default=None, help="seconds (default: until Ctrl-C)")
+    parser.add_argument("--speed", type=float, default=30.0, help="driving speed, km/h")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--fault", action="append", default=[],
+                        help="nack:ADDR:T0:T1, stuck:T0:T1 or oflow:ADDR:T0:T1 (seconds)")
+    args = parser.parse_args(argv)
+    try:
+        return run(args.duration, args.fault, args.seed, args.speed)
+    except InputError as exc:
+        print(f"tuktuk_tui.firmware_sim: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -253,3 +253,47 @@ def test_uart_on_a_pty_reads_like_the_hc05(simavr, tmp_path):
     assert np.all(np.diff(block.seq) == 1)
     start = received.index(0) + 1
     assert bytes(received[start:]) in uart.read_bytes()
+
+
+# ---- the launcher: the virtual tuk-tuk's sensor model as the feed, real time -------------------
+
+def test_launcher_feeds_the_virtual_tuktuk_model_in_real_time(simavr, tmp_path):
+    """``FirmwareSim`` with its default feed (the virtual tuk-tuk) paced to the wall clock: the
+    firmware's frames carry exactly the model's counts, at 250 frames per wall second."""
+    from tuktuk_tui.virtual import VirtualTukTuk
+
+    uart = tmp_path / "uart.bin"
+    sim = FirmwareSim(seconds=1.5, realtime=True, pty=False, uart_out=uart, seed=11,
+                      speed_kmh=40.0)
+    t0 = time.monotonic()
+    with sim:
+        assert sim.wait(timeout=60) == 0
+    wall = time.monotonic() - t0
+    assert wall >= 1.45  # paced: simavr alone runs this about 3x faster than real time
+    block = FrameDecoder().feed(uart.read_bytes())
+    assert abs(len(block) - 1.45 * RATE) < 15
+    model = VirtualTukTuk(40.0, "C", 11, RATE, RANGE_G)
+    expected = np.vstack([model.counts(250)[0] for _ in range(2)])
+    np.testing.assert_array_equal(block.counts, expected[: len(block)])
+    # The differential (unsprung) sees the wheel hop: more vibration than the seat.
+    assert block.diff[:, 2].std() > block.seat[:, 2].std()
+
+
+def test_module_entry_prints_the_pty_and_rejects_a_bad_fault(simavr, repo_dir):
+    import subprocess
+    import sys
+
+    ok = subprocess.run(
+        [sys.executable, "-m", "tuktuk_tui.firmware_sim", "--duration", "0.5",
+         "--fault", "nack:0x69:0.2:inf"],
+        capture_output=True, text=True, timeout=60, cwd=repo_dir,
+    )
+    assert ok.returncode == 0, ok.stderr
+    first = ok.stdout.splitlines()[0]
+    assert first.startswith("firmware simulator: tuktuk.elf in simavr, UART0 on /dev/")
+    bad = subprocess.run(
+        [sys.executable, "-m", "tuktuk_tui.firmware_sim", "--fault", "nack:0x70:1:2"],
+        capture_output=True, text=True, timeout=60, cwd=repo_dir,
+    )
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1 and "bad firmware fault 'nack:0x70:1:2'" in bad.stderr
