@@ -318,12 +318,24 @@ def _simulate_ss(a, b, c, d, u: np.ndarray, fs: float, x0: np.ndarray | None):
         vinv = np.linalg.inv(vec)
         g_now, g_next = vinv @ drive_now, vinv @ drive_next
         eta0 = vinv @ x0
-        eta = np.empty((n_state, u.size), dtype=complex)
+        states = np.zeros((n_state, u.size))
+        done = np.zeros(n_state, dtype=bool)
         for j in range(n_state):
+            if done[j]:
+                continue
             # η[k+1] = λ η[k] + g_now u[k] + g_next u[k+1]  (one first-order recursion per mode)
             drive = g_now[j] * u + g_next[j] * u_next
-            eta[j], _ = signal.lfilter([0.0, 1.0], [1.0, -lam[j]], drive, zi=[eta0[j]])
-        states = (vec @ eta).real
+            eta, _ = signal.lfilter([0.0, 1.0], [1.0, -lam[j]], drive, zi=[eta0[j]])
+            done[j] = True
+            partner = None
+            if abs(lam[j].imag) > 1e-14:
+                # the conjugate mode carries the conjugate response: 2·Re of this one's share
+                rest = [i for i in range(n_state) if not done[i]]
+                if rest:
+                    partner = min(rest, key=lambda i: abs(lam[i] - np.conj(lam[j])))
+                    done[partner] = True
+            share = np.outer(vec[:, j], eta).real
+            states += 2.0 * share if partner is not None else share
     y = c @ states + d @ u[None, :]
     return y, states[:, -1].copy()
 
