@@ -153,13 +153,19 @@ class TuktukApp(App[None]):
 
     # -- the one place worker failures are handled ---------------------------------------------
     def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
-        """Turn any worker's error into one clear notification; the app goes on."""
+        """Workers started by the app itself."""
+        self.worker_state_changed(event)
+
+    def worker_state_changed(self, event: Worker.StateChanged) -> None:
+        """Turn any worker's error into one clear notification; the app goes on.
+
+        Screens forward their workers' events here (see ``screens/base.py``)."""
         if event.state == WorkerState.ERROR and event.worker.error is not None:
             error = event.worker.error
             self.notify(f"{event.worker.group}: {error}", title="could not finish",
                         severity="error", timeout=8)
-            screen = self.screen
-            handler = getattr(screen, "worker_failed", None)
+            node = event.worker.node
+            handler = getattr(node, "worker_failed", None)
             if callable(handler):
                 handler(event.worker, error)
 

@@ -204,3 +204,23 @@ def pty_tuktuk():
     yield make
     for sim in started:
         sim.stop()
+
+
+@pytest.fixture
+def recorded(replay_feed):
+    """Record one 30 km/h lap of 40 s with three segments through the replay; returns the
+    session folder (closed, as after a field test)."""
+
+    def make(seconds: float = 40.0, speed: float = 30.0, run: int = 1) -> Path:
+        feed = replay_feed()
+        feed.start()
+        feed.start_lap(speed, run, 700.0)
+        for name in ("straight 1", "left curve 1", "straight 2"):
+            feed.mark_segment(name)
+            feed.acquisition.advance(seconds / 3)
+        feed.end_lap()
+        folder = feed.session.path
+        feed.stop()
+        return folder
+
+    return make

@@ -16,10 +16,10 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
-from textual.screen import Screen
 from textual.widgets import DataTable, Header, Input, Label
 
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.screens.base import WorkerScreen
 from tuktuk_tui.widgets.key_footer import KeyFooter
 
 __all__ = ["BAUD_RATES", "ConnectScreen", "PortRow", "port_rows"]
@@ -57,7 +57,7 @@ def port_rows(ports) -> list[PortRow]:
     return sorted(rows, key=lambda r: (not r.hc05, not r.bluetooth, r.device))
 
 
-class ConnectScreen(Screen[None]):
+class ConnectScreen(WorkerScreen):
     """Where the app starts (``tuktuk``)."""
 
     TITLE = "Connect"

@@ -14,10 +14,10 @@ from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.message import Message
-from textual.screen import Screen
 from textual.widgets import DataTable, Header, Label
 
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.screens.base import WorkerScreen
 from tuktuk_tui.widgets.key_footer import KeyFooter
 
 __all__ = ["RecordingsScreen", "parse_lap_label"]
@@ -35,7 +35,7 @@ def parse_lap_label(text: str) -> tuple[float, int]:
     return speed, run
 
 
-class RecordingsScreen(Screen[None]):
+class RecordingsScreen(WorkerScreen):
     """Two tables: sessions (top) and the highlighted session's laps and segments (bottom)."""
 
     TITLE = "Recordings"

@@ -15,9 +15,9 @@ from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.message import Message
-from textual.screen import Screen
 from textual.widgets import Header, Label, ProgressBar, Static, TabbedContent, TabPane
 
+from tuktuk_tui.screens.base import WorkerScreen
 from tuktuk_tui.widgets.key_footer import KeyFooter
 from tuktuk_tui.widgets.report_table import ReportTable
 from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
@@ -34,7 +34,7 @@ _RENAME = {"speed_kmh": "km/h", "a_wz": "a_w z", "mtvv_z": "MTVV", "vdv_z": "VDV
            "tolerance_pct": "tol %"}
 
 
-class ReportsScreen(Screen[None]):
+class ReportsScreen(WorkerScreen):
     """Tabs over one report; ``w`` writes the publishable bundle beside the recording."""
 
     TITLE = "Reports"
@@ -133,22 +133,27 @@ class ReportsScreen(Screen[None]):
 
         self.report = report = message.report
         tables = {t.name: t for t in report_tables(report)}
-        self.query_one("#comfort-table", ReportTable).show(tables["comfort"], COMFORT_COLUMNS,
+        empty = type(next(iter(tables.values())))("none", "", ("",), ()) if tables else None
+
+        def table(name: str):
+            return tables.get(name, empty)
+
+        self.query_one("#comfort-table", ReportTable).show(table("comfort"), COMFORT_COLUMNS,
                                                            _RENAME)
         modal = report.modal
         self.query_one("#modal-verdict", Static).update(
             modal.verdict if modal.available else f"modal report not available: {modal.reason}")
-        self.query_one("#modal-table", ReportTable).show(tables["modal"], rename=_RENAME)
+        self.query_one("#modal-table", ReportTable).show(table("modal"), rename=_RENAME)
         tuning = report.tuning
         self.query_one("#tuning-text", Static).update(
             tuning.method if tuning.available else f"tuning report not available: {tuning.reason}")
-        self.query_one("#tuning-table", ReportTable).show(tables["tuning"], rename=_RENAME)
+        self.query_one("#tuning-table", ReportTable).show(table("tuning"), rename=_RENAME)
         quality = report.data_quality
         self.query_one("#quality-text", Static).update(
             f"fs {quality.fs_measured:.1f} Hz (nominal {quality.fs_nominal:g}), jitter r.m.s. "
             f"{quality.jitter_rms_s * 1e3:.2f} ms" +
             ("".join(f"\n! {w}" for w in quality.warnings)))
-        self.query_one("#quality-table", ReportTable).show(tables["quality"])
+        self.query_one("#quality-table", ReportTable).show(table("data_quality"))
         self.show_spectrum()
         self.query_one(ProgressBar).display = False
         self.say(f"report ready: {len(report.comfort.rows)} comfort rows; "
