@@ -297,3 +297,20 @@ def test_module_entry_prints_the_pty_and_rejects_a_bad_fault(simavr, repo_dir):
     )
     assert bad.returncode == 2
     assert bad.stderr.count("\n") == 1 and "bad firmware fault 'nack:0x70:1:2'" in bad.stderr
+
+
+def test_the_sample_clock_is_set_by_one_define(simavr, firmware_dir, tmp_path):
+    """Rebuilt with -DTT_RATE_HZ=100 (and ±8 g): SMPLRT_DIV 9, ACCEL_CONFIG 0x10, 100 frames/s."""
+    import os
+    import subprocess
+
+    env = dict(os.environ, TT_NAME="tuktuk_test_100", TT_DEFINES="-DTT_RATE_HZ=100 -DTT_RANGE_G=8")
+    subprocess.run(["bash", str(firmware_dir / "build.sh"), "--sketch-only"], env=env, check=True,
+                   capture_output=True, timeout=300)
+    run = _simulate(tmp_path, 1.5, elf=firmware_dir / "build" / "tuktuk_test_100.elf")
+    assert _writes(run.log, 0x68) == [(0x6B, 0x01), (0x19, 9), (0x1A, 0x02), (0x1C, 0x10)]
+    cfg = run.decoder.config
+    assert (cfg.rate_hz, cfg.smplrt_div, cfg.range_g) == (100, 9, 8)
+    assert np.allclose(np.diff(run.block.t), 0.01, atol=20e-6)
+    np.testing.assert_allclose(run.block.seat, run.feed[: len(run.block), :3] / 4096 * P.G0,
+                               atol=1e-9)
