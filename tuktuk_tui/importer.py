@@ -249,6 +249,90 @@ def _units_from_names(names: list[str]) -> str | None:
     return None
 
 
+class _Table:
+    """The cells of a delimited text file: separator, header, decimal mark, columns.
+
+    The body is parsed by :func:`numpy.loadtxt` when it is regular (fast: 300k rows in well under
+    a second); otherwise, or to find out exactly what is wrong, token by token.
+    """
+
+    def __init__(self, lines: list[str], p: Path):
+        self.p = p
+        self.sep = _pick_separator(lines)
+        head = [_split(ln, self.sep) for ln in lines[:400]]
+        self.trailing = all(r and r[-1] == "" for r in head[: min(len(head), 50)])
+        if self.trailing:
+            # Physics Toolbox ends each line with ';': drop that empty last field.
+            head = [r[:-1] if r and r[-1] == "" else r for r in head]
+        # Header: the last non-numeric line before the first all-numeric one (titles skipped).
+        first = next((i for i, r in enumerate(head) if r and all(_is_value(t) or t == "" for t in r)
+                      and any(t for t in r)), None)
+        if first is None:
+            raise InputError(f"{p}: no row of numbers found; is this an accelerometer text file?")
+        self.header = first > 0
+        data_head = head[first:]
+        widths = [len(r) for r in data_head]
+        self.width = max(set(widths), key=widths.count)
+        names = head[first - 1] if self.header else [f"col{i + 1}" for i in range(self.width)]
+        if len(names) != self.width:
+            names = (names + [f"col{i + 1}" for i in range(self.width)])[: self.width]
+        self.names = names
+        self.decimal = "."
+        if self.sep != ",":
+            probe = [t for r in data_head[:200] for t in r]
+            if any(re.match(r"^[+-]?\d+,\d+$", t) for t in probe):
+                self.decimal = ","
+        self.is_clock = [i < len(data_head[0]) and _CLOCK.match(data_head[0][i]) is not None
+                         for i in range(self.width)]
+        self.notes: list[str] = []
+        self._body = lines[first:]
+        self._floats: dict[int, np.ndarray] = {}
+        self._tokens: list[tuple[str, ...]] | None = None
+        self.parser = "numpy.loadtxt"
+        numeric = [i for i in range(self.width) if not self.is_clock[i]]
+        try:
+            body = self._body if self.decimal == "." else [ln.replace(",", ".") for ln in self._body]
+            arr = np.loadtxt(body, delimiter=self.sep, usecols=numeric, ndmin=2, dtype=float,
+                             comments=None, quotechar='"')
+            if arr.shape[0] != len(self._body):
+                raise ValueError("row count")
+            self._floats = {i: arr[:, k] for k, i in enumerate(numeric)}
+            self.empty: list[str] = []
+            self.n_rows = arr.shape[0]
+        except ValueError:
+            self.parser = "tokens"
+            self._slow()
+
+    def _slow(self) -> None:
+        rows = [_split(ln, self.sep) for ln in self._body]
+        if self.trailing:
+            rows = [r[:-1] if r and r[-1] == "" else r for r in rows]
+        bad = [i for i, r in enumerate(rows) if len(r) != self.width]
+        if bad:
+            if bad == [len(rows) - 1]:
+                self.notes.append("the last row is incomplete and was dropped")
+                rows = rows[:-1]
+            else:
+                raise InputError(f"{self.p}: data row {bad[0] + 1} has {len(rows[bad[0]])} fields, "
+                                 f"the others {self.width}; the file is ragged (mixed "
+                                 f"separators?)")
+        self._tokens = list(zip(*rows)) if rows else [() for _ in range(self.width)]
+        self.empty = [self.names[i] for i, c in enumerate(self._tokens) if all(t == "" for t in c)]
+        self.n_rows = len(rows)
+
+    def floats(self, i: int) -> np.ndarray:
+        """Column ``i`` as float64 (empty cells are NaN)."""
+        if i not in self._floats:
+            self._floats[i] = _column_floats(list(self.tokens(i)), self.decimal, self.names[i])
+        return self._floats[i]
+
+    def tokens(self, i: int) -> list[str]:
+        """Column ``i`` as the text of its cells."""
+        if self._tokens is None:  # fast path: only the clock column is ever read as text
+            return [(_split(ln, self.sep) + [""] * self.width)[i] for ln in self._body]
+        return list(self._tokens[i])
+
+
 def load_text(path, *, fs: float | None = None, units: str | None = None,
               range_g: float | None = None) -> ImportedRecording:
     """Read a delimited text file of acceleration (see the module docstring)."""
@@ -256,43 +340,13 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     lines = [ln for ln in _read_lines(p) if ln and not ln.startswith("#")]
     if not lines:
         raise InputError(f"{p}: the file is empty; nothing to analyse")
-    sep = _pick_separator(lines)
-    rows = [_split(ln, sep) for ln in lines]
-    # Drop a trailing empty field on every row (Physics Toolbox ends each line with ';').
-    if all(r and r[-1] == "" for r in rows[: min(len(rows), 50)]):
-        rows = [r[:-1] if r and r[-1] == "" else r for r in rows]
-    # Header: the last non-numeric line before the first all-numeric one (titles above it skipped).
-    first_data = next((i for i, r in enumerate(rows) if r and all(_is_value(t) or t == "" for t in r)
-                       and any(t for t in r)), None)
-    if first_data is None:
-        raise InputError(f"{p}: no row of numbers found; is this an accelerometer text file?")
-    names = rows[first_data - 1] if first_data > 0 else None
-    data = rows[first_data:]
-    width = max(set(len(r) for r in data[:1000]), key=[len(r) for r in data[:1000]].count)
-    notes: list[str] = []
-    if names is not None and len(names) != width:
-        names = (names + [f"col{i + 1}" for i in range(width)])[:width]
-    bad_rows = [i for i, r in enumerate(data) if len(r) != width]
-    if bad_rows:
-        if bad_rows == [len(data) - 1]:
-            notes.append("the last row is incomplete and was dropped")
-            data = data[:-1]
-        else:
-            raise InputError(f"{p}: data row {bad_rows[0] + 1} has "
-                             f"{len(data[bad_rows[0]])} fields, the others {width}; the file is "
-                             f"ragged (mixed separators?)")
-    if len(data) < 3:
-        raise InputError(f"{p}: only {len(data)} data rows; too short to analyse")
-    cols = list(zip(*data))
-    decimal = "."
-    if sep != ",":
-        probe = [t for c in cols[: min(width, 12)] for t in c[:200]]
-        if any(re.match(r"^[+-]?\d+,\d+$", t) for t in probe):
-            decimal = ","
-    names = names or [f"col{i + 1}" for i in range(width)]
-    empty = [names[i] for i, c in enumerate(cols) if all(t == "" for t in c)]
-    is_clock = [bool(c[0]) and _CLOCK.match(c[0]) is not None for c in cols]
-    header = first_data > 0
+    tab = _Table(lines, p)
+    sep, decimal, width, names, header = tab.sep, tab.decimal, tab.width, tab.names, tab.header
+    notes = list(tab.notes)
+    empty, is_clock = tab.empty, tab.is_clock
+    n_rows = tab.n_rows
+    if n_rows < 3:
+        raise InputError(f"{p}: only {n_rows} data rows; too short to analyse")
 
     # --- which columns are acceleration, which is time -----------------------------------
     groups = _axis_groups(names) if header else []
@@ -313,7 +367,7 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         clock = [i for i in range(width) if is_clock[i]]
         if clock:
             time_idx, time_kind = clock[0], "clock"
-        values = {i: _column_floats(list(cols[i]), decimal, names[i]) for i in numeric}
+        values = {i: tab.floats(i) for i in numeric}
         if time_idx is None and len(numeric) >= 4:
             first = values[numeric[0]]
             last = values[numeric[-1]]
@@ -346,7 +400,7 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
             if names[i] in empty:
                 raise InputError(f"{p}: column {names[i]!r} is empty; the file has no values "
                                  f"for that axis")
-        arr = np.column_stack([_column_floats(list(cols[i]), decimal, names[i]) for i in idx])
+        arr = np.column_stack([tab.floats(i) for i in idx])
         nan_rows = int(np.sum(~np.isfinite(arr).all(axis=1)))
         if nan_rows:
             raise InputError(f"{p}: {nan_rows} rows have empty or NaN acceleration values "
@@ -363,10 +417,10 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     if time_idx is not None:
         tname = names[time_idx]
         if time_kind == "clock":
-            t = _clock_seconds(list(cols[time_idx]))
+            t = _clock_seconds(tab.tokens(time_idx))
             time_source = f"clock column {tname!r} (HH:MM:SS)"
         else:
-            tv = _column_floats(list(cols[time_idx]), decimal, tname)
+            tv = tab.floats(time_idx)
             if not np.all(np.isfinite(tv)):
                 raise InputError(f"{p}: the time column {tname!r} has empty or NaN values")
             if time_kind == "dt":
@@ -410,7 +464,8 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         units_source=units_source, time_source=time_source, full_scale=full_scale,
         columns=used, separator={None: "whitespace", "\t": "tab"}.get(sep, sep), decimal=decimal,
         header=header, notes=tuple(notes),
-        metadata={"rows": len(data), "columns": names, "empty_columns": empty},
+        metadata={"rows": n_rows, "columns": names, "empty_columns": empty,
+                  "parser": tab.parser},
     )
 
 

@@ -256,3 +256,15 @@ def test_bike_phone_real_file(realdata_dir, capsys):
     assert 3.0 < z["weighted_rms"] < 5.5
     assert 9.5 < doc["sensors"]["accelerometer"]["peaks"]["unsprung"]["frequency_hz"] < 14.0
     assert doc["sensors"]["accelerometer"]["iso"]["comfort"]["label"] == "extremely uncomfortable"
+
+
+def test_fast_and_token_parsers_agree(tmp_path):
+    t, acc = _signal(n=600)
+    lines = ["t;x;y;z"] + [f"{ti:.3f};{a:.5f};{b:.5f};{c:.5f}".replace(".", ",")
+                           for ti, (a, b, c) in zip(t, acc)]
+    fast = load(_write(tmp_path / "fast.csv", lines))
+    slow = load(_write(tmp_path / "slow.csv", lines + ["6,000;0,1"]))  # a truncated last row
+    assert fast.metadata["parser"] == "numpy.loadtxt" and slow.metadata["parser"] == "tokens"
+    assert "incomplete" in slow.notes[0]
+    np.testing.assert_array_equal(fast.channels["accelerometer"], slow.channels["accelerometer"])
+    np.testing.assert_array_equal(fast.t, slow.t)

@@ -1,0 +1,98 @@
+"""Benchmark of the offline evaluation: 1,200 s, 250 Hz, two-sensor triaxial record.
+
+Writes the record to a temporary CSV (the tuktuk samples.csv columns), then times
+  load     - tuktuk_tui.importer.load of that CSV (the reference: "merely loading the data"),
+  prepare  - analysis.preprocess.prepare (held samples, jitter, clipping, gravity projection),
+  evaluate - analysis.evaluation.evaluate_record: ISO 2631-1 for both sensors (a_w, running r.m.s.
+             linear + exponential, MTVV, VDV, CF, totals, comfort, health, A(8), MSDV), Welch PSD
+             peaks, 4-8 Hz band r.m.s., H1 transmissibility with coherence,
+and prints each time and its ratio to the load time. Target (DESIGN.md): evaluation <= 2 s.
+Also prints the digital-filter error table (matched IIR vs bilinear) at 100/250/500/1000 Hz.
+
+Run: .venv/bin/python bench/bench_analysis.py
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+
+import numpy as np
+from scipy import signal
+
+from analysis.evaluation import evaluate_record
+from analysis.preprocess import G0, prepare
+from analysis.weighting import digital_error_table, weight
+from tuktuk_tui.importer import load
+
+FS = 250.0
+SECONDS = 1200.0
+
+
+def _record():
+    n = int(FS * SECONDS)
+    rng = np.random.default_rng(0)
+    road = rng.normal(size=n)
+    diff_z = signal.lfilter(*signal.iirpeak(10.0, 4, fs=FS), road) * 2.0
+    seat_z = signal.lfilter(*signal.iirpeak(1.1, 2, fs=FS), diff_z) + 0.3 * signal.lfilter(
+        *signal.butter(2, 8.0, fs=FS), diff_z)
+    seat = np.column_stack([0.2 * rng.normal(size=n), 0.15 * rng.normal(size=n), seat_z + G0])
+    diff = np.column_stack([0.4 * rng.normal(size=n), 0.3 * rng.normal(size=n), diff_z + G0])
+    t = np.arange(n) / FS
+    return t, seat, diff
+
+
+def _best(fn, repeat=3):
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def main() -> None:
+    t, seat, diff = _record()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "bench.csv")
+        data = np.column_stack([np.arange(t.size), t, seat, diff, np.full(t.size, 3)])
+        np.savetxt(path, data, delimiter=",", fmt=["%d", "%.6f"] + ["%.5f"] * 6 + ["%d"],
+                   header="seq,t_s,seat_x,seat_y,seat_z,diff_x,diff_y,diff_z,flags", comments="")
+        size_mb = os.path.getsize(path) / 1e6
+        t_load, rec = _best(lambda: load(path), repeat=2)
+    print(f"record: {SECONDS:.0f} s at {FS:g} Hz, two triaxial sensors, {t.size} rows, "
+          f"CSV {size_mb:.1f} MB")
+    t_prep, prep = _best(lambda: prepare(rec.channels, t=rec.t))
+    t_eval, ev = _best(lambda: evaluate_record(prep.channels, prep.fs))
+    t_iir, _ = _best(lambda: evaluate_record(prep.channels, prep.fs, filter_method="matched"))
+    t_w, _ = _best(lambda: weight(prep.channels["seat"][:, 2], prep.fs, "Wk"))
+    total = t_prep + t_eval
+    print(f"{'step':<44}{'time s':>9}{'/ load':>9}")
+    for label, v in (("load CSV (importer.load)", t_load),
+                     ("prepare (held, jitter, clipping, gravity)", t_prep),
+                     ("evaluate_record (fft weighting)", t_eval),
+                     ("evaluate_record (matched IIR weighting)", t_iir),
+                     ("  of which one Wk weighting (fft)", t_w),
+                     ("prepare + evaluate (target <= 2 s)", total)):
+        print(f"{label:<44}{v:>9.3f}{v / t_load:>9.2f}")
+    print("target met" if total <= 2.0 else "TARGET MISSED (> 2 s)")
+    s = ev.evaluation.iso
+    print(f"check: seat a_w z {s.axis('z').weighted_rms:.3f} m/s², comfort {s.comfort.label!r}, "
+          f"sprung {ev.evaluation.peaks.sprung.frequency_hz:.2f} Hz, unsprung "
+          f"{ev.sensor('diff').peaks.unsprung.frequency_hz:.2f} Hz")
+    print()
+    print("digital weighting error vs analog H (max |dB| over 0.5-80 Hz below Nyquist; "
+          "upper edge of the 0.1 dB band)")
+    rows = digital_error_table(names=("Wk", "Wd", "Wf", "Wb"))
+    print(f"{'W':<4}{'fs':>6}  {'matched dB':>11}{'valid to':>10}  {'bilinear dB':>12}{'valid to':>10}")
+    by = {(r.name, r.fs, r.method): r for r in rows}
+    for name in ("Wk", "Wd", "Wf", "Wb"):
+        for fs in (100.0, 250.0, 500.0, 1000.0):
+            m, b = by[(name, fs, "matched")], by[(name, fs, "bilinear")]
+            print(f"{name:<4}{fs:>6g}  {m.max_error_db:>11.3f}{m.valid_band_hz[1]:>9.1f}H"
+                  f"  {b.max_error_db:>12.3f}{b.valid_band_hz[1]:>9.1f}H")
+
+
+if __name__ == "__main__":
+    main()
