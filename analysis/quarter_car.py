@@ -29,6 +29,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable
@@ -295,27 +296,43 @@ def _foh_matrices(a: np.ndarray, b: np.ndarray, dt: float):
     return e[:n, :n], e[:n, n:n + m], e[:n, n + m:]
 
 
+@functools.lru_cache(maxsize=64)
+def _discretised(a_key: tuple, b_key: tuple, n_state: int, fs: float):
+    """FOH matrices and the eigen-decomposition of Φ, memoised (pure function of A, B, fs).
+
+    Chunked callers (the virtual tuk-tuk feeds 25-sample chunks) would otherwise pay the
+    matrix exponential on every chunk.
+    """
+    a = np.array(a_key).reshape(n_state, n_state)
+    b = np.array(b_key).reshape(n_state, 1)
+    phi, gam1, gam2 = _foh_matrices(a, b, 1.0 / fs)
+    lam, vec = np.linalg.eig(phi)
+    defective = bool(np.linalg.cond(vec) > 1e8)
+    vinv = None if defective else np.linalg.inv(vec)
+    out = (phi, (gam1 - gam2)[:, 0].copy(), gam2[:, 0].copy(), lam, vec, vinv)
+    for arr in out:
+        if arr is not None:
+            arr.flags.writeable = False  # shared by every caller of the memo
+    return out
+
+
 def _simulate_ss(a, b, c, d, u: np.ndarray, fs: float, x0: np.ndarray | None):
     """Exact FOH response of a single-input state space; returns (y (p, n), x_last)."""
     u = np.asarray(u, dtype=float)
     n_state = a.shape[0]
-    dt = 1.0 / fs
-    phi, gam1, gam2 = _foh_matrices(a, b, dt)
+    phi, drive_now, drive_next, lam, vec, vinv = _discretised(
+        tuple(a.ravel().tolist()), tuple(b.ravel().tolist()), n_state, float(fs))
     x0 = np.zeros(n_state) if x0 is None else np.asarray(x0, dtype=float)
     u_next = np.empty_like(u)
     u_next[:-1] = u[1:]
     u_next[-1] = u[-1]
-    drive_now = (gam1 - gam2)[:, 0]
-    drive_next = gam2[:, 0]
-    lam, vec = np.linalg.eig(phi)
-    if np.linalg.cond(vec) > 1e8:  # defective (repeated poles): plain recursion, slow but exact
+    if vinv is None:  # defective (repeated poles): plain recursion, slow but exact
         x = np.empty((u.size, n_state))
         x[0] = x0
         for k in range(u.size - 1):
             x[k + 1] = phi @ x[k] + drive_now * u[k] + drive_next * u_next[k]
         states = x.T
     else:
-        vinv = np.linalg.inv(vec)
         g_now, g_next = vinv @ drive_now, vinv @ drive_next
         eta0 = vinv @ x0
         states = np.zeros((n_state, u.size))
