@@ -53,7 +53,7 @@ def _disk_free(path: Path) -> int:
 class AppOptions:
     """Everything the app needs from the command line, and the seams tests use.
 
-    ``disk_free`` and ``refresh_hz`` are injectable so snapshot tests show no machine-dependent
+    ``disk_free``, ``list_ports`` and ``refresh_hz`` are injectable so snapshot tests show no machine-dependent
     text and the benchmark can vary the redraw rate.
     """
 
@@ -69,7 +69,10 @@ class AppOptions:
     route: RouteTemplate = field(default_factory=RouteTemplate.campus_loop)
     vehicle: str = "tuktuk"
     disk_free: Callable[[Path], int] = _disk_free
+    list_ports: Callable[[], list] | None = None
+    """Port discovery (default :func:`tuktuk_tui.link.list_ports`); snapshots pass a fixed list."""
     simulate_args: tuple[str, ...] = ()
+    """Extra arguments for ``tuktuk simulate`` when the virtual tuk-tuk starts."""
 
 
 class TuktukApp(App[None]):

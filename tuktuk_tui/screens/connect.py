@@ -134,7 +134,8 @@ class ConnectScreen(WorkerScreen):
     def _scan_ports(self) -> None:
         from tuktuk_tui.link import list_ports
 
-        self.post_message(self.PortsListed(port_rows(list_ports())))
+        lister = self.app.options.list_ports or list_ports
+        self.post_message(self.PortsListed(port_rows(lister())))
 
     def on_connect_screen_ports_listed(self, message: PortsListed) -> None:
         """Fill the table."""

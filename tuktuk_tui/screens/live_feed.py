@@ -92,6 +92,8 @@ class LiveFeed:
         self.window_s = window_s
         self.disk_free = disk_free
         self.session_name = session_name
+        self.session_folder: str | None = None
+        """Exact folder name for the next recording (default ``<date>_<vehicle>_<name>``)."""
         self.acquisition = acquisition
         self.ring = ring if ring is not None else getattr(acquisition, "ring", None)
         self.session = None
@@ -225,7 +227,8 @@ class LiveFeed:
         if free is not None and free < 1 << 20:
             raise InputError(f"less than 1 MB free under {self.recordings_dir}; free space first")
         self.session = Session.create(self.recordings_dir, self.session_name,
-                                      vehicle=self.vehicle, port=self.port)
+                                      vehicle=self.vehicle, port=self.port,
+                                      folder=self.session_folder)
         self.stopped_reason = self._recording_failed = ""
         self.acquisition.start_recording(self.session)
         return self.session.path.name

@@ -81,7 +81,6 @@ class ReportsScreen(WorkerScreen):
     def compose(self) -> ComposeResult:
         """Progress line, then the tabs."""
         yield Header(icon="")
-        yield Label(f"recording {self.path.name}", id="report-title", classes="section-title")
         yield ProgressBar(total=3, show_eta=False, id="report-progress")
         with TabbedContent(id="report-tabs"):
             with TabPane("Comfort", id="comfort"):
@@ -103,7 +102,7 @@ class ReportsScreen(WorkerScreen):
 
     def on_mount(self) -> None:
         """Start building the report."""
-        self.sub_title = str(self.path)
+        self.sub_title = self.path.name
         self._build()
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="report")

@@ -11,10 +11,11 @@ __all__ = ["KeyFooter"]
 
 
 class KeyFooter(Footer):
-    """Textual's :class:`~textual.widgets.Footer` laid out as a grid of fixed-width key cells.
+    """Textual's :class:`~textual.widgets.Footer` laid out as a grid over several rows.
 
     The stock footer is one scrolling row; at 80×24 the live screen has more keys than fit, and
-    a key that scrolled away is a key the engineer in the tuk-tuk cannot see (DESIGN.md).
+    a key that scrolled away is a key the engineer in the tuk-tuk cannot see (DESIGN.md). The
+    number of columns is the largest whose widest cells still fit the terminal's width.
     """
 
     DEFAULT_CSS = """
@@ -27,15 +28,24 @@ class KeyFooter(Footer):
     KeyFooter FooterKey { width: 100%; }
     KeyFooter FooterKey.-command-palette { dock: none; border-left: none; }
     """
-    """Grid layout; the number of columns follows the terminal width (see ``_columns``)."""
-
-    CELL_WIDTH = 13
-    """Characters per key cell: fits ``space Next seg`` in compact style."""
+    """Grid layout; columns and their widths are set in :meth:`compose`."""
 
     def compose(self) -> ComposeResult:
         """Compose the stock footer keys, then size the grid to the terminal width."""
         children = list(super().compose())
-        columns = max(1, (self.app.size.width or 80) // self.CELL_WIDTH)
-        self.styles.grid_size_columns = columns
-        self.styles.height = max(1, math.ceil(len(children) / columns))
+        widths = [_cell_width(child) for child in children]
+        available = max(20, self.app.size.width or 80)
+        columns = [available]
+        for n in range(min(8, max(1, len(widths))), 0, -1):
+            columns = [max(widths[j::n], default=0) for j in range(n)]
+            if sum(columns) <= available:
+                break
+        self.styles.grid_size_columns = len(columns)
+        self.styles.grid_columns = " ".join(str(w) for w in columns)
+        self.styles.height = max(1, math.ceil(len(children) / len(columns)))
         yield from children
+
+
+def _cell_width(key) -> int:
+    """Characters a compact footer key needs: key, space, description, one space of margin."""
+    return len(getattr(key, "key_display", "")) + 1 + len(getattr(key, "description", "")) + 2

@@ -1,0 +1,95 @@
+"""Snapshots of the main screens at 80×24 (pytest-textual-snapshot).
+
+Deterministic by construction: a seeded replay of wire bytes, a fixed host clock for the
+feed (no silence counter moving), a fixed free-disk figure, a fixed port list, no clock in the
+header, and focus on tables (no blinking text cursor). Update after a deliberate change with
+``pytest tests/app/test_app_snapshots.py --snapshot-update`` and look at the SVGs.
+"""
+
+from __future__ import annotations
+
+import shutil
+
+from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.link import PortInfo
+from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.screens.reports import ReportsScreen
+
+PORTS = [
+    PortInfo("/dev/rfcomm0", "HC-05", "n/a", "bluetooth", True),
+    PortInfo("/dev/ttyACM0", "Arduino Uno", "USB VID:PID=2341:0043", "usb", False),
+]
+
+
+def _live_app(options, replay_feed):
+    app = TuktukApp(options)
+    feed = replay_feed()
+    feed.clock = lambda: 1000.0
+    feed._arrived_at = 1000.0
+
+    async def run_before(pilot) -> None:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        app.screen.redraw()
+        await pilot.pause()
+
+    return app, feed, run_before
+
+
+def test_snapshot_connect(snap_compare, options):
+    options.list_ports = lambda: PORTS
+    app = TuktukApp(options)
+
+    async def run_before(pilot) -> None:
+        screen = app.screen
+        while screen.query_one("#ports").row_count < 2:
+            await pilot.pause(0.05)
+
+    assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+
+
+def test_snapshot_live(snap_compare, options, replay_feed):
+    app, _feed, run_before = _live_app(options, replay_feed)
+    assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+
+
+def test_snapshot_live_in_a_lap_high_contrast(snap_compare, options, replay_feed):
+    options.theme = "sun"
+    app, feed, live_before = _live_app(options, replay_feed)
+    feed.session_folder = "2026-01-01_tuktuk_snapshot"  # the default name holds today's date
+
+    async def run_before(pilot) -> None:
+        await live_before(pilot)
+        await pilot.press("l", "space", "space")
+        feed.acquisition.advance(2)
+        app.screen.redraw()
+        await pilot.pause()
+
+    assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+
+
+def test_snapshot_plan(snap_compare, options, replay_feed):
+    app, _feed, live_before = _live_app(options, replay_feed)
+
+    async def run_before(pilot) -> None:
+        await live_before(pilot)
+        await pilot.press("p")
+        await pilot.pause()
+
+    assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+
+
+def test_snapshot_reports(snap_compare, options, recorded, tmp_path):
+    folder = recorded(seconds=45.0)
+    fixed = folder.with_name("snapshot-session")
+    shutil.move(folder, fixed)
+    app = TuktukApp(options)
+
+    async def run_before(pilot) -> None:
+        app.push_screen(ReportsScreen(fixed))
+        await pilot.pause()
+        while app.screen.report is None:
+            await pilot.pause(0.1)
+        await pilot.pause()
+
+    assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
