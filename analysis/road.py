@@ -76,6 +76,10 @@ class RoadProfile:
         Vehicle speed.
     description : str
         "ISO 8608 class C, seed 1", "bump 0.05 m x 0.5 m", ...
+    road_class : str or None
+        The ISO 8608 class of a random profile (None for discrete events).
+    gd_n0 : float or None
+        Its Gd(n0), m³.
     """
 
     t: np.ndarray
@@ -83,6 +87,8 @@ class RoadProfile:
     fs: float
     speed_kmh: float
     description: str
+    road_class: str | None = None
+    gd_n0: float | None = None
 
 
 def spatial_psd(n: np.ndarray, road_class: str, n_min: float = N_MIN,
@@ -156,7 +162,8 @@ def iso8608_profile(road_class: str, speed_kmh: float, duration_s: float, fs: fl
     z = np.fft.irfft(spectrum, n)
     t = np.arange(n) / fs
     return RoadProfile(t=t, z=z, fs=float(fs), speed_kmh=float(speed_kmh),
-                       description=f"ISO 8608 class {key}, {speed_kmh:g} km/h, seed {seed}")
+                       description=f"ISO 8608 class {key}, {speed_kmh:g} km/h, seed {seed}",
+                       road_class=key, gd_n0=ISO8608_GD_N0[key])
 
 
 def _event(height: float, length: float, speed_kmh: float, fs: float, duration_s: float,

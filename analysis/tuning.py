@@ -55,6 +55,7 @@ __all__ = [
     "BodeData",
     "Candidate",
     "CandidateTable",
+    "PaperTuningRow",
     "Figure",
     "TuningReport",
     "band_stop",
@@ -354,6 +355,22 @@ class Figure:
 
 
 @dataclass(frozen=True)
+class PaperTuningRow:
+    """A Table II condition on this report's input, beside the paper's published outcome.
+
+    The paper's road input is not published, so these are targets to discuss, not to match.
+    """
+
+    condition: str
+    weighted_rms: float
+    peak: float
+    comfort: str
+    paper_rms: float | None
+    paper_peak: float | None
+    paper_comfort: str | None
+
+
+@dataclass(frozen=True)
 class TuningReport:
     """Everything ``tuktuk tune`` shows (see the module docstring)."""
 
@@ -369,6 +386,7 @@ class TuningReport:
     tables: tuple[CandidateTable, ...]
     figures: tuple[Figure, ...]
     paper_targets: dict
+    paper_rows: tuple[PaperTuningRow, ...]
     notes: tuple[str, ...]
 
 
@@ -511,6 +529,47 @@ def _candidates(base: QuarterCarParameters, drive: Callable, fs: float, skip: in
     return tuple(rows), responses, filtered
 
 
+_PAPER_ROWS = (  # condition, paper r.m.s., paper peak, paper comfort (section IV.B)
+    ("soft", None, 2.25, None), ("normal", 0.985, 1.12, "fairly uncomfortable"),
+    ("hard", None, 2.13, None), ("modified", 0.537, 0.582, "a little uncomfortable"),
+)
+
+
+def _paper_rows(drive: Callable, fs: float, skip: int) -> tuple[PaperTuningRow, ...]:
+    from analysis.iso2631 import comfort_reaction
+    from analysis.parameters import quarter_car_preset
+
+    rows = []
+    for name, rms, peak, comfort in _PAPER_ROWS:
+        a_w, pk, _ = _metrics(drive(quarter_car_preset(name)).body_acceleration[skip:], fs)
+        rows.append(PaperTuningRow(name, a_w, pk, comfort_reaction(a_w).label, rms, peak,
+                                   comfort))
+    return tuple(rows)
+
+
+def _roughness_note(rows: tuple[PaperTuningRow, ...], road: RoadProfile | None) -> str | None:
+    """How rough an ISO 8608 road would have to be for Table II normal to give 0.985 m/s²."""
+    from analysis.road import ISO8608_GD_N0
+
+    if road is None or road.gd_n0 is None:
+        return None
+    normal = next(r for r in rows if r.condition == "normal")
+    if normal.weighted_rms <= 0:
+        return None
+    # a_w scales with √Gd(n0) on a linear model
+    needed = road.gd_n0 * (normal.paper_rms / normal.weighted_rms) ** 2
+    label = "beyond class H"
+    for cls, gd in ISO8608_GD_N0.items():
+        if gd / 2 <= needed < gd * 2:
+            label = f"class {cls}"
+            break
+    if needed < ISO8608_GD_N0["A"] / 2:
+        label = "smoother than class A"
+    return (f"Table II normal gives a_w {normal.weighted_rms:.3g} m/s² here; the paper's 0.985 "
+            f"would need Gd(n0) = {needed:.3g} m³ ({label}, {needed / road.gd_n0:.3g}× this "
+            f"road's) at {road.speed_kmh:g} km/h")
+
+
 def tuning_report(base: QuarterCarParameters, road: RoadProfile | None = None,
                   wheel_acceleration: np.ndarray | None = None, fs: float | None = None,
                   input_description: str | None = None, zeta: float = 0.3,
@@ -565,12 +624,21 @@ def tuning_report(base: QuarterCarParameters, road: RoadProfile | None = None,
                      "paper's own 10 % rule against the measured 1.06-1.18 Hz; try the 'field' "
                      "preset for a car that matches the road test")
     notes.append("a softer spring alone always improves comfort: read travel and tyre load too")
+    if synthetic_road is not None:
+        paper_rows = _paper_rows(drive2, synthetic_road.fs, skip2)
+        rough = _roughness_note(paper_rows, synthetic_road)
+    else:
+        paper_rows = _paper_rows(drive, fs_, skip)
+        rough = _roughness_note(paper_rows, road)
+    if rough:
+        notes.append(rough)
     figures = _figures(surfaces, bode_data(base, h), responses, filtered, fs_, skip, h)
     return TuningReport(base=base, input_description=desc, fs=fs_,
                         evaluated_s=(n - skip) / fs_, surfaces=surfaces, zeta=zeta,
                         zeta_design=zeta_design(base, zeta), band_stop=h,
                         bode=bode_data(base, h), tables=tuple(tables), figures=figures,
-                        paper_targets=dict(PAPER_TARGETS), notes=tuple(notes))
+                        paper_targets=dict(PAPER_TARGETS), paper_rows=paper_rows,
+                        notes=tuple(notes))
 
 
 def _figures(surfaces, bode: BodeData, responses: dict, filtered: np.ndarray, fs: float,

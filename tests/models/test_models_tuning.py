@@ -110,6 +110,12 @@ def test_tuning_report_on_a_synthetic_road(field_report):
     assert by["ζ = 0.3"].travel_rms > by["original"].travel_rms
     assert by["original"].comfort in by["original"].comfort_bands
     assert {f.name for f in rep.figures} == {"bode", "psd", "surface_peak", "surface_aw"}
+    rows = {r.condition: r for r in rep.paper_rows}
+    assert rows["normal"].paper_rms == 0.985 and rows["modified"].paper_peak == 0.582
+    # Table II on an ISO class C road is ~40x calmer than the paper's figures: the note says
+    # how rough the road would have to be
+    assert rows["normal"].weighted_rms < 0.1
+    assert any("would need Gd(n0)" in n for n in rep.notes)
     json.dumps(report_to_dict(rep), allow_nan=False)
 
 

@@ -143,10 +143,14 @@ def format_report(report, source: str) -> str:
             lines.append(f"  {c.name:<22} {c.weighted_rms:6.3f} {c.peak:6.3f} "
                          f"{c.band_rms_4_8:7.3f} {travel:>18} {_opt(c.tyre_load_rms, 1, '.1f'):>10}"
                          f" {_opt(c.tyre_load_ratio, 1, '.2f'):>10}  {c.comfort}")
-    pt = report.paper_targets
-    lines += ["", f"Paper (section IV.B; road not published, a target to discuss): normal → "
-              f"modified a_w {pt['normal_rms']} → {pt['modified_rms']} m/s², peak "
-              f"{pt['normal_peak']} → {pt['modified_peak']} m/s²"]
+    lines += ["", "Table II conditions on the synthetic road beside the paper (section IV.B; its "
+              "road is not published: targets to discuss, not to match)",
+              f"  {'condition':<10} {'a_w':>7} {'paper':>7} {'peak':>7} {'paper':>7}  comfort "
+              "(paper)"]
+    for r in report.paper_rows:
+        lines.append(f"  {r.condition:<10} {r.weighted_rms:7.3f} {_opt(r.paper_rms):>7} "
+                     f"{r.peak:7.3f} {_opt(r.paper_peak):>7}  {r.comfort}"
+                     f"{f' ({r.paper_comfort})' if r.paper_comfort else ''}")
     lines += [f"note: {n}" for n in report.notes]
     return "\n".join(lines)
 
