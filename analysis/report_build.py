@@ -567,6 +567,12 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
     groups = [(speed, laps) for speed, laps in _speed_groups(data)]
     longest = max(groups, key=lambda g: sum(l.duration_s for l in g[1]) if g[1] else data.duration_s)
     wheel, n, t0, t1 = _joined(data, longest[1], 2, "diff")
+    # The response surface runs the model 25 times: a few minutes of road are plenty for it
+    # (the recommendation itself does not depend on the length).
+    n_max = int(settings.tuning_surface_max_s * data.fs)
+    if n > n_max:
+        wheel, n = wheel[:n_max], n_max
+        t1 = t0 + (n - 1) / data.fs
     settle = min(10.0, 0.2 * n / data.fs)
     try:
         rep = tuning.tuning_report(base, wheel_acceleration=wheel, fs=data.fs, zeta=settings.zeta,
@@ -594,8 +600,8 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
     if best is not None and best.params is not None:
         method += (f" For comparison, the full-quadratic response surface's best point within "
                    f"±20 % is k_s = {best.params.k_s:.4g} N/m, C_s = {best.params.C_s:.4g} N·s/m "
-                   f"(a_w {best.weighted_rms:.3f} m/s² on {longest[0] or 'the recording'}"
-                   f"{' km/h' if longest[0] else ''}).")
+                   f"(a_w {best.weighted_rms:.3f} m/s² on {n / data.fs:.0f} s of "
+                   f"{'the recording' if longest[0] is None else f'the {longest[0]:g} km/h laps'}).")
     method += " Notes: " + "; ".join(rep.notes) + "."
     rows = []
     for lap in data.laps:
