@@ -570,14 +570,27 @@ def spectral_rms_map(p: QuarterCarParameters, k_s: np.ndarray, C_s: np.ndarray,
     g = temporal_psd(f, road_class, speed_kmh, n_min, n_max)
     w2 = np.abs((weighting or wk_weighting)(f)) ** 2
     s = 2j * np.pi * f
+    # Trapezoid weights: ∫ y df = y @ wt, so each integral is one matrix-vector product.
+    wt = np.zeros_like(f)
+    wt[1:] += 0.5 * np.diff(f)
+    wt[:-1] += 0.5 * np.diff(f)
+    gw = g * wt
+    s4 = np.abs(s) ** 4
     ks, cs = np.broadcast_arrays(k_s, C_s)
-    xs, xu = _responses(p.m_s, p.m_u, ks[..., None], p.k_t, cs[..., None], s)
-    acc2 = np.abs(s * s * xs) ** 2 * g
-    out = {
-        "body_acceleration_weighted": np.sqrt(np.trapezoid(acc2 * w2, f, axis=-1)),
-        "body_acceleration": np.sqrt(np.trapezoid(acc2, f, axis=-1)),
-        "suspension_travel": np.sqrt(np.trapezoid(np.abs(xs - xu) ** 2 * g, f, axis=-1)),
-        "dynamic_tyre_load": np.sqrt(np.trapezoid(np.abs(p.k_t * (1 - xu)) ** 2 * g, f,
-                                                  axis=-1)),
-    }
-    return out
+    shape = ks.shape
+    ks, cs = ks.ravel(), cs.ravel()
+    names = ("body_acceleration_weighted", "body_acceleration", "suspension_travel",
+             "dynamic_tyre_load")
+    out = {name: np.empty(ks.size) for name in names}
+    chunk = 512  # bounded memory and cache-friendly blocks of parameter points
+    for i in range(0, ks.size, chunk):
+        sl = slice(i, i + chunk)
+        xs, xu = _responses(p.m_s, p.m_u, ks[sl, None], p.k_t, cs[sl, None], s)
+        xs2 = xs.real ** 2 + xs.imag ** 2
+        out["body_acceleration_weighted"][sl] = xs2 @ (s4 * w2 * gw)
+        out["body_acceleration"][sl] = xs2 @ (s4 * gw)
+        rel = xs - xu
+        out["suspension_travel"][sl] = (rel.real ** 2 + rel.imag ** 2) @ gw
+        tyre = 1.0 - xu
+        out["dynamic_tyre_load"][sl] = (tyre.real ** 2 + tyre.imag ** 2) @ gw * p.k_t ** 2
+    return {name: np.sqrt(v).reshape(shape) for name, v in out.items()}
