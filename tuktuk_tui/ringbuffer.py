@@ -96,13 +96,14 @@ class RingBuffer:
             return float(self._t[(self._head - 1) % self.capacity])
 
     def snapshot(self, seconds: float | None = None) -> SampleBlock:
-        """A copy of the kept samples in time order (the last ``seconds`` if given)."""
+        """A copy of the samples of the last ``seconds`` (default: the window) in time order."""
+        seconds = self.seconds if seconds is None else seconds
         with self._lock:
             count = self._count
             idx = (self._head - count + np.arange(count)) % self.capacity
             seq, t = self._seq[idx], self._t[idx]
             acc, flags = self._acc[idx], self._flags[idx]
-        if seconds is not None and count:
+        if count and t[-1] - t[0] > seconds:
             keep = t >= t[-1] - seconds
             seq, t, acc, flags = seq[keep], t[keep], acc[keep], flags[keep]
         return SampleBlock(seq, t, acc[:, :3].copy(), acc[:, 3:].copy(), flags)

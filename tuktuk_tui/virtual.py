@@ -203,6 +203,8 @@ class VirtualTukTuk:
         z0 = float(self._road[0])
         self._state = np.array([z0, 0.0, z0, 0.0])  # static equilibrium on the road
         self._z_last = z0
+        self._late_s = np.zeros(7)
+        self._late_u = np.zeros(3)
 
     def feature_at(self, position_m: float) -> RouteFeature:
         """The route stretch at a distance travelled (wrapping each loop)."""
@@ -248,8 +250,13 @@ class VirtualTukTuk:
         diff[:, 2] = G0 * np.cos(theta) + a_u
         seat[:, 0] = G0 * np.sin(theta) + 0.12 * a_s
         diff[:, 0] = G0 * np.sin(theta) + 0.08 * a_u
-        seat[:, 1] = lateral + 0.06 * np.roll(a_s, 7)
-        diff[:, 1] = lateral + 0.05 * np.roll(a_u, 3)
+        # Lateral share: the vertical motion a few samples late (carried across chunks).
+        a_s_late = np.r_[self._late_s, a_s][: n]
+        a_u_late = np.r_[self._late_u, a_u][: n]
+        self._late_s = np.r_[self._late_s, a_s][-7:]
+        self._late_u = np.r_[self._late_u, a_u][-3:]
+        seat[:, 1] = lateral + 0.06 * a_s_late
+        diff[:, 1] = lateral + 0.05 * a_u_late
         return seat, diff
 
     def counts(self, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -290,11 +297,13 @@ class Fault:
 
     def active(self, t: np.ndarray) -> np.ndarray:
         """Mask of stream times inside the window(s)."""
-        t = np.asarray(t, dtype=float)
+        # Whole microseconds, so that window edges do not depend on float rounding.
+        t = np.rint(np.asarray(t, dtype=float) * 1e6).astype(np.int64)
+        start, dur = round(self.start_s * 1e6), round(self.duration_s * 1e6)
+        since = t - start
         if self.period_s:
-            since = t - self.start_s
-            return (since >= 0) & (np.mod(since, self.period_s) < self.duration_s)
-        return (t >= self.start_s) & (t < self.start_s + self.duration_s)
+            return (since >= 0) & (np.mod(since, round(self.period_s * 1e6)) < dur)
+        return (since >= 0) & (since < dur)
 
 
 _FAULT_RE = re.compile(r"^\s*([\d.]+)\s*(?:@\s*([\d.]+))?\s*(?:/\s*([\d.]+))?\s*$")
