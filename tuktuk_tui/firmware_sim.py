@@ -22,6 +22,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -45,6 +46,7 @@ __all__ = [
     "feed_chunks",
     "parse_log",
     "run",
+    "run_from_args",
     "main",
 ]
 
@@ -131,7 +133,7 @@ def fallback_counts(
 
 def feed_chunks(
     rate_hz: int = FIRMWARE_RATE_HZ, range_g: int = FIRMWARE_RANGE_G, seed: int = 1,
-    chunk: int = 250, speed_kmh: float = 30.0, road_class: str = "C",
+    chunk: int = 250, speed_kmh: float = 30.0, road_class: str = "C", preset: str = "field-soft",
 ) -> Iterator[np.ndarray]:
     """Endless (chunk, 6) int16 blocks of the sample feed (seat xyz, differential xyz).
 
@@ -144,7 +146,7 @@ def feed_chunks(
     except ImportError:
         VirtualTukTuk = None
     if VirtualTukTuk is not None:
-        tuk = VirtualTukTuk(speed_kmh, road_class, seed, rate_hz, range_g)
+        tuk = VirtualTukTuk(speed_kmh, road_class, seed, rate_hz, range_g, preset)
         while True:
             counts, _flags = tuk.counts(chunk)
             yield counts
@@ -214,6 +216,8 @@ class FirmwareSim:
         Expose UART0 on a pty (else only ``uart_out``).
     uart_out, log, frame_times : path, optional
         Files for every UART byte, the event log and the cycle of every frame delimiter.
+    seed, speed_kmh, road_class, preset
+        The virtual tuk-tuk feeding the sensors (:class:`tuktuk_tui.virtual.VirtualTukTuk`).
     """
 
     def __init__(
@@ -231,6 +235,8 @@ class FirmwareSim:
         frame_times: str | os.PathLike | None = None,
         seed: int = 1,
         speed_kmh: float = 30.0,
+        road_class: str = "C",
+        preset: str = "field-soft",
     ) -> None:
         build = ensure_built()
         self.elf = Path(elf) if elf is not None else build / "tuktuk.elf"
@@ -240,6 +246,8 @@ class FirmwareSim:
         self._feed = feed
         self._seed = seed
         self._speed = speed_kmh
+        self._road = road_class
+        self._preset = preset
         args = [str(self.harness), "--feed", "-"]
         if seconds is not None:
             args += ["--seconds", f"{seconds:.6f}"]
@@ -271,6 +279,12 @@ class FirmwareSim:
 
     def start(self) -> "FirmwareSim":
         """Start the harness and the feeder; return once the pty path is known."""
+        if self._feed is None:
+            # Build the model and its first second before the harness runs, so the firmware
+            # never waits for the feed at boot (importing the models takes a moment).
+            self._chunks = feed_chunks(seed=self._seed, speed_kmh=self._speed,
+                                       road_class=self._road, preset=self._preset)
+            self._first = next(self._chunks)
         self.process = subprocess.Popen(
             self.args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
         )
@@ -296,7 +310,9 @@ class FirmwareSim:
                 rows = np.asarray(self._feed, dtype=np.int16)
                 stdin.write(_rows_text(rows))
             else:
-                for rows in feed_chunks(seed=self._seed, speed_kmh=self._speed):
+                stdin.write(_rows_text(self._first))
+                stdin.flush()
+                for rows in self._chunks:
                     if self._stop.is_set():
                         break
                     stdin.write(_rows_text(rows))  # blocks while the pipe is full
@@ -342,22 +358,92 @@ def _rows_text(rows: np.ndarray) -> bytes:
 
 def run(
     seconds: float | None = None, faults: Sequence[str] = (), seed: int = 1,
-    speed_kmh: float = 30.0, echo: Callable[[str], None] = print,
+    speed_kmh: float = 30.0, road_class: str = "C", preset: str = "field-soft",
+    link: str | None = None, out: str | None = None,
 ) -> int:
-    """``tuktuk simulate --firmware``: run the firmware in real time on a pty until Ctrl-C.
+    """``tuktuk simulate --firmware``: the firmware in real time on a pty until Ctrl-C.
 
-    Prints the pty path first (open it like the HC-05: ``tuktuk record --port PATH``).
+    The first line on stdout is the pty path (as ``tuktuk simulate`` prints it): open it like
+    the HC-05, e.g. ``tuktuk record --port PATH``. ``link`` keeps a symlink to it; ``out``
+    instead writes the UART bytes of ``seconds`` of simulated time to a file, as fast as
+    simavr runs. Returns the exit code.
     """
+    if out is not None:
+        if seconds is None:
+            raise InputError("--out needs --duration S (how much firmware output to write)")
+        sim = FirmwareSim(seconds=seconds, realtime=False, pty=False, faults=faults, seed=seed,
+                          speed_kmh=speed_kmh, road_class=road_class, preset=preset,
+                          uart_out=out)
+        with sim:
+            code = sim.wait()
+        print(f"simulate --firmware: {Path(out).stat().st_size} bytes of firmware output in "
+              f"{out}", file=sys.stderr)
+        return 0 if code == 0 else 1
     sim = FirmwareSim(seconds=seconds, realtime=True, faults=faults, seed=seed,
-                      speed_kmh=speed_kmh)
+                      speed_kmh=speed_kmh, road_class=road_class, preset=preset)
+
+    def _terminate(signum, frame):  # noqa: ARG001 - signal API
+        raise KeyboardInterrupt  # unwinds into the with-block, which stops the harness
+
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        return _run_pty(sim, link, speed_kmh)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _run_pty(sim: "FirmwareSim", link: str | None, speed_kmh: float) -> int:
     with sim:
-        echo(f"firmware simulator: {sim.elf.name} in simavr, UART0 on {sim.pty_path}")
-        echo(f"open it like the HC-05, e.g.: tuktuk record --port {sim.pty_path}")
+        assert sim.pty_path is not None
+        if link:
+            tmp = f"{link}.tmp{os.getpid()}"
+            os.symlink(sim.pty_path, tmp)
+            os.replace(tmp, link)  # atomic: a reader never sees a missing link
+        print(link or sim.pty_path, flush=True)
+        print(f"simulate --firmware: {sim.elf.name} in simavr (16 MHz ATmega328P), two virtual "
+              f"MPU-6050 fed by the virtual tuk-tuk at {speed_kmh:g} km/h; UART0 on "
+              f"{sim.pty_path}", file=sys.stderr, flush=True)
         try:
             code = sim.wait()
         except KeyboardInterrupt:
             code = 0
+        finally:
+            if link and os.path.islink(link) and os.readlink(link) == sim.pty_path:
+                os.unlink(link)
     return 0 if code in (0, -15) else 1
+
+
+def run_from_args(args) -> int:
+    """The ``--firmware`` branch of ``tuktuk simulate`` (its parsed options).
+
+    Options that shape the stream itself (rate, range, byte faults) belong to the firmware
+    here: the rate and range are compiled in (TT_RATE_HZ, TT_RANGE_G), and the faults are
+    the sensor/bus faults of ``--firmware-fault``.
+    """
+    if getattr(args, "rate", FIRMWARE_RATE_HZ) != FIRMWARE_RATE_HZ or \
+            getattr(args, "range_g", FIRMWARE_RANGE_G) != FIRMWARE_RANGE_G:
+        raise InputError(
+            f"with --firmware the rate and range are the firmware's ({FIRMWARE_RATE_HZ} Hz, "
+            f"±{FIRMWARE_RANGE_G} g); rebuild with TT_DEFINES='-DTT_RATE_HZ=..' to change them"
+        )
+    for name in ("corrupt", "dropout", "link_loss", "start_micros"):
+        if getattr(args, name, None):
+            raise InputError(
+                f"--{name.replace('_', '-')} is not available with --firmware; use "
+                "--firmware-fault nack:0x69:T0:T1, stuck:T0:T1 or oflow:0x68:T0:T1"
+            )
+    if getattr(args, "start_seq", 0):
+        raise InputError("--start-seq is not available with --firmware (the firmware starts at 0)")
+    if args.speed < 0:
+        raise InputError("--speed must be 0 or positive (km/h)")
+    if args.duration is not None and args.duration <= 0:
+        raise InputError("--duration must be positive (seconds)")
+    out = getattr(args, "out", None)
+    if out == "-":
+        raise InputError("--out - (stdout) is not available with --firmware; give a file name")
+    return run(args.duration, getattr(args, "firmware_fault", []) or [], args.seed, args.speed,
+               getattr(args, "road", "C"), getattr(args, "preset", "field-soft"),
+               getattr(args, "link", None), out)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -373,9 +459,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--fault", action="append", default=[],
                         help="nack:ADDR:T0:T1, stuck:T0:T1 or oflow:ADDR:T0:T1 (seconds)")
+    parser.add_argument("--link", metavar="PATH", help="keep a symlink PATH to the pty")
+    parser.add_argument("--out", metavar="FILE", help="UART bytes to FILE (needs --duration)")
     args = parser.parse_args(argv)
     try:
-        return run(args.duration, args.fault, args.seed, args.speed)
+        return run(args.duration, args.fault, args.seed, args.speed, link=args.link, out=args.out)
     except InputError as exc:
         print(f"tuktuk_tui.firmware_sim: {exc}", file=sys.stderr)
         return 2

@@ -38,6 +38,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
@@ -610,6 +611,10 @@ int main(int argc, char **argv)
 
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
+    /* Never outlive the launcher (tuktuk simulate --firmware killed by SIGTERM or SIGKILL). */
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() == 1)
+        stop_requested = 1;
     signal(SIGPIPE, SIG_IGN);
 
     uint64_t limit = seconds > 0 ? (uint64_t)(seconds * F_CPU_HZ) : UINT64_MAX;
@@ -635,7 +640,18 @@ int main(int argc, char **argv)
                 clock_gettime(CLOCK_MONOTONIC, &now);
                 double wall = (now.tv_sec - wall0.tv_sec) + (now.tv_nsec - wall0.tv_nsec) * 1e-9;
                 double ahead = sim_seconds() - wall;
-                if (ahead > 0.002) {
+                if (ahead < -0.05) {
+                    /* Behind the wall clock (the feed made us wait, or the host is busy):
+                     * carry on from now rather than burst to catch up, as a real UNO would
+                     * never send faster than its line. */
+                    double lag = -ahead;
+                    wall0.tv_sec += (time_t)lag;
+                    wall0.tv_nsec += (long)((lag - (double)(time_t)lag) * 1e9);
+                    if (wall0.tv_nsec >= 1000000000L) {
+                        wall0.tv_sec++;
+                        wall0.tv_nsec -= 1000000000L;
+                    }
+                } else if (ahead > 0.002) {
                     struct timespec d = {0, (long)(ahead * 1e9)};
                     nanosleep(&d, NULL);
                 }

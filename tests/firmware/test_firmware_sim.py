@@ -289,8 +289,9 @@ def test_module_entry_prints_the_pty_and_rejects_a_bad_fault(simavr, repo_dir):
         capture_output=True, text=True, timeout=60, cwd=repo_dir,
     )
     assert ok.returncode == 0, ok.stderr
-    first = ok.stdout.splitlines()[0]
-    assert first.startswith("firmware simulator: tuktuk.elf in simavr, UART0 on /dev/")
+    # As 'tuktuk simulate': the first line on stdout is the port to open.
+    assert ok.stdout.splitlines()[0].startswith("/dev/pts/")
+    assert "tuktuk.elf in simavr" in ok.stderr
     bad = subprocess.run(
         [sys.executable, "-m", "tuktuk_tui.firmware_sim", "--fault", "nack:0x70:1:2"],
         capture_output=True, text=True, timeout=60, cwd=repo_dir,
@@ -314,3 +315,60 @@ def test_the_sample_clock_is_set_by_one_define(simavr, firmware_dir, tmp_path):
     assert np.allclose(np.diff(run.block.t), 0.01, atol=20e-6)
     np.testing.assert_allclose(run.block.seat, run.feed[: len(run.block), :3] / 4096 * P.G0,
                                atol=1e-9)
+
+
+def test_module_entry_out_writes_the_firmware_bytes(simavr, repo_dir, tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "fw.bin"
+    proc = subprocess.run(
+        [sys.executable, "-m", "tuktuk_tui.firmware_sim", "--duration", "1.0", "--out", str(out),
+         "--fault", "nack:0x68:0.5:inf"],
+        capture_output=True, text=True, timeout=60, cwd=repo_dir,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == ""
+    dec = FrameDecoder()
+    block = dec.feed(out.read_bytes())
+    assert abs(len(block) - 0.95 * RATE) < 10 and dec.stats.crc_errors == 0
+    late = block.t > block.t[0] + 0.5
+    assert np.all(block.flags[late] & P.FLAG_SEAT_OK == 0)
+    assert np.all(block.flags & P.FLAG_DIFF_OK)
+
+
+def test_tuktuk_record_records_the_firmware_like_an_hc05(simavr, repo_dir, tmp_path):
+    """End to end through the CLI: 'tuktuk simulate --firmware' on a pty, 'tuktuk record'
+    on that pty into a session folder, as with the real HC-05."""
+    import json
+    import subprocess
+    import sys
+
+    tuktuk = [sys.executable, "-m", "tuktuk_tui"]
+    sim = subprocess.Popen(tuktuk + ["simulate", "--firmware", "--duration", "8"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           cwd=repo_dir)
+    try:
+        port = sim.stdout.readline().strip()
+        assert port.startswith("/dev/pts/"), sim.stderr.read()
+        rec = subprocess.run(
+            tuktuk + ["record", "--port", port, "--duration", "3", "--root", str(tmp_path),
+                      "--session", "fw", "--json"],
+            capture_output=True, text=True, timeout=60, cwd=repo_dir,
+        )
+        assert rec.returncode == 0, rec.stderr
+    finally:
+        sim.terminate()
+        sim.wait(timeout=30)
+        sim.stdout.close()
+        sim.stderr.close()
+    (folder,) = [p for p in tmp_path.iterdir() if p.is_dir()]
+    manifest = json.loads((folder / "manifest.json").read_text())
+    text = json.dumps(manifest)
+    assert "250" in text and "1.0.0" in text  # the firmware's config frame reached the manifest
+    rows = (folder / "samples.csv").read_text().splitlines()
+    assert rows[0].startswith("seq,t_s,seat_x")
+    assert len(rows) - 1 > 1.5 * RATE
+    dec = FrameDecoder()
+    dec.feed((folder / "raw.bin").read_bytes())
+    assert dec.stats.crc_errors == 0 and dec.stats.lost_frames == 0

@@ -49,6 +49,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="seq of the first sample (e.g. 65000 to test wrapping)")
     parser.add_argument("--json", action="store_true",
                         help="the end summary as one JSON line on stderr")
+    parser.add_argument("--firmware", action="store_true",
+                        help="run the real UNO firmware in simavr, its two virtual MPU-6050 fed "
+                             "by this model (issue 7; needs gcc-avr, arduino-core-avr, "
+                             "libsimavr-dev); see tuktuk_tui/firmware_sim.py")
+    parser.add_argument("--firmware-fault", action="append", default=[], metavar="SPEC",
+                        help="with --firmware: nack:0x69:T0:T1, stuck:T0:T1 or oflow:0x68:T0:T1 "
+                             "(simulated seconds, T1 may be inf; repeatable)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -60,6 +67,11 @@ def run(args: argparse.Namespace) -> int:
     from tuktuk_tui.errors import InputError
     from tuktuk_tui.virtual import (FirmwareStream, VirtualTukTuk, parse_faults, run_pty,
                                     write_stream)
+
+    if args.firmware:  # the firmware owner's branch: delegate to tuktuk_tui/firmware_sim.py
+        from tuktuk_tui.firmware_sim import run_from_args
+
+        return run_from_args(args)
 
     if args.speed < 0:
         raise InputError("--speed must be 0 or positive (km/h)")
