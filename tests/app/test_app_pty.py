@@ -49,3 +49,26 @@ async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_
     final = json.loads((folder / "manifest.json").read_text())
     assert final["status"] == "closed" and final["frames"] > 250
     assert (folder / "samples.csv").read_text().count("\n") == final["frames"] + 1
+
+
+async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait):
+    from tuktuk_tui.screens.connect import ConnectScreen
+
+    options.list_ports = lambda: []
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert isinstance(app.screen, ConnectScreen)
+        await pilot.press("v")
+        await wait(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 20,
+                   "the live screen")
+        live = app.screen
+        assert live.virtual and live.port.startswith("/dev/pts/")
+        simulator = app.simulator
+        assert simulator.running and simulator.port == live.port
+        await wait(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 15,
+                   "a second of the virtual tuk-tuk's samples")
+        assert live.feed.view().link.crc_errors == 0
+        # the firmware's config frame says 250 Hz at ±4 g: seat z reads about +1 g
+        z = live.feed.ring.snapshot().seat[:, 2]
+        assert 8.8 < float(z.mean()) < 10.8
+    assert not simulator.running  # stopped with the app
