@@ -46,6 +46,7 @@ __all__ = [
     "validation_check",
     "paper_comparisons",
     "modal_report",
+    "modal_figures",
     "report_to_dict",
 ]
 
@@ -387,6 +388,34 @@ def modal_report(qc: QuarterCarParameters, bp: BouncePitchParameters | None = No
         comparisons=paper_comparisons(qc, bp),
         validation=validation_check(qc, measured_hz, tolerance),
         measured_source=measured_source, identification=identification, notes=tuple(notes))
+
+
+def modal_figures(report: ModalReport, duration_s: float = 60.0, n: int = 1200) -> tuple:
+    """Figure data of a modal report (for the app): free response and, if identified, the fit.
+
+    Returns
+    -------
+    tuple of :class:`analysis.tuning.Figure`
+        ``free_response`` (x in mm and θ in mrad against t, the paper's X(0)), and
+        ``transmissibility`` (|T| measured and fitted against f) when an identification is
+        attached.
+    """
+    from analysis.tuning import Figure
+
+    figs = []
+    if report.free_response is not None:
+        t = np.linspace(0.0, duration_s, n)
+        x = report.free_response.evaluate(t)
+        figs.append(Figure("free_response", "Bounce-pitch free response from X(0) = [0, 0.2617 rad]",
+                           "lines", "time (s)", "x (mm), θ (mrad)", t,
+                           {"x (mm)": 1e3 * x[0], "θ (mrad)": 1e3 * x[1]}))
+    fit = report.identification
+    if fit is not None:
+        figs.append(Figure("transmissibility", "Seat/differential transmissibility |T|", "lines",
+                           "frequency (Hz)", "|T|", fit.f,
+                           {"measured": np.abs(fit.t_measured), "fitted": np.abs(fit.t_fitted)},
+                           log_x=True, log_y=True))
+    return tuple(figs)
 
 
 def _plain(value: Any) -> Any:

@@ -79,6 +79,8 @@ def test_modal_measured_recording_identifies_the_car(capsys, field_session):
     assert abs(fit["k_t"] / p.k_t - 1) < 0.05
     body, wheel = (r[0] for r in data["validation"]["measured_hz"])
     assert abs(body / 1.12 - 1) < 0.1 and abs(wheel / 9.97 - 1) < 0.1
+    assert [f["name"] for f in data["figures"]] == ["free_response", "transmissibility"]
+    assert data["validation"]["passed"] is True
 
 
 def test_tune_on_recorded_lap(capsys, field_session, tmp_path):

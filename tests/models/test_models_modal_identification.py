@@ -81,6 +81,15 @@ def test_report_json_round_trips():
     assert_allclose(r.g_printed_numerator[-1] / r.g_denominator[-1], 1 / 510)
 
 
+def test_modal_figures_data():
+    from analysis.modal import modal_figures
+
+    figs = modal_figures(modal_report(quarter_car_preset("normal")))
+    assert [f.name for f in figs] == ["free_response"]
+    assert_allclose(figs[0].series["θ (mrad)"][0], 261.7)
+    assert abs(figs[0].series["x (mm)"][0]) < 1e-9
+
+
 # ----------------------------------------------------------------------------- identification
 def _drive(name: str, road_class: str, speed: float, seconds: float, seed: int):
     p = quarter_car_preset(name)

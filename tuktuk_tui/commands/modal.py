@@ -171,11 +171,12 @@ def format_report(report, source: str, notes: list[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Print the modal report."""
-    from analysis.modal import report_to_dict
+    from analysis.modal import modal_figures, report_to_dict
 
     report, source, notes = build_report(args)
     if args.json:
         data = report_to_dict(report)
+        data["figures"] = report_to_dict(modal_figures(report))
         data["source"] = source
         data["notes"] = list(data.get("notes", [])) + notes
         print(json.dumps(data, indent=2, allow_nan=False))
