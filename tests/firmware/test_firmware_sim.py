@@ -231,7 +231,8 @@ def test_uart_on_a_pty_reads_like_the_hc05(simavr, tmp_path):
     exactly the firmware's bytes (a contiguous part of the UART stream)."""
     uart = tmp_path / "uart.bin"
     feed = P.ms2_to_counts(_injected(800, 5), RANGE_G)
-    sim = FirmwareSim(seconds=2.5, realtime=False, pty=True, feed=feed, uart_out=uart)
+    # Real time, as the HC-05 delivers it (and a slow reader cannot fall behind the harness).
+    sim = FirmwareSim(seconds=2.0, realtime=True, pty=True, feed=feed, uart_out=uart)
     received = bytearray()
     with sim:
         assert sim.pty_path and sim.pty_path.startswith("/dev/")
@@ -241,7 +242,7 @@ def test_uart_on_a_pty_reads_like_the_hc05(simavr, tmp_path):
             while time.monotonic() < deadline:
                 received += port.read(4096)
         except serial.SerialException:
-            # The harness ended (its 2.5 s) and closed the pty: like an HC-05 link lost.
+            # The harness ended (its 2 s) and closed the pty: like an HC-05 link lost.
             assert sim.process.wait(timeout=10) == 0
         finally:
             port.close()
@@ -372,3 +373,19 @@ def test_tuktuk_record_records_the_firmware_like_an_hc05(simavr, repo_dir, tmp_p
     dec = FrameDecoder()
     dec.feed((folder / "raw.bin").read_bytes())
     assert dec.stats.crc_errors == 0 and dec.stats.lost_frames == 0
+
+
+def test_simulate_firmware_rejects_options_that_the_firmware_fixes(repo_dir):
+    """Bad combinations are one line on stderr and exit 2, before anything is built or run."""
+    import subprocess
+    import sys
+
+    for extra, words in ((["--rate", "100"], "rate and range are the firmware's"),
+                         (["--corrupt", "1e-3"], "--corrupt is not available with --firmware"),
+                         (["--firmware-fault", "stuck:1"], "bad firmware fault 'stuck:1'")):
+        proc = subprocess.run(
+            [sys.executable, "-m", "tuktuk_tui", "simulate", "--firmware", "--duration", "1",
+             *extra], capture_output=True, text=True, timeout=60, cwd=repo_dir,
+        )
+        assert proc.returncode == 2, proc.stderr
+        assert proc.stderr.count("\n") == 1 and words in proc.stderr
