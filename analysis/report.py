@@ -332,7 +332,8 @@ class AxisComfort:
 
     ``a_w`` weighted r.m.s. (6.1), ``mtvv`` maximum transient vibration value (6.3.1, τ = 1 s),
     ``vdv`` vibration dose value (6.3.2), ``crest_factor`` (6.2.1), ``peak`` max |a_w(t)|;
-    ``additional_methods_needed`` when MTVV/a_w > 1.5 or VDV/(a_w·T^¼) > 1.75 (6.3.3).
+    ``additional_methods_needed`` when CF > 9, MTVV/a_w > 1.5 or VDV/(a_w·T^¼) > 1.75
+    (6.2.1, 6.3.3); ``reasons`` says which fired, or why the axis was not evaluated.
     """
 
     axis: str
@@ -343,6 +344,7 @@ class AxisComfort:
     crest_factor: Value
     peak: Value
     additional_methods_needed: bool
+    reasons: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -603,7 +605,11 @@ class FileHash:
 
 @dataclass(frozen=True)
 class ReportSettings:
-    """Every choice that changes a number in the report (recorded in the provenance)."""
+    """Every choice that changes a number in the report (recorded in the provenance).
+
+    The EU action and limit values and the k factors are the standard's and the directive's,
+    fixed in :mod:`analysis.iso2631`, not settings.
+    """
 
     running_rms_tau_s: float = 1.0
     agreement_threshold: float = 0.10
@@ -613,11 +619,6 @@ class ReportSettings:
     spectrum_max_hz: float = 50.0
     sprung_band_hz: tuple[float, float] = (0.5, 3.0)
     unsprung_band_hz: tuple[float, float] = (5.0, 20.0)
-    eu_action_a8: float = 0.5
-    eu_limit_a8: float = 1.15
-    eu_action_vdv: float = 9.1
-    eu_limit_vdv: float = 21.0
-    health_k_xy: float = 1.4
     model_presets: tuple[str, ...] = ("normal", "field")
     tuning_preset: str = "field"
     zeta: float = 0.3

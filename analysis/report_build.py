@@ -129,7 +129,7 @@ def _axis_comfort(data, sl, axis, settings) -> tuple[AxisComfort | None, tuple[s
         vals = [mk(k, f"{k}_{axis}", u, NAN, note) for k, u in (
             ("a_w", "m/s²"), ("mtvv", "m/s²"), ("vdv", "m/s^1.75"), ("crest_factor", "1"),
             ("peak", "m/s²"))]
-        return AxisComfort(axis, w_name, *vals, False), (note,)
+        return AxisComfort(axis, w_name, *vals, False, (note,)), (note,)
 
     if x.size == 0:
         return bad("no samples in this stretch")
@@ -152,6 +152,7 @@ def _axis_comfort(data, sl, axis, settings) -> tuple[AxisComfort | None, tuple[s
             mk("crest_factor", f"crest_factor_{axis}", "1", ev.crest_factor, note),
             mk("peak", f"peak_{axis}", "m/s²", ev.peak),
             ev.additional_methods_needed,
+            tuple(ev.reasons),
         ),
         tuple(ev.warnings),
     )
@@ -612,8 +613,9 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
             warnings.append(f"lap {lap.id}: too short or incomplete for the tuning comparison")
             continue
         wheel_lap = wheel_lap - wheel_lap.mean()
-        tr = Trace(float(data.t[sl.start + skip]), float(data.t[sl.stop - 1]), wheel_lap.size - skip,
-                   "diff", "Wk", CLAUSES["tuning"])
+        t_a, t_b, n_used = float(data.t[sl.start + skip]), float(data.t[sl.stop - 1]), wheel_lap.size - skip
+        tr = Trace(t_a, t_b, n_used, "diff", "Wk", CLAUSES["tuning"])
+        tr_raw = Trace(t_a, t_b, n_used, "diff", "none", CLAUSES["tuning"])
         out = {}
         for key, p in (("original", base), ("recommended", rec_params)):
             resp = simulate_on_wheel(p, wheel_lap, data.fs)
@@ -623,14 +625,16 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
             lap_id=lap.id, speed_kmh=lap.speed_kmh, run=lap.run,
             original_a_w=_value("a_w_body", o.weighted_rms, "m/s²", tr),
             recommended_a_w=_value("a_w_body", r.weighted_rms, "m/s²", tr),
-            original_peak=_value("peak_body", o.peak, "m/s²", tr),
-            recommended_peak=_value("peak_body", r.peak, "m/s²", tr),
+            original_peak=_value("peak_body", o.peak, "m/s²", tr_raw),
+            recommended_peak=_value("peak_body", r.peak, "m/s²", tr_raw),
             original_label=o.comfort,
             recommended_label=r.comfort,
-            original_travel_rms=_value("travel_rms", o.travel_rms, "m", tr),
-            recommended_travel_rms=_value("travel_rms", r.travel_rms, "m", tr),
-            original_tyre_load_rms=_value("tyre_load_rms", o.tyre_load_rms, "N", tr),
-            recommended_tyre_load_rms=_value("tyre_load_rms", r.tyre_load_rms, "N", tr),
+            original_travel_rms=_value("travel_rms", o.travel_rms, "m", tr_raw),
+            recommended_travel_rms=_value("travel_rms", r.travel_rms, "m", tr_raw),
+            original_tyre_load_rms=_value("tyre_load_rms", o.tyre_load_rms, "N", tr_raw,
+                                          "m_s a_s + m_u a_u (the wheel moves as measured)"),
+            recommended_tyre_load_rms=_value("tyre_load_rms", r.tyre_load_rms, "N", tr_raw,
+                                             "m_s a_s + m_u a_u (the wheel moves as measured)"),
         ))
     return TuningSection(True, "", params(base, tr_p), params(rec_params, tr_r), method,
                          tuple(rows)), warnings

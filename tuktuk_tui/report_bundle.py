@@ -97,6 +97,8 @@ class Table:
     caption: str
     headers: tuple[str, ...]
     rows: tuple[tuple[Any, ...], ...]
+    #: Rows shown in Markdown/HTML when not all of them (the CSV always has every row).
+    shown: tuple[tuple[Any, ...], ...] | None = None
 
 
 def _v(value) -> float:
@@ -104,9 +106,11 @@ def _v(value) -> float:
     return value.value if value.valid else math.nan
 
 
-def _comfort_table(report) -> Table:
+def _comfort_table(report, segments: bool = False) -> Table:
     rows = []
     for r in report.comfort.rows:
+        if (r.scope == "segment") != segments:
+            continue
         z = r.axis("z")
         ax = {a.axis: a for a in r.axes}
         rows.append(
@@ -129,20 +133,33 @@ def _comfort_table(report) -> Table:
                 _v(z.peak) if z else math.nan,
                 r.label,
                 "; ".join(r.labels_overlap),
-                "yes" if any(a.additional_methods_needed for a in r.axes) else "no",
+                ", ".join(a.axis for a in r.axes if a.additional_methods_needed) or "no",
             )
+        )
+    if segments:
+        return Table(
+            "comfort_segments",
+            "Comfort per segment of each lap (a segment runs from its mark to the next mark or "
+            "the lap's end); columns as in the comfort table.",
+            _COMFORT_HEADERS,
+            tuple(rows),
         )
     return Table(
         "comfort",
-        "Comfort per recording, lap and segment (seat; ISO 2631-1 clause 6, Annex C). "
-        "a_w in m/s², VDV in m/s^1.75; MTVV, VDV, crest factor and peak of the vertical axis (Wk).",
-        (
-            "scope", "lap", "speed_kmh", "run", "segment", "t_start_s", "t_end_s", "n",
-            "a_wx", "a_wy", "a_wz", "a_v", "mtvv_z", "vdv_z", "crest_z", "peak_z",
-            "label", "annex_c_bands", "additional_methods",
-        ),
+        "Comfort of the whole recording and per lap (seat; ISO 2631-1 clause 6, Annex C). "
+        "a_w in m/s², VDV in m/s^1.75; MTVV, VDV, crest factor and peak of the vertical axis (Wk); "
+        "additional_methods: the axes where ISO 2631-1 6.3.3 asks for more than the basic method "
+        "(reasons in report.json).",
+        _COMFORT_HEADERS,
         tuple(rows),
     )
+
+
+_COMFORT_HEADERS = (
+    "scope", "lap", "speed_kmh", "run", "segment", "t_start_s", "t_end_s", "n",
+    "a_wx", "a_wy", "a_wz", "a_v", "mtvv_z", "vdv_z", "crest_z", "peak_z",
+    "label", "annex_c_bands", "additional_methods",
+)
 
 
 def _agreement_table(report) -> Table:
@@ -160,12 +177,15 @@ def _agreement_table(report) -> Table:
         for a in report.comfort.agreement
     )
     threshold = report.comfort.agreement[0].threshold if report.comfort.agreement else 0.10
+    shown = tuple(r for r in rows if r[1] == "(lap)" or r[-1] == "FLAG")
     return Table(
         "agreement",
         f"Agreement of repeated runs: spread = (max − min) / mean; flagged over "
-        f"{100 * threshold:.0f} %.",
+        f"{100 * threshold:.0f} %. Shown: whole laps and flagged segments "
+        f"({len(shown)} of {len(rows)} comparisons; all in the CSV).",
         ("speed_kmh", "segment", "metric", "runs", "laps", "values", "spread_pct", "verdict"),
         rows,
+        shown if len(shown) < len(rows) else None,
     )
 
 
@@ -341,9 +361,9 @@ def _tuning_table(report) -> Table:
     )
     return Table(
         "tuning",
-        "Original against recommended suspension on this recording's laps (model driven by the "
-        "road identified from each lap): Wk r.m.s. and peak body acceleration (m/s²), suspension "
-        "travel r.m.s. (m) and dynamic tyre load r.m.s. (N).",
+        "Original against recommended suspension on this recording's laps (the sprung mass driven "
+        "by each lap's measured differential acceleration): Wk r.m.s. and peak body acceleration "
+        "(m/s²), suspension travel r.m.s. (m) and dynamic tyre load r.m.s. (N).",
         (
             "lap", "speed_kmh", "run", "a_w_original", "a_w_recommended", "peak_original",
             "peak_recommended", "label_original", "label_recommended", "travel_original",
@@ -445,6 +465,7 @@ def report_tables(report) -> tuple[Table, ...]:
     """Every table of the report, in document order."""
     return (
         _comfort_table(report),
+        _comfort_table(report, segments=True),
         _agreement_table(report),
         _exposure_table(report),
         _spectra_table(report),
@@ -522,6 +543,9 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
     b.append(("table", tables["comfort"]))
     if "comfort" in figs:
         b.append(("figure", "comfort", "Total value a_v per lap against the Annex C comfort bands."))
+    if tables["comfort_segments"].rows:
+        b.append(("h", 3, "Per segment"))
+        b.append(("table", tables["comfort_segments"]))
     b.append(("h", 3, "Agreement of repeated runs"))
     if tables["agreement"].rows:
         b.append(("table", tables["agreement"]))
@@ -568,7 +592,8 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
         if report.modal.verdicts:
             b.append(("list", tuple(f"{name}: {line}" for name, line in report.modal.verdicts)))
         if "modal" in figs:
-            b.append(("figure", "modal", "Measured against model natural frequencies, ±10 % band."))
+            b.append(("figure", "modal", "Model natural frequencies (diamonds) against the measured "
+                                "range (dark band) and the 10 % tolerance (light band)."))
 
     b.append(("h", 2, "Tuning: original against recommended suspension"))
     if not report.tuning.available:
@@ -578,7 +603,8 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
         b.append(("table", tables["tuning_parameters"]))
         b.append(("table", tables["tuning"]))
         if "tuning" in figs:
-            b.append(("figure", "tuning", "Wk r.m.s. body acceleration per lap, original vs recommended."))
+            b.append(("figure", "tuning", "Per lap, original against recommended: Wk r.m.s. body "
+                                "acceleration (top) and suspension travel r.m.s. (bottom)."))
 
     dq = report.data_quality
     b.append(("h", 2, "Data quality"))
@@ -626,7 +652,7 @@ def render_markdown(report, tables: dict[str, Table], figures: Sequence[str]) ->
             lines = [f"*{_md_escape(t.caption)}* (`tables/{t.name}.csv`)", ""]
             lines.append("| " + " | ".join(t.headers) + " |")
             lines.append("|" + "|".join("---" for _ in t.headers) + "|")
-            for row in t.rows:
+            for row in t.rows if t.shown is None else t.shown:
                 lines.append("| " + " | ".join(_md_escape(_cell(x)) for x in row) + " |")
             out.append("\n".join(lines))
         elif kind == "figure":
@@ -677,7 +703,7 @@ def render_html(report, tables: dict[str, Table], figures: dict[str, bytes]) -> 
             t: Table = block[1]
             rows = "".join(
                 "<tr>" + "".join(f"<td>{html.escape(_cell(x))}</td>" for x in row) + "</tr>"
-                for row in t.rows
+                for row in (t.rows if t.shown is None else t.shown)
             )
             head = "".join(f"<th>{html.escape(h)}</th>" for h in t.headers)
             out.append(
