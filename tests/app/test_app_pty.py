@@ -72,3 +72,48 @@ async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait)
         z = live.feed.ring.snapshot().seat[:, 2]
         assert 8.8 < float(z.mean()) < 10.8
     assert not simulator.running  # stopped with the app
+
+
+async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_tuktuk, wait,
+                                                                tmp_path):
+    import subprocess
+    import uuid
+
+    import pytest
+
+    small = tmp_path / f"small-{uuid.uuid4().hex[:6]}"
+    small.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(small)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here (needs root): {mounted.stderr.strip()}")
+    try:
+        options.recordings_dir = small
+        sim = pty_tuktuk(rate_x=8.0)  # 2000 frames/s: the 256 KB disk fills in about a second
+        app = TuktukApp(options)
+        async with app.run_test(size=(80, 24)) as pilot:
+            app.push_screen(LiveScreen(sim.port))
+            await pilot.pause()
+            live = app.screen
+            feed = live.feed
+            await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 100, 10, "data")
+            await pilot.press("l")
+            assert feed.recording or "RECORDING STOPPED" in live.message, live.message
+            await wait(pilot, lambda: "RECORDING STOPPED" in live.message, 20, "the disk to fill")
+            assert "disk full" in live.message
+            await wait(pilot, lambda: not feed.recording, 5, "recording off")
+            live.redraw()
+            assert live.query_one("#recording").has_class("-alert")
+            total = feed.ring.total
+            await wait(pilot, lambda: feed.ring.total > total + 500, 10, "the live view going on")
+            await pilot.press("e")
+            assert "recording had stopped" in live.message
+            await pilot.press("l")  # a new recording on the full disk: refused, clearly
+            assert "disk" in live.message.lower() and not feed.recording
+            assert app.is_running and app.screen is live
+        # the refused second recording may leave an empty folder behind (session.py's business)
+        (folder,) = [p for p in small.iterdir() if (p / "manifest.json").exists()]
+        manifest = json.loads((folder / "manifest.json").read_text())
+        assert manifest["laps"][0]["speed_kmh"] == 20.0  # the lap's start survived
+    finally:
+        subprocess.run(["umount", str(small)], capture_output=True)

@@ -198,6 +198,9 @@ class LiveScreen(Screen[None]):
         """End the lap in progress."""
         def end() -> None:
             lap = self.feed.open_lap()
+            if lap is None and self.feed.stopped_reason:
+                raise InputError("recording had stopped, the lap is kept up to that point; "
+                                 "free disk space, then l starts a new recording")
             if lap is None:
                 raise InputError("no lap is running; l starts the next one")
             reading = self.lap_reading()
