@@ -178,7 +178,10 @@ static bool sensor_init(Sensor &s)
     return true;
 }
 
-/* One burst: INT_STATUS then the six accelerometer bytes (big-endian int16, RM 4.17). */
+/* One burst: INT_STATUS then the six accelerometer bytes (big-endian int16, RM 4.17): one
+ * sampling instant. INT_STATUS.FIFO_OFLOW_INT (bit 4) is passed on as read; this firmware
+ * reads the data registers directly and leaves the FIFO off, so on a genuine MPU-6050 the bit
+ * stays 0 and a set bit points at a misconfigured or odd part. */
 static bool sensor_read(Sensor &s, int16_t xyz[3], bool *fifo_overflow)
 {
     uint8_t b[7];
@@ -303,15 +306,17 @@ static void build_message(void)
 }
 
 /* May a frame of len bytes go now? Only if the TX ring holds it now AND, after what the line
- * drains before the next sample (86.8 us per byte at 115200 8N1), still has room for that
- * sample's frame: extra frames must never cost a sample frame. */
+ * drains before the next sample, still has room for that sample's frame: extra frames must
+ * never cost a sample frame. The drain is estimated at 11 bit times per byte (95.5 us at
+ * 115200), slower than the real 10 (85 us at the UNO's 117647 baud): a margin that also
+ * covers simavr's UART, which times 11 bits per 8N1 byte. */
 static bool room_for(uint8_t len, uint32_t now)
 {
     int room = Serial.availableForWrite();
     if (room < len)
         return false;
     int32_t until_sample = (int32_t)(next_sample_us - now);
-    int32_t drained = until_sample > 0 ? until_sample / (int32_t)(10000000L / TT_BAUD + 1) : 0;
+    int32_t drained = until_sample > 0 ? until_sample / (int32_t)(11000000L / TT_BAUD + 1) : 0;
     int32_t queued_then = (int32_t)(TT_TX_CAPACITY - room) + len - drained;
     return queued_then + TT_WIRE_LEN <= TT_TX_CAPACITY;
 }

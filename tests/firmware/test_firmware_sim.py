@@ -389,3 +389,17 @@ def test_simulate_firmware_rejects_options_that_the_firmware_fixes(repo_dir):
         )
         assert proc.returncode == 2, proc.stderr
         assert proc.stderr.count("\n") == 1 and words in proc.stderr
+
+
+def test_no_sensor_at_all_still_streams_flagged_frames(simavr, tmp_path):
+    """Both sensors missing from power-up: the clock runs, every frame says so."""
+    run = _simulate(tmp_path, 1.3, faults=("nack:0x68:0:inf", "nack:0x69:0:inf"))
+    block = run.block
+    assert abs(len(block) - 1.25 * RATE) < 10
+    np.testing.assert_array_equal(block.seq, np.arange(len(block)))
+    assert np.all(block.flags == 0) and np.all(block.counts == 0)
+    assert (run.decoder.config.whoami_seat, run.decoder.config.whoami_diff) == (0, 0)
+    assert "seat 0x68 not answering: retry 1/s" in block.texts
+    assert "diff 0x69 not answering: retry 1/s" in block.texts
+    assert run.log.writes == ()  # nothing was configured
+    assert run.log.summary["nacks_seat"] >= 2  # boot and the retry after 1 s
