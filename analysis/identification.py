@@ -59,7 +59,8 @@ class IdentifiedSuspension:
     k_s, C_s : float
         Spring stiffness N/m and damping N·s/m (for the assumed ``m_s``).
     k_s_std, C_s_std : float
-        Standard errors, same units.
+        Standard uncertainty, same units: the fit's statistical error combined with the
+        change of the estimate when the spectral resolution is halved (Welch leakage bias).
     k_t, k_t_std : float or None
         Tyre stiffness N/m and its standard error, or None when the data do not allow it.
     m_s, m_u : float
@@ -250,13 +251,27 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
     lo, hi = band_hz
     use = (f >= lo) & (f <= min(hi, fs / 2)) & (coh >= min_coherence) & np.isfinite(t)
     notes = [f"k_s and C_s assume m_s = {m_s:g} kg (the transmissibility fixes k_s/m_s, C_s/m_s)",
-             "the seat is taken as the sprung mass (seat cushion dynamics not modelled)"]
+             "the seat is taken as the sprung mass (seat cushion dynamics not modelled)",
+             "a sensitivity mismatch between the two sensors (MPU-6050: up to ±3 % each) scales "
+             "T and is not in the uncertainty"]
     if use.sum() < 4:
         raise AnalysisInputError(
             "seat/differential coherence too low for a fit; check that both sensors move and "
             "the record is from a drive")
     k_s, c_s, cov = fit_transmissibility(f[use], t[use], coh[use], m_s, n_avg)
     k_std, c_std = (math.sqrt(max(cov[0, 0], 0.0)), math.sqrt(max(cov[1, 1], 0.0)))
+    # The Welch estimate of a resonance is biased by its resolution (leakage, ∝ Δf²); the
+    # statistical error alone understates that. Refit at half the resolution and add the
+    # change as a systematic term, so the stated uncertainty covers it.
+    res_used = float(f[1] - f[0])
+    f2, t2, coh2, n2 = measured_transmissibility(seat, diff, fs, 2.0 * res_used)
+    use2 = ((f2 >= lo) & (f2 <= min(hi, fs / 2)) & (coh2 >= min_coherence) & np.isfinite(t2))
+    if use2.sum() >= 4:
+        k2, c2, _ = fit_transmissibility(f2[use2], t2[use2], coh2[use2], m_s, n2)
+        k_std = math.hypot(k_std, k2 - k_s)
+        c_std = math.hypot(c_std, c2 - c_s)
+        notes.append(f"uncertainty = statistical ⊕ change when the resolution doubles "
+                     f"({res_used:.3g} → {2 * res_used:.3g} Hz)")
 
     # Tyre stiffness from the wheel spectrum's shape (ISO 8608 slope assumed).
     from analysis import spectra
@@ -271,7 +286,15 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
     k_t = k_t_std = None
     try:
         k_t, k_t_std = fit_tyre_stiffness(f_w[use_w], p_dd[use_w], m_s, m_u, k_s, c_s)
-        notes.append("k_t from the wheel spectrum's shape assumes an ISO 8608 road (slope w = 2)")
+        # The road-slope assumption is the weak point: refit on the band's lower three
+        # quarters and add the change, so a road (or sensor filter) that bends the spectrum
+        # shows up in the uncertainty instead of hiding in the estimate.
+        narrow = use_w & (f_w <= lo_w + 0.75 * (hi_w - lo_w))
+        if narrow.sum() >= 6:
+            k_t2, _ = fit_tyre_stiffness(f_w[narrow], p_dd[narrow], m_s, m_u, k_s, c_s, k_t)
+            k_t_std = math.hypot(k_t_std, k_t2 - k_t)
+        notes.append("k_t from the wheel spectrum's shape assumes an ISO 8608 road (slope w = 2); "
+                     "its uncertainty includes the change on a narrower band")
         if speed_kmh is None:
             notes.append("speed not given: the k_t fit may reach beyond the road's band")
     except AnalysisInputError as exc:
