@@ -169,7 +169,7 @@ class AxisEvaluation:
     Attributes
     ----------
     axis, weighting : e.g. ``"z"``, ``"Wk"``.
-    filter_method : ``"fft"`` (analog H per bin), ``"matched"`` or ``"bilinear"`` IIR.
+    filter_method : ``"fft"`` (analog H per bin), ``"fitted"``, ``"matched"`` or ``"bilinear"`` IIR.
     fs, n_samples, duration_s : the record.
     weighted_rms : a_w, m/s² (6.1 Eq. 1).
     mtvv, mtvv_time_s : max of the running r.m.s. (6.3.1 Eq. 4) with ``running_method`` and τ.
@@ -225,7 +225,7 @@ def evaluate_axis(x, fs: float, *, axis: str = "z", weighting: str | None = None
         ``"x"``, ``"y"`` or ``"z"`` (chooses the default weighting: Wd for x/y, Wk for z).
     weighting : str, optional
         Override the weighting (``"Wk"``, ``"Wd"``, ``"Wc"``, ...).
-    filter_method : {"fft", "matched", "bilinear"}
+    filter_method : {"fft", "fitted", "matched", "bilinear"}
         Realisation of the weighting (see :func:`analysis.weighting.weight`).
     running_method : {"linear", "exponential"}
         Which running r.m.s. defines :attr:`AxisEvaluation.mtvv`; both are reported.
@@ -588,7 +588,7 @@ class LiveState:
 class LiveEvaluator:
     """Streaming Wk evaluation for the live view: feed chunks of raw vertical acceleration.
 
-    Uses the causal IIR weighting (:class:`analysis.weighting.WeightingFilter`, ``"matched"``), a
+    Uses the causal IIR weighting (:class:`analysis.weighting.WeightingFilter`, ``"fitted"``), a
     ring of the last τ·fs squared samples for the linear running r.m.s., and running sums for a_w
     since the start. Cost per chunk is O(chunk), memory O(τ·fs).
 
@@ -611,7 +611,7 @@ class LiveEvaluator:
     """
 
     def __init__(self, fs: float, *, weighting: str = "Wk", tau_s: float = TAU_S,
-                 method: str = "matched"):
+                 method: str = "fitted"):
         self.fs = float(fs)
         self.weighting = weighting
         self.tau_s = tau_s

@@ -165,7 +165,8 @@ def resample_uniform(t, values, fs: float, *, method: str = "cubic") -> tuple[np
     """Interpolate ``values`` (n, k) at times ``t`` onto a uniform grid at ``fs``.
 
     ``method="cubic"`` (default): a cubic spline through the samples; linear interpolation
-    attenuates like sinc²(f·dt) (-3.6 % at 9.5 Hz with 11 ms steps), the spline by < 0.5 % there.
+    attenuates like sinc²(f·dt) (measured: -3.2 % r.m.s. at 9.5 Hz, -5.8 % at 13 Hz with 3-12 ms
+    steps), the spline by < 0.1 % there; the spline can overshoot a sharp peak between samples.
     ``method="linear"``: straight lines, never overshoots.
 
     Rows with non-increasing time are dropped first (duplicated timestamps of batched loggers).

@@ -6,11 +6,13 @@ Three realisations of the same definition:
   (the reference; within 0.01 dB of ISO 8041-1 Annex B by construction).
 * :func:`design_digital` - a digital IIR filter (second-order sections) for any fs >= 50 Hz, with the
   band it is valid in at that rate (magnitude within ``tolerance_db`` of the analog H) measured on a
-  dense grid and stored in the result. ``method="matched"`` (default) maps the analog poles exactly
-  (z = e^(pT)) and fits each section's numerator to the analog magnitude by linear least squares,
-  which keeps the response close to the analog one up to near Nyquist; ``method="bilinear"`` is the
-  textbook bilinear transform, kept for comparison (it warps the 100 Hz band limit and the 12.5 Hz
-  transition badly at 250 Hz).
+  dense grid and stored in the result. ``method="matched"`` maps the analog poles exactly
+  (z = e^(pT)) and fits each section's numerator to the analog magnitude by linear least squares;
+  ``method="fitted"`` (default) then fits the cascade jointly (nonlinear least squares on the
+  complex log response, magnitude and phase), which at 250 Hz brings Wk within 0.003 dB and
+  1.2° of the analog H over 0.5-80 Hz;
+  ``method="bilinear"`` is the textbook bilinear transform, kept for comparison (it warps the
+  100 Hz band limit and the 12.5 Hz transition: 7.8 dB off at 80 Hz when fs = 250 Hz).
 * :func:`weight` with ``method="fft"`` - offline frequency-domain weighting: the analog H applied
   exactly at every FFT bin (padded to make the circular convolution linear). Exact magnitude and phase
   up to Nyquist; used for whole-record evaluation. Streaming uses :class:`WeightingFilter`.
@@ -30,6 +32,7 @@ True
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -183,6 +186,7 @@ class DigitalWeighting:
         |20 log10 |H_d| - 20 log10 |H_a|| <= tolerance_db (upper edge at most Nyquist).
     nominal_band_hz : the weighting's frequency range (ISO 2631-1 clause 1).
     max_error_db : the largest |error| over the nominal band below Nyquist.
+    max_phase_error_deg : the largest |arg(H_d/H_a)| over the nominal band below 0.45·fs.
     covers_nominal_band : whether the valid band contains the nominal band.
     warning : ``None`` or one sentence a user should read (rate cannot represent the band).
     """
@@ -197,6 +201,7 @@ class DigitalWeighting:
     max_error_db: float
     covers_nominal_band: bool
     warning: str | None
+    max_phase_error_deg: float = float("nan")
 
     def response(self, f_hz) -> np.ndarray:
         """Complex digital response at frequencies ``f_hz`` (Hz)."""
@@ -209,6 +214,27 @@ class DigitalWeighting:
         return 20 * np.log10(np.abs(self.response(f_hz))) - 20 * np.log10(
             analog_magnitude(self.name, f_hz)
         )
+
+
+def _min_phase(b: np.ndarray) -> np.ndarray:
+    """Reflect zeros outside the unit circle inside (z → 1/z*), keeping |B(e^jw)| unchanged.
+
+    A magnitude fit fixes |B| only; the analog stages are minimum phase, so the minimum-phase
+    numerator is the one whose phase follows the analog phase.
+    """
+    b = np.asarray(b, dtype=float)
+    if b[0] == 0 or np.all(b[1:] == 0):
+        return b
+    zeros = np.roots(b)
+    gain = b[0]
+    out = []
+    for z in zeros:
+        if abs(z) > 1.0:
+            gain *= abs(z)
+            z = 1.0 / np.conj(z)
+        out.append(z)
+    nb = np.real(np.poly(out)) * gain
+    return np.pad(nb, (0, 3 - len(nb)))
 
 
 def _fit_numerator(target_mag: np.ndarray, w: np.ndarray, a: np.ndarray) -> np.ndarray | None:
@@ -237,7 +263,7 @@ def _fit_numerator(target_mag: np.ndarray, w: np.ndarray, a: np.ndarray) -> np.n
             continue
         r1, r2 = (s + math.sqrt(disc)) / 2, (s - math.sqrt(disc)) / 2
         b0, b2 = (r1, r2) if abs(r1) >= abs(r2) else (r2, r1)  # minimum phase: |b2| <= |b0|
-        cand = np.array([b0, b1, b2])
+        cand = _min_phase(np.array([b0, b1, b2]))
         _, hb = signal.freqz(cand, a, worN=w)
         err = float(np.max(np.abs(np.log(np.abs(hb) / target_mag))))
         if best is None or err < best[0]:
@@ -278,6 +304,89 @@ def _matched_section(b: np.ndarray, a: np.ndarray, fs: float, fit_hi: float) -> 
     return np.concatenate([bz, az])
 
 
+def _refine_cascade(name: str, sos: np.ndarray, fs: float, phase_weight: float) -> np.ndarray | None:
+    """Jointly fit all stages but the 0.4 Hz high-pass to the analog response (least squares).
+
+    Unknowns: b0, b1, b2, a1, a2 of every stage after the first. Residual: the complex log error
+    ln(H_d/H_a) on a log grid over the weighting's band up to min(0.98 Nyquist, 1.25·f_high); its
+    real part is the magnitude error (Np), its imaginary part the phase error (rad), weighted by
+    ``phase_weight`` (0: magnitude only). The Jacobian is analytic (∂ln B/∂b_k = z^-k/B,
+    ∂ln A/∂a_k = z^-k/A). Starting from the matched design it converges in tens of iterations.
+    Returns None if the fit diverges or is not stable.
+    """
+    from scipy import optimize
+
+    d = _definition(name)
+    hi = min(0.98 * fs / 2, 1.25 * d.band_hz[1])
+    f = np.geomspace(d.band_hz[0] / 2, hi, 250)
+    zinv = np.exp(-2j * math.pi * f / fs)
+    powers = np.stack([np.ones_like(zinv), zinv, zinv * zinv])  # z^0, z^-1, z^-2
+    target = np.log(analog_response(name, f))
+    free = np.arange(1, sos.shape[0])
+    fixed = np.sum(np.log(sos[:1, 0:3] @ powers) - np.log(sos[:1, 3:6] @ powers), axis=0)
+
+    def unpack(p):
+        out = sos.copy()
+        q = p.reshape(-1, 5)
+        out[free, 0:3] = q[:, 0:3]
+        out[free, 4:6] = q[:, 3:5]
+        return out
+
+    def residual(p):
+        s_ = unpack(p)[free]
+        r = fixed + np.sum(np.log(s_[:, 0:3] @ powers) - np.log(s_[:, 3:6] @ powers), axis=0)
+        r = r - target
+        im = np.angle(np.exp(1j * r.imag))  # wrap the phase error to (-π, π]
+        return np.concatenate([r.real, phase_weight * im]) if phase_weight else r.real
+
+    def jacobian(p):
+        s_ = unpack(p)[free]
+        b = s_[:, 0:3] @ powers
+        a = s_[:, 3:6] @ powers
+        jb = powers[None, :, :] / b[:, None, :]
+        ja = -powers[None, 1:, :] / a[:, None, :]
+        jac = np.concatenate([jb, ja], axis=1).reshape(-1, len(zinv)).T
+        return np.concatenate([jac.real, phase_weight * jac.imag]) if phase_weight else jac.real
+
+    p0 = np.concatenate([np.r_[sos[i, 0:3], sos[i, 4:6]] for i in free])
+    try:
+        with np.errstate(all="ignore"):
+            out = optimize.least_squares(residual, p0, jac=jacobian, method="lm", max_nfev=300,
+                                         xtol=1e-12, ftol=1e-12)
+    except (ValueError, np.linalg.LinAlgError):
+        return None
+    refined = unpack(out.x)
+    if not np.all(np.isfinite(refined)):
+        return None
+    for row in refined:
+        if np.max(np.abs(np.roots(np.r_[1.0, row[4:6]]))) >= 0.9995:
+            return None  # a pole on or outside the unit circle: keep the matched design
+    if not phase_weight:
+        for row in refined[1:]:
+            row[0:3] = _min_phase(row[0:3])
+    return refined
+
+
+def _phase_error_deg(name: str, sos: np.ndarray, fs: float) -> float:
+    """Largest |arg(H_d/H_a)| in degrees over the nominal band below 0.45·fs."""
+    lo, hi = _definition(name).band_hz
+    f = np.geomspace(lo, min(hi, 0.45 * fs), 200)
+    _, hd = signal.sosfreqz(sos, worN=2 * math.pi * f / fs)
+    return float(np.degrees(np.max(np.abs(np.angle(hd / analog_response(name, f))))))
+
+
+def _match_sign(name: str, sos: np.ndarray, fs: float) -> np.ndarray:
+    """A magnitude fit cannot see the sign: make the digital phase agree with the analog one at
+    the weighting's band centre (otherwise the weighted signal would come out inverted)."""
+    d = _definition(name)
+    fc = math.sqrt(d.band_hz[0] * d.band_hz[1])
+    _, hd = signal.sosfreqz(sos, worN=[2 * math.pi * fc / fs])
+    if np.real(hd[0] * np.conj(analog_response(name, fc))) < 0:
+        sos = sos.copy()
+        sos[-1, 0:3] *= -1.0
+    return sos
+
+
 def _valid_band(name: str, sos: np.ndarray, fs: float, tol_db: float):
     d = _definition(name)
     lo_n, hi_n = d.band_hz
@@ -297,13 +406,13 @@ def _valid_band(name: str, sos: np.ndarray, fs: float, tol_db: float):
         hi_i = ic
         while hi_i < len(f) - 1 and ok[hi_i + 1]:
             hi_i += 1
-        valid = (float(f[lo_i]), float(f[hi_i]) if hi_i < len(f) - 1 else fs / 2)
+        valid = (float(f[lo_i]), float(f[hi_i]))  # the grid ends at 0.999·Nyquist
     in_band = (f >= lo_n) & (f <= hi_n)
     max_err = float(np.max(np.abs(err[in_band]))) if in_band.any() else float("nan")
     return valid, max_err
 
 
-def design_digital(name: str, fs: float, *, method: str = "matched",
+def design_digital(name: str, fs: float, *, method: str = "fitted",
                    tolerance_db: float = 0.1) -> DigitalWeighting:
     """Design the digital weighting filter for sample rate ``fs`` and measure its accuracy.
 
@@ -313,26 +422,49 @@ def design_digital(name: str, fs: float, *, method: str = "matched",
         Weighting name (see :data:`WEIGHTINGS`).
     fs : float
         Sample rate in Hz, at least :data:`MIN_FS_HZ`.
-    method : {"matched", "bilinear"}
-        ``"matched"``: poles by z = e^(pT), numerators fitted to the analog magnitude (default).
-        ``"bilinear"``: bilinear transform of each stage, no pre-warping.
+    method : {"fitted", "matched", "bilinear"}
+        ``"fitted"`` (default): the matched design, then all stages but the high-pass fitted
+        jointly to the analog response (magnitude and phase) by least squares; magnitude only
+        where the joint fit cannot stay within ``tolerance_db``. ``"matched"``: poles by
+        z = e^(pT), each stage's numerator fitted to its analog magnitude. ``"bilinear"``:
+        bilinear transform of each stage, no pre-warping.
     tolerance_db : float
         Magnitude tolerance for :attr:`DigitalWeighting.valid_band_hz`.
 
     Returns
     -------
     DigitalWeighting
+        Deterministic for its arguments; designs are memoised (the fit takes 0.05-0.5 s) and their
+        ``sos`` arrays are read-only.
     """
     if not np.isfinite(fs) or fs < MIN_FS_HZ:
         raise AnalysisInputError(
             f"sample rate {fs:g} Hz is below {MIN_FS_HZ:g} Hz; the ISO 2631-1 weightings need "
             f"fs >= {MIN_FS_HZ:g} Hz (resample or record faster)"
         )
-    if method not in ("matched", "bilinear"):
-        raise AnalysisInputError(f"unknown filter method {method!r}; use 'matched' or 'bilinear'")
+    _definition(name)
+    return _design_memo(name, float(fs), method, float(tolerance_db))
+
+
+@functools.lru_cache(maxsize=128)
+def _design_memo(name: str, fs: float, method: str, tolerance_db: float) -> DigitalWeighting:
+    d = _design(name, fs, method=method, tolerance_db=tolerance_db)
+    d.sos.flags.writeable = False
+    return d
+
+
+def _design(name: str, fs: float, *, method: str = "fitted",
+            tolerance_db: float = 0.1) -> DigitalWeighting:
+    """The design behind :func:`design_digital` (not memoised)."""
+    if method not in ("fitted", "matched", "bilinear"):
+        raise AnalysisInputError(
+            f"unknown filter method {method!r}; use 'fitted', 'matched' or 'bilinear'")
     rows = []
+    # A weighting whose whole band lies far below Nyquist (Wf: 0.1-0.5 Hz) is exact under the
+    # bilinear transform in its band, phase included; only the high band edges need more care.
+    low_band = _definition(name).band_hz[1] < fs / 50
     for b, a, _stage in analog_sections(name):
-        if method == "bilinear":
+        if method == "bilinear" or low_band:
             bz, az = signal.bilinear(b, a, fs)
             rows.append(np.concatenate([np.pad(bz, (0, 3 - len(bz))), np.pad(az, (0, 3 - len(az)))]))
         else:
@@ -340,7 +472,21 @@ def design_digital(name: str, fs: float, *, method: str = "matched",
     sos = np.array(rows, dtype=float)
     sos[:, :3] /= sos[:, 3:4]
     sos[:, 3:] /= sos[:, 3:4]
+    sos = _match_sign(name, sos, fs)
     valid, max_err = _valid_band(name, sos, fs, tolerance_db)
+    if method == "fitted" and (max_err > 0.001 or _phase_error_deg(name, sos, fs) > 0.1):
+        # Fit the cascade as a whole, magnitude and phase (phase weighted 0.1: 1° costs as much
+        # as 0.015 dB); where that cannot stay within the tolerance (fs = 100 Hz: the 100 Hz band
+        # limit has no room below Nyquist), fit the magnitude alone, which ISO 8041 specifies.
+        for phase_weight in (0.1, 0.0):
+            refined = _refine_cascade(name, sos, fs, phase_weight)
+            if refined is None:
+                continue
+            refined = _match_sign(name, refined, fs)
+            v2, e2 = _valid_band(name, refined, fs, tolerance_db)
+            if e2 <= max(tolerance_db, 0.0) or (phase_weight == 0.0 and e2 < max_err):
+                sos, valid, max_err = refined, v2, e2
+                break
     nominal = _definition(name).band_hz
     covers = bool(np.isfinite(valid[0]) and valid[0] <= nominal[0] * 1.0001
                   and valid[1] >= nominal[1] * 0.9999)
@@ -355,14 +501,14 @@ def design_digital(name: str, fs: float, *, method: str = "matched",
                if fs / 2 < nominal[1] else "")
         )
     return DigitalWeighting(name, float(fs), method, sos, tolerance_db, valid, nominal,
-                            max_err, covers, warning)
+                            max_err, covers, warning, _phase_error_deg(name, sos, fs))
 
 
 class WeightingFilter:
     """Streaming weighting filter: feed chunks, get the weighted chunks; state kept in between.
 
-    The output of any chunking equals the one-shot :func:`weight` with ``method="matched"``
-    (or the chosen IIR method) on the concatenated input. The state is initialised from the
+    The output of any chunking equals the one-shot :func:`weight` with the same IIR ``method``
+    (default ``"fitted"``) on the concatenated input. The state is initialised from the
     first sample as if the signal had been constant before it (``scipy.signal.sosfilt_zi``), so
     a gravity offset does not ring through the 0.4 Hz high-pass.
 
@@ -374,7 +520,7 @@ class WeightingFilter:
         Sample rate in Hz.
     channels : int
         Number of columns of each chunk (1 for a 1-D stream).
-    method : {"matched", "bilinear"}
+    method : {"fitted", "matched", "bilinear"}
         IIR realisation (see :func:`design_digital`).
 
     Examples
@@ -386,8 +532,9 @@ class WeightingFilter:
     True
     """
 
-    def __init__(self, name: str, fs: float, *, channels: int = 1, method: str = "matched"):
+    def __init__(self, name: str, fs: float, *, channels: int = 1, method: str = "fitted"):
         self.design = design_digital(name, fs, method=method)
+        self._sos = np.array(self.design.sos)  # scipy's sosfilt wants a writable buffer
         self.channels = int(channels)
         self._zi: np.ndarray | None = None
 
@@ -403,9 +550,9 @@ class WeightingFilter:
         x2 = x.reshape(len(x), -1)
         if self._zi is None:
             # sosfilt(axis=0) keeps zi as (sections, 2, channels); steady state for x[0].
-            zi0 = signal.sosfilt_zi(self.design.sos)
+            zi0 = signal.sosfilt_zi(self._sos)
             self._zi = zi0[:, :, None] * x2[0][None, None, :]
-        y, self._zi = signal.sosfilt(self.design.sos, x2, axis=0, zi=self._zi)
+        y, self._zi = signal.sosfilt(self._sos, x2, axis=0, zi=self._zi)
         return y.reshape(x.shape)
 
 
@@ -450,10 +597,11 @@ def weight(x, fs: float, name: str, *, method: str = "fft", axis: int = 0) -> np
         Sample rate in Hz.
     name : str
         Weighting name.
-    method : {"fft", "matched", "bilinear"}
+    method : {"fft", "fitted", "matched", "bilinear"}
         ``"fft"``: the analog H applied exactly at every frequency bin (offline; exact to
-        Nyquist). ``"matched"``/``"bilinear"``: the causal IIR of :func:`design_digital`, the
-        same numbers as :class:`WeightingFilter` fed the record in any chunking.
+        Nyquist). ``"fitted"``/``"matched"``/``"bilinear"``: the causal IIR of
+        :func:`design_digital`, the same numbers as :class:`WeightingFilter` fed the record in any
+        chunking.
 
     Returns
     -------
@@ -496,7 +644,7 @@ def band_coverage(name: str, fs: float, method: str = "fft") -> tuple[tuple[floa
 
 def digital_error_table(names=("Wk", "Wd", "Wf", "Wc", "We", "Wj", "Wb"),
                         rates=(100.0, 250.0, 500.0, 1000.0),
-                        methods=("matched", "bilinear"), tolerance_db: float = 0.1):
+                        methods=("fitted", "matched", "bilinear"), tolerance_db: float = 0.1):
     """Measured accuracy of the digital filters: a list of :class:`DigitalWeighting` rows.
 
     One row per (weighting, rate, method); each row holds ``max_error_db`` over the nominal band

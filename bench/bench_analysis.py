@@ -65,14 +65,14 @@ def main() -> None:
           f"CSV {size_mb:.1f} MB")
     t_prep, prep = _best(lambda: prepare(rec.channels, t=rec.t))
     t_eval, ev = _best(lambda: evaluate_record(prep.channels, prep.fs))
-    t_iir, _ = _best(lambda: evaluate_record(prep.channels, prep.fs, filter_method="matched"))
+    t_iir, _ = _best(lambda: evaluate_record(prep.channels, prep.fs, filter_method="fitted"))
     t_w, _ = _best(lambda: weight(prep.channels["seat"][:, 2], prep.fs, "Wk"))
     total = t_prep + t_eval
     print(f"{'step':<44}{'time s':>9}{'/ load':>9}")
     for label, v in (("load CSV (importer.load)", t_load),
                      ("prepare (held, jitter, clipping, gravity)", t_prep),
                      ("evaluate_record (fft weighting)", t_eval),
-                     ("evaluate_record (matched IIR weighting)", t_iir),
+                     ("evaluate_record (fitted IIR weighting)", t_iir),
                      ("  of which one Wk weighting (fft)", t_w),
                      ("prepare + evaluate (target <= 2 s)", total)):
         print(f"{label:<44}{v:>9.3f}{v / t_load:>9.2f}")

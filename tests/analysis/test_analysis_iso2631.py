@@ -67,10 +67,14 @@ def test_iir_realisation_agrees_with_fft_on_broadband_signal():
     rng = np.random.default_rng(2)
     x = 9.81 + rng.normal(size=(int(120 * FS)))
     a = evaluate_axis(x, FS, filter_method="fft")
-    b = evaluate_axis(x, FS, filter_method="matched")
-    # The matched IIR is within 0.12 dB of the analog H up to 80 Hz at 250 Hz: a_w within ~0.5 %.
-    assert_allclose(b.weighted_rms, a.weighted_rms, rtol=5e-3)
-    assert_allclose(b.vdv, a.vdv, rtol=2e-2)
+    b = evaluate_axis(x, FS, filter_method="fitted")
+    # The fitted IIR is within 0.003 dB and 1.2° of the analog H over 0.5-80 Hz at 250 Hz.
+    assert_allclose(b.weighted_rms, a.weighted_rms, rtol=1e-3)
+    assert_allclose(b.vdv, a.vdv, rtol=2e-3)
+    assert_allclose(b.peak, a.peak, rtol=2e-2)
+    assert b.warnings == ()
+    c = evaluate_axis(x, FS, filter_method="bilinear")
+    assert c.weighted_rms < 0.98 * a.weighted_rms and c.warnings  # 7.8 dB off at 80 Hz, and says so
 
 
 def test_running_rms_linear_and_exponential_on_a_step():
@@ -163,7 +167,7 @@ def test_msdv_of_a_slow_sine():
 def test_low_rate_evaluation_warns():
     r = evaluate_axis(_sine(5.0, 1.0, 30.0, fs=60.0), 60.0, axis="z")
     assert r.warnings and "Nyquist (30 Hz)" in r.warnings[0]
-    r2 = evaluate_axis(_sine(5.0, 1.0, 30.0, fs=100.0), 100.0, axis="z", filter_method="matched")
+    r2 = evaluate_axis(_sine(5.0, 1.0, 30.0, fs=100.0), 100.0, axis="z", filter_method="fitted")
     assert r2.warnings and "100 Hz" in r2.warnings[0]
 
 
@@ -173,7 +177,7 @@ def test_live_evaluator_matches_offline_iir(chunk):
     x = 9.81 + 0.5 * rng.normal(size=3000)
     live = LiveEvaluator(FS)
     states = [live.update(x[i:i + chunk]) for i in range(0, len(x), chunk)]
-    aw = weight(x, FS, "Wk", method="matched")
+    aw = weight(x, FS, "Wk", method="fitted")
     run = running_rms(aw, FS)
     last = states[-1]
     assert_allclose(last.running_rms, run[-1], rtol=1e-9)
@@ -186,7 +190,7 @@ def test_live_evaluator_matches_offline_iir(chunk):
     s = live.update(x[:500])
     assert s.n_samples == 500
     assert_allclose(s.weighted_rms, math.sqrt(np.mean(
-        weight(np.concatenate([x, x[:500]]), FS, "Wk", method="matched")[3000:] ** 2)), rtol=1e-9)
+        weight(np.concatenate([x, x[:500]]), FS, "Wk", method="fitted")[3000:] ** 2)), rtol=1e-9)
 
 
 @pytest.mark.parametrize(

@@ -78,23 +78,42 @@ def test_the_known_misprints_really_are_off():
     assert abs(20 * np.log10(float(analog_magnitude("Wj", 4.0)) / 0.528)) > 1.0
 
 
-# Measured magnitude error of the default ("matched") IIR over the nominal band below Nyquist, and
-# the upper edge of its 0.1 dB valid band (numbers from digital_error_table, stated in the report).
+# Measured error of the default ("fitted") IIR against the analog H over the nominal band below
+# Nyquist: magnitude (dB), phase (degrees, up to 0.45 fs), and the upper edge of its 0.1 dB valid
+# band (numbers from digital_error_table, stated in the report; a little margin above them).
 @pytest.mark.parametrize(
-    "fs, max_err_db, valid_hi_min, covers",
-    [(100.0, 1.2, 11.0, False), (250.0, 0.13, 56.0, False), (500.0, 0.01, 129.0, True),
-     (1000.0, 0.002, 235.0, True)],
+    "fs, max_err_db, max_phase_deg, valid_hi_min, covers",
+    [(100.0, 0.13, 115.0, 49.0, False), (250.0, 0.005, 1.5, 100.0, True),
+     (500.0, 0.001, 0.05, 130.0, True), (1000.0, 0.0005, 0.05, 210.0, True)],
 )
 @pytest.mark.parametrize("name", ["Wk", "Wd", "Wc", "We", "Wb"])
-def test_digital_error_per_rate(name, fs, max_err_db, valid_hi_min, covers):
+def test_digital_error_per_rate(name, fs, max_err_db, max_phase_deg, valid_hi_min, covers):
     d = design_digital(name, fs)
+    assert d.method == "fitted"
     assert d.max_error_db <= max_err_db
+    assert d.max_phase_error_deg <= max_phase_deg
     assert d.valid_band_hz[0] <= 0.5 and d.valid_band_hz[1] >= valid_hi_min
     assert d.covers_nominal_band is covers
     assert (d.warning is None) is covers
     # The stated valid band is honest: check the error independently on a fine grid inside it.
     f = np.geomspace(0.5, min(d.valid_band_hz[1], 80.0), 500)
     assert np.max(np.abs(d.error_db(f))) <= d.tolerance_db + 1e-9
+    # Stable: every pole inside the unit circle.
+    for row in d.sos:
+        assert np.max(np.abs(np.roots(row[3:]))) < 1.0
+
+
+# The stage-by-stage realisations, for comparison (matched: exact poles, fitted numerators).
+@pytest.mark.parametrize(
+    "fs, matched_db, bilinear_db",
+    [(100.0, 1.2, 140.0), (250.0, 0.13, 7.7), (500.0, 0.006, 1.2), (1000.0, 0.001, 0.29)],
+)
+def test_matched_and_bilinear_errors(fs, matched_db, bilinear_db):
+    m = design_digital("Wk", fs, method="matched")
+    b = design_digital("Wk", fs, method="bilinear")
+    assert m.max_error_db <= matched_db
+    assert b.max_error_db >= bilinear_db  # the bilinear transform really is this far off
+    assert b.warning is not None  # never silently within tolerance where it is not
 
 
 @pytest.mark.parametrize("fs", [100.0, 250.0, 500.0, 1000.0])
@@ -102,18 +121,24 @@ def test_wf_and_wj_digital(fs):
     wf = design_digital("Wf", fs)
     assert wf.covers_nominal_band and wf.max_error_db < 0.01
     wj = design_digital("Wj", fs)
-    assert wj.max_error_db < (0.15 if fs == 100.0 else 0.05)
+    assert wj.max_error_db < 0.05
 
 
-def test_matched_beats_bilinear_at_250_hz():
-    m, b = design_digital("Wk", 250.0), design_digital("Wk", 250.0, method="bilinear")
-    assert b.max_error_db > 5 * m.max_error_db
-    assert m.valid_band_hz[1] > 3 * b.valid_band_hz[1]
+def test_fitted_beats_matched_beats_bilinear_at_250_hz():
+    f = design_digital("Wk", 250.0)
+    m = design_digital("Wk", 250.0, method="matched")
+    b = design_digital("Wk", 250.0, method="bilinear")
+    assert b.max_error_db > 50 * m.max_error_db and m.max_error_db > 20 * f.max_error_db
+    assert f.valid_band_hz[1] > m.valid_band_hz[1] > 3 * b.valid_band_hz[1]
+    assert f.covers_nominal_band and not m.covers_nominal_band
+    with pytest.raises(ValueError):
+        f.sos[0, 0] = 1.0  # memoised designs are read-only
 
 
 def test_low_rate_warns_instead_of_silently_passing():
     d = design_digital("Wk", 100.0)
     assert d.warning is not None and "100 Hz" in d.warning and "Nyquist" in d.warning
+    assert "0.5-80 Hz" in d.warning
     band, warning = band_coverage("Wk", 100.0, "fft")
     assert band == (0.0, 50.0) and "missing" in warning
     assert band_coverage("Wk", 250.0, "fft")[1] is None
@@ -127,7 +152,7 @@ def test_low_rate_warns_instead_of_silently_passing():
 def test_streaming_chunks_equal_one_shot(name):
     rng = np.random.default_rng(7)
     x = rng.normal(size=(3000, 3)) + np.array([0.0, 0.0, 9.81])
-    one = weight(x, 250.0, name, method="matched")
+    one = weight(x, 250.0, name, method="fitted")
     filt = WeightingFilter(name, 250.0, channels=3)
     cuts = np.sort(rng.choice(np.arange(1, 3000), size=40, replace=False))
     parts = [filt.process(c) for c in np.split(x, cuts)]
@@ -144,7 +169,7 @@ def test_sine_gain_matches_analog_for_fft_and_iir():
         x = np.sin(2 * np.pi * f0 * t)
         expected = float(analog_magnitude("Wk", f0)) / np.sqrt(2)
         steady = slice(int(10 * fs), None)  # after the 0.4 Hz high-pass has settled
-        for method in ("fft", "matched"):
+        for method in ("fft", "fitted"):
             y = weight(x, fs, "Wk", method=method)
             assert_allclose(np.sqrt(np.mean(y[steady] ** 2)), expected, rtol=2e-3)
 
@@ -153,4 +178,4 @@ def test_fft_weighting_has_no_gravity_transient():
     fs = 250.0
     x = np.full(int(30 * fs), 9.81)
     assert np.max(np.abs(weight(x, fs, "Wk"))) < 1e-9
-    assert np.max(np.abs(weight(x, fs, "Wk", method="matched"))) < 1e-9
+    assert np.max(np.abs(weight(x, fs, "Wk", method="fitted"))) < 1e-9

@@ -43,7 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="analyse up to S seconds after the first sample")
     parser.add_argument("--lap", type=int, default=None, help="only this lap of a session")
     parser.add_argument("--filter", dest="filter_method", default="fft",
-                        choices=("fft", "matched", "bilinear"),
+                        choices=("fft", "fitted", "matched", "bilinear"),
                         help="realisation of the weightings (default fft: exact analog H)")
     parser.add_argument("--running", default="linear", choices=("linear", "exponential"),
                         help="running r.m.s. that defines MTVV (both are reported)")
