@@ -46,6 +46,7 @@
 #define TT_FW_PATCH 0
 
 #define TT_PERIOD_US (1000000UL / TT_RATE_HZ)
+#define TT_STARVE_US 250000UL /* an extra frame waits at most this long for a free slot */
 #define TT_IDLE_GUARD_US 300 /* no config/text frame built closer than this to a sample */
 #define TT_TX_CAPACITY (SERIAL_TX_BUFFER_SIZE - 1) /* HardwareSerial's ring keeps one free */
 #define TT_CONFIG_PERIOD_US 2000000UL /* config frame every 2 s (team contract) */
@@ -321,8 +322,33 @@ static bool room_for(uint8_t len, uint32_t now)
     return queued_then + TT_WIRE_LEN <= TT_TX_CAPACITY;
 }
 
-/* Between samples: a config frame when due, else the next text frame, each only when room_for()
- * says so (checked before building, never waiting). */
+/* room_for(), unless an extra frame has waited TT_STARVE_US already: on a saturated line
+ * (sample clock near 480 Hz) config and text frames would never find room beside the samples;
+ * after the wait they go as soon as they fit now, and the sample frame that then finds no
+ * room is dropped and counted like any other. */
+static bool extra_waiting;
+static uint32_t extra_wait_since;
+
+static bool may_send(uint8_t len, uint32_t now)
+{
+    if (room_for(len, now)) {
+        extra_waiting = false;
+        return true;
+    }
+    if (!extra_waiting) {
+        extra_waiting = true;
+        extra_wait_since = now;
+        return false;
+    }
+    if ((uint32_t)(now - extra_wait_since) >= TT_STARVE_US && Serial.availableForWrite() >= len) {
+        extra_waiting = false;
+        return true;
+    }
+    return false;
+}
+
+/* Between samples: a config frame when due, else the next text frame, each only when
+ * may_send() says so (checked before building, never waiting). */
 static void send_pending(uint32_t now)
 {
     /* Building a frame takes ~0.1 ms: not when the next sample is due sooner (clock jitter). */
@@ -333,7 +359,7 @@ static void send_pending(uint32_t now)
         next_config_us += TT_CONFIG_PERIOD_US;
     }
     if (config_pending) {
-        if (!room_for(TT_WIRE_LEN, now))
+        if (!may_send(TT_WIRE_LEN, now))
             return;
         Serial.write(wire_buf, build_config());
         config_pending = false;
@@ -346,7 +372,7 @@ static void send_pending(uint32_t now)
         if (msg_len == 0)
             return;
     }
-    if (!room_for(msg_len, now))
+    if (!may_send(msg_len, now))
         return;
     Serial.write(msg_buf, msg_len);
     msg_len = 0;

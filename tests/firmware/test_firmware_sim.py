@@ -403,3 +403,33 @@ def test_no_sensor_at_all_still_streams_flagged_frames(simavr, tmp_path):
     assert "diff 0x69 not answering: retry 1/s" in block.texts
     assert run.log.writes == ()  # nothing was configured
     assert run.log.summary["nacks_seat"] >= 2  # boot and the retry after 1 s
+
+
+def test_a_full_tx_buffer_drops_and_flags_frames_without_blocking_the_clock(
+        simavr, firmware_dir, tmp_path):
+    """At 500 Hz the line (446 frames/s in simavr) cannot carry every frame: the firmware
+    drops the ones that do not fit, flags the next frame sent, counts them in the config
+    frame, and its sample clock stays exactly 2 ms."""
+    import os
+    import subprocess
+
+    env = dict(os.environ, TT_NAME="tuktuk_test_500", TT_DEFINES="-DTT_RATE_HZ=500")
+    subprocess.run(["bash", str(firmware_dir / "build.sh"), "--sketch-only"], env=env, check=True,
+                   capture_output=True, timeout=300)
+    run = _simulate(tmp_path, 2.5, elf=firmware_dir / "build" / "tuktuk_test_500.elf")
+    block, dec = run.block, run.decoder
+    gaps = np.diff(block.seq)
+    assert gaps.min() >= 1 and (gaps > 1).sum() > 20
+    # The clock never waited for the UART: time between received frames = missing periods.
+    np.testing.assert_allclose(np.diff(block.t), gaps * 0.002, atol=20e-6)
+    after_gap = np.r_[False, gaps > 1]
+    dropped_flag = (block.flags & P.FLAG_TX_DROPPED) != 0
+    np.testing.assert_array_equal(dropped_flag, after_gap)
+    # The config frame at 2 s counts the drops before it (wrapping u16 counter).
+    cfg = dec.config
+    assert cfg.rate_hz == 500 and cfg.smplrt_div == 1
+    assert cfg.seq > 900  # the periodic one, sent although the line is saturated
+    attempted = int(cfg.seq - block.seq[0])
+    assert cfg.tx_dropped_total == attempted - int((block.seq < cfg.seq).sum())
+    # Every frame that was sent is intact.
+    assert dec.stats.crc_errors == dec.stats.length_errors == dec.stats.bytes_discarded == 0
