@@ -33,8 +33,8 @@ from analysis.identification import IdentifiedSuspension
 from analysis.parameters import (BouncePitchParameters, QUARTER_CAR_PRESETS,
                                  QuarterCarParameters, bounce_pitch_preset,
                                  stiffness_for_frequencies)
-from analysis.quarter_car import (QuarterCarModes, characteristic_coefficients, modes,
-                                  printed_g, g_transfer_function)
+from analysis.quarter_car import (QuarterCarModes, characteristic_coefficients,
+                                  frequency_response, g_transfer_function, modes, printed_g)
 
 __all__ = [
     "PAPER_MEASURED_HZ",
@@ -44,6 +44,7 @@ __all__ = [
     "ValidationCheck",
     "ModalReport",
     "validation_check",
+    "predicted_spectrum_peaks",
     "paper_comparisons",
     "modal_report",
     "modal_figures",
@@ -222,6 +223,16 @@ class ValidationCheck:
         Whether the scaled model passes the rule.
     exact_k_s, exact_k_t : float
         The stiffnesses that reproduce the measured centres exactly (masses kept).
+    predicted_peak_hz : tuple of float
+        Like for like: where the *model's* body and wheel acceleration spectra peak on an
+        ISO 8608 road (slope w = 2) in the same bands a spectrum peak is searched in
+        (0.5-3 Hz, 5-20 Hz). A damped car's response peaks are not its undamped frequencies.
+    predicted_at_band_edge : tuple of bool
+        The model's maximum lies at a band edge (no resonance peak in that band).
+    predicted_deviation : tuple of float
+        (predicted − measured)/measured against the nearest measured value.
+    predicted_passed : bool
+        Both within the tolerance and neither at a band edge.
     """
 
     measured_hz: tuple[tuple[float, float], tuple[float, float]]
@@ -236,6 +247,27 @@ class ValidationCheck:
     scaled_passed: bool
     exact_k_s: float
     exact_k_t: float
+    predicted_peak_hz: tuple[float, float]
+    predicted_at_band_edge: tuple[bool, bool]
+    predicted_deviation: tuple[float, float]
+    predicted_passed: bool
+
+
+def predicted_spectrum_peaks(qc: QuarterCarParameters,
+                             bands=((0.5, 3.0), (5.0, 20.0))) -> tuple[tuple[float, float],
+                                                                       tuple[bool, bool]]:
+    """Peaks of the model's body and wheel acceleration PSD on an ISO 8608 road (w = 2).
+
+    PSD ∝ |s²·H(j2πf)|²·f^-2 (the road level does not move the peak).
+    """
+    peaks, edges = [], []
+    for (lo, hi), output in zip(bands, ("body_acceleration", "wheel_acceleration")):
+        f = np.geomspace(lo, hi, 4000)
+        psd = np.abs(frequency_response(qc, f, output)) ** 2 / f**2
+        i = int(np.argmax(psd))
+        peaks.append(float(f[i]))
+        edges.append(i in (0, f.size - 1))
+    return (peaks[0], peaks[1]), (edges[0], edges[1])
 
 
 def _as_range(value) -> tuple[float, float]:
@@ -282,6 +314,9 @@ def validation_check(qc: QuarterCarParameters, measured_hz=PAPER_MEASURED_HZ,
     scaled_dev = (_deviation(scaled[0], body), _deviation(scaled[1], wheel))
     scaled_ok = all(abs(d) <= tolerance for d in scaled_dev)
     k_s, k_t = stiffness_for_frequencies(centres[0], centres[1], qc.m_s, qc.m_u)
+    pred, pred_edge = predicted_spectrum_peaks(qc)
+    pred_dev = (_deviation(pred[0], body), _deviation(pred[1], wheel))
+    pred_ok = all(abs(d) <= tolerance for d in pred_dev) and not any(pred_edge)
     passed = all(within)
     if passed:
         verdict = (f"PASS: model {model[0]:.3f} / {model[1]:.3f} Hz within "
@@ -294,7 +329,9 @@ def validation_check(qc: QuarterCarParameters, measured_hz=PAPER_MEASURED_HZ,
     return ValidationCheck(measured_hz=(body, wheel), model_hz=model, deviation=dev,
                            within=within, tolerance=tolerance, passed=passed, verdict=verdict,
                            uniform_scale=alpha, scaled_hz=scaled, scaled_passed=scaled_ok,
-                           exact_k_s=k_s, exact_k_t=k_t)
+                           exact_k_s=k_s, exact_k_t=k_t, predicted_peak_hz=pred,
+                           predicted_at_band_edge=pred_edge, predicted_deviation=pred_dev,
+                           predicted_passed=pred_ok)
 
 
 def _fmt_range(r: tuple[float, float]) -> str:

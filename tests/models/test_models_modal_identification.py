@@ -70,6 +70,27 @@ def test_field_presets_pass_and_range_edges():
         validation_check(p, (10.0, 1.0))
 
 
+def test_like_for_like_predicted_peaks_match_a_simulated_spectrum():
+    from analysis import spectra
+    from analysis.modal import predicted_spectrum_peaks
+
+    p = quarter_car_preset("field")
+    (body, wheel), edges = predicted_spectrum_peaks(p)
+    assert edges == (False, False)
+    r = simulate(p, iso8608_profile("C", 30, 600, 250, seed=2).z, 250)
+    measured_body = spectra.natural_frequency_peaks(r.body_acceleration, 250).sprung.frequency_hz
+    measured_wheel = spectra.natural_frequency_peaks(r.wheel_acceleration,
+                                                     250).unsprung.frequency_hz
+    # the body peak is sharp; the wheel resonance (ξ ≈ 0.45) is broad, its FFT peak scatters
+    assert abs(measured_body / body - 1) < 0.03
+    assert abs(measured_wheel / wheel - 1) < 0.1
+    check = validation_check(p, (measured_body, measured_wheel))
+    assert check.predicted_passed
+    # Table II has no resonance in the searched bands at all
+    table = validation_check(quarter_car_preset("normal"))
+    assert table.predicted_at_band_edge == (True, True) and not table.predicted_passed
+
+
 def test_report_json_round_trips():
     r = modal_report(quarter_car_preset("normal"))
     text = json.dumps(report_to_dict(r), allow_nan=False)

@@ -156,6 +156,11 @@ def format_report(report, source: str, notes: list[str]) -> str:
                  f"{v.scaled_hz[0]:.3f} / {v.scaled_hz[1]:.3f} Hz "
                  f"({'passes' if v.scaled_passed else 'still fails'}); exact match: "
                  f"k_s {v.exact_k_s:.4g} N/m, k_t {v.exact_k_t:.4g} N/m")
+    edge = [" (band edge: no peak)" if e else "" for e in v.predicted_at_band_edge]
+    lines.append(f"  like for like: the model's acceleration spectra on an ISO 8608 road peak at "
+                 f"{v.predicted_peak_hz[0]:.3f}{edge[0]} / {v.predicted_peak_hz[1]:.3f}{edge[1]} Hz"
+                 f" ({v.predicted_deviation[0]:+.0%} / {v.predicted_deviation[1]:+.0%}: "
+                 f"{'within' if v.predicted_passed else 'outside'} {v.tolerance:.0%})")
     fit = report.identification
     if fit is not None:
         lines += ["", "Identification from the seat/differential transmissibility"]
