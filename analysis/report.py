@@ -622,7 +622,7 @@ class ReportSettings:
     model_presets: tuple[str, ...] = ("normal", "field")
     tuning_preset: str = "field"
     zeta: float = 0.3
-    tuning_surface_max_s: float = 240.0
+    tuning_surface_max_s: float = 120.0
     segments: bool = True
 
     def items(self) -> tuple[tuple[str, str], ...]:

@@ -733,10 +733,15 @@ _BANDS = (
 )
 
 
-def _new_figure(width: float, height: float):
+def _new_figure(width: float, height: float, **margins: float):
+    """A figure with fixed margins (constrained layout costs more than the rest of the figure)."""
     from matplotlib.figure import Figure
 
-    return Figure(figsize=(width, height), dpi=_FIG_DPI, layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=_FIG_DPI)
+    adjust = {"left": 0.1, "right": 0.97, "top": 0.92, "bottom": 0.14, "hspace": 0.3, "wspace": 0.3}
+    adjust.update(margins)
+    fig.subplots_adjust(**adjust)
+    return fig
 
 
 def _lap_tag(row) -> str:
@@ -747,7 +752,7 @@ def _fig_comfort(report):
     laps = report.comfort.laps()
     if not laps:
         return None
-    fig = _new_figure(8, 4.2)
+    fig = _new_figure(8, 4.2, bottom=0.15)
     ax = fig.add_subplot()
     values = [_v(r.a_v) if r.a_v.valid else _v(r.axis("z").a_w) if r.axis("z") else math.nan for r in laps]
     top = max([v for v in values if math.isfinite(v)] + [0.4]) * 1.25
@@ -777,7 +782,7 @@ def _fig_psd(report):
     speeds = report.spectra.speeds
     if not report.spectra.available or not speeds:
         return None
-    fig = _new_figure(8, 5.5)
+    fig = _new_figure(8, 5.5, left=0.11, bottom=0.09, top=0.94, hspace=0.25)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     for s in speeds:
         tag = "all" if s.speed_kmh is None else f"{s.speed_kmh:g} km/h"
@@ -795,7 +800,7 @@ def _fig_psd(report):
     ax2.set_title("Differential z (unsprung mass): PSD, wheel-mode peak marked")
     for ax in (ax1, ax2):
         ax.set_ylabel("PSD ((m/s²)²/Hz)")
-        ax.grid(True, which="both", lw=0.3)
+        ax.grid(True, which="major", lw=0.3)
         ax.legend(fontsize=8)
     ax2.set_xlabel("frequency (Hz)")
     ax2.set_xlim(0, min(30.0, speeds[0].frequency_hz[-1]))
@@ -806,7 +811,7 @@ def _fig_transmissibility(report):
     speeds = [s for s in report.spectra.speeds if s.transmissibility]
     if not report.spectra.available or not speeds:
         return None
-    fig = _new_figure(8, 5.5)
+    fig = _new_figure(8, 5.5, left=0.11, bottom=0.09, top=0.94, hspace=0.25)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     for s in speeds:
         tag = "all" if s.speed_kmh is None else f"{s.speed_kmh:g} km/h"
@@ -821,7 +826,7 @@ def _fig_transmissibility(report):
     ax2.set_xlabel("frequency (Hz)")
     ax2.set_xlim(0, min(30.0, speeds[0].transmissibility_frequency_hz[-1]))
     for ax in (ax1, ax2):
-        ax.grid(True, which="both", lw=0.3)
+        ax.grid(True, which="major", lw=0.3)
         ax.legend(fontsize=8)
     return fig
 
@@ -830,7 +835,7 @@ def _fig_modal(report):
     checks = report.modal.checks
     if not report.modal.available or not checks:
         return None
-    fig = _new_figure(8, 4.2)
+    fig = _new_figure(8, 4.2, top=0.84, bottom=0.1, left=0.08, wspace=0.25)
     modes = list(dict.fromkeys(c.mode for c in checks))
     axes = fig.subplots(1, len(modes), squeeze=False)[0]
     for ax, mode in zip(axes, modes):
@@ -861,7 +866,7 @@ def _fig_tuning(report):
     rows = report.tuning.rows
     if not report.tuning.available or not rows:
         return None
-    fig = _new_figure(8, 5.5)
+    fig = _new_figure(8, 5.5, bottom=0.11, top=0.94, hspace=0.15)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     x = list(range(len(rows)))
     for ax, key, ylabel in ((ax1, "a_w", "a_w body, Wk (m/s²)"),
@@ -874,6 +879,9 @@ def _fig_tuning(report):
         for i, (o, r) in enumerate(zip(orig, rec)):
             if math.isfinite(o) and o > 0 and math.isfinite(r):
                 ax.text(i + 0.2, r, f"{100 * (r / o - 1):+.0f} %", ha="center", va="bottom", fontsize=7)
+        finite = [v for v in orig + rec if math.isfinite(v)]
+        if finite:
+            ax.set_ylim(0, 1.15 * max(finite))
         ax.set_ylabel(ylabel)
         ax.legend(fontsize=8, loc="lower right")
     ax1.set_title("Tuning on this recording's laps: comfort (top) and rattle space (bottom)")
