@@ -18,7 +18,7 @@ The tree::
     │   ├── agreement: RunAgreement (repeated runs at one speed, flagged > 10 %)
     │   └── exposure: ExposureRow (A(8) per hour of driving, daily time to EU values)
     ├── spectra: SpectraSection -> SpeedSpectrum (PSD, sprung/unsprung peaks, transmissibility)
-    ├── modal: ModalSection -> ModalCheck (the paper's 10 % check) + identified Values
+    ├── modal: ModalSection -> ModalCheck (the paper's 10 % check), identified Values, verdicts
     ├── tuning: TuningSection -> TuningRow (original vs recommended on this recording's laps)
     ├── data_quality: DataQualitySection -> LapQuality, MetricValidity
     └── provenance: Provenance -> FileHash, settings, clauses

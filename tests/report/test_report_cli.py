@@ -104,3 +104,17 @@ def test_default_out_is_named_after_the_recording(capsys, tmp_path, session, mon
     assert (tmp_path / "cli-synth-report" / "report.md").is_file()
     assert (tmp_path / "cli-synth-report" / "figures" / "comfort.png").is_file()
     assert "report of cli-synth" in out
+
+
+def test_out_that_is_a_file_is_one_line_and_exit_2(capsys, tmp_path, session):
+    target = tmp_path / "taken"
+    target.write_text("x", "utf-8")
+    code, out, err = _run(capsys, session, "--out", target, "--format", "json")
+    assert code == 2 and "choose another --out" in err and len(err.strip().splitlines()) == 1
+
+
+def test_help_is_the_module_docstring(capsys):
+    code, out, _ = _run(capsys, "--help")
+    assert code == 0
+    assert "publishable report bundle" in out.lower() or "report bundle" in out
+    assert "--format" in out and "SOURCE_DATE_EPOCH" in out
