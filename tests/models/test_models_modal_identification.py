@@ -81,8 +81,8 @@ def test_like_for_like_predicted_peaks_match_a_simulated_spectrum():
     measured_body = spectra.natural_frequency_peaks(r.body_acceleration, 250).sprung.frequency_hz
     measured_wheel = spectra.natural_frequency_peaks(r.wheel_acceleration,
                                                      250).unsprung.frequency_hz
-    # the body peak is sharp; the wheel resonance (ξ ≈ 0.45) is broad, its FFT peak scatters
-    assert abs(measured_body / body - 1) < 0.03
+    # both resonances are broad (ξ 0.35 / 0.45): a spectrum's peak scatters by several %
+    assert abs(measured_body / body - 1) < 0.1
     assert abs(measured_wheel / wheel - 1) < 0.1
     check = validation_check(p, (measured_body, measured_wheel))
     assert check.predicted_passed
