@@ -146,7 +146,8 @@ def running_rms(aw, fs: float, *, tau_s: float = TAU_S, method: str = "linear") 
 def vibration_dose_value(aw, fs: float) -> float:
     """VDV = (∫a_w⁴ dt)^¼ in m/s^1.75 (ISO 2631-1 6.3.2, Eq. 5)."""
     a = np.asarray(aw, dtype=float)
-    return float((np.sum(a**4) / fs) ** 0.25)
+    sq = a * a  # (a²)² is several times faster than a**4
+    return float((np.sum(sq * sq) / fs) ** 0.25)
 
 
 def combine_vdv(vdvs) -> float:

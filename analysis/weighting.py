@@ -161,11 +161,22 @@ def analog_response(name: str, f_hz) -> np.ndarray:
     -------
     numpy.ndarray of complex
     """
-    s = 2j * math.pi * np.asarray(f_hz, dtype=float)
-    h = np.ones_like(s)
+    w = 2 * math.pi * np.asarray(f_hz, dtype=float)
+    w2 = w * w
+    h = np.ones(w.shape, dtype=complex)
     for b, a, _ in analog_sections(name):
-        h = h * np.polyval(b, s) / np.polyval(a, s)
+        # Polynomials of degree <= 2 at s = jw: c0·s² + c1·s + c2 = (c2 - c0·w²) + j·c1·w, in real
+        # arithmetic (4x faster than polyval on complex arrays of a million FFT bins).
+        h *= _poly_jw(b, w, w2) / _poly_jw(a, w, w2)
     return h
+
+
+def _poly_jw(c: np.ndarray, w: np.ndarray, w2: np.ndarray) -> np.ndarray:
+    c = np.pad(np.asarray(c, dtype=float), (3 - len(c), 0))
+    out = np.empty(w.shape, dtype=complex)
+    out.real = c[2] - c[0] * w2
+    out.imag = c[1] * w
+    return out
 
 
 def analog_magnitude(name: str, f_hz) -> np.ndarray:
@@ -564,6 +575,16 @@ def _odd_extension(x: np.ndarray, length: int) -> np.ndarray:
     return np.concatenate([refl, np.repeat(last, length - m, axis=0)])
 
 
+@functools.lru_cache(maxsize=16)
+def _fft_response(name: str, fs: float, nfft: int) -> np.ndarray:
+    """H at the rfft bins of an nfft-point transform (memoised: every axis of a record shares it)."""
+    h = analog_response(name, np.fft.rfftfreq(nfft, 1.0 / fs))
+    if nfft % 2 == 0:
+        h[-1] = abs(h[-1])  # the Nyquist bin of a real signal must stay real
+    h.flags.writeable = False
+    return h
+
+
 def _fft_weight(x: np.ndarray, fs: float, name: str) -> np.ndarray:
     """Frequency-domain weighting along axis 0 with edge-value padding (linear, not circular)."""
     n = x.shape[0]
@@ -579,9 +600,7 @@ def _fft_weight(x: np.ndarray, fs: float, name: str) -> np.ndarray:
     # circular wrap then falls in the middle of the padding, where it decays before reaching data.
     ext = np.concatenate([x, _odd_extension(x, after), _odd_extension(x[::-1], before)[::-1]])
     spec = np.fft.rfft(ext, axis=0)
-    h = analog_response(name, np.fft.rfftfreq(nfft, 1.0 / fs))
-    if nfft % 2 == 0:
-        h[-1] = abs(h[-1])  # the Nyquist bin of a real signal must stay real
+    h = _fft_response(name, fs, nfft)
     shape = (-1,) + (1,) * (x.ndim - 1)
     return np.fft.irfft(spec * h.reshape(shape), n=nfft, axis=0)[:n]
 

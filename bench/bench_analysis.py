@@ -82,16 +82,22 @@ def main() -> None:
           f"sprung {ev.evaluation.peaks.sprung.frequency_hz:.2f} Hz, unsprung "
           f"{ev.sensor('diff').peaks.unsprung.frequency_hz:.2f} Hz")
     print()
-    print("digital weighting error vs analog H (max |dB| over 0.5-80 Hz below Nyquist; "
-          "upper edge of the 0.1 dB band)")
-    rows = digital_error_table(names=("Wk", "Wd", "Wf", "Wb"))
-    print(f"{'W':<4}{'fs':>6}  {'matched dB':>11}{'valid to':>10}  {'bilinear dB':>12}{'valid to':>10}")
+    print("digital weighting error vs analog H over the nominal band below Nyquist: max |magnitude "
+          "error| dB / max |phase error| deg (to 0.45 fs) / upper edge Hz of the 0.1 dB valid band")
+    names = ("Wk", "Wd", "Wf", "Wc", "We", "Wj", "Wb")
+    rows = digital_error_table(names=names)
     by = {(r.name, r.fs, r.method): r for r in rows}
-    for name in ("Wk", "Wd", "Wf", "Wb"):
+    methods = ("fitted", "matched", "bilinear")
+    print(f"{'W':<4}{'fs':>6}" + "".join(f"{m:>26}" for m in methods))
+    for name in names:
         for fs in (100.0, 250.0, 500.0, 1000.0):
-            m, b = by[(name, fs, "matched")], by[(name, fs, "bilinear")]
-            print(f"{name:<4}{fs:>6g}  {m.max_error_db:>11.3f}{m.valid_band_hz[1]:>9.1f}H"
-                  f"  {b.max_error_db:>12.3f}{b.valid_band_hz[1]:>9.1f}H")
+            cells = ""
+            for m in methods:
+                r = by[(name, fs, m)]
+                hi = r.valid_band_hz[1]
+                cells += (f"{r.max_error_db:>10.4f}{r.max_phase_error_deg:>8.2f}"
+                          f"{(f'{hi:.1f}' if hi == hi else '-'):>8}")
+            print(f"{name:<4}{fs:>6g}{cells}")
 
 
 if __name__ == "__main__":

@@ -179,3 +179,16 @@ def test_fft_weighting_has_no_gravity_transient():
     x = np.full(int(30 * fs), 9.81)
     assert np.max(np.abs(weight(x, fs, "Wk"))) < 1e-9
     assert np.max(np.abs(weight(x, fs, "Wk", method="fitted"))) < 1e-9
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None)
+@given(cuts=st.lists(st.integers(min_value=0, max_value=1200), max_size=12),
+       name=st.sampled_from(["Wk", "Wd", "Wf"]), fs=st.sampled_from([100.0, 250.0, 1000.0]))
+def test_any_chunking_equals_one_shot(cuts, name, fs):
+    x = 9.81 + np.sin(np.arange(1200) * 0.37) + 0.1 * np.cos(np.arange(1200) * 2.1)
+    filt = WeightingFilter(name, fs)
+    parts = [filt.process(c) for c in np.split(x, sorted(cuts))]
+    assert_allclose(np.concatenate(parts), weight(x, fs, name, method="fitted"), rtol=0, atol=1e-12)
