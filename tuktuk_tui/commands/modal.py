@@ -64,6 +64,7 @@ def _parse_hz(text: str) -> tuple[float, float]:
 
 def build_report(args: argparse.Namespace):
     """The :class:`analysis.modal.ModalReport` for parsed arguments."""
+    from analysis.errors import AnalysisInputError
     from analysis.identification import identify
     from analysis.modal import modal_report
     from analysis import spectra
@@ -88,8 +89,11 @@ def build_report(args: argparse.Namespace):
             raise InputError(f"{args.measured}: no body/wheel peak found; record longer")
         measured = (body.frequency_hz, wheel.frequency_hz)
         source = f"FFT peaks of {rec.description} (seat sprung, differential unsprung)"
-        fit = identify(rec.seat_z, rec.diff_z, rec.fs, m_s=qc.m_s, m_u=qc.m_u,
-                       speed_kmh=args.speed or rec.speed_kmh)
+        try:
+            fit = identify(rec.seat_z, rec.diff_z, rec.fs, m_s=qc.m_s, m_u=qc.m_u,
+                           speed_kmh=args.speed or rec.speed_kmh)
+        except AnalysisInputError as exc:
+            notes.append(f"identification not possible: {exc}")
         notes.extend(rec.notes)
     report = modal_report(qc, bp, measured_hz=measured, measured_source=source,
                           identification=fit, tolerance=args.tolerance / 100.0)
