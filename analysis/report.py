@@ -482,7 +482,10 @@ class ModalCheck:
     over this recording's speeds (the paper's measured ranges are over conditions too).
     ``relative_difference`` = (model − measured)/measured against the nearest end of the
     range (0 inside it), as :func:`analysis.modal.validation_check` defines it; ``passed``
-    when its magnitude is within ``tolerance``.
+    when its magnitude is within ``tolerance``. Like for like, ``predicted_peak_hz`` is where
+    the model's own acceleration spectrum peaks on an ISO 8608 road (a damped car's response
+    peak is not its undamped frequency), with its ``predicted_deviation`` and
+    ``predicted_passed`` (False too when the model's maximum sits at a band edge).
     """
 
     mode: str
@@ -493,6 +496,9 @@ class ModalCheck:
     relative_difference: float
     tolerance: float
     passed: bool
+    predicted_peak_hz: float = float("nan")
+    predicted_deviation: float = float("nan")
+    predicted_passed: bool = False
 
 
 @dataclass(frozen=True)

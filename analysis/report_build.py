@@ -505,8 +505,11 @@ def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSectio
                          meas_v.trace, True, f"range {rng[0]:.3f}-{rng[1]:.3f} Hz over the speeds")
             model_v = _value(f"{mode.split()[0]}_model_hz", vc.model_hz[i], "Hz", trm,
                              f"{p.name}: k_s {p.k_s:.4g}, k_t {p.k_t:.4g}, m_s {p.m_s:g}, m_u {p.m_u:g}")
+            pred_ok = abs(vc.predicted_deviation[i]) <= vc.tolerance and not vc.predicted_at_band_edge[i]
             checks.append(ModalCheck(mode, meas, (float(rng[0]), float(rng[1])), model_v, p.name,
-                                     float(vc.deviation[i]), vc.tolerance, bool(vc.within[i])))
+                                     float(vc.deviation[i]), vc.tolerance, bool(vc.within[i]),
+                                     float(vc.predicted_peak_hz[i]),
+                                     float(vc.predicted_deviation[i]), bool(pred_ok)))
     return ModalSection(True, "", tuple(identified), tuple(checks), _modal_verdict(checks, settings),
                         tuple(verdicts)), warnings
 

@@ -292,6 +292,9 @@ def _modal_table(report) -> Table:
             100.0 * c.relative_difference,
             100.0 * c.tolerance,
             "pass" if c.passed else "FAIL",
+            c.predicted_peak_hz,
+            100.0 * c.predicted_deviation,
+            "pass" if c.predicted_passed else "FAIL",
         )
         for c in report.modal.checks
     )
@@ -299,9 +302,11 @@ def _modal_table(report) -> Table:
         "modal",
         "Natural frequencies: measured (spectral peaks of this recording, range over the speeds) "
         "against each model's undamped frequencies; difference to the nearest end of the range; "
-        "the paper's rule: within 10 %.",
+        "the paper's rule: within 10 %. Like for like: where the model's own acceleration "
+        "spectrum peaks on an ISO 8608 road (predicted_peak_hz) against the same range.",
         ("mode", "model", "measured_low_hz", "measured_high_hz", "model_hz", "difference_pct",
-         "tolerance_pct", "verdict"),
+         "tolerance_pct", "verdict", "predicted_peak_hz", "predicted_difference_pct",
+         "predicted_verdict"),
         rows,
     )
 
