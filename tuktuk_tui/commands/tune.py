@@ -36,10 +36,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="preset name or .toml/.json parameter file (default: normal)")
     parser.add_argument("--speed", type=float, default=None, metavar="KMH",
                         help="speed, km/h (default 30, or the recorded lap's)")
-    src = parser.add_mutually_exclusive_group()
-    src.add_argument("--road", default="C", metavar="CLASS",
-                     help="ISO 8608 road class A-H for the synthetic road (default C)")
-    src.add_argument("--recording", metavar="PATH", help="session folder: what if on my road")
+    parser.add_argument("--road", default="C", metavar="CLASS",
+                        help="ISO 8608 road class A-H of the synthetic road (default C; with "
+                        "--recording, the road the candidates are also compared on)")
+    parser.add_argument("--recording", metavar="PATH",
+                        help="session folder: what if on my road (its differential input)")
     parser.add_argument("--lap", type=int, default=None, help="with --recording: one lap only")
     parser.add_argument("--seed", type=int, default=1, help="seed of the synthetic road")
     parser.add_argument("--zeta", type=float, default=0.3, help="damping ratio design (0.3)")
