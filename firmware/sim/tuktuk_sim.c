@@ -43,6 +43,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "avr_ioport.h"
 #include "avr_twi.h"
 #include "avr_uart.h"
 #include "sim_avr.h"
@@ -286,6 +287,35 @@ static avr_io_write_t twcr_write_orig;
 static void *twcr_param_orig;
 static int stuck_logged;
 static uint64_t stuck_dropped;
+
+/* SDA (PC4) as the firmware's bus-clear code reads it: low while the bus is stuck (a slave
+ * holds it), whatever the UNO's pull-up says; PINC reads are wrapped for that. SCL (PC5)
+ * falling edges driven by the firmware are counted (its bus-clear pulses). */
+#define PINC_ADDR 0x26
+static avr_io_read_t pinc_read_orig;
+static void *pinc_param_orig;
+static uint64_t scl_falls;
+
+static uint8_t pinc_read_hook(struct avr_t *a, avr_io_addr_t addr, void *param)
+{
+    (void)param;
+    uint8_t v = pinc_read_orig ? pinc_read_orig(a, addr, pinc_param_orig) : a->data[addr];
+    if (fault_active(FAULT_STUCK, 0))
+        v &= (uint8_t)~(1u << 4);
+    return v;
+}
+static int scl_level = -1;
+
+static void scl_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)param;
+    if (scl_level == 1 && value == 0) {
+        scl_falls++;
+        fprintf(logf, "scl_fall %llu\n", (unsigned long long)avr->cycle);
+    }
+    scl_level = (int)value;
+}
 
 static void twcr_write_hook(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *param)
 {
@@ -579,6 +609,11 @@ int main(int argc, char **argv)
     }
     avr->io[AVR_DATA_TO_IO(TWCR_ADDR)].w.c = twcr_write_hook;
     avr_register_io_write(avr, GPIOR0_ADDR, gpior0_hook, NULL);
+    pinc_read_orig = avr->io[AVR_DATA_TO_IO(PINC_ADDR)].r.c;
+    pinc_param_orig = avr->io[AVR_DATA_TO_IO(PINC_ADDR)].r.param;
+    avr->io[AVR_DATA_TO_IO(PINC_ADDR)].r.c = pinc_read_hook;
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), IOPORT_IRQ_PIN5),
+                            scl_hook, NULL);
 
     /* UART0: binary bytes to us, not the simavr console. */
     uint32_t flags = 0;
@@ -676,13 +711,15 @@ int main(int argc, char **argv)
     fprintf(logf,
             "summary cycles %llu sim_seconds %.6f wall_seconds %.3f state %d uart_bytes %llu "
             "frames %llu pty_dropped %llu latches_seat %llu latches_diff %llu writes_seat %llu "
-            "writes_diff %llu nacks_seat %llu nacks_diff %llu stuck_twcr_writes %llu\n",
+            "writes_diff %llu nacks_seat %llu nacks_diff %llu stuck_twcr_writes %llu "
+            "scl_falls %llu\n",
             (unsigned long long)avr->cycle, sim_seconds(), wall, state,
             (unsigned long long)uart_bytes, (unsigned long long)frames_seen,
             (unsigned long long)pty_dropped, (unsigned long long)mpus[0].latches,
             (unsigned long long)mpus[1].latches, (unsigned long long)mpus[0].writes,
             (unsigned long long)mpus[1].writes, (unsigned long long)mpus[0].nacks,
-            (unsigned long long)mpus[1].nacks, (unsigned long long)stuck_dropped);
+            (unsigned long long)mpus[1].nacks, (unsigned long long)stuck_dropped,
+            (unsigned long long)scl_falls);
     fflush(logf);
     if (uart_out)
         fclose(uart_out);

@@ -114,6 +114,17 @@ static const char NAME_DIFF[] PROGMEM = "diff";
 
 /* ---- I2C helpers -------------------------------------------------------------------------- */
 
+static bool bus_clear_needed; /* a Wire timeout happened: free the bus before the next retry */
+
+static void wire_start(void)
+{
+    Wire.begin();
+    Wire.setClock(TT_I2C_HZ);
+    /* Wire's timeout is off by default: without it a stuck bus hangs the UNO for good
+     * (acquisition.md). On a timeout the library resets the TWI (second argument). */
+    Wire.setWireTimeout(TT_WIRE_TIMEOUT_US, true);
+}
+
 /* Note a Wire timeout (the library already reset the TWI because of setWireTimeout(.., true)). */
 static bool wire_timed_out(void)
 {
@@ -121,9 +132,33 @@ static bool wire_timed_out(void)
         Wire.clearWireTimeoutFlag();
         i2c_timeout_pending = true;
         timeout_msg_pending = true;
+        bus_clear_needed = true;
         return true;
     }
     return false;
+}
+
+/* Free a slave that holds SDA low (reset or brown-out in the middle of a byte): with the TWI
+ * off, clock SCL up to 9 times until SDA is released, then a STOP, then the TWI again
+ * (NXP UM10204 rev 7, 3.1.16 "Bus clear"). About 0.15 ms. */
+static void i2c_bus_clear(void)
+{
+    TWCR = 0; /* TWI off: SDA and SCL are plain pins */
+    pinMode(SDA, INPUT_PULLUP);
+    pinMode(SCL, INPUT_PULLUP);
+    for (uint8_t i = 0; i < 9 && digitalRead(SDA) == LOW; i++) {
+        digitalWrite(SCL, LOW); /* pull-up off first, so SCL is never driven high */
+        pinMode(SCL, OUTPUT);
+        delayMicroseconds(5);
+        pinMode(SCL, INPUT_PULLUP);
+        delayMicroseconds(5);
+    }
+    digitalWrite(SDA, LOW); /* STOP: SDA rises while SCL is high */
+    pinMode(SDA, OUTPUT);
+    delayMicroseconds(5);
+    pinMode(SDA, INPUT_PULLUP);
+    delayMicroseconds(5);
+    wire_start();
 }
 
 static bool mpu_write(uint8_t addr, uint8_t reg, uint8_t value)
@@ -450,9 +485,7 @@ static void profile_stages(void)
 void setup()
 {
     Serial.begin(TT_BAUD);
-    Wire.begin();
-    Wire.setClock(TT_I2C_HZ);
-    Wire.setWireTimeout(TT_WIRE_TIMEOUT_US, true);
+    wire_start();
 #ifdef TT_PROFILE
     profile_stages();
 #endif
@@ -502,6 +535,10 @@ void loop()
      * the period; each retry stops at its first failure (one Wire timeout at worst). */
     if ((int32_t)(now - next_reinit_us) >= 0) {
         next_reinit_us = now + TT_REINIT_PERIOD_US;
+        if (bus_clear_needed) {
+            bus_clear_needed = false;
+            i2c_bus_clear();
+        }
         for (uint8_t i = 0; i < 2; i++)
             if (!sensors[i].ok)
                 sensor_try_init(sensors[i]);

@@ -70,12 +70,12 @@ def clean_run(simavr, tmp_path_factory) -> Run:
     return _simulate(tmp_path_factory.mktemp("clean"), seconds=3.0)
 
 
-FAULTS = ("oflow:0x68:0.3:0.5", "nack:0x69:0.6:1.2", "stuck:2.5:2.9")
+FAULTS = ("oflow:0x68:0.3:0.5", "nack:0x69:0.6:1.2", "stuck:2.5:3.3")
 
 
 @pytest.fixture(scope="module")
 def fault_run(simavr, tmp_path_factory) -> Run:
-    return _simulate(tmp_path_factory.mktemp("faults"), seconds=4.3, faults=FAULTS,
+    return _simulate(tmp_path_factory.mktemp("faults"), seconds=4.5, faults=FAULTS,
                      whoami={0x69: 0x98})
 
 
@@ -152,6 +152,7 @@ def test_decoded_accelerations_equal_the_injected_ones_after_quantisation(clean_
     assert np.all(np.abs(decoded - injected)[inside] <= half_lsb + 1e-9)
     assert (~inside).sum() > 0 and np.all(np.abs(decoded[~inside]) >= full_scale - 1e-9)
     assert np.all(block.flags == P.FLAG_SEAT_OK | P.FLAG_DIFF_OK)
+    assert clean_run.log.summary["scl_falls"] == 0
 
 
 # ---- faults --------------------------------------------------------------------------------
@@ -165,7 +166,7 @@ def test_firmware_keeps_running_through_every_fault(fault_run):
     block = fault_run.block
     n = len(block)
     np.testing.assert_array_equal(block.seq, np.arange(n))  # the clock never stopped
-    assert abs(n - 4.3 * RATE) < 20
+    assert abs(n - 4.5 * RATE) < 20
     # The longest sample period stays well below two periods, even with the bus stuck.
     assert np.max(np.diff(block.t)) < 1.5 / RATE
     stats = fault_run.decoder.stats
@@ -198,16 +199,18 @@ def test_a_stuck_bus_is_flagged_and_the_firmware_recovers(fault_run):
     block = fault_run.block
     offset = block.t[0] - fault_run.log.latches[0x68][0, 1] / F_CPU
     t = block.t - offset
-    during = (t > 2.51) & (t < 2.89)
+    during = (t > 2.51) & (t < 3.29)
     assert np.all(block.flags[during] & (P.FLAG_SEAT_OK | P.FLAG_DIFF_OK) == 0)
     # The timeout is flagged on the frame that hit it (or the next one sent).
     first = np.flatnonzero(t >= 2.5 - 1 / RATE)[0]
     assert np.any(block.flags[first : first + 3] & P.FLAG_I2C_TIMEOUT)
     assert "i2c timeout (bus stuck?): Wire reset" in block.texts
-    after = (t > 2.9 + 1.05) & (t < 4.3)
+    after = (t > 3.3 + 1.05) & (t < 4.5)
     assert after.sum() > 0
     assert np.all(block.flags[after] & (P.FLAG_SEAT_OK | P.FLAG_DIFF_OK) == 3)
     assert fault_run.log.summary["stuck_twcr_writes"] > 0
+    # The retry inside the fault found SDA held low and clocked SCL 9 times (bus clear).
+    assert fault_run.log.summary["scl_falls"] == 9
 
 
 def test_fifo_overflow_and_clone_whoami_are_reported(fault_run):
