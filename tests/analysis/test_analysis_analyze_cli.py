@@ -164,6 +164,14 @@ def test_two_sensor_session_with_lap(tmp_path, capsys):
     assert doc["preprocessing"]["n_samples"] == pytest.approx(30 * 250, abs=2)
     code, out, _ = _run([str(path)], capsys)
     assert "transmissibility seat z / diff z" in out and "for comparison" in out
+    assert "laps (seat" in out
+    code, out, _ = _run([str(path), "--json"], capsys)
+    laps = json.loads(out)["laps"]
+    assert len(laps) == 1 and laps[0]["speed_kmh"] == 20 and laps[0]["n_samples"] == 30 * 250
+    # The lap row is the same evaluation as analysing the lap alone.
+    code, out, _ = _run([str(path), "--json", "--lap", "1"], capsys)
+    alone = json.loads(out)["sensors"]["seat"]["iso"]["axes"][2]["weighted_rms"]
+    assert laps[0]["a_w_z"] == pytest.approx(alone, rel=1e-3)
 
 
 @pytest.mark.parametrize(
@@ -268,3 +276,20 @@ def test_fast_and_token_parsers_agree(tmp_path):
     assert "incomplete" in slow.notes[0]
     np.testing.assert_array_equal(fast.channels["accelerometer"], slow.channels["accelerometer"])
     np.testing.assert_array_equal(fast.t, slow.t)
+
+
+def test_demo_recording_end_to_end(repo_dir, capsys):
+    # The shipped demo (virtual tuk-tuk, the paper's test plan): a real session folder end to end.
+    path = repo_dir / "recordings" / "demo-paper-plan"
+    code, out, err = _run([str(path), "--json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["input"]["format"] == "tuktuk-session" and set(doc["sensors"]) == {"seat", "diff"}
+    seat_z = doc["sensors"]["seat"]["iso"]["axes"][2]
+    assert 0.1 < seat_z["weighted_rms"] < 2.0
+    assert 0.8 < doc["sensors"]["seat"]["peaks"]["sprung"]["frequency_hz"] < 1.6  # body ≈ 1 Hz
+    assert doc["laps"] and all("a_w_z" in lap for lap in doc["laps"])
+    speeds = [lap["speed_kmh"] for lap in doc["laps"]]
+    by_speed = {v: [lap["a_w_z"] for lap in doc["laps"] if lap["speed_kmh"] == v] for v in speeds}
+    means = [sum(v) / len(v) for _, v in sorted(by_speed.items())]
+    assert means == sorted(means)  # rougher ride at higher speed on the same road

@@ -75,7 +75,47 @@ def analyze_path(args) -> dict:
     ev = evaluate_record(prep.channels, prep.fs, filter_method=args.filter_method,
                          running_method=args.running, daily_exposure_h=args.daily_hours,
                          resolution_hz=args.resolution)
-    return {"recording": rec, "prepared": prep, "evaluation": ev}
+    laps = _lap_table(rec, prep, args) if rec.laps and args.lap is None else []
+    return {"recording": rec, "prepared": prep, "evaluation": ev, "laps": laps}
+
+
+def _lap_table(rec, prep, args) -> list[dict]:
+    """Per-lap seat evaluation of a session (the same pipeline on each lap's samples)."""
+    from analysis.errors import AnalysisInputError
+    from analysis.iso2631 import evaluate_triaxial
+    from analysis.spectra import natural_frequency_peaks
+
+    seat = prep.channels.get("seat")
+    if seat is None:
+        return []
+    rows = []
+    for lap in rec.laps:
+        t0 = lap.get("t_start")
+        t1 = lap.get("t_end") if lap.get("t_end") is not None else float("inf")
+        if t0 is None:
+            continue
+        sel = (prep.t >= t0) & (prep.t < t1)
+        row = {"id": lap.get("id"), "speed_kmh": lap.get("speed_kmh"), "run": lap.get("run"),
+               "t_start": t0, "t_end": lap.get("t_end"), "n_samples": int(sel.sum())}
+        try:
+            iso = evaluate_triaxial(seat[sel], prep.fs, filter_method=args.filter_method,
+                                    running_method=args.running,
+                                    daily_exposure_h=args.daily_hours)
+            pk = natural_frequency_peaks(seat[sel, 2], prep.fs, resolution_hz=args.resolution)
+        except AnalysisInputError as exc:
+            row["error"] = str(exc)
+            rows.append(row)
+            continue
+        z = iso.axis("z")
+        row.update(duration_s=z.duration_s, a_w_z=z.weighted_rms, mtvv_z=z.mtvv, vdv_z=z.vdv,
+                   peak_z=z.peak, crest_factor_z=z.crest_factor, a_v=iso.comfort.value,
+                   comfort=iso.comfort.label, comfort_bands=list(iso.comfort.bands),
+                   a8_per_hour=iso.exposure.a8_per_hour,
+                   sprung_hz=pk.sprung.frequency_hz if pk.sprung else None,
+                   unsprung_hz=pk.unsprung.frequency_hz if pk.unsprung else None,
+                   resolution_hz=pk.spectrum.resolution_hz)
+        rows.append(row)
+    return rows
 
 
 def to_jsonable(obj, _depth: int = 0):
@@ -131,6 +171,7 @@ def _json_report(res: dict, args) -> dict:
         "evaluation_sensor": ev.evaluation_sensor,
         "sensors": {s.name: to_jsonable(s) for s in ev.sensors},
         "transmissibility": to_jsonable(ev.transmissibility),
+        "laps": to_jsonable(res["laps"]),
         "warnings": list(prep.warnings) + list(ev.warnings),
     }
 
@@ -220,6 +261,19 @@ def _table(res: dict, args) -> str:
                 out.append(f"  {a.label:<9} {a.frequency_hz:6.2f} Hz  |H| {a.magnitude:.3f}  "
                            f"coherence {a.coherence:.2f}")
         out.append(f"  mean coherence {t.band_hz[0]:g}-{t.band_hz[1]:g} Hz: {t.mean_coherence:.2f}")
+    if res["laps"]:
+        out.append("")
+        out.append("laps (seat; a_w, MTVV m/s², VDV m/s^1.75, a_v m/s², peaks Hz)")
+        out.append(f"  {'lap':>3} {'km/h':>5} {'run':>3} {'T s':>6} {'a_w z':>7} {'MTVV z':>7} "
+                   f"{'VDV z':>6} {'a_v':>6} {'sprung':>6} {'unsprung':>8}  comfort")
+        for r in res["laps"]:
+            head = f"  {r['id']!s:>3} {r['speed_kmh']!s:>5} {r['run']!s:>3}"
+            if "error" in r:
+                out.append(f"{head}  not evaluated: {r['error']}")
+                continue
+            out.append(f"{head} {r['duration_s']:6.1f} {r['a_w_z']:7.3f} {r['mtvv_z']:7.3f} "
+                       f"{r['vdv_z']:6.2f} {r['a_v']:6.3f} {_fmt(r['sprung_hz'], 2):>6} "
+                       f"{_fmt(r['unsprung_hz'], 2):>8}  {r['comfort']}")
     return "\n".join(out)
 
 
