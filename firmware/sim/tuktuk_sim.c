@@ -19,6 +19,8 @@
  * Faults (simulated seconds; T1 may be "inf"):
  *   --fault nack:ADDR:T0:T1   the sensor at ADDR does not acknowledge its address
  *   --fault stuck:T0:T1       the bus is stuck: no TWI operation completes (TWCR writes ignored)
+ *                             and SDA (PC4) reads low; the firmware's bus-clear SCL pulses on
+ *                             PC5 are counted ("scl_fall" lines, summary scl_falls)
  *   --fault oflow:ADDR:T0:T1  INT_STATUS.FIFO_OFLOW_INT (bit 4) reads 1
  *
  * Output: "pty /dev/pts/N" on stdout once the pty exists; the event log (--log, default
