@@ -109,7 +109,7 @@ def _v(value) -> float:
 def _comfort_table(report, segments: bool = False) -> Table:
     rows = []
     for r in report.comfort.rows:
-        if (r.scope == "segment") != segments:
+        if segments and r.scope != "segment":
             continue
         z = r.axis("z")
         ax = {a.axis: a for a in r.axes}
@@ -149,9 +149,10 @@ def _comfort_table(report, segments: bool = False) -> Table:
         "Comfort of the whole recording and per lap (seat; ISO 2631-1 clause 6, Annex C). "
         "a_w in m/s², VDV in m/s^1.75; MTVV, VDV, crest factor and peak of the vertical axis (Wk); "
         "additional_methods: the axes where ISO 2631-1 6.3.3 asks for more than the basic method "
-        "(reasons in report.json).",
+        "(reasons in report.json). The CSV holds the segments too (scope = segment).",
         _COMFORT_HEADERS,
         tuple(rows),
+        tuple(r for r in rows if r[0] != "segment"),
     )
 
 
