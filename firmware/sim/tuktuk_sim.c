@@ -17,7 +17,8 @@
  * pipe ("-" = stdin). At the end of the feed the last row is held.
  *
  * Faults (simulated seconds; T1 may be "inf"):
- *   --fault nack:ADDR:T0:T1   the sensor at ADDR does not acknowledge its address
+ *   --fault nack:ADDR:T0:T1   the sensor at ADDR does not acknowledge its address; when it
+ *                             answers again it is in its power-on state (asleep, 0x40)
  *   --fault stuck:T0:T1       the bus is stuck: no TWI operation completes (TWCR writes ignored)
  *                             and SDA (PC4) reads low; the firmware's bus-clear SCL pulses on
  *                             PC5 are counted ("scl_fall" lines, summary scl_falls)
@@ -228,6 +229,10 @@ static void mpu_twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
             if (nack != m->nacking) {
                 fprintf(logf, "fault nack 0x%02x %s %llu\n", m->addr, nack ? "on" : "off",
                         (unsigned long long)avr->cycle);
+                /* A sensor that stopped answering lost its power or its wires: when it
+                 * answers again it is in its power-on state (asleep, registers reset). */
+                if (!nack && fault_active(FAULT_NACK, m->addr) == 0)
+                    mpu_reset(m, m->regs[0x75]);
                 m->nacking = nack;
             }
             if (nack) {

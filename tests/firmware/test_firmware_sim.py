@@ -187,6 +187,12 @@ def test_a_nacking_sensor_is_flagged_and_reconfigured_when_it_returns(fault_run)
     back = (t > 1.2 + 1.05) & (t < 2.5)
     assert back.sum() > 0 and np.all(block.flags[back] & P.FLAG_DIFF_OK != 0)
     assert "nack 0x69 on" in " ".join(log.faults)
+    # The sensor came back asleep (power-on state): only the firmware's re-init makes its
+    # data flow again, and they are the feed's rows again, in order.
+    ok_after = np.flatnonzero((t > 1.2) & (block.flags & P.FLAG_DIFF_OK != 0) & (t < 2.5))
+    rows = block.counts[ok_after, 3:]
+    k0 = int(np.flatnonzero((fault_run.feed[:, 3:] == rows[0]).all(axis=1))[0])
+    np.testing.assert_array_equal(rows, fault_run.feed[k0 : k0 + len(rows), 3:])
     # Reconfigured as at boot: the same four writes again after the fault.
     nack_end = 1.2 * F_CPU
     again = [(reg, v) for a, reg, v, c in log.writes if a == 0x69 and nack_end < c < 2.5 * F_CPU]
