@@ -371,6 +371,10 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         else:
             fs_out = 1.0 / jitter.dt_mean_s
             tu, vu = tt, both
+    if fs_out < 5.0:
+        raise AnalysisInputError(
+            f"the sample rate comes out as {fs_out:.3g} Hz, far too slow for ride vibration; is the "
+            f"time column in other units (ms, µs)? give the rate with --fs")
     if tu.size / fs_out < min_duration_s:
         raise AnalysisInputError(
             f"record is {tu.size / fs_out:.3g} s long; at least {min_duration_s:g} s is needed for "

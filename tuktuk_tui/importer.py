@@ -231,13 +231,18 @@ def _axis_groups(names: list[str]) -> list[tuple[str, list[int]]]:
 
 
 def _time_hint(name: str) -> str | None:
-    """"dt", "ms", "s" or None from a header name (``time``, ``t_s``, ``time (ms)``, ``dt_ms``)."""
+    """From a header name: "dt" (interval column), "ms", "s" (unit stated) or "time" (unit not
+    stated: decided from the step), or None (not a time column)."""
     n = name.lower().strip()
     if re.match(r"^(dt|delta|interval)([\s_(\[].*)?$", n):
         return "dt"
-    if re.match(r"^(time|t|timestamp|elapsed|millis|ms|seconds|secs?)([\s_(\[].*)?$", n):
-        return "ms" if re.search(r"(^|[\s_(\[])(ms|millis|milliseconds)\b|^millis", n) else "s"
-    return None
+    if not re.match(r"^(time|t|timestamp|elapsed|millis|ms|seconds|secs?)([\s_(\[].*)?$", n):
+        return None
+    if re.search(r"(^|[\s_(\[])(ms|millis|milliseconds)\b|^millis", n):
+        return "ms"
+    if re.search(r"(^|[\s_(\[])(s|sec|secs|seconds)\b|^seconds|^secs?$", n) or n == "t_s":
+        return "s"
+    return "time"
 
 
 def _units_from_names(names: list[str]) -> str | None:

@@ -72,6 +72,13 @@ def _formats(tmp_path):
         newline="\r\n"), []
     yield "semicolon_decimal_comma_no_header", _write(tmp_path / "f.csv", [
         f"{ti:.3f};{a:.5f};{b:.5f};{c:.5f}".replace(".", ",") for ti, (a, b, c) in zip(t, acc)]), []
+    yield "phyphox_quoted_header", _write(tmp_path / "g.csv", [
+        '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)",'
+        '"Absolute acceleration (m/s^2)"'] + [
+        f"{ti:.6E},{a:.6E},{b:.6E},{c:.6E},{math.sqrt(a * a + b * b + c * c):.6E}"
+        for ti, (a, b, c) in zip(t, acc)]), []
+    yield "epoch_milliseconds", _write(tmp_path / "h.csv", ["timestamp,x,y,z"] + [
+        f"{1.7e12 + 1000 * ti:.0f},{a:.5f},{b:.5f},{c:.5f}" for ti, (a, b, c) in zip(t, acc)]), []
 
 
 def test_every_text_format_gives_the_same_numbers(tmp_path, capsys):
@@ -90,7 +97,7 @@ def test_every_text_format_gives_the_same_numbers(tmp_path, capsys):
         assert peaks["sprung"]["frequency_hz"] == pytest.approx(1.2, abs=0.1), name
         assert peaks["unsprung"]["frequency_hz"] == pytest.approx(9.5, abs=0.15), name
         assert doc["settings"]["filter_method"] == "fft"
-    assert len(seen) == 6
+    assert len(seen) == 8
     # The readers' decisions are reported.
     r = load(tmp_path / "b.csv")
     assert (r.separator, r.decimal, r.header, r.units) == (";", ",", True, "g")
@@ -174,6 +181,10 @@ def test_two_sensor_session_with_lap(tmp_path, capsys):
     assert laps[0]["a_w_z"] == pytest.approx(alone, rel=1e-3)
 
 
+def _short_id(v):
+    return v if isinstance(v, str) and len(v) < 30 else "-"
+
+
 @pytest.mark.parametrize(
     "name, content, extra, message",
     [
@@ -191,10 +202,13 @@ def test_two_sensor_session_with_lap(tmp_path, capsys):
          [], "empty"),
         ("notime.txt", "".join(f"0.1 0.2 {9.8 + 0.01 * (i % 3)}\n" for i in range(500)).encode(), [],
          "--fs"),
+        ("slow.csv", ("time (s),x,y,z\n" + "".join(f"{i * 10},0.1,0.2,{9.8 + 0.01 * (i % 3)}\n"
+                                                for i in range(500))).encode(), [], "far too slow"),
         ("ragged.csv", ("t,x,y,z\n" + "".join(f"{i / 100},0.1,0.2,9.8\n" for i in range(300))
                         + "1,2\n" + "".join(f"{i / 100},0.1,0.2,9.8\n" for i in range(300))).encode(),
          [], "ragged"),
     ],
+    ids=_short_id,
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, name, content, extra, message):
     path = tmp_path / name
