@@ -156,3 +156,34 @@ def test_bad_input_lines_make_the_tool_fail(firmware_build):
     )
     assert proc.returncode == 1
     assert proc.stdout.splitlines() == ["error sample", "error hex"]
+
+
+def test_protocol_code_is_clean_under_sanitizers(firmware_build, firmware_dir, tmp_path):
+    """The shared C code, built with ASan/UBSan and -Werror, on edge and random inputs:
+    no out-of-bounds access, no undefined behaviour, the same bytes as the normal build."""
+    exe = tmp_path / "tuktuk_vectors_san"
+    proc = subprocess.run(
+        ["gcc", "-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror", "-fsanitize=address,undefined",
+         "-fno-sanitize-recover=all", f"-I{firmware_dir / 'protocol'}",
+         str(firmware_dir / "host" / "tuktuk_vectors.c"),
+         str(firmware_dir / "protocol" / "tuktuk_protocol.c"), "-o", str(exe)],
+        capture_output=True, text=True, timeout=120,
+    )
+    if proc.returncode != 0 and "sanitize" in proc.stderr and "cannot find" in proc.stderr:
+        pytest.skip("gcc without the sanitizer runtime (libasan/libubsan)")
+    assert proc.returncode == 0, proc.stderr
+    rng = random.Random(99)
+    lines = ["crc ", "cobs ", "text ", "text " + "ab" * 100, "cobs " + "00" * 253,
+             "cobs " + "ff" * 253, "sample 65535 4294967295 -32768 32767 0 -1 256 -256 255"]
+    for _ in range(500):
+        n = rng.randrange(0, 254)
+        lines.append("cobs " + bytes(rng.choice([0, rng.randrange(256)]) for _ in range(n)).hex())
+        lines.append("crc " + bytes(rng.randrange(256) for _ in range(n)).hex())
+    sanitized = _run(exe, lines)
+    assert sanitized == _run(firmware_build.vectors_tool, lines)
+    # COBS of 253 zero bytes: 254 code bytes of 0x01, no zero anywhere.
+    assert sanitized[4] == "01" * 254
+    for line, out in zip(lines, sanitized):
+        if line.startswith("cobs "):
+            data = bytes.fromhex(line[5:])
+            assert bytes.fromhex(out) == P.cobs_encode(data)
