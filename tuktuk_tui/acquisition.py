@@ -247,6 +247,9 @@ class Acquisition:
                     self._tick(now)
         finally:
             link.close()
+            held = self.decoder.flush()  # samples still waiting for a config frame
+            if len(held):
+                self._store(held, self._session)
             self.state = "stopped"
             self._emit("stopped", self.error)
 
@@ -289,8 +292,10 @@ class Acquisition:
                         session = None
         for text in block.texts:
             self._emit("text", text)
-        if not len(block):
-            return
+        if len(block):
+            self._store(block, session)
+
+    def _store(self, block: SampleBlock, session: Session | None) -> None:
         self._record_gaps(block, session)
         if session is not None:
             try:

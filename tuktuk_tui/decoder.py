@@ -163,6 +163,7 @@ class DecoderStats:
     duplicates: int = 0
     restarts: int = 0
     tx_dropped_total: int = 0
+    assumed_range_frames: int = 0
 
     def as_dict(self) -> dict[str, int]:
         """Plain-dict copy (a snapshot, safe to hand to another thread)."""
@@ -185,8 +186,16 @@ class FrameDecoder:
     ``config`` may be read from other threads as snapshots (``stats.as_dict()``).
     """
 
-    def __init__(self, range_g: int = _DEFAULT_RANGE_G, rate_hz: float = _DEFAULT_RATE_HZ):
+    def __init__(self, range_g: int = _DEFAULT_RANGE_G, rate_hz: float = _DEFAULT_RATE_HZ,
+                 wait_for_config: bool = False, max_wait_s: float = 2.5):
         self.stats = DecoderStats()
+        # Joining a stream between two config frames (every 2 s), the range is unknown:
+        # with ``wait_for_config`` samples are held until the first config frame scales them,
+        # or for at most ``max_wait_s`` of device time (then the assumed ``range_g`` is used,
+        # counted in ``stats.assumed_range_frames``). ``flush()`` releases them at the end.
+        self._waiting = bool(wait_for_config)
+        self._max_wait_us = int(max_wait_s * 1e6)
+        self._held: list[np.ndarray] = []
         #: Latest config frame (``None`` until one arrives).
         self.config: DeviceConfig | None = None
         self._range_g = int(range_g)
@@ -224,6 +233,17 @@ class FrameDecoder:
         first_unsynced = not self._synced
         self._synced = True
         return self._decode_segments(arr, buf, starts, lengths, first_unsynced)
+
+    def flush(self) -> SampleBlock:
+        """Release samples held while waiting for a config frame (end of a file or stream)."""
+        self._waiting = False
+        if not self._held:
+            return SampleBlock.empty()
+        rec = np.concatenate(self._held)
+        self._held = []
+        self.stats.assumed_range_frames += len(rec)
+        n = len(rec)
+        return self._samples(rec, np.full(n, float(self._range_g)), np.full(n, self._rate_hz))
 
     def _trim_pending(self) -> None:
         if len(self._pending) > _MAX_PENDING:
@@ -298,6 +318,18 @@ class FrameDecoder:
         stats.config_frames += len(configs)
         sample_segs = np.flatnonzero(valid_kind == 1)
         if sample_segs.size == 0:
+            if self._waiting and configs and self._held:
+                # The first config frame after samples we held: they get its range.
+                self._range_g = configs[0][1].range_g
+                self._rate_hz = float(configs[0][1].rate_hz or self._rate_hz)
+                self._waiting = False
+                rec = np.concatenate(self._held)
+                self._held = []
+                self._apply_configs(configs)
+                n = len(rec)
+                block = self._samples(rec, np.full(n, float(self._range_g)),
+                                      np.full(n, self._rate_hz))
+                return replace(block, texts=tuple(t for _, t in texts))
             self._apply_configs(configs)
             if texts:
                 return replace(SampleBlock.empty(), texts=tuple(t for _, t in texts))
@@ -305,6 +337,26 @@ class FrameDecoder:
         rows = np.searchsorted(fixed, sample_segs)
         payload = np.ascontiguousarray(frames[rows, :PAYLOAD_LEN])
         rec = payload.view(SAMPLE_DTYPE).reshape(-1)
+        if self._waiting:
+            if not configs:
+                self._held.append(rec)
+                first = self._held[0]["t_us"][0]
+                if (int(rec["t_us"][-1]) - int(first)) & 0xFFFFFFFF <= self._max_wait_us:
+                    return replace(SampleBlock.empty(), texts=tuple(t for _, t in texts))
+            # Release: the first config (if any) scales what came before it too.
+            self._waiting = False
+            if configs:
+                self._range_g = configs[0][1].range_g
+                self._rate_hz = float(configs[0][1].rate_hz or self._rate_hz)
+            else:
+                self._held.pop()
+                self.stats.assumed_range_frames += sum(len(h) for h in self._held) + len(rec)
+            held = self._held
+            self._held = []
+            if held:
+                n_held = sum(len(h) for h in held)
+                rec = np.concatenate(held + [rec])
+                sample_segs = np.r_[np.full(n_held, -1, sample_segs.dtype), sample_segs]
         # Scaling: a config frame applies to the samples after it (within this chunk too).
         ranges = np.full(sample_segs.shape[0], self._range_g, dtype=np.float64)
         rates = np.full(sample_segs.shape[0], self._rate_hz)
@@ -345,6 +397,8 @@ class FrameDecoder:
         return "length"
 
     def _apply_configs(self, configs: list[tuple[int, DeviceConfig]]) -> None:
+        if configs:
+            self._waiting = False  # the range is known from now on
         for _, cfg in configs:
             self.config = cfg
             self._range_g = cfg.range_g
@@ -452,8 +506,9 @@ def _cobs_decode_fixed(mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def decode_bytes(data: bytes, range_g: int = _DEFAULT_RANGE_G) -> tuple[SampleBlock, FrameDecoder]:
     """Decode a whole byte log at once (e.g. a session's ``raw.bin``).
 
-    Returns the samples and the decoder (for ``.stats`` and ``.config``).
+    The first config frame in the log scales the samples before it too (a log that starts
+    between two config frames). Returns the samples and the decoder (``.stats``, ``.config``).
     """
-    dec = FrameDecoder(range_g=range_g)
-    block = dec.feed(data)
+    dec = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9)
+    block = SampleBlock.concat([dec.feed(data), dec.flush()])
     return block, dec

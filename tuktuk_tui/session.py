@@ -765,7 +765,7 @@ class Session:
         if raw_path is None:
             raise InputError(f"{self.path} has no {RAW} to decode")
         range_g = int(self._manifest.get("device", {}).get("range_g", 2) or 2)
-        decoder = FrameDecoder(range_g=range_g)
+        decoder = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9)
         blocks = []
         try:
             with _open_read(raw_path) as fh:
@@ -773,6 +773,7 @@ class Session:
                     blocks.append(decoder.feed(chunk))
         except (EOFError, lzma.LZMAError):
             self.problems.append(f"{raw_path.name} is truncated; decoded up to the damage")
+        blocks.append(decoder.flush())
         self.last_decoder_stats = decoder.stats.as_dict()
         return SampleBlock.concat(blocks)
 

@@ -276,7 +276,7 @@ class AutoDecoder:
 
     def __init__(self, range_g: int = 2, rate_hz: float = 250.0, min_lines: int = 3,
                  max_probe: int = 8192):
-        self._binary = FrameDecoder(range_g=range_g, rate_hz=rate_hz)
+        self._binary = FrameDecoder(range_g=range_g, rate_hz=rate_hz, wait_for_config=True)
         self._text = TextLineDecoder(range_g=range_g, rate_hz=rate_hz)
         self._probe = b""
         self._min_lines = min_lines
@@ -306,6 +306,10 @@ class AutoDecoder:
         if self.mode == "text":
             return self._text.format or "text"
         return "detecting"
+
+    def flush(self) -> SampleBlock:
+        """Release samples the binary decoder holds until its first config frame."""
+        return self._binary.flush() if self.mode == "binary" else SampleBlock.empty()
 
     def feed(self, data: bytes) -> SampleBlock:
         """Decode ``data`` with the chosen decoder (after detection)."""

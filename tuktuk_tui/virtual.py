@@ -164,7 +164,12 @@ class VirtualTukTuk:
                  preset: str = "field-soft", route_length_m: float = 700.0,
                  dlpf_cfg: int = DEFAULT_DLPF_CFG, route: Sequence[RouteFeature] | None = None):
         from analysis.parameters import quarter_car_preset
+        from analysis.quarter_car import simulate
         from analysis.road import iso8608_profile
+
+        # Imported here, not at the first sample: a pty streamer must not go quiet for the
+        # second scipy takes to import after it has announced its port.
+        self._simulate = simulate
 
         if range_g not in RANGES_G:
             raise InputError(f"range {range_g} g: choose one of {', '.join(map(str, RANGES_G))}")
@@ -219,8 +224,7 @@ class VirtualTukTuk:
 
         Returns ``seat`` and ``diff`` (n, 3) in m/s², z up (+1 g at rest), x forward, y left.
         """
-        from analysis.quarter_car import simulate
-
+        simulate = self._simulate
         dt = 1.0 / self.rate_hz
         v = self.speed_kmh / 3.6
         x = self.position_m + v * dt * np.arange(1, n + 1)
@@ -652,9 +656,17 @@ def run_pty(stream: FirmwareStream, duration_s: float | None = None, *, link: st
         while pty is not None and pending and time.monotonic() < deadline:
             pending = pending[pty.write(pending):]
             time.sleep(0.01)
-        # Wait (bounded) until the reader has taken what is in the kernel's buffer.
-        drain_deadline = time.monotonic() + 1.0
-        while pty is not None and pty.queued() and time.monotonic() < drain_deadline:
+        # Wait (bounded) until the reader has taken what is in the kernel's buffer. Bytes pass
+        # through the tty flip buffer asynchronously, so "empty" must hold for a while.
+        drain_deadline = time.monotonic() + 1.5
+        empty_since = None
+        while pty is not None and time.monotonic() < drain_deadline:
+            if pty.queued():
+                empty_since = None
+            elif empty_since is None:
+                empty_since = time.monotonic()
+            elif time.monotonic() - empty_since > 0.15:
+                break
             time.sleep(0.01)
     finally:
         if pty is not None:

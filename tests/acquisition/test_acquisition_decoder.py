@@ -183,10 +183,32 @@ def test_config_frame_scales_following_samples_in_same_chunk():
         + P.encode_config_frame(1, 10, range_g=4, rate_hz=100)
         + P.encode_sample_frames([1], [10000], c[1:], 3)
     )
-    block, dec = decode_bytes(data)
+    dec = FrameDecoder()  # not waiting: the default ±2 g applies until the config frame
+    block = dec.feed(data)
     np.testing.assert_allclose(block.seat[:, 2], [P.G0, 2 * P.G0])
     np.testing.assert_allclose(block.diff[:, 2], [P.G0 / 2, P.G0])
     assert dec.config.range_g == 4 and dec.config.rate_hz == 100 and dec.stats.config_frames == 1
+    # A whole log: the first config frame scales the samples before it too.
+    block, _ = decode_bytes(data)
+    np.testing.assert_allclose(block.seat[:, 2], [2 * P.G0, 2 * P.G0])
+
+
+def test_wait_for_config_holds_samples_until_the_range_is_known():
+    seq = np.arange(1000)
+    c = np.tile(np.array([0, 0, 8192, 0, 0, 8192], np.int16), (1000, 1))
+    samples = P.encode_sample_frames(seq, seq * 4000, c, 3)
+    dec = FrameDecoder(wait_for_config=True)
+    assert len(dec.feed(samples[: 100 * 24])) == 0  # held: the range is not known yet
+    cfg = P.encode_config_frame(100, 400_000, range_g=4)
+    block = SampleBlock.concat([dec.feed(cfg), dec.feed(samples[100 * 24 :])])
+    assert len(block) == 1000 and np.array_equal(block.seq, seq)
+    np.testing.assert_allclose(block.seat[:, 2], P.G0)  # all at ±4 g
+    # No config at all: released after max_wait_s of device time with the assumed range.
+    dec = FrameDecoder(wait_for_config=True, max_wait_s=1.0)
+    got = SampleBlock.concat(dec.feed(samples[i : i + 240]) for i in range(0, len(samples), 240))
+    assert len(got) == 1000 and dec.stats.assumed_range_frames >= 250
+    dec = FrameDecoder(wait_for_config=True)
+    assert len(dec.feed(samples[:240])) == 0 and len(dec.flush()) == 10
 
 
 def test_bad_crc_and_length_rejected_and_counted():

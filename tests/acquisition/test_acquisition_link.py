@@ -136,6 +136,7 @@ def test_csv_time_column_units():
 def test_auto_decoder_picks_binary_or_text():
     auto = AutoDecoder()
     data = P.encode_sample_frames(np.arange(50), np.arange(50) * 4000, np.zeros((50, 6)), 3)
+    data = P.encode_config_frame(0, 0) + data
     assert len(SampleBlock.concat(auto.feed(data[i : i + 10]) for i in range(0, len(data), 10))) == 50
     assert auto.mode == "binary" and auto.format == "tuktuk-binary"
     auto = AutoDecoder()
@@ -191,7 +192,7 @@ def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path):
     counts = np.zeros((600, 6), np.int16)
     seq = np.arange(600)
     frames = P.encode_sample_frames(seq, seq * 4000, counts, 3)
-    os.write(master, frames[: 200 * 24])
+    os.write(master, P.encode_config_frame(0, 0) + frames[: 200 * 24])
     assert _wait(lambda: acq.ring.total == 200)
     os.close(master)
     os.close(slave)
@@ -200,7 +201,7 @@ def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path):
     master, slave = new_pty()
     assert _wait(lambda: any(e.kind == "reconnected" for e in events))
     # The device kept counting while away: frames 200..399 were lost on the way.
-    os.write(master, frames[400 * 24 :])
+    os.write(master, P.encode_config_frame(400, 1_600_000) + frames[400 * 24 :])
     assert _wait(lambda: acq.ring.total == 400)
     acq.stop()
     acq.stop_recording()
