@@ -1,0 +1,34 @@
+"""The ISO owner's modules keep their promises: __all__, a docstring on every public name, frozen
+result dataclasses, no UI imports."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+
+import pytest
+
+MODULES = ["analysis.weighting", "analysis.iso2631", "analysis.spectra", "analysis.preprocess",
+           "analysis.evaluation", "tuktuk_tui.importer", "tuktuk_tui.commands.analyze"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_public_names_are_documented(name):
+    mod = importlib.import_module(name)
+    assert mod.__doc__ and len(mod.__doc__.strip()) > 40
+    assert hasattr(mod, "__all__")
+    for public in mod.__all__:
+        obj = getattr(mod, public)
+        if inspect.isfunction(obj) or inspect.isclass(obj):
+            assert obj.__doc__, f"{name}.{public} has no docstring"
+        if inspect.isclass(obj) and dataclasses.is_dataclass(obj):
+            assert obj.__dataclass_params__.frozen, f"{name}.{public} is not frozen"
+
+
+def test_analysis_modules_stay_pure():
+    for name in MODULES[:5]:
+        src = inspect.getsource(importlib.import_module(name))
+        for bad in ("import textual", "import serial", "tuktuk_tui", "matplotlib", "plotext",
+                    "open("):
+            assert bad not in src, (name, bad)
