@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import linalg
 
 from analysis.errors import AnalysisInputError
 from analysis.parameters import BouncePitchParameters
@@ -84,9 +85,8 @@ def amplitude_ratio(p: BouncePitchParameters, omega: float, row: int = 0) -> flo
     "(2)" lines).
     """
     d = stiffness_matrix(p) - omega**2 * mass_matrix(p)
-    if row == 0:
-        return float(-d[0, 0] / d[0, 1])
-    return float(-d[1, 0] / d[1, 1])
+    num, den = (-d[0, 0], d[0, 1]) if row == 0 else (-d[1, 0], d[1, 1])
+    return float(num / den) if den != 0 else math.inf
 
 
 @dataclass(frozen=True)
@@ -106,7 +106,8 @@ class BouncePitchModes:
     ratios : tuple of float
         r = Θ/X of each mode, rad/m.
     normalisers : tuple of float
-        √([1 r] M [1 r]ᵀ): the mass-normalised shape is [1, r] / normaliser (paper "1/33.186").
+        √([1 r] M [1 r]ᵀ): the mass-normalised shape is [1, r] / normaliser (paper "1/33.186");
+        ∞ for a pure pitch mode.
     modal_matrix : ndarray (2, 2)
         Columns are the mass-normalised shapes ([X]ᵀ M [X] = I).
     nodes_m : tuple of float
@@ -129,13 +130,26 @@ class BouncePitchModes:
 
 
 def modal_analysis(p: BouncePitchParameters) -> BouncePitchModes:
-    """Natural frequencies, amplitude ratios, mass-normalised modes and nodes of ``p``."""
+    """Natural frequencies, amplitude ratios, mass-normalised modes and nodes of ``p``.
+
+    The frequencies come from the characteristic polynomial (the paper's route); the shapes
+    from the generalised symmetric eigenproblem K v = ω² M v (``scipy.linalg.eigh``), which
+    also copes with a decoupled body (k1·d1 = k2·d2: pure bounce and pure pitch, r = 0 or ∞).
+    """
     k, m = stiffness_matrix(p), mass_matrix(p)
     omega = natural_frequencies(p)
-    ratios = tuple(amplitude_ratio(p, w) for w in omega)
-    norms = tuple(math.sqrt(p.M + p.J0 * r * r) for r in ratios)
-    modal = np.array([[1.0 / n for n in norms], [r / n for r, n in zip(ratios, norms)]])
-    nodes = tuple(-1.0 / r if r != 0 else math.inf for r in ratios)
+    _, vecs = linalg.eigh(k, m)  # ascending, Vᵀ M V = I
+    modal = np.empty((2, 2))
+    for i in range(2):
+        v = vecs[:, i]
+        lead = 0 if abs(v[0]) > 1e-12 * abs(v[1]) else 1  # pure pitch: fix θ's sign instead
+        modal[:, i] = v if v[lead] > 0 else -v
+    with np.errstate(divide="ignore"):
+        ratios = tuple(float(modal[1, i] / modal[0, i]) if modal[0, i] != 0 else math.inf
+                       for i in range(2))
+        nodes = tuple(float(-modal[0, i] / modal[1, i]) if modal[1, i] != 0 else math.inf
+                      for i in range(2))
+    norms = tuple(1.0 / modal[0, i] if modal[0, i] != 0 else math.inf for i in range(2))
     return BouncePitchModes(
         K=k, M=m, coefficients=characteristic_coefficients(p), omega=omega,
         frequency_hz=tuple(w / (2 * math.pi) for w in omega),  # type: ignore[arg-type]
@@ -143,7 +157,7 @@ def modal_analysis(p: BouncePitchParameters) -> BouncePitchModes:
         normalisers=norms,  # type: ignore[arg-type]
         modal_matrix=modal,
         nodes_m=nodes,  # type: ignore[arg-type]
-        node_inside_wheelbase=tuple(-p.d1 <= s <= p.d2 for s in nodes),  # type: ignore[arg-type]
+        node_inside_wheelbase=tuple(bool(-p.d1 <= s <= p.d2) for s in nodes),  # type: ignore
     )
 
 

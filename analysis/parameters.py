@@ -226,9 +226,14 @@ def stiffness_for_frequencies(f_body_hz: float, f_wheel_hz: float, m_s: float,
     a = 1.0 / m_s + 1.0 / m_u
     disc = s * s - 4.0 * a * p * m_s
     if disc < 0:
+        # (λ1 + λ2)² ≥ 4(1 + m_s/m_u)·λ1·λ2: two springs in series cannot bring the modes
+        # closer than this ratio for a given mass ratio.
+        c = 4.0 * (1.0 + m_s / m_u)
+        rho = ((c - 2.0) + math.sqrt((c - 2.0) ** 2 - 4.0)) / 2.0
         raise AnalysisInputError(
-            f"no real springs give {f_body_hz:g} and {f_wheel_hz:g} Hz with these masses; "
-            "the frequencies are too close together")
+            f"no real springs give {f_body_hz:g} and {f_wheel_hz:g} Hz with m_s {m_s:g} kg, "
+            f"m_u {m_u:g} kg: the wheel frequency must be at least {math.sqrt(rho):.3g}× the "
+            "body frequency")
     k_s = (s - math.sqrt(disc)) / (2.0 * a)
     k_t = p * m_s * m_u / k_s
     return k_s, k_t

@@ -53,7 +53,7 @@ def main() -> None:
     print(f"full tuning report, 700 m lap at 30 km/h (25 runs + fits + candidates + band-stop "
           f"+ figures): {t_tune:.2f} s (target <= 5 s, {5 / t_tune:.1f}x margin)")
     normal = quarter_car_preset("normal")
-    t_tune_n, _ = best_of(lambda: tuning_report(normal, road=lap), repeat=1)
+    t_tune_n, _ = best_of(lambda: tuning_report(normal, road=lap))
     print(f"full tuning report, Table II normal: {t_tune_n:.2f} s")
     t_tune_long, _ = best_of(lambda: tuning_report(field, road=road_long), repeat=1)
     print(f"full tuning report on a 20 min input: {t_tune_long:.2f} s (one run)")
