@@ -47,10 +47,15 @@ def load_parameters(spec: str | None, default: str = "normal"):
         parsed = parse_parameters(text, suffix[1:], source=path.name)
     except AnalysisInputError as exc:
         raise InputError(str(exc)) from exc
+    notes = list(parsed.notes)
+    if parsed.quarter_car is None:
+        notes.append(f"{path.name} has no [quarter_car]: preset {default} used for it")
+    if parsed.bounce_pitch is None:
+        notes.append(f"{path.name} has no [bounce_pitch]: Table I used for it")
     return ParameterSet(
         quarter_car=parsed.quarter_car or quarter_car_preset(default),
         bounce_pitch=parsed.bounce_pitch or bounce_pitch_preset(),
-        source=str(path), notes=parsed.notes)
+        source=str(path), notes=tuple(notes))
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,7 @@ def build_report(args: argparse.Namespace):
     measured = None
     source = ""
     fit = None
-    notes: list[str] = []
+    notes: list[str] = list(params.notes)
     if args.measured_hz:
         measured = _parse_hz(args.measured_hz)
         source = "--measured-hz"
