@@ -551,6 +551,8 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
         b.append(("figure", "comfort", "Total value a_v per lap against the Annex C comfort bands."))
     if tables["comfort_segments"].rows:
         b.append(("h", 3, "Per segment"))
+        if "segments" in figs:
+            b.append(("figure", "segments", "Comfort of every segment of every lap."))
         b.append(("table", tables["comfort_segments"]))
     b.append(("h", 3, "Agreement of repeated runs"))
     if tables["agreement"].rows:
@@ -784,6 +786,41 @@ def _fig_comfort(report):
     return fig
 
 
+def _fig_segments(report):
+    """a_v (or a_wz) of every segment of every lap as a grid: which stretch of road is worst."""
+    segs = [r for r in report.comfort.rows if r.scope == "segment"]
+    laps = report.comfort.laps()
+    if not segs or not laps:
+        return None
+    import numpy as np
+
+    names = list(dict.fromkeys(r.segment for r in segs))
+    use_av = all(r.a_v.valid for r in segs)
+    grid = np.full((len(laps), len(names)), np.nan)
+    for r in segs:
+        i = next(k for k, lap in enumerate(laps) if lap.lap_id == r.lap_id)
+        z = r.axis("z")
+        v = _v(r.a_v) if use_av else (_v(z.a_w) if z else math.nan)
+        grid[i, names.index(r.segment)] = v
+    height = 1.5 + 0.35 * len(laps)
+    fig = _new_figure(8, height, left=0.14, right=0.99, bottom=1.05 / height, top=1 - 0.3 / height)
+    ax = fig.add_subplot()
+    im = ax.imshow(grid, aspect="auto", cmap="YlOrRd", interpolation="nearest")
+    lo, hi = np.nanmin(grid), np.nanmax(grid)
+    for (i, j), v in np.ndenumerate(grid):
+        if math.isfinite(v):
+            dark = hi > lo and (v - lo) / (hi - lo) > 0.6
+            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=6,
+                    color="white" if dark else "black")
+    ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=7)
+    ax.set_yticks(range(len(laps)), [f"L{r.lap_id} {r.speed_kmh:g} km/h r{r.run}" for r in laps],
+                  fontsize=7)
+    fig.colorbar(im, ax=ax, pad=0.01, label="a_v (m/s²)" if use_av else "a_wz (m/s²)")
+    ax.set_title("Comfort per segment and lap (ISO 2631-1 " + ("a_v" if use_av else "a_wz") + ")",
+                 fontsize=10)
+    return fig
+
+
 def _fig_psd(report):
     speeds = report.spectra.speeds
     if not report.spectra.available or not speeds:
@@ -897,6 +934,7 @@ def _fig_tuning(report):
 
 _FIGURES: dict[str, Callable] = {
     "comfort": _fig_comfort,
+    "segments": _fig_segments,
     "psd": _fig_psd,
     "transmissibility": _fig_transmissibility,
     "modal": _fig_modal,

@@ -65,7 +65,7 @@ def test_two_runs_give_the_same_bundle_but_one_timestamp(session, tmp_path):
     assert sorted(fa) == sorted(fb)
     assert {"report.md", "report.html", "report.json", "figures/comfort.png",
             "figures/psd.png", "figures/transmissibility.png", "figures/modal.png",
-            "figures/tuning.png", "tables/comfort.csv"} <= set(fa)
+            "figures/tuning.png", "figures/segments.png", "tables/comfort.csv"} <= set(fa)
     differing = [name for name in fa if fa[name] != fb[name]]
     assert differing == ["report.json"]
     ja, jb = json.loads(fa["report.json"]), json.loads(fb["report.json"])
@@ -105,13 +105,14 @@ def _png_chunks(data: bytes) -> list[bytes]:
 
 def test_png_figures_carry_no_software_or_time_metadata(bundle):
     pngs = sorted((bundle / "figures").glob("*.png"))
-    assert len(pngs) == 5
+    assert [p.stem for p in pngs] == ["comfort", "modal", "psd", "segments", "transmissibility",
+                                      "tuning"]
     for png in pngs:
         chunks = _png_chunks(png.read_bytes())
         assert b"IHDR" in chunks and b"IEND" in chunks
         assert b"tIME" not in chunks and b"Software" not in chunks
         width, height = struct.unpack(">II", png.read_bytes()[16:24])
-        assert width == 800 and height in (420, 550)
+        assert width == 800 and 250 <= height <= 550
 
 
 def test_html_is_one_self_contained_file(bundle):
@@ -119,7 +120,7 @@ def test_html_is_one_self_contained_file(bundle):
     assert "<script" not in text and "<link" not in text
     assert not re.search(r"""(src|href)=["'](?!data:|#)""", text)
     images = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
-    assert len(images) == 5
+    assert len(images) == 6
     figures = {p.read_bytes() for p in (bundle / "figures").glob("*.png")}
     assert {base64.b64decode(i) for i in images} == figures
     for table in ("comfort", "agreement", "exposure", "spectra", "modal", "tuning",
@@ -131,7 +132,7 @@ def test_markdown_names_every_figure_and_table(bundle):
     md = (bundle / "report.md").read_text(encoding="utf-8")
     for name in re.findall(r"\(figures/([a-z_]+)\.png\)", md):
         assert (bundle / "figures" / f"{name}.png").is_file()
-    assert len(re.findall(r"!\[", md)) == 5
+    assert len(re.findall(r"!\[", md)) == 6
     for table in ("comfort", "exposure", "modal", "tuning", "data_quality"):
         assert f"`tables/{table}.csv`" in md
     assert "## Modal check" in md and "**Verdict:**" in md
