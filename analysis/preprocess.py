@@ -161,7 +161,8 @@ def sampling_jitter(t) -> SamplingJitter:
                           int(np.sum(dt > 3 * med)), int(np.sum(dt <= 0)), irregular)
 
 
-def resample_uniform(t, values, fs: float, *, method: str = "cubic") -> tuple[np.ndarray, np.ndarray]:
+def resample_uniform(t, values, fs: float, *, method: str = "cubic",
+                     max_gap_s: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Interpolate ``values`` (n, k) at times ``t`` onto a uniform grid at ``fs``.
 
     ``method="cubic"`` (default): a cubic spline through the samples; linear interpolation
@@ -170,10 +171,14 @@ def resample_uniform(t, values, fs: float, *, method: str = "cubic") -> tuple[np
     ``method="linear"``: straight lines, never overshoots.
 
     Rows with non-increasing time are dropped first (duplicated timestamps of batched loggers).
-    Returns ``(t_uniform, values_uniform)``; the grid starts at ``t[0]``.
+    With ``max_gap_s``, an interval longer than that is not interpolated: each stretch between such
+    gaps gets its own uniform grid and the stretches are joined (the returned time axis then jumps
+    over the gap, so nothing is invented). Returns ``(t_uniform, values_uniform)``.
     """
     tt = np.asarray(t, dtype=float)
     v = np.asarray(values, dtype=float).reshape(len(tt), -1)
+    if method not in ("cubic", "linear"):
+        raise AnalysisInputError(f"unknown resampling method {method!r}; use cubic or linear")
     inc = np.ones(len(tt), dtype=bool)
     inc[1:] = np.diff(tt) > 0
     if not np.all(inc):
@@ -182,18 +187,25 @@ def resample_uniform(t, values, fs: float, *, method: str = "cubic") -> tuple[np
         inc = np.ones(len(tt), dtype=bool)
         inc[1:] = tt[1:] > running[:-1]
     tt, v = tt[inc], v[inc]
-    n = int(math.floor((tt[-1] - tt[0]) * fs + 1e-9)) + 1
-    tu = tt[0] + np.arange(n) / fs
-    if method == "cubic" and tt.size >= 4:
-        from scipy.interpolate import CubicSpline
+    cuts = np.flatnonzero(np.diff(tt) > max_gap_s) + 1 if max_gap_s else np.array([], int)
+    parts_t, parts_v = [], []
+    for lo, hi in zip(np.r_[0, cuts], np.r_[cuts, len(tt)]):
+        ts, vs = tt[lo:hi], v[lo:hi]
+        n = int(math.floor((ts[-1] - ts[0]) * fs + 1e-9)) + 1
+        tu = ts[0] + np.arange(n) / fs
+        if ts.size < 2:
+            parts_t.append(tu)
+            parts_v.append(vs[:1])
+            continue
+        if method == "cubic" and ts.size >= 4:
+            from scipy.interpolate import CubicSpline
 
-        return tu, CubicSpline(tt, v, axis=0)(tu)
-    if method not in ("cubic", "linear"):
-        raise AnalysisInputError(f"unknown resampling method {method!r}; use cubic or linear")
-    out = np.empty((n, v.shape[1]))
-    for j in range(v.shape[1]):
-        out[:, j] = np.interp(tu, tt, v[:, j])
-    return tu, out
+            vu = CubicSpline(ts, vs, axis=0)(tu)
+        else:
+            vu = np.column_stack([np.interp(tu, ts, vs[:, j]) for j in range(vs.shape[1])])
+        parts_t.append(tu)
+        parts_v.append(vu)
+    return np.concatenate(parts_t), np.concatenate(parts_v)
 
 
 @dataclass(frozen=True)
@@ -355,9 +367,22 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         fs_out = float(fs)
         tu, vu = tt, both
     else:
-        fs_out = float(fs) if fs else _nice_rate(1.0 / jitter.dt_mean_s)  # = distinct samples per second
+        # The rate of distinct samples, gaps (> 3 median intervals) left out.
+        dts = np.diff(tt)
+        fs_out = float(fs) if fs else _nice_rate(
+            1.0 / float(np.mean(dts[dts <= 3 * jitter.dt_median_s])))
         if jitter.irregular or jitter.n_gaps or (drop_held and held.fraction > 0.01) or fs:
-            tu, vu = resample_uniform(tt, both, fs_out)
+            # Gaps longer than 10 sample intervals (and 0.2 s) are cut out, not interpolated:
+            # a spline across a lost second would invent vibration (DESIGN.md: gaps are never
+            # papered over).
+            max_gap = max(0.2, 10.0 / fs_out)
+            tu, vu = resample_uniform(tt, both, fs_out, max_gap_s=max_gap)
+            long_gaps = np.diff(tt)[np.diff(tt) > max_gap]
+            if long_gaps.size:
+                warnings.append(
+                    f"{long_gaps.size} gaps longer than {max_gap:g} s ({long_gaps.sum():.2f} s in "
+                    f"all, longest {long_gaps.max():.2f} s) were cut out, not interpolated; the "
+                    f"stretches either side are joined")
             resampled = True
             msg = (f"sampling is irregular (dt median {1e3 * jitter.dt_median_s:.2f} ms, std "
                    f"{1e3 * jitter.dt_std_s:.2f} ms, 5-95 % {1e3 * jitter.dt_p5_s:.1f}-"

@@ -132,3 +132,16 @@ def test_prepare_bad_input(kwargs, message):
     channels = kwargs.pop("channels")
     with pytest.raises(AnalysisInputError, match=message):
         prepare(channels, **kwargs)
+
+
+def test_long_gaps_are_cut_out_not_interpolated():
+    fs = 100.0
+    t = np.arange(int(60 * fs)) / fs
+    keep = (t < 20.0) | (t >= 25.0)  # five seconds lost on the link
+    v = _truth(t)
+    p = prepare({"seat": v[keep]}, t=t[keep])
+    assert p.resampled and p.t.size == int(keep.sum())
+    assert np.max(np.diff(p.t)) == pytest.approx(5.0 + 1 / fs)
+    assert any("gaps longer than" in w and "5.01 s" in w for w in p.warnings)
+    tu, vu = resample_uniform(t[keep], v[keep], fs)  # without max_gap_s: interpolated through
+    assert tu.size == t.size
