@@ -118,3 +118,18 @@ def test_help_is_the_module_docstring(capsys):
     assert code == 0
     assert "publishable report bundle" in out.lower() or "report bundle" in out
     assert "--format" in out and "SOURCE_DATE_EPOCH" in out
+
+
+def test_a_sensor_never_flagged_ok_is_not_recorded(tmp_path):
+    from tuktuk_tui.report_bundle import make_report
+
+    folder = write_session(tmp_path / "seat-only", lap_s=22.0, speeds=(20,), runs=(1,))
+    lines = (folder / "samples.csv").read_text("utf-8").splitlines()
+    # flags = 1: seat_ok only (protocol bit0); the differential never answered.
+    rows = [lines[0]] + [line.rsplit(",", 1)[0] + ",1" for line in lines[1:]]
+    (folder / "samples.csv").write_text("\n".join(rows) + "\n", "utf-8")
+    report = make_report(folder, generated_at="x")
+    assert report.data_quality.diff_axes == ()
+    assert not report.tuning.available
+    assert not report.spectra.speeds[0].unsprung_peak_hz.valid
+    assert report.comfort.laps()[0].a_v.valid
