@@ -218,6 +218,8 @@ class FirmwareSim:
         Files for every UART byte, the event log and the cycle of every frame delimiter.
     seed, speed_kmh, road_class, preset
         The virtual tuk-tuk feeding the sensors (:class:`tuktuk_tui.virtual.VirtualTukTuk`).
+    extra_args : sequence of str
+        More harness options, e.g. ``["--poke", "0x800353:4:4193280@0.02"]``.
     """
 
     def __init__(
@@ -237,6 +239,7 @@ class FirmwareSim:
         speed_kmh: float = 30.0,
         road_class: str = "C",
         preset: str = "field-soft",
+        extra_args: Sequence[str] = (),
     ) -> None:
         build = ensure_built()
         self.elf = Path(elf) if elf is not None else build / "tuktuk.elf"
@@ -270,6 +273,7 @@ class FirmwareSim:
             args += ["--fault", spec]
         for addr, value in (whoami or {}).items():
             args += ["--whoami", f"0x{addr:02x}:0x{value:02x}"]
+        args += list(extra_args)
         args.append(str(self.elf))
         self.args = args
         self.process: subprocess.Popen | None = None

@@ -32,6 +32,9 @@
  *                   [--log FILE] [--frame-times FILE] [--fault SPEC]... [--whoami ADDR:VALUE]
  *                   [--profile-isr] FIRMWARE.elf
  * --profile-isr times the UART-UDRE, TWI and timer-0 interrupt routines ("profile isr_*").
+ * --poke ADDR:SIZE:VALUE@T writes a 1/2/4-byte little-endian VALUE at data address ADDR (hex,
+ * as avr-nm prints it) at simulated time T, e.g. timer0_overflow_count to bring micros()
+ * near its 2^32 wrap.
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -478,6 +481,49 @@ static void print_stat(const char *name, const stat_t *s)
             (unsigned long long)s->max, (double)s->sum / s->count * 1e6 / F_CPU_HZ);
 }
 
+/* ---- pokes: set a RAM variable at a simulated time (e.g. micros() near its wrap) ------------- */
+#define MAX_POKES 8
+typedef struct {
+    uint32_t addr; /* data-space address (avr-nm prints 0x800000 + addr) */
+    int size;
+    uint32_t value;
+    double t;
+    int done;
+} poke_t;
+static poke_t pokes[MAX_POKES];
+static int n_pokes;
+
+static int parse_poke(const char *spec)
+{
+    unsigned long addr, value;
+    int size;
+    double t;
+    if (n_pokes == MAX_POKES || sscanf(spec, "%lx:%d:%lu@%lf", &addr, &size, &value, &t) != 4 ||
+        (size != 1 && size != 2 && size != 4))
+        return -1;
+    pokes[n_pokes].addr = (uint32_t)(addr & 0xFFFF);
+    pokes[n_pokes].size = size;
+    pokes[n_pokes].value = (uint32_t)value;
+    pokes[n_pokes].t = t;
+    pokes[n_pokes].done = 0;
+    n_pokes++;
+    return 0;
+}
+
+static void apply_pokes(void)
+{
+    for (int i = 0; i < n_pokes; i++) {
+        poke_t *p = &pokes[i];
+        if (p->done || sim_seconds() < p->t || p->addr + p->size > avr->ramend + 1u)
+            continue;
+        for (int b = 0; b < p->size; b++) /* little-endian, as avr-gcc lays out integers */
+            avr->data[p->addr + b] = (uint8_t)(p->value >> (8 * b));
+        p->done = 1;
+        fprintf(logf, "poke 0x%04x %d %lu %llu\n", p->addr, p->size, (unsigned long)p->value,
+                (unsigned long long)avr->cycle);
+    }
+}
+
 /* ---- main ---------------------------------------------------------------------------------- */
 static volatile sig_atomic_t stop_requested;
 static void on_signal(int sig) { (void)sig; stop_requested = 1; }
@@ -523,7 +569,8 @@ static void usage(void)
             "usage: tuktuk_sim [--feed FILE|-] [--seconds S] [--realtime] [--no-pty]\n"
             "                  [--uart-out FILE] [--log FILE] [--frame-times FILE]\n"
             "                  [--fault nack:ADDR:T0:T1 | stuck:T0:T1 | oflow:ADDR:T0:T1]...\n"
-            "                  [--whoami ADDR:VALUE] [--profile-isr] FIRMWARE.elf\n");
+            "                  [--whoami ADDR:VALUE] [--profile-isr]\n"
+            "                  [--poke ADDR:SIZE:VALUE@T]... FIRMWARE.elf\n");
     exit(2);
 }
 
@@ -555,6 +602,12 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--fault") && val) {
             if (parse_fault(val) != 0) {
                 fprintf(stderr, "tuktuk_sim: bad --fault %s\n", val);
+                usage();
+            }
+            i++;
+        } else if (!strcmp(a, "--poke") && val) {
+            if (parse_poke(val) != 0) {
+                fprintf(stderr, "tuktuk_sim: bad --poke %s (ADDR:SIZE:VALUE@T)\n", val);
                 usage();
             }
             i++;
@@ -677,6 +730,8 @@ int main(int argc, char **argv)
                 break;
             pty_flush();
             pty_drain_input();
+            if (n_pokes)
+                apply_pokes();
             if (realtime) {
                 struct timespec now;
                 clock_gettime(CLOCK_MONOTONIC, &now);

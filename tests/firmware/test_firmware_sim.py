@@ -49,13 +49,15 @@ def _injected(n: int, seed: int) -> np.ndarray:
     return a
 
 
-def _simulate(tmp: Path, seconds: float, faults=(), whoami=None, elf=None, seed=3) -> Run:
+def _simulate(tmp: Path, seconds: float, faults=(), whoami=None, elf=None, seed=3,
+              extra=()) -> Run:
     n = int(seconds * RATE) + 50
     accel = _injected(n, seed)
     feed = P.ms2_to_counts(accel, RANGE_G)  # round and clip, like the MPU-6050's ADC
     uart, log, times = tmp / "uart.bin", tmp / "log.txt", tmp / "frames.txt"
     sim = FirmwareSim(elf, seconds=seconds, realtime=False, pty=False, feed=feed, faults=faults,
-                      whoami=whoami, uart_out=uart, log=log, frame_times=times)
+                      whoami=whoami, uart_out=uart, log=log, frame_times=times,
+                      extra_args=extra)
     with sim:
         assert sim.wait(timeout=60) == 0
     data = uart.read_bytes()
@@ -442,3 +444,43 @@ def test_a_full_tx_buffer_drops_and_flags_frames_without_blocking_the_clock(
     assert cfg.tx_dropped_total == attempted - int((block.seq < cfg.seq).sum())
     # Every frame that was sent is intact.
     assert dec.stats.crc_errors == dec.stats.length_errors == dec.stats.bytes_discarded == 0
+
+
+def _symbol(elf: Path, prefix: str) -> int:
+    """Data-space address of a variable (LTO may suffix its name: _ZL3seq.lto_priv.51)."""
+    import subprocess
+
+    out = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=True).stdout
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) != 3:  # undefined symbols have no address
+            continue
+        addr, _kind, name = parts
+        if name == prefix or name.startswith(prefix + "."):
+            return int(addr, 16)
+    raise AssertionError(f"{prefix} not in {elf}")
+
+
+def test_micros_and_seq_wrap_without_a_hiccup(simavr, tmp_path):
+    """micros() (u32, 71.6 min) and seq (u16, 262 s at 250 Hz) brought near their wrap during
+    boot: the clock, the config period and the decoder's unwrapping all carry on across it."""
+    elf = simavr.elf
+    overflow = _symbol(elf, "timer0_overflow_count")  # micros = (overflows * 256 + TCNT0) * 4
+    seq = _symbol(elf, "_ZL3seq")
+    start_us = 2**32 - 1_000_000
+    run = _simulate(tmp_path, 3.2, extra=[
+        "--poke", f"{overflow:x}:4:{start_us // 1024}@0.02",
+        "--poke", f"{seq:x}:2:{65536 - 200}@0.02",
+    ])
+    block, dec = run.block, run.decoder
+    n = len(block)
+    assert abs(n - 3.15 * RATE) < 15
+    np.testing.assert_array_equal(np.diff(block.seq), np.ones(n - 1))
+    assert block.seq[0] == 65536 - 200 and block.seq[-1] > 65536 + 500  # unwrapped
+    assert np.max(np.abs(np.diff(block.t) - 1 / RATE)) < 20e-6  # steady across the wrap
+    assert block.t[-1] - block.t[0] > 3.0
+    # The raw micros really wrapped: from just below 2^32 us to past it.
+    assert block.t[0] * 1e6 > start_us and block.t[-1] * 1e6 > 2**32 + 1_000_000
+    # Config frames at start and 2 s later, on either side of the micros wrap (at ~1 s).
+    assert dec.stats.config_frames == 2 and dec.config.seq == (65536 - 200 + 500) % 65536
+    np.testing.assert_array_equal(block.counts, run.feed[:n])
