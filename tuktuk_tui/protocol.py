@@ -159,16 +159,41 @@ def crc16_mcrf4xx(data: bytes | bytearray | memoryview, crc: int = 0xFFFF) -> in
     return crc
 
 
+_CRC_TABLE16: np.ndarray | None = None
+
+
+def _table16() -> np.ndarray:
+    """CRC of two bytes at once: for a 16-bit reflected CRC, feeding the little-endian word
+    w gives crc' = T16[crc ^ w], T16[x] = the register after two zero bytes from x."""
+    global _CRC_TABLE16
+    if _CRC_TABLE16 is None:
+        x = np.arange(65536, dtype=np.uint32)
+        for _ in range(2):
+            x = (x >> 8) ^ CRC_TABLE[x & 0xFF].astype(np.uint32)
+        _CRC_TABLE16 = x.astype(np.uint16)
+    return _CRC_TABLE16
+
+
 def crc16_rows(rows: np.ndarray) -> np.ndarray:
     """CRC-16/MCRF4XX of every row of a ``(n, L)`` uint8 array, vectorised over rows.
 
-    One table look-up per column for all rows at once: L numpy operations instead of n*L
-    Python steps.
+    Two bytes per step through a 65536-entry table, for all rows at once: L/2 numpy
+    operations instead of n*L Python steps. A handful of rows go through the scalar loop,
+    which is faster than numpy's per-call overhead.
     """
     rows = np.asarray(rows, dtype=np.uint8)
-    crc = np.full(rows.shape[0], 0xFFFF, dtype=np.uint16)
-    for j in range(rows.shape[1]):
-        crc = (crc >> 8) ^ CRC_TABLE[(crc ^ rows[:, j]) & 0xFF]
+    n, length = rows.shape
+    if n <= 16:
+        return np.array([crc16_mcrf4xx(r.tobytes()) for r in rows], dtype=np.uint16)
+    table16 = _table16()
+    crc = np.full(n, 0xFFFF, dtype=np.uint16)
+    even = length - length % 2
+    if even:
+        words = np.ascontiguousarray(rows[:, :even]).view("<u2")
+        for j in range(even // 2):
+            crc = table16[crc ^ words[:, j]]
+    if length % 2:
+        crc = (crc >> 8) ^ CRC_TABLE[(crc ^ rows[:, -1]) & 0xFF]
     return crc
 
 

@@ -1,0 +1,114 @@
+"""The acquisition commands: simulate --out, record, ports, export (exit codes, one-line errors)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tuktuk_tui.cli import main
+from tuktuk_tui.decoder import decode_bytes
+from tuktuk_tui.session import Session
+
+DEMO = Path(__file__).resolve().parents[2] / "recordings" / "demo-paper-plan"
+
+
+def _one_line_error(capsys, code):
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "error" in err[0], err
+    return err[0]
+
+
+def test_simulate_out_writes_the_stream_as_fast_as_possible(tmp_path, capsys):
+    out = tmp_path / "stream.bin"
+    code = main(["simulate", "--out", str(out), "--duration", "20", "--speed", "20",
+                 "--dropout", "1@5", "--json", "--seed", "4"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().err.strip())
+    block, dec = decode_bytes(out.read_bytes())
+    assert len(block) == summary["sent"] == 5000 - 250
+    assert dec.stats.lost_frames == summary["dropped_dropout"] == 250
+    assert dec.stats.config_frames == 10 and dec.config.range_g == 4
+
+
+def test_simulate_corrupt_out(tmp_path, capsys):
+    out = tmp_path / "bad.bin"
+    assert main(["simulate", "--out", str(out), "--duration", "10", "--corrupt", "1e-3"]) == 0
+    block, dec = decode_bytes(out.read_bytes())
+    assert dec.stats.resyncs > 0 and 0.9 * 2500 < len(block) < 2500
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--dropout", "soon", "--out", "x", "--duration", "1"],
+    ["simulate", "--road", "Z", "--out", "x", "--duration", "1"],
+    ["simulate", "--out", "x"],
+    ["simulate", "--corrupt", "0.9", "--out", "x", "--duration", "1"],
+])
+def test_simulate_bad_input_is_one_line(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    _one_line_error(capsys, main(argv))
+
+
+def test_record_missing_port_is_one_line(tmp_path, capsys):
+    code = main(["record", "--port", str(tmp_path / "ttyNOPE"), "--open-timeout", "0.5",
+                 "--root", str(tmp_path / "rec")])
+    line = _one_line_error(capsys, code)
+    assert "ttyNOPE" in line and "tuktuk ports" in line
+    assert not (tmp_path / "rec").exists()  # no empty session folder left behind
+
+
+def test_record_from_simulate_headless(tmp_path):
+    link = tmp_path / "ttyV"
+    sim = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "simulate", "--link", str(link),
+                            "--duration", "4"], stdout=subprocess.PIPE,
+                           stderr=subprocess.DEVNULL, text=True)
+    assert sim.stdout.readline().strip() == str(link)
+    rec = subprocess.run([sys.executable, "-m", "tuktuk_tui", "record", "--port", str(link),
+                          "--duration", "2", "--root", str(tmp_path / "rec"), "--session",
+                          "cli", "--json"], capture_output=True, text=True, timeout=60)
+    sim.communicate(timeout=30)
+    assert rec.returncode == 0, rec.stderr
+    summary = json.loads(rec.stdout)
+    assert summary["frames"] > 300 and summary["format"] == "tuktuk-binary"
+    s = Session.open(summary["session"])
+    assert s.manifest["status"] == "closed" and s.manifest["device"]["range_g"] == 4
+    assert len(s.samples()) == summary["frames"]
+    assert "● REC" in rec.stderr  # the live status line
+
+
+def test_ports_json(capsys):
+    assert main(["ports", "--json"]) == 0
+    ports = json.loads(capsys.readouterr().out)
+    assert isinstance(ports, list)
+    for p in ports:
+        assert set(p) == {"device", "description", "hwid", "kind", "bluetooth"}
+
+
+def test_export_demo_lap_and_segment(tmp_path, capsys):
+    out = tmp_path / "lap5-right.csv"
+    assert main(["export", str(DEMO), "--lap", "5", "--segment", "right curve", "--out",
+                 str(out), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    rows = out.read_text().splitlines()
+    assert result["rows"] == len(rows) - 1 > 100
+    table = np.loadtxt(rows[1:], delimiter=",", usecols=range(9))
+    s = Session.open(DEMO)
+    (name, t0, t1), = [r for r in s.segment_ranges(5) if r[0] == "right curve"]
+    assert table[0, 1] >= t0 and table[-1, 1] < t1
+    assert rows[1].endswith(",5,right curve")
+    assert main(["export", str(DEMO), "--list"]) == 0
+    listing = capsys.readouterr().out
+    assert "lap 6: 40 km/h run 2" in listing and "uphill turn 3" in listing
+
+
+def test_export_errors_are_one_line(tmp_path, capsys):
+    _one_line_error(capsys, main(["export", str(tmp_path / "none")]))
+    _one_line_error(capsys, main(["export", str(DEMO), "--segment", "moon", "--out",
+                                  str(tmp_path / "x.csv")]))
+    _one_line_error(capsys, main(["export", str(DEMO), "--lap", "99", "--out",
+                                  str(tmp_path / "x.csv")]))
