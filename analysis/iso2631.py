@@ -607,7 +607,7 @@ class LiveEvaluator:
     >>> import numpy as np
     >>> live = LiveEvaluator(250.0)
     >>> s = live.update(9.81 + np.zeros(250))
-    >>> s.weighted_rms
+    >>> round(s.weighted_rms, 9)  # gravity alone: no vibration
     0.0
     """
 

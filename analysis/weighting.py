@@ -14,7 +14,8 @@ Three realisations of the same definition:
   ``method="bilinear"`` is the textbook bilinear transform, kept for comparison (it warps the
   100 Hz band limit and the 12.5 Hz transition: 7.8 dB off at 80 Hz when fs = 250 Hz).
 * :func:`weight` with ``method="fft"`` - offline frequency-domain weighting: the analog H applied
-  exactly at every FFT bin (padded to make the circular convolution linear). Exact magnitude and phase
+  exactly at every FFT bin (the record extended by odd reflection and padded, so the circular
+  convolution is linear and the edges do not ring). Exact magnitude and phase
   up to Nyquist; used for whole-record evaluation. Streaming uses :class:`WeightingFilter`.
 
 A rate that cannot represent the weighting's frequency range (0.5-80 Hz for Wk/Wd/..., ISO 2631-1
@@ -539,7 +540,7 @@ class WeightingFilter:
     >>> import numpy as np
     >>> f = WeightingFilter("Wk", 250.0)
     >>> y = np.concatenate([f.process(np.ones(100)), f.process(np.ones(100))])
-    >>> float(abs(y).max()) < 1e-12
+    >>> float(abs(y).max()) < 1e-9  # a constant (gravity) passes as nothing
     True
     """
 

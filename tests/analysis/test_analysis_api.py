@@ -32,3 +32,11 @@ def test_analysis_modules_stay_pure():
         for bad in ("import textual", "import serial", "tuktuk_tui", "matplotlib", "plotext",
                     "open("):
             assert bad not in src, (name, bad)
+
+
+@pytest.mark.parametrize("name", MODULES[:5])
+def test_docstring_examples_hold(name):
+    import doctest
+
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
