@@ -280,6 +280,9 @@ class FirmwareSim:
         self.pty_path: str | None = None
         self._feeder: threading.Thread | None = None
         self._stop = threading.Event()
+        #: The last 4 KB the harness wrote on stderr.
+        self.stderr_tail = ""
+        self._stderr_thread: threading.Thread | None = None
 
     def start(self) -> "FirmwareSim":
         """Start the harness and the feeder; return once the pty path is known."""
@@ -304,7 +307,16 @@ class FirmwareSim:
         else:
             err = self.process.stderr.read().decode(errors="replace") if self.process.stderr else ""
             raise InputError(f"firmware simulator did not start: {err.strip()[-200:]}")
+        # Keep draining stderr (rare warnings) so a long run can never block on a full pipe.
+        self._stderr_thread = threading.Thread(target=self._drain_stderr, name="firmware-stderr",
+                                               daemon=True)
+        self._stderr_thread.start()
         return self
+
+    def _drain_stderr(self) -> None:
+        assert self.process is not None and self.process.stderr is not None
+        for raw in self.process.stderr:
+            self.stderr_tail = (self.stderr_tail + raw.decode(errors="replace"))[-4096:]
 
     def _feed_loop(self) -> None:
         assert self.process is not None and self.process.stdin is not None
@@ -351,6 +363,8 @@ class FirmwareSim:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+        if self._stderr_thread is not None:
+            self._stderr_thread.join(5)  # the harness has exited: its stderr is at EOF
         for stream in (self.process.stdout, self.process.stderr) if self.process else ():
             if stream:
                 stream.close()
