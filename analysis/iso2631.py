@@ -253,10 +253,10 @@ def _evaluate_weighted(aw, a, fs, axis, w_name, filter_method, running_method, t
     lin = running_rms(aw, fs, tau_s=tau_s, method="linear")
     expo = running_rms(aw, fs, tau_s=tau_s, method="exponential")
     # MTVV: only running values with a full window count (the first tau_s integrates less).
-    first = min(n - 1, max(0, int(round(tau_s * fs)) - 1))
-    run = lin if running_method == "linear" else expo
     if running_method not in ("linear", "exponential"):
         raise AnalysisInputError(f"unknown running r.m.s. method {running_method!r}")
+    first = min(n - 1, max(0, int(round(tau_s * fs)) - 1))
+    run = lin if running_method == "linear" else expo
     i_max = first + int(np.argmax(run[first:]))
     mtvv = float(run[i_max])
     vdv = vibration_dose_value(aw, fs)
@@ -538,10 +538,16 @@ def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
     vdv_total = total_value([vdv[a_] for a_ in "xyz"], kc, purpose="comfort_seat_vdv")
     duration = axes[0].duration_s
     warnings = []
+    # One line for the same band warning of Wd and Wk (they share the 0.5-80 Hz band).
+    merged: dict[str, list[str]] = {}
     for e in axes:
         for w in e.warnings:
-            if w not in warnings:
-                warnings.append(w)
+            names = merged.setdefault(w.replace(f" {e.weighting} ", " {W} "), [])
+            if e.weighting not in names:
+                names.append(e.weighting)
+    for key, names in merged.items():
+        warnings.append(key.replace("{W}", "/".join(names)))
+    for e in axes:
         if e.additional_methods_needed:
             warnings.append(f"{e.axis}: additional methods needed: " + "; ".join(e.reasons))
     return TriaxialEvaluation(
@@ -617,7 +623,10 @@ class LiveEvaluator:
         self.weighting = weighting
         self.tau_s = tau_s
         self._filter = WeightingFilter(weighting, fs, method=method)
+        #: The digital weighting in use and its measured accuracy at this rate.
         self.design = self._filter.design
+        #: None, or the sentence to show when this rate cannot represent the weighting's band.
+        self.warning = self.design.warning
         self._n_win = max(1, int(round(tau_s * fs)))
         self.reset(keep_filter_state=False)
 

@@ -185,6 +185,7 @@ def test_live_evaluator_matches_offline_iir(chunk):
     assert_allclose(last.mtvv, run[249:].max(), rtol=1e-9)
     assert_allclose(last.peak, np.abs(aw).max(), rtol=1e-12)
     assert last.n_samples == 3000 and last.duration_s == pytest.approx(12.0)
+    assert live.warning is None and LiveEvaluator(100.0).warning is not None
     # A lap start: statistics restart, the filter state carries on.
     live.reset()
     s = live.update(x[:500])
