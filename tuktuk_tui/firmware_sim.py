@@ -241,6 +241,12 @@ class FirmwareSim:
         preset: str = "field-soft",
         extra_args: Sequence[str] = (),
     ) -> None:
+        for spec in faults:  # bad input first, before any build
+            if not _FAULT_RE.fullmatch(spec):
+                raise InputError(
+                    f"bad firmware fault {spec!r}: use nack:0x69:1.0:2.0, stuck:2.5:3.0 or "
+                    "oflow:0x68:0:1 (address, start and end in simulated seconds, end may be inf)"
+                )
         build = ensure_built()
         self.elf = Path(elf) if elf is not None else build / "tuktuk.elf"
         if not self.elf.is_file():
@@ -265,11 +271,6 @@ class FirmwareSim:
             if value is not None:
                 args += [name, str(value)]
         for spec in faults:
-            if not _FAULT_RE.fullmatch(spec):
-                raise InputError(
-                    f"bad firmware fault {spec!r}: use nack:0x69:1.0:2.0, stuck:2.5:3.0 or "
-                    "oflow:0x68:0:1 (address, start and end in simulated seconds, end may be inf)"
-                )
             args += ["--fault", spec]
         for addr, value in (whoami or {}).items():
             args += ["--whoami", f"0x{addr:02x}:0x{value:02x}"]

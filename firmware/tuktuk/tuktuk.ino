@@ -427,6 +427,8 @@ static void take_sample(void)
     int16_t *xyz[2] = {seat, diff};
     uint8_t flags = 0;
     TT_MARK(1);
+    /* The frame's time: micros() just before the seat burst; the seat's registers are latched
+     * ~0.06 ms later and the differential's ~0.28 ms later (simavr profile, 400 kHz). */
     uint32_t t_us = micros();
     for (uint8_t i = 0; i < 2; i++) {
         Sensor &s = sensors[i];
