@@ -286,7 +286,12 @@ class FirmwareSim:
         self._stderr_thread: threading.Thread | None = None
 
     def start(self) -> "FirmwareSim":
-        """Start the harness and the feeder; return once the pty path is known."""
+        """Start the harness and the feeder; return once the pty path is known.
+
+        Call it from a thread that lives as long as the run (the main thread, typically):
+        the harness exits when the thread that started it ends (Linux PR_SET_PDEATHSIG), so
+        it can never outlive its launcher.
+        """
         if self._feed is None:
             # Build the model and its first second before the harness runs, so the firmware
             # never waits for the feed at boot (importing the models takes a moment).
