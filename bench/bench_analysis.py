@@ -35,8 +35,9 @@ def _record():
     rng = np.random.default_rng(0)
     road = rng.normal(size=n)
     diff_z = signal.lfilter(*signal.iirpeak(10.0, 4, fs=FS), road) * 2.0
-    seat_z = signal.lfilter(*signal.iirpeak(1.1, 2, fs=FS), diff_z) + 0.3 * signal.lfilter(
-        *signal.butter(2, 8.0, fs=FS), diff_z)
+    # Body bounce near 1.1 Hz plus some of the wheel motion below 8 Hz: a_w z ≈ 0.6 m/s².
+    seat_z = 8.0 * (signal.lfilter(*signal.iirpeak(1.1, 2, fs=FS), diff_z) + 0.3 * signal.lfilter(
+        *signal.butter(2, 8.0, fs=FS), diff_z))
     seat = np.column_stack([0.2 * rng.normal(size=n), 0.15 * rng.normal(size=n), seat_z + G0])
     diff = np.column_stack([0.4 * rng.normal(size=n), 0.3 * rng.normal(size=n), diff_z + G0])
     t = np.arange(n) / FS
