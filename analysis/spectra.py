@@ -138,7 +138,8 @@ def amplitude_spectrum(x, fs: float, *, window: str = "hann") -> AmplitudeSpectr
 class SpectralPeak:
     """The largest spectral peak in a band.
 
-    frequency_hz : refined by parabolic interpolation of the log spectrum over 3 bins.
+    frequency_hz : refined by parabolic interpolation of the log spectrum over 3 bins (not at a
+        band edge, where it is the edge bin's frequency).
     bin_frequency_hz : the frequency of the highest bin itself.
     resolution_hz : bin spacing; the peak is known to about ± resolution/2 at best.
     value : PSD (or amplitude) at the highest bin. prominence : value / median of the band.
@@ -166,11 +167,13 @@ def find_peak(frequency_hz, values, band_hz: tuple[float, float], *, resolution_
     i = sel[int(np.argmax(v[sel]))]
     edge = i in (sel[0], sel[-1])
     fi = float(f[i])
-    if 0 < i < len(v) - 1 and np.all(v[i - 1:i + 2] > 0):
+    if not edge and 0 < i < len(v) - 1 and np.all(v[i - 1:i + 2] > 0):
+        # Parabola through the log of the top three bins; the vertex lies within ± half a bin.
         ya, yb, yc = np.log(v[i - 1:i + 2])
         den = ya - 2 * yb + yc
         if den < 0:
-            fi = float(f[i] + 0.5 * (ya - yc) / den * (f[1] - f[0]))
+            shift = float(np.clip(0.5 * (ya - yc) / den, -0.5, 0.5))
+            fi = float(f[i] + shift * (f[1] - f[0]))
     med = float(np.median(v[sel]))
     return SpectralPeak((float(band_hz[0]), float(band_hz[1])), fi, float(f[i]),
                         float(resolution_hz), float(v[i]),

@@ -63,7 +63,8 @@ def test_peak_warnings_low_rate_and_slope():
     x = signal.lfilter(*signal.butter(4, 0.3, fs=30.0), rng.normal(size=int(120 * 30.0)))
     p = natural_frequency_peaks(x, 30.0)
     assert any("Nyquist" in w for w in p.warnings)
-    assert any("band edge" in w for w in p.warnings)  # 0.3 Hz sine: only a slope in 0.5-3 Hz
+    assert any("band edge" in w for w in p.warnings)  # only a slope in 0.5-3 Hz
+    assert p.sprung.at_band_edge and 0.5 <= p.sprung.frequency_hz <= 3.0
 
 
 def test_band_rms_parseval():
