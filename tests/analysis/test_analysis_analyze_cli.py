@@ -307,3 +307,21 @@ def test_demo_recording_end_to_end(repo_dir, capsys):
     by_speed = {v: [lap["a_w_z"] for lap in doc["laps"] if lap["speed_kmh"] == v] for v in speeds}
     means = [sum(v) / len(v) for _, v in sorted(by_speed.items())]
     assert means == sorted(means)  # rougher ride at higher speed on the same road
+
+
+def test_held_rows_and_keep_held(tmp_path, capsys):
+    # A phone logging at 200 Hz whose sensor updates every 4th row (the bus-phone situation).
+    t, acc = _signal(n=int(40 * 200), fs=200.0)
+    held = acc[(np.arange(t.size) // 4) * 4]
+    path = _write(tmp_path / "held.txt", [f"{a:.4f} {b:.4f} {c:.4f} {0 if i == 0 else 5}"
+                                          for i, (a, b, c) in enumerate(held)])
+    code, out, err = _run([str(path), "--json"], capsys)
+    doc = json.loads(out)
+    assert doc["preprocessing"]["held"]["fraction"] == pytest.approx(0.75, abs=0.001)
+    assert doc["preprocessing"]["fs_hz"] == pytest.approx(50.0)
+    assert any("sample and hold" in w for w in doc["warnings"])
+    code, out, err = _run([str(path), "--json", "--keep-held"], capsys)
+    doc = json.loads(out)
+    assert doc["preprocessing"]["fs_hz"] == pytest.approx(200.0)
+    assert doc["settings"]["keep_held"] is True
+    assert not any("sample and hold" in w for w in doc["warnings"])
