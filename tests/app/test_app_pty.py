@@ -68,8 +68,14 @@ async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait)
         await wait(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 15,
                    "a second of the virtual tuk-tuk's samples")
         assert live.feed.view().link.crc_errors == 0
-        # the firmware's config frame says 250 Hz at ±4 g: seat z reads about +1 g
-        z = live.feed.ring.snapshot().seat[:, 2]
+        # once the firmware's config frame (every 2 s) said ±4 g, seat z reads about +1 g.
+        # (Samples decoded before the first config frame are scaled at the decoder's default
+        # ±2 g and read half: reported to the acquisition owner.)
+        await wait(pilot, lambda: (live.feed._stats().get("device") or {}).get("range_g") == 4,
+                   10, "the config frame")
+        total = live.feed.ring.total
+        await wait(pilot, lambda: live.feed.ring.total > total + 250, 10, "a second more")
+        z = live.feed.ring.snapshot().seat[-125:, 2]
         assert 8.8 < float(z.mean()) < 10.8
     assert not simulator.running  # stopped with the app
 

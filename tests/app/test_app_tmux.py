@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -25,14 +26,15 @@ def _require_tmux() -> None:
         pytest.skip("missing tool: tmux")
 
 
-def _poll(condition, timeout: float, what: str):
+def _poll(condition, timeout: float, what: str, screen=None):
     deadline = time.monotonic() + timeout
     while True:
         value = condition()
         if value:
             return value
         if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
+            shown = f"; the terminal shows:\n{screen()}" if screen else ""
+            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}{shown}")
         time.sleep(0.1)
 
 
@@ -59,26 +61,30 @@ def test_tmux_records_a_lap_with_segments(tmp_path):
         def keys(*k: str) -> None:
             subprocess.run(tmux + ["send-keys", "-t", session, *k], check=True)
 
-        _poll(lambda: "Detected ports" in screen(), 20, "the connect screen")
+        _poll(lambda: "Detected ports" in screen(), 20, "the connect screen", screen)
         keys("/")
+        # the path field has focus when the footer no longer offers the screen's letter keys
+        _poll(lambda: "v Virtual" not in screen(), 10, "the path field to take focus", screen)
         keys("-l", port)
+        _poll(lambda: port in screen(), 10, "the typed port", screen)
         keys("Enter")
-        _poll(lambda: "link streaming" in screen(), 20, "the live screen streaming")
+        _poll(lambda: "link streaming" in screen() and re.search(r"\b2\d\d fr/s", screen()), 20,
+              "the live screen streaming at about 250 frames/s", screen)
         keys("l")
-        _poll(lambda: "LAP 20 km/h run 1" in screen(), 10, "the lap to start")
+        _poll(lambda: "LAP 20 km/h run 1" in screen(), 10, "the lap to start", screen)
         for expected in ("1. straight 1", "2. left curve 1", "3. straight 2"):
             keys("Space")
-            _poll(lambda: expected in screen(), 10, f"segment {expected}")
+            _poll(lambda: expected in screen(), 10, f"segment {expected}", screen)
         keys("u")
-        _poll(lambda: "mark straight 2 removed" in screen(), 10, "undo")
+        _poll(lambda: "mark straight 2 removed" in screen(), 10, "undo", screen)
         keys("4")
-        _poll(lambda: "4. uphill turn 1" in screen(), 10, "digit jump")
+        _poll(lambda: "4. uphill turn 1" in screen(), 10, "digit jump", screen)
         keys("e")
-        _poll(lambda: "ended after" in screen(), 10, "the lap to end")
+        _poll(lambda: "ended after" in screen(), 10, "the lap to end", screen)
         text = screen()
         assert all(len(line) <= 80 for line in text.splitlines())
         keys("d")
-        _poll(lambda: "Detected ports" in screen(), 10, "back on the connect screen")
+        _poll(lambda: "Detected ports" in screen(), 10, "back on the connect screen", screen)
         keys("C-q")
         _poll(lambda: subprocess.run(tmux + ["has-session", "-t", session],
                                      capture_output=True).returncode != 0, 10, "tuktuk to quit")

@@ -154,11 +154,15 @@ class ConnectScreen(WorkerScreen):
     # -- actions -------------------------------------------------------------------------------
     def action_focus_ports(self) -> None:
         """Back to the ports list from the path field."""
-        self.query_one("#ports", DataTable).focus()
+        self.set_focus(self.query_one("#ports", DataTable))
 
     def action_edit_path(self) -> None:
-        """Type a path or URL."""
-        self.query_one("#path", Input).focus()
+        """Type a path or URL.
+
+        Focus is set at once (``Widget.focus`` defers it), so keys typed right after ``/``
+        (a pasted path, tmux send-keys) land in the field, not on the screen's bindings.
+        """
+        self.set_focus(self.query_one("#path", Input))
 
     def action_cycle_baud(self) -> None:
         """Next baud rate."""
