@@ -214,3 +214,20 @@ def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path):
     gap = r.gaps[0]
     assert gap["lost_frames"] == 200 and gap["reason"].startswith("link lost")
     assert gap["t_start"] == pytest.approx(199 * 0.004) and gap["t_end"] == pytest.approx(400 * 0.004)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.one_of(
+    st.binary(max_size=80),
+    st.sampled_from([b"a/g:\t1\t2\t3\t4\t5\t6\n", b"AcX = 1 | AcY = 2 | AcZ = 3\n", b"104 : 1,2,3\n",
+                     b"105 : 4,5,6\n", b"1,2,3\n", b"1.5,2,3,4\n", b"seq,t_s\n", b"\r\n", b"nan,1,2\n"]),
+), max_size=30))
+def test_text_and_auto_decoders_never_raise(pieces):
+    text, auto = TextLineDecoder(), AutoDecoder(max_probe=200)
+    for piece in pieces:
+        for dec in (text, auto):
+            block = dec.feed(piece)
+            assert block.seat.shape == (len(block), 3) and block.diff.shape == (len(block), 3)

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import errno
-import json
-import os
 import subprocess
+import time
 import uuid
 import warnings
 
@@ -215,5 +213,45 @@ def test_disk_full_is_clear_and_keeps_earlier_data(tmp_path):
             big = "x" * 300_000
             r.update(notes=big)
         assert Session.open(s.path).laps[0]["id"] == lap
+    finally:
+        subprocess.run(["umount", str(mnt)], check=False)
+
+
+def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
+    from tuktuk_tui.acquisition import Acquisition
+    from tuktuk_tui.link import SerialLink
+
+    mnt = _tmpfs(tmp_path / f"small-{uuid.uuid4().hex[:6]}", size="120k")
+    try:
+        link = SerialLink("loop://", silence_s=30)
+        events = []
+        acq = Acquisition("loop://", link=link, on_event=events.append)
+        session = Session.create(mnt, "full")
+        acq.start_recording(session)
+        acq.start()
+        t0 = time.monotonic()
+        while not link.is_open and time.monotonic() - t0 < 5:
+            time.sleep(0.01)
+        link.write(P.encode_config_frame(0, 0))
+        k = 0
+        while not any(e.kind == "disk_full" for e in events) and k < 200:
+            data, _ = _bytes(80, start=k * 80, seed=k)
+            link.write(data)
+            k += 1
+            time.sleep(0.005)
+        assert any(e.kind == "disk_full" for e in events), [e.kind for e in events]
+        assert acq.session is None  # recording stopped by itself
+        before = acq.ring.total
+        data, _ = _bytes(80, start=k * 80, seed=k)
+        link.write(data)
+        t0 = time.monotonic()
+        while acq.ring.total < before + 80 and time.monotonic() - t0 < 5:
+            time.sleep(0.01)
+        assert acq.ring.total >= before + 80  # the live view goes on
+        acq.stop()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SessionWarning)
+            block = Session.open(session.path).samples()
+        assert len(block) > 500 and np.all(np.diff(block.seq) == 1)
     finally:
         subprocess.run(["umount", str(mnt)], check=False)
