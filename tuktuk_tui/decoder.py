@@ -488,7 +488,6 @@ def _cobs_decode_fixed(mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     in the longest row (at most 22 times). A row is valid when its chain lands exactly on
     the end. Codes are never 0xFF here: a 22-byte frame has no 254-byte run.
     """
-    n = mat.shape[0]
     out = mat[:, 1:].copy()
     pos = mat[:, 0].astype(np.int64)
     rows = np.flatnonzero(pos < ENCODED_LEN)
@@ -499,7 +498,6 @@ def _cobs_decode_fixed(mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         pos[rows] = p
         rows = rows[p < ENCODED_LEN]
     ok = pos == ENCODED_LEN
-    del n
     return out, ok
 
 

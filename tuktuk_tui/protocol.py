@@ -62,6 +62,7 @@ __all__ = [
     "BAUD_RATE",
     "LINE_RATE_BPS",
     "CRC_TABLE",
+    "SAMPLE_DTYPE",
     "DeviceConfig",
     "crc16_mcrf4xx",
     "crc16_rows",

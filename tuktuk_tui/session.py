@@ -210,7 +210,7 @@ def _parse_rows(lines: list[str], source: str, problems: list[str]) -> np.ndarra
 
 
 def read_samples_csv(path: Path, problems: list[str] | None = None) -> SampleBlock:
-    """Read a samples.csv(.gz) into a :class:`SampleBlock`, tolerating a truncated last line.
+    """Read a samples.csv(.xz/.gz) into a :class:`SampleBlock`, tolerating a truncated last line.
 
     Problems found (a truncated last line, malformed rows) are appended to ``problems``.
     """
@@ -220,8 +220,8 @@ def read_samples_csv(path: Path, problems: list[str] | None = None) -> SampleBlo
         with _open_read(path) as fh:
             raw = fh.read()
     except (EOFError, lzma.LZMAError):
-        # A gzip file cut short: read what decompresses.
-        raw = _read_truncated_gzip(path)
+        # A compressed file cut short: read what decompresses.
+        raw = _read_partial(path)
         problems.append(f"{path.name}: compressed file is truncated; read up to the damage")
     text = raw.decode("utf-8", "replace")
     if text and not text.endswith("\n"):
@@ -258,15 +258,24 @@ def _data_files(base: str) -> tuple[str, ...]:
     return (base,) + tuple(base + ext for ext in _COMPRESSED)
 
 
-def _read_truncated_gzip(path: Path) -> bytes:
+def _read_partial(path: Path) -> bytes:
+    """What decompresses of a ``.gz``/``.xz`` file cut short (a copy that was interrupted)."""
     import zlib
 
-    data = Path(path).read_bytes()
-    d = zlib.decompressobj(16 + zlib.MAX_WBITS)
-    try:
-        return d.decompress(data)
-    except zlib.error:
-        return b""
+    if path.suffix == ".xz":
+        dec = lzma.LZMADecompressor()
+        error: type[Exception] = lzma.LZMAError
+    else:
+        dec = zlib.decompressobj(16 + zlib.MAX_WBITS)
+        error = zlib.error
+    out = bytearray()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 16), b""):
+            try:
+                out += dec.decompress(chunk)
+            except error:
+                break
+    return bytes(out)
 
 
 class Session:
@@ -709,7 +718,7 @@ class Session:
     def samples(self, lap: int | None = None, segment: str | None = None) -> SampleBlock:
         """The decoded samples (all, one lap, or one segment's occurrences).
 
-        Reads samples.csv (or .gz); when it is absent, decodes raw.bin. Problems are added
+        Reads samples.csv (or .xz/.gz); when it is absent, decodes raw.bin. Problems are added
         to :attr:`problems` and warned once.
         """
         csv_path = self._file(SAMPLES)
@@ -760,7 +769,7 @@ class Session:
         return out
 
     def redecode(self) -> SampleBlock:
-        """Decode raw.bin (or raw.bin.gz) again from the first byte."""
+        """Decode raw.bin (or raw.bin.xz/.gz) again from the first byte."""
         raw_path = self._file(RAW)
         if raw_path is None:
             raise InputError(f"{self.path} has no {RAW} to decode")
@@ -772,7 +781,13 @@ class Session:
                 for chunk in iter(lambda: fh.read(1 << 20), b""):
                     blocks.append(decoder.feed(chunk))
         except (EOFError, lzma.LZMAError):
-            self.problems.append(f"{raw_path.name} is truncated; decoded up to the damage")
+            # Start again on what decompresses (the stream decoder kept no partial state).
+            decoder = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9)
+            blocks = [decoder.feed(_read_partial(raw_path))]
+            problem = f"{raw_path.name} is truncated; decoded up to the damage"
+            if problem not in self.problems:
+                self.problems.append(problem)
+                warnings.warn(f"{self.path.name}: {problem}", SessionWarning, stacklevel=2)
         blocks.append(decoder.flush())
         self.last_decoder_stats = decoder.stats.as_dict()
         return SampleBlock.concat(blocks)

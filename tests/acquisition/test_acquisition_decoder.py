@@ -228,3 +228,14 @@ def test_duplicates_and_restart():
     block, dec = decode_bytes(data + data[-24:] + restart)
     assert dec.stats.duplicates == 1 and dec.stats.restarts == 1
     assert np.all(np.diff(block.t) > 0) and np.all(np.diff(block.seq) == 1)
+
+
+@pytest.mark.parametrize("module", ["protocol", "decoder", "textdecoder", "ringbuffer", "session",
+                                    "link", "acquisition", "virtual"])
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    mod = importlib.import_module(f"tuktuk_tui.{module}")
+    result = doctest.testmod(mod)
+    assert result.attempted > 0 and result.failed == 0

@@ -255,3 +255,22 @@ def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
         assert len(block) > 500 and np.all(np.diff(block.seq) == 1)
     finally:
         subprocess.run(["umount", str(mnt)], check=False)
+
+
+def test_truncated_compressed_files_open_with_warning(tmp_path):
+    import lzma
+
+    s, data, counts = _recorded(tmp_path, n=3000)
+    s.close()
+    for name in ("samples.csv", "raw.bin"):
+        packed = lzma.compress((s.path / name).read_bytes())
+        (s.path / (name + ".xz")).write_bytes(packed[: len(packed) * 2 // 3])
+        (s.path / name).unlink()
+    with pytest.warns(SessionWarning, match="truncated"):
+        r = Session.open(s.path)
+        block = r.samples()
+    assert 0 < len(block) < 3000 and np.all(np.diff(block.seq) == 1)
+    (s.path / "samples.csv.xz").unlink()
+    with pytest.warns(SessionWarning, match="raw.bin.xz is truncated"):
+        raw = Session.open(s.path).samples()
+    assert 0 < len(raw) < 3000 and np.array_equal(raw.counts, counts[: len(raw)])
