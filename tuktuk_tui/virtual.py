@@ -620,6 +620,7 @@ def run_pty(stream: FirmwareStream, duration_s: float | None = None, *, link: st
     pending = b""
     start = time.monotonic()
     generated = 0
+    stopped = False
     try:
         while True:
             now = time.monotonic() - start
@@ -649,16 +650,17 @@ def run_pty(stream: FirmwareStream, duration_s: float | None = None, *, link: st
             if duration_s is not None and generated >= int(round(duration_s * rate)):
                 break
             if stop_check is not None and stop_check():
+                stopped = True
                 break
             time.sleep(tick_s)
-        # Let the last bytes drain to a reader (bounded).
-        deadline = time.monotonic() + 1.0
+        # Let the last bytes drain to a reader (bounded; not when asked to stop).
+        deadline = time.monotonic() + (0.0 if stopped else 1.0)
         while pty is not None and pending and time.monotonic() < deadline:
             pending = pending[pty.write(pending):]
             time.sleep(0.01)
         # Wait (bounded) until the reader has taken what is in the kernel's buffer. Bytes pass
         # through the tty flip buffer asynchronously, so "empty" must hold for a while.
-        drain_deadline = time.monotonic() + 1.5
+        drain_deadline = time.monotonic() + (0.0 if stopped else 1.5)
         empty_since = None
         while pty is not None and time.monotonic() < drain_deadline:
             if pty.queued():

@@ -104,9 +104,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary), file=sys.stderr)
     else:
-        dropped = summary["dropped_dropout"] + summary["dropped_link"] + summary["dropped_tx"]
+        causes = ("dropout", "link", "tx", "unread")
+        dropped = sum(summary[f"dropped_{c}"] for c in causes)
+        detail = ", ".join(f"{c} {summary[f'dropped_{c}']}" for c in causes)
         print(f"simulate: {summary['generated']} samples generated, {summary['sent']} sent, "
-              f"{dropped} dropped (dropout {summary['dropped_dropout']}, link "
-              f"{summary['dropped_link']}, tx {summary['dropped_tx']}), "
+              f"{dropped} dropped ({detail}; unread = nobody was reading the port), "
               f"{summary['corrupted_bytes']} bytes corrupted", file=sys.stderr)
     return 0
