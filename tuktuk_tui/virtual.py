@@ -573,6 +573,7 @@ class _Pty:
 
     @property
     def name(self) -> str:
+        """The path a reader opens: the symlink if there is one, else the slave."""
         return self.link or self.path
 
     def queued(self) -> int:
@@ -587,6 +588,7 @@ class _Pty:
             return 0
 
     def write(self, data: bytes) -> int:
+        """Write what fits now; return the bytes written (0 when the buffer is full)."""
         try:
             return os.write(self.master, data)
         except BlockingIOError:
@@ -595,6 +597,7 @@ class _Pty:
             return 0
 
     def close(self) -> None:
+        """Remove the link and close both ends (the reader sees the port vanish)."""
         if self.link and os.path.lexists(self.link):
             os.unlink(self.link)
         for fd in (self.master, self.slave):

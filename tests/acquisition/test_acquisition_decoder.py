@@ -239,3 +239,34 @@ def test_docstring_examples_run(module):
     mod = importlib.import_module(f"tuktuk_tui.{module}")
     result = doctest.testmod(mod)
     assert result.attempted > 0 and result.failed == 0
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 50 * 24 - 1), st.integers(0, 2), st.integers(0, 255)),
+                max_size=8, unique_by=lambda op: op[0]),
+       st.integers(1, 97))
+def test_every_untouched_frame_survives_any_damage(ops, chunk):
+    n = 50
+    seq, t_us, counts, _, data = _stream(n, seed=len(ops))
+    out, prev, affected = bytearray(), 0, set()
+    for pos, op, value in sorted(ops):
+        out += data[prev:pos]
+        k, off = divmod(pos, 24)
+        if op == 0:  # bit flip
+            out.append(data[pos] ^ (1 << (value % 8)))
+        elif op == 2:  # insertion after pos
+            out += bytes([data[pos], value])
+        prev = pos + 1
+        if off < 23 or op != 2:
+            affected.add(k)  # its content or its own delimiter
+        if off == 23:
+            affected.add(k + 1)  # the next frame starts right after this delimiter
+    out += data[prev:]
+    dec = FrameDecoder()
+    block = SampleBlock.concat(dec.feed(bytes(out[i : i + chunk])) for i in range(0, len(out), chunk))
+    got = block.seq.tolist()
+    # Accepted frames are exactly frames that were sent ...
+    assert np.array_equal(block.counts, counts[block.seq])
+    assert got == sorted(set(got))
+    # ... and every frame the damage did not touch is among them.
+    assert set(range(n)) - affected <= set(got)
