@@ -5,7 +5,8 @@ is noticed within ≈0.1 s), decodes, appends raw bytes and samples to the sessi
 recorded, and fills the :class:`~tuktuk_tui.ringbuffer.RingBuffer` the screen reads on its
 own timer. It reports only *rare* events through a callback — ``opened``, ``lost``,
 ``reconnected``, ``gap``, ``stats`` (about once per second), ``format``, ``text``,
-``config``, ``disk_full``, ``record_error``, ``stopped`` — never one per sample (STYLE.md). The
+``config``, ``sensor_warning``, ``disk_full``, ``record_error``, ``stopped`` — never one per
+sample (STYLE.md). The
 callback runs on the producer thread: keep it short (Textual: ``post_message``, never
 ``call_from_thread``).
 
@@ -34,7 +35,7 @@ from typing import Callable
 from tuktuk_tui.decoder import SampleBlock
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.link import Backoff, LinkError, LinkLost, SerialLink
-from tuktuk_tui.protocol import BAUD_RATE
+from tuktuk_tui.protocol import BAUD_RATE, WHOAMI_MPU6050
 from tuktuk_tui.ringbuffer import RingBuffer
 from tuktuk_tui.session import DiskFullError, Session
 from tuktuk_tui.textdecoder import AutoDecoder
@@ -47,7 +48,8 @@ class AcquisitionEvent:
     """A rare state change of the acquisition.
 
     ``kind`` is one of ``opened``, ``lost``, ``reconnected``, ``open_failed``, ``gap``,
-    ``stats``, ``format``, ``config``, ``text``, ``disk_full``, ``record_error``, ``stopped``.
+    ``stats``, ``format``, ``config``, ``sensor_warning``, ``text``, ``disk_full``,
+    ``record_error``, ``stopped``.
     ``data`` carries the figures (a stats snapshot, a gap's bounds, ...).
     """
 
@@ -284,6 +286,11 @@ class Acquisition:
             if changed:
                 self._emit("config", f"{cfg.rate_hz} Hz ±{cfg.range_g} g fw {cfg.firmware}",
                            **cfg.as_dict())
+                # acquisition.md: clones may answer WHO_AM_I with 0x98 etc.: warn, don't refuse.
+                for where, who in (("seat", cfg.whoami_seat), ("differential", cfg.whoami_diff)):
+                    if who != WHOAMI_MPU6050:
+                        self._emit("sensor_warning", f"{where} sensor WHO_AM_I 0x{who:02X} "
+                                   "(not 0x68: a clone or no sensor); data kept")
                 if session is not None:
                     try:
                         session.update(device=cfg.as_dict())

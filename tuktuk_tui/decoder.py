@@ -34,6 +34,11 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from tuktuk_tui.protocol import (
     ENCODED_LEN,
+    FLAG_DIFF_FIFO_OVERFLOW,
+    FLAG_DIFF_OK,
+    FLAG_I2C_TIMEOUT,
+    FLAG_SEAT_FIFO_OVERFLOW,
+    FLAG_SEAT_OK,
     FRAME_CONFIG,
     FRAME_LEN,
     FRAME_SAMPLE,
@@ -164,6 +169,12 @@ class DecoderStats:
     restarts: int = 0
     tx_dropped_total: int = 0
     assumed_range_frames: int = 0
+    #: Frames whose flags say a sensor did not answer (bit0/bit1 clear).
+    seat_missing: int = 0
+    diff_missing: int = 0
+    #: Frames flagged with a FIFO overflow (either sensor) or an I2C timeout.
+    fifo_overflows: int = 0
+    i2c_timeouts: int = 0
 
     def as_dict(self) -> dict[str, int]:
         """Plain-dict copy (a snapshot, safe to hand to another thread)."""
@@ -468,6 +479,13 @@ class FrameDecoder:
         self._last_t32 = int(t32[-1])
         self._last_seq = int(seq[-1])
         self._last_t_us = int(t_us[-1])
+        flags = rec["flags"]
+        if not np.all(flags == (FLAG_SEAT_OK | FLAG_DIFF_OK)):
+            stats.seat_missing += int(np.count_nonzero((flags & FLAG_SEAT_OK) == 0))
+            stats.diff_missing += int(np.count_nonzero((flags & FLAG_DIFF_OK) == 0))
+            stats.fifo_overflows += int(np.count_nonzero(
+                flags & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW)))
+            stats.i2c_timeouts += int(np.count_nonzero(flags & FLAG_I2C_TIMEOUT))
         counts = rec["counts"]
         scale = (G0 * ranges / 32768.0)[:, None]
         return SampleBlock(

@@ -270,3 +270,12 @@ def test_every_untouched_frame_survives_any_damage(ops, chunk):
     assert got == sorted(set(got))
     # ... and every frame the damage did not touch is among them.
     assert set(range(n)) - affected <= set(got)
+
+
+def test_flag_statistics():
+    flags = np.array([3, 1, 2, 3 | P.FLAG_SEAT_FIFO_OVERFLOW, 3 | P.FLAG_I2C_TIMEOUT, 0], np.uint8)
+    data = P.encode_sample_frames(np.arange(6), np.arange(6) * 4000, np.zeros((6, 6)), flags)
+    block, dec = decode_bytes(data)
+    assert block.flags.tolist() == flags.tolist()
+    st_ = dec.stats
+    assert (st_.seat_missing, st_.diff_missing, st_.fifo_overflows, st_.i2c_timeouts) == (2, 2, 1, 1)

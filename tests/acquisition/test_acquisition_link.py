@@ -231,3 +231,18 @@ def test_text_and_auto_decoders_never_raise(pieces):
         for dec in (text, auto):
             block = dec.feed(piece)
             assert block.seat.shape == (len(block), 3) and block.diff.shape == (len(block), 3)
+
+
+def test_clone_whoami_is_a_warning_not_a_refusal():
+    link = SerialLink("loop://", silence_s=5)
+    events = []
+    acq = Acquisition("loop://", link=link, on_event=events.append)
+    acq.start()
+    assert _wait(lambda: link.is_open)
+    link.write(P.encode_config_frame(0, 0, whoami_diff=0x98)
+               + P.encode_sample_frames([0, 1], [0, 4000], np.zeros((2, 6)), 3))
+    assert _wait(lambda: acq.ring.total == 2)
+    acq.stop()
+    warnings_ = [e.detail for e in events if e.kind == "sensor_warning"]
+    assert warnings_ == ["differential sensor WHO_AM_I 0x98 (not 0x68: a clone or no sensor); "
+                         "data kept"]

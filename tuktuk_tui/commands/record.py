@@ -99,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
         except queue.Empty:
             ev = None
         if ev is not None and ev.kind in ("lost", "reconnected", "gap", "disk_full",
-                                          "record_error", "format", "config", "text"):
+                                          "record_error", "format", "config", "text",
+                                          "sensor_warning"):
             line = f"{ev.kind}: {ev.detail}"
             messages.append(line)
             print(("\r\x1b[K" if tty else "") + line, file=sys.stderr, flush=True)
