@@ -211,6 +211,13 @@ class VirtualTukTuk:
         self._late_s = np.zeros(7)
         self._late_u = np.zeros(3)
 
+    #: Speeds (km/h) per lap of the loop, repeated; ``None`` keeps ``speed_kmh``.
+    speed_plan: tuple[float, ...] | None = None
+
+    def lap_index(self) -> int:
+        """Laps of the loop completed so far."""
+        return int(self.position_m // self.route_length_m)
+
     def feature_at(self, position_m: float) -> RouteFeature:
         """The route stretch at a distance travelled (wrapping each loop)."""
         x = position_m % self.route_length_m
@@ -225,6 +232,9 @@ class VirtualTukTuk:
         Returns ``seat`` and ``diff`` (n, 3) in m/s², z up (+1 g at rest), x forward, y left.
         """
         simulate = self._simulate
+        if self.speed_plan:
+            # The paper's test plan on the loop: each lap at its speed (changes between chunks).
+            self.speed_kmh = float(self.speed_plan[self.lap_index() % len(self.speed_plan)])
         dt = 1.0 / self.rate_hz
         v = self.speed_kmh / 3.6
         x = self.position_m + v * dt * np.arange(1, n + 1)

@@ -145,3 +145,15 @@ def test_demo_regenerates_byte_for_byte(tmp_path):
     path = make_demo(tmp_path / "demo", seed=seed, compress=False)
     with lzma.open(DEMO / "raw.bin.xz") as fh:
         assert (path / "raw.bin").read_bytes() == fh.read()
+
+
+def test_speed_plan_changes_speed_each_lap():
+    tuk = VirtualTukTuk(5, seed=1)
+    tuk.speed_plan = (20.0, 40.0)
+    speeds = []
+    for _ in range(200 * 10):  # 200 s in 0.1 s chunks
+        tuk.counts(25)
+        speeds.append(tuk.speed_kmh)
+    changes = np.flatnonzero(np.diff(speeds)) + 1
+    # 700 m at 20 km/h = 126 s, then 700 m at 40 km/h = 63 s (paper section III.C).
+    np.testing.assert_allclose(np.array(changes) * 0.1, [126.1, 189.1], atol=0.11)

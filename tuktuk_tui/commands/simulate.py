@@ -20,6 +20,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``tuktuk simulate``."""
     parser.add_argument("--speed", type=float, default=30.0, metavar="KMH",
                         help="driving speed in km/h (default 30)")
+    parser.add_argument("--plan", action="store_true",
+                        help="drive the paper's test plan on the 700 m loop: laps at 20, 20, "
+                             "30, 30, 40, 40 km/h (126/84/63 s), repeated; overrides --speed")
     parser.add_argument("--road", default="C", metavar="CLASS",
                         help="ISO 8608 road class A..H (default C)")
     parser.add_argument("--seed", type=int, default=0, help="seed of road, sensors, noise")
@@ -78,6 +81,10 @@ def run(args: argparse.Namespace) -> int:
     if args.duration is not None and args.duration <= 0:
         raise InputError("--duration must be positive (seconds)")
     model = VirtualTukTuk(args.speed, args.road, args.seed, args.rate, args.range_g, args.preset)
+    if args.plan:
+        from tuktuk_tui.virtual import DEMO_PLAN
+
+        model.speed_plan = tuple(speed for speed, _ in DEMO_PLAN)
     kwargs = {}
     if args.start_micros is not None:
         kwargs["start_us"] = args.start_micros
