@@ -306,16 +306,13 @@ class FrameDecoder:
                 stats.text_frames += 1
                 continue
             segment = buf[start : start + length]
-            cause = self._classify_reject(segment, length, fixed_row)
+            cause, frame = self._classify_reject(segment, length, fixed_row)
             if first_unsynced and s == 0 and cause != "text":
                 # Bytes before the first delimiter seen: we joined mid-frame. Not an error.
                 stats.bytes_discarded += length
                 continue
             if cause == "text":
-                try:
-                    texts.append((s, cobs_decode(segment)[1:-2].decode("ascii", "replace")))
-                except ValueError:  # pragma: no cover - _classify_reject decoded it already
-                    pass
+                texts.append((s, frame[1:-2].decode("ascii", "replace")))
                 stats.text_frames += 1
                 continue
             stats.resyncs += 1
@@ -381,31 +378,25 @@ class FrameDecoder:
             block = replace(block, texts=tuple(t for _, t in texts))
         return block
 
-    def _classify_reject(self, segment, length, fixed_row) -> str:
-        if fixed_row is not None:
-            # Right length; either COBS structure, CRC or the type byte failed.
-            try:
-                frame = cobs_decode(segment)
-            except ValueError:
-                return "length"
-            if len(frame) != FRAME_LEN:
-                return "length"
-            if crc16_mcrf4xx(frame[:PAYLOAD_LEN]) != int.from_bytes(frame[PAYLOAD_LEN:], "little"):
-                return "crc"
-            return "type" if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG, FRAME_TEXT) else "length"
-        if _TEXT_MIN_ENCODED <= length <= _TEXT_MAX_ENCODED:
-            try:
-                frame = cobs_decode(segment)
-            except ValueError:
-                return "length"
-            if len(frame) < 4:
-                return "length"
-            if crc16_mcrf4xx(frame[:-2]) != int.from_bytes(frame[-2:], "little"):
-                return "crc"
-            if frame[0] == FRAME_TEXT:
-                return "text"
-            return "type" if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG) else "length"
-        return "length"
+    def _classify_reject(self, segment: bytes, length: int, fixed_row: int | None
+                         ) -> tuple[str, bytes]:
+        """Why a segment was not a valid fixed frame: ``"text"`` (a valid text frame, returned
+        decoded), ``"crc"``, ``"type"`` or ``"length"`` (wrong length or COBS structure)."""
+        if fixed_row is None and not _TEXT_MIN_ENCODED <= length <= _TEXT_MAX_ENCODED:
+            return "length", b""
+        try:
+            frame = cobs_decode(segment)
+        except ValueError:
+            return "length", b""
+        if len(frame) < 4 or (fixed_row is not None and len(frame) != FRAME_LEN):
+            return "length", b""
+        if crc16_mcrf4xx(frame[:-2]) != int.from_bytes(frame[-2:], "little"):
+            return "crc", b""
+        if frame[0] == FRAME_TEXT:
+            return "text", frame
+        if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG):
+            return "type", b""
+        return "length", b""  # a sample/config type with a wrong length or bad contents
 
     def _apply_configs(self, configs: list[tuple[int, DeviceConfig]]) -> None:
         if configs:
