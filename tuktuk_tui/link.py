@@ -20,6 +20,7 @@ b'abc'
 from __future__ import annotations
 
 import os
+import re
 import time
 from dataclasses import asdict, dataclass
 
@@ -33,6 +34,7 @@ __all__ = [
     "SerialLink",
     "Backoff",
     "list_ports",
+    "rank_ports",
     "is_bluetooth",
 ]
 
@@ -91,19 +93,46 @@ def list_ports() -> list[PortInfo]:
     """
     from serial.tools import list_ports as _lp
 
-    ports = []
+    return rank_ports((p.device, p.description or "", p.hwid or "", getattr(p, "vid", None))
+                      for p in _lp.comports(include_links=True))
+
+
+_BT_MAC = re.compile(r"&([0-9A-F]{12})_", re.I)
+
+
+def rank_ports(raw) -> list[PortInfo]:
+    """Turn ``(device, description, hwid, vid)`` rows into sorted :class:`PortInfo`.
+
+    Bluetooth first, then USB, then the rest. On macOS a ``/dev/tty.X`` twin of a
+    ``/dev/cu.X`` is left out (use ``cu.*``: acquisition.md). On Windows each paired module
+    has two "Standard Serial over Bluetooth link" ports; the incoming one (a zero address in
+    its hwid) is labelled so and listed after the outgoing one, which is the one to open.
+    """
+    rows = []
     seen = set()
-    for p in _lp.comports(include_links=True):
-        if p.device in seen:
+    for device, description, hwid, vid in raw:
+        if device in seen:
             continue
-        seen.add(p.device)
-        description = p.description if p.description and p.description != "n/a" else ""
-        hwid = p.hwid or ""
-        bt = is_bluetooth(p.device, description, hwid)
-        kind = "bluetooth" if bt else ("usb" if getattr(p, "vid", None) else "serial")
-        ports.append(PortInfo(p.device, description, hwid, kind, bt))
-    ports.sort(key=lambda p: (not p.bluetooth, p.kind != "usb", p.device))
-    return ports
+        seen.add(device)
+        rows.append((device, "" if description == "n/a" else description, hwid, vid))
+    devices = {r[0] for r in rows}
+    ports = []
+    for device, description, hwid, vid in rows:
+        base = os.path.basename(device)
+        if base.startswith("tty.") and device.replace("/tty.", "/cu.", 1) in devices:
+            continue
+        bt = is_bluetooth(device, description, hwid)
+        incoming = False
+        if hwid.upper().startswith("BTHENUM"):
+            mac = _BT_MAC.search(hwid)
+            incoming = mac is not None and int(mac.group(1), 16) == 0
+            if incoming:
+                description = (description + " " if description else "") + \
+                    "(incoming: open the outgoing port)"
+        kind = "bluetooth" if bt else ("usb" if vid else "serial")
+        ports.append((incoming, PortInfo(device, description, hwid, kind, bt)))
+    ports.sort(key=lambda ip: (not ip[1].bluetooth, ip[0], ip[1].kind != "usb", ip[1].device))
+    return [p for _, p in ports]
 
 
 class Backoff:

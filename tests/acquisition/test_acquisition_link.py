@@ -246,3 +246,20 @@ def test_clone_whoami_is_a_warning_not_a_refusal():
     warnings_ = [e.detail for e in events if e.kind == "sensor_warning"]
     assert warnings_ == ["differential sensor WHO_AM_I 0x98 (not 0x68: a clone or no sensor); "
                          "data kept"]
+
+
+def test_rank_ports_macos_twins_and_windows_incoming():
+    from tuktuk_tui.link import rank_ports
+
+    ports = rank_ports([
+        ("/dev/ttyS0", "n/a", "n/a", None),
+        ("/dev/tty.HC-05", "", "", None),
+        ("/dev/cu.HC-05", "", "", None),
+        ("/dev/ttyUSB0", "USB2.0-Serial", "USB VID:PID=1A86:7523", 0x1A86),
+        ("COM4", "Standard Serial over Bluetooth link (COM4)",
+         "BTHENUM\\{00001101-0000-1000-8000-00805F9B34FB}_LOCALMFG&0000\\7&1&0&000000000000_00000000", None),
+        ("COM5", "Standard Serial over Bluetooth link (COM5)",
+         "BTHENUM\\{00001101-0000-1000-8000-00805F9B34FB}_LOCALMFG&0002\\7&1&0&98D331F5B7A1_C00000000", None),
+    ])
+    assert [p.device for p in ports] == ["/dev/cu.HC-05", "COM5", "COM4", "/dev/ttyUSB0", "/dev/ttyS0"]
+    assert "incoming" in ports[2].description and ports[3].kind == "usb"

@@ -35,5 +35,6 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(p.device) for p in ports)
     for p in ports:
         mark = "BT " if p.bluetooth else "   "
-        print(f"{mark}{p.device:<{width}}  {p.kind:<9}  {p.description or p.hwid}")
+        detail = p.description or ("" if p.hwid == "n/a" else p.hwid)
+        print(f"{mark}{p.device:<{width}}  {p.kind:<9}  {detail}".rstrip())
     return 0
