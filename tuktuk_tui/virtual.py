@@ -708,7 +708,8 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
     from tuktuk_tui.session import CSV_HEADER, RAW, SAMPLES, Session, write_samples_csv
 
     folder = Path(folder)
-    ours = {RAW, RAW + ".gz", SAMPLES, SAMPLES + ".gz", "manifest.json"}
+    ours = {RAW, SAMPLES, "manifest.json", "README.md"} | {
+        base + ext for base in (RAW, SAMPLES) for ext in (".gz", ".xz")}
     if folder.exists():
         others = set(os.listdir(folder)) - ours
         if others:
@@ -768,6 +769,9 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
     write_samples_csv(text, block)
     with opener(session.path / (SAMPLES + suffix)) as fh:
         fh.write(text.getvalue().encode())
+    (session.path / "README.md").write_text(_DEMO_README.format(seed=seed, rate=rate_hz,
+                                                                road=road_class,
+                                                                preset=tuk.params.name))
     session.update(
         status="closed", files={"raw": RAW + suffix, "samples": SAMPLES + suffix},
         t_first=float(block.t[0]), t_last=float(block.t[-1]), frames=len(block),
@@ -778,6 +782,26 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
                        "length_m": round(f.length_m, 3)} for f in tuk.route],
         })
     return session.path
+
+
+_DEMO_README = """# demo-paper-plan: the paper's test plan, driven by the virtual tuk-tuk
+
+Not measured data. Six laps of the 700 m campus loop (paper section III.C): 20, 30 and
+40 km/h, two runs each (126, 84 and 63 s), back to back, with 3 s standing before and after;
+each lap's 16 segments (4 left curves, 1 right curve, 3 uphill turns, straights) marked as
+the vehicle enters them, plus a 0.2-0.6 s human reaction.
+
+Model: quarter car preset `{preset}` (analysis.parameters), ISO 8608 class {road} road on the
+loop, two MPU-6050 at {rate} Hz, ±4 g (bias, gain error, 400 ug/sqrt(Hz) noise, quantisation),
+framed exactly as the firmware frames it.
+
+Files: `manifest.json` (laps, segments, device settings), `raw.bin.xz` (the byte stream) and
+`samples.csv.xz` (decoded, m/s²). xz keeps the full 250 Hz plan at about 4.1 MB (plain: 12.9
+MB; gzip: 6 MB); tuktuk reads the compressed files transparently, and
+`tuktuk export recordings/demo-paper-plan --out demo.csv` writes a plain CSV.
+
+Regenerate (byte for byte): `python -m tuktuk_tui.virtual --make-demo recordings/demo-paper-plan --seed {seed}`
+"""
 
 
 def _main(argv: Sequence[str] | None = None) -> int:
