@@ -263,3 +263,25 @@ def test_rank_ports_macos_twins_and_windows_incoming():
     ])
     assert [p.device for p in ports] == ["/dev/cu.HC-05", "COM5", "COM4", "/dev/ttyUSB0", "/dev/ttyS0"]
     assert "incoming" in ports[2].description and ports[3].kind == "usb"
+
+
+def test_silence_without_lost_frames_is_still_a_gap(tmp_path):
+    link = SerialLink("loop://", silence_s=0.3)
+    events = []
+    acq = Acquisition("loop://", link=link, on_event=events.append, backoff=Backoff(0.05, 0.1))
+    session = Session.create(tmp_path, "quiet")
+    acq.start_recording(session)
+    acq.start()
+    assert _wait(lambda: link.is_open)
+    seq = np.arange(200)
+    frames = P.encode_sample_frames(seq, seq * 4000, np.zeros((200, 6)), 3)
+    link.write(P.encode_config_frame(0, 0) + frames[: 100 * 24])
+    assert _wait(lambda: acq.ring.total == 100)
+    assert _wait(lambda: any(e.kind == "reconnected" for e in events))  # silence → lost → reopen
+    link.write(frames[100 * 24 :])  # the device only paused: no sequence gap
+    assert _wait(lambda: acq.ring.total == 200)
+    acq.stop()
+    acq.stop_recording()
+    gaps = Session.open(session.path).gaps
+    assert len(gaps) == 1 and gaps[0]["lost_frames"] == 0
+    assert gaps[0]["reason"].startswith("link lost") and "silent" in gaps[0]["reason"]
