@@ -49,7 +49,7 @@ class AcquisitionEvent:
 
     ``kind`` is one of ``opened``, ``lost``, ``reconnected``, ``open_failed``, ``gap``,
     ``stats``, ``format``, ``config``, ``sensor_warning``, ``text``, ``disk_full``,
-    ``record_error``, ``stopped``.
+    ``record_error``, ``error`` (the reader itself failed), ``stopped``.
     ``data`` carries the figures (a stats snapshot, a gap's bounds, ...).
     """
 
@@ -109,7 +109,9 @@ class Acquisition:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._session: Session | None = None
-        self._session_lock = threading.Lock()
+        # Held by the producer while it writes one chunk to the session, and by start/stop:
+        # a session is never closed under a write in progress.
+        self._session_lock = threading.RLock()
         self._lost_since_sample = False
         self._lost_reason = ""
         self._last_t: float | None = None
@@ -242,16 +244,22 @@ class Acquisition:
                         break
                     continue
                 if data:
-                    self._handle(data)
+                    with self._session_lock:
+                        self._handle(data)
                 now = time.monotonic()
                 if now >= next_stats:
                     next_stats = now + self._stats_every_s
                     self._tick(now)
+        except Exception as exc:
+            # A bug must not vanish with a silent thread: say it, then stop (the UI shows it).
+            self.error = f"reader stopped: {type(exc).__name__}: {exc}"
+            self._emit("error", self.error)
         finally:
             link.close()
             held = self.decoder.flush()  # samples still waiting for a config frame
             if len(held):
-                self._store(held, self._session)
+                with self._session_lock:
+                    self._store(held, self._session)
             self.state = "stopped"
             self._emit("stopped", self.error)
 

@@ -285,3 +285,42 @@ def test_silence_without_lost_frames_is_still_a_gap(tmp_path):
     gaps = Session.open(session.path).gaps
     assert len(gaps) == 1 and gaps[0]["lost_frames"] == 0
     assert gaps[0]["reason"].startswith("link lost") and "silent" in gaps[0]["reason"]
+
+
+def test_start_and_stop_recording_while_streaming(tmp_path):
+    """Recordings toggled from another thread while the producer writes: never a write to a
+    closed file, never a dead reader; each session holds a contiguous run of samples."""
+    link = SerialLink("loop://", silence_s=5)
+    events = []
+    acq = Acquisition("loop://", link=link, on_event=events.append)
+    acq.start()
+    assert _wait(lambda: link.is_open)
+    stop = threading.Event()
+
+    def device():
+        k = 0
+        link.write(P.encode_config_frame(0, 0))
+        while not stop.is_set():
+            seq = np.arange(k, k + 20)
+            link.write(P.encode_sample_frames(seq, seq * 4000, np.zeros((20, 6)), 3))
+            k += 20
+            time.sleep(0.0005)
+
+    th = threading.Thread(target=device)
+    th.start()
+    sessions = []
+    try:
+        for i in range(30):
+            s = Session.create(tmp_path, f"toggle{i}")
+            acq.start_recording(s)
+            sessions.append(s)
+            time.sleep(0.001 * (i % 7))
+            acq.stop_recording()
+    finally:
+        stop.set()
+        th.join()
+    acq.stop()
+    assert not [e for e in events if e.kind in ("error", "record_error")]
+    for s in sessions:
+        block = Session.open(s.path).samples()
+        assert np.all(np.diff(block.seq) == 1)
