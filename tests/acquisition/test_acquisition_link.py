@@ -324,3 +324,28 @@ def test_start_and_stop_recording_while_streaming(tmp_path):
     for s in sessions:
         block = Session.open(s.path).samples()
         assert np.all(np.diff(block.seq) == 1)
+
+
+def test_text_sketch_through_a_pty_is_recorded(tmp_path):
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    events = []
+    acq = Acquisition(os.ttyname(slave), on_event=events.append)
+    session = Session.create(tmp_path, "sketch")
+    acq.start_recording(session)
+    acq.start()
+    try:
+        assert _wait(lambda: any(e.kind == "opened" for e in events))
+        for k in range(60):
+            os.write(master, f"a/g:\t{k}\t-3\t16384\t1\t2\t3\r\n".encode())
+        assert _wait(lambda: acq.ring.total == 60)
+    finally:
+        acq.stop()
+        acq.stop_recording()
+        os.close(master)
+        os.close(slave)
+    assert [e.detail for e in events if e.kind == "format"] == ["i2cdevlib-raw"]
+    assert acq.stats()["format"] == "i2cdevlib-raw"
+    block = Session.open(session.path).samples()
+    assert len(block) == 60 and block.seat[:, 2] == pytest.approx(P.G0)
+    assert np.isnan(block.diff).all()  # a one-sensor sketch
