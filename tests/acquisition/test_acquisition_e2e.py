@@ -68,13 +68,15 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path):
     block = Session.open(session.path).samples()
     first, last = int(block.seq[0]), int(block.seq[-1])
     # Exactly the frames the simulator dropped on purpose are missing between first and last.
+    # (Besides the dropouts, the simulator may drop frames nobody read before the port was
+    # opened, or — on a very loaded machine — frames its TX buffer could not take; each is
+    # in its list with the cause.)
     dropped = {s for a, b, cause in summary["dropped_ranges"] for s in range(a, b + 1)}
-    assert {r[2] for r in summary["dropped_ranges"]} <= {"dropout", "unread"}
     expected = [s for s in range(first, last + 1) if s not in dropped]
     assert block.seq.tolist() == expected
-    deliberate = sum(1 for s in dropped if first <= s <= last)
+    deliberate = sum(b - a + 1 for a, b, cause in summary["dropped_ranges"] if cause == "dropout")
     assert deliberate == 150  # 0.4 s + 0.2 s at 250 Hz
-    assert acq.stats()["lost_frames"] == deliberate
+    assert acq.stats()["lost_frames"] == sum(1 for s in dropped if first <= s <= last)
     assert last == summary["last_seq"]  # nothing lost at the end either
     assert acq.stats()["crc_errors"] == 0
     # The samples are the simulator's, value for value (same seed, same model).
