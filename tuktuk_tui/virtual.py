@@ -61,6 +61,7 @@ __all__ = [
     "raw_counts",
     "Fault",
     "parse_faults",
+    "StreamCounters",
     "FirmwareStream",
     "write_stream",
     "run_pty",
