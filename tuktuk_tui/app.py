@@ -102,8 +102,14 @@ class TuktukApp(App[None]):
 
     def on_mount(self) -> None:
         """Open the first screen the options ask for."""
+        import gc
+
         from tuktuk_tui.screens.connect import ConnectScreen
 
+        # Textual, Rich, numpy and scipy are loaded by now: move their objects out of the
+        # cyclic collector's reach, so a full collection during streaming scans only what
+        # the live view allocates (shorter event-loop stalls, bench/bench_app.py).
+        gc.freeze()
         self.push_screen(ConnectScreen())
         if self.options.open_recording is not None:
             from tuktuk_tui.screens.reports import ReportsScreen

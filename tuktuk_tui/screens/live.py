@@ -62,6 +62,7 @@ class LiveScreen(Screen[None]):
         self.frozen = False
         self.axis = 2
         self.message = ""
+        self._spectrum_shown = None
 
     def compose(self) -> ComposeResult:
         """Two rows of plots with side panels, the segment strip, the footer."""
@@ -110,8 +111,10 @@ class LiveScreen(Screen[None]):
         view = feed.view(self.axis, spectrum=not self.frozen)
         if not self.frozen:
             self.query_one(TracePlot).show(view.t, view.seat, view.diff)
-            if view.spectrum is not None:
-                s = view.spectrum
+            if view.spectrum is not None and view.spectrum is not self._spectrum_shown:
+                # a new spectrum comes once a second; redrawing the same one costs a plotext
+                # build per tick for nothing
+                self._spectrum_shown = s = view.spectrum
                 self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
                                                   s.sprung_hz, s.unsprung_hz)
         self.query_one(ComfortGauge).show(view.comfort)

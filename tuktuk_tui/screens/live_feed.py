@@ -335,7 +335,7 @@ class LiveFeed:
             crc_errors=int(s.get("crc_errors", 0) or 0),
             reconnects=int(s.get("reconnects", 0) or 0),
             silence_s=self.clock() - self._arrived_at,
-            port=self.port, detail=self.link_detail)
+            port=self.port, detail=self.link_detail, gaps=int(s.get("gaps", 0) or 0))
 
     def _recording_reading(self) -> RecordingReading:
         return RecordingReading(self.session is not None,

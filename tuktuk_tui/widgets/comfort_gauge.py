@@ -6,7 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rich.text import Text
-from textual.widgets import Static
+
+from tuktuk_tui.widgets.quiet_static import QuietStatic
 
 __all__ = ["ComfortGauge", "ComfortReading", "ANNEX_C_SCALE"]
 
@@ -39,7 +40,7 @@ class ComfortReading:
     """0..5: index of ``label`` in Annex C order, for the colour."""
 
 
-class ComfortGauge(Static):
+class ComfortGauge(QuietStatic):
     """A few lines of text and a coloured bar; updated by the live screen's timer."""
 
     DEFAULT_CSS = """
@@ -76,7 +77,7 @@ class ComfortGauge(Static):
                     colour = name
             style = colours.get(colour, "")
             text.append("█" if column == marker else "▁", style=style)
-        self.update(text)
+        self.show_text(text)
 
 
 def _value(value: float | None) -> str:

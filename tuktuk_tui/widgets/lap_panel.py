@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rich.text import Text
-from textual.widgets import Static
 
 from tuktuk_tui.testplan import LapTiming
+from tuktuk_tui.widgets.quiet_static import QuietStatic
 
 __all__ = ["LapPanel", "LapReading"]
 
@@ -28,7 +28,7 @@ class LapReading:
     planned: int
 
 
-class LapPanel(Static):
+class LapPanel(QuietStatic):
     """Four lines; ``-off`` class when the lap timer is off by more than 10 %."""
 
     DEFAULT_CSS = """
@@ -61,4 +61,4 @@ class LapPanel(Static):
             text.append("next: ")
             text.append(reading.next_pending, style="bold")
             text.append("\nl starts it")
-        self.update(text)
+        self.show_text(text)

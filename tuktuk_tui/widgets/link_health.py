@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rich.text import Text
-from textual.widgets import Static
+
+from tuktuk_tui.widgets.quiet_static import QuietStatic
 
 __all__ = ["LinkHealth", "LinkReading"]
 
@@ -23,9 +24,11 @@ class LinkReading:
     silence_s: float
     port: str = ""
     detail: str = ""
+    gaps: int = 0
+    """Gaps written to the session (link losses, missing frames)."""
 
 
-class LinkHealth(Static):
+class LinkHealth(QuietStatic):
     """Four lines; the state word takes the ``-bad`` class when the link is not streaming."""
 
     DEFAULT_CSS = """
@@ -45,6 +48,6 @@ class LinkHealth(Static):
         if reading.detail:
             text.append(f" {reading.detail}"[:40], style="dim")
         text.append(f"\n{reading.frames_per_s:4.0f} fr/s  lost {reading.lost_percent:.1f} %")
-        text.append(f"\nCRC {reading.crc_errors}  reconnects {reading.reconnects}")
+        text.append(f"\nCRC {reading.crc_errors}  reconn {reading.reconnects}  gaps {reading.gaps}")
         text.append(f"\nsilence {reading.silence_s:.1f} s")
-        self.update(text)
+        self.show_text(text)

@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rich.text import Text
-from textual.widgets import Static
+
+from tuktuk_tui.widgets.quiet_static import QuietStatic
 
 __all__ = ["RecordingStatus", "RecordingReading"]
 
@@ -21,7 +22,7 @@ class RecordingReading:
     """Why recording stopped by itself (disk full, write error): shown until recording resumes."""
 
 
-class RecordingStatus(Static):
+class RecordingStatus(QuietStatic):
     """Two lines: ● REC and the session name; free disk. ``-alert`` when it stopped by itself."""
 
     DEFAULT_CSS = """
@@ -44,7 +45,7 @@ class RecordingStatus(Static):
             text.append("○ not recording", style="dim")
         text.append("\nfree disk ")
         text.append(_size(reading.free_bytes), style="bold")
-        self.update(text)
+        self.show_text(text)
 
 
 def _size(n: int | None) -> str:

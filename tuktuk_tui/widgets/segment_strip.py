@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from rich.text import Text
-from textual.widgets import Static
 
 from tuktuk_tui.route import RouteTemplate
+from tuktuk_tui.widgets.quiet_static import QuietStatic
 
 __all__ = ["SegmentStrip", "abbreviate"]
 
@@ -20,7 +20,7 @@ def abbreviate(segment: str) -> str:
     return words[0][0].upper() + digits
 
 
-class SegmentStrip(Static):
+class SegmentStrip(QuietStatic):
     """``1:S1 2:L1 …`` with the segment in progress in reverse video."""
 
     DEFAULT_CSS = """
@@ -40,4 +40,4 @@ class SegmentStrip(Static):
             else:
                 text.append(label)
             text.append(" ")
-        self.update(text)
+        self.show_text(text)

@@ -36,9 +36,9 @@ class SpectrumPlot(PlotextPlot):
             # the band as a filled rectangle behind the spectra
             plt.plot([lo, lo, hi, hi], [0, top, top, 0], color="gray", fillx=True,
                      marker="░")
-            step = max(1, f.size // max(10, self.size.width - 8))
-            plt.plot(f[::step].tolist(), d[::step].tolist(), color="orange", marker="braille")
-            plt.plot(f[::step].tolist(), s[::step].tolist(), color="cyan", marker="braille")
+            # Welch bins up to f_max are few (≈45 at 0.45 Hz resolution): no decimation needed
+            plt.plot(f.tolist(), d.tolist(), color="orange", marker="braille")
+            plt.plot(f.tolist(), s.tolist(), color="cyan", marker="braille")
             for peak, color in ((sprung_hz, "cyan"), (unsprung_hz, "orange")):
                 if peak is not None and 0 < peak <= f_max:
                     plt.vline(peak, color)

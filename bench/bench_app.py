@@ -1,0 +1,221 @@
+"""Benchmark of the field-test app on the real data path (pty → link → acquisition thread →
+decoder → session on disk → ring buffer → live screen), headless at 80×24.
+
+Phase 1, real time: ``tuktuk simulate`` (250 Hz, a separate process) for 60 s while the app
+records; measures the app process's CPU (all its threads), event-loop stalls (a 10 ms ticker's
+lateness: max and p99), and the latency from a block's arrival in the ring buffer to the first
+redraw that shows it.
+Phase 2, faster than real time: 30 min of the virtual tuk-tuk's bytes replayed through a pty at
+``--speedup`` × real time (default 30×) while recording; RSS sampled along the way (flat memory).
+
+Targets (issue 5): CPU ≤ 30 % of one core, stalls ≤ 100 ms, latency ≤ 300 ms, flat memory.
+Run: ``.venv/bin/python bench/bench_app.py`` (about 2.5 min; ``--quick`` for a 15 s / 5 min run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+_WRITER = r"""
+import os, sys, time, tty
+data = open(sys.argv[1], "rb").read()
+rate = float(sys.argv[2])          # bytes per second
+master, slave = os.openpty(); tty.setraw(slave)
+print(os.ttyname(slave), flush=True)
+chunk = max(24, int(rate * 0.02)) // 24 * 24
+t0 = time.monotonic(); sent = 0
+while sent < len(data):
+    due = t0 + sent / rate
+    now = time.monotonic()
+    if due > now:
+        time.sleep(due - now)
+    try:
+        sent += os.write(master, data[sent:sent + chunk])
+    except BlockingIOError:
+        time.sleep(0.005)
+time.sleep(1.0)
+"""
+
+
+def _rss_mb() -> float:
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+class _Probe:
+    """Arrival times of ring blocks and redraw times of the traces (the latency pairs)."""
+
+    def __init__(self) -> None:
+        self.arrivals: list[tuple[float, float]] = []  # (host time, newest device t)
+        self.draws: list[tuple[float, float]] = []  # (host time after render, newest t shown)
+
+    def install(self, feed, traces) -> None:
+        ring = feed.ring
+        original_append = ring.append
+
+        def append(block):
+            original_append(block)
+            if len(block):
+                self.arrivals.append((time.perf_counter(), float(block.t[-1])))
+
+        ring.append = append
+        original_render = traces.render
+
+        def render():
+            result = original_render()
+            if traces.last_t is not None:
+                self.draws.append((time.perf_counter(), traces.last_t))
+            return result
+
+        traces.render = render
+
+    def latencies_ms(self) -> np.ndarray:
+        if not self.draws:
+            return np.array([])
+        draw_t = np.array([d[0] for d in self.draws])
+        draw_shown = np.maximum.accumulate(np.array([d[1] for d in self.draws]))
+        out = []
+        for host, t_dev in self.arrivals:
+            k = np.searchsorted(draw_shown, t_dev)  # first draw showing this block
+            while k < len(draw_t) and draw_t[k] < host:
+                k += 1
+            if k < len(draw_t):
+                out.append((draw_t[k] - host) * 1e3)
+        return np.array(out)
+
+
+async def _stall_ticker(stop: asyncio.Event, lateness: list[float]) -> None:
+    period = 0.010
+    while not stop.is_set():
+        t0 = time.perf_counter()
+        await asyncio.sleep(period)
+        lateness.append(max(0.0, time.perf_counter() - t0 - period) * 1e3)
+
+
+async def _run_app(port: str, seconds: float, recordings: Path, *, probe: _Probe | None,
+                   rss: list[tuple[float, float]] | None = None) -> dict:
+    from tuktuk_tui.app import AppOptions, TuktukApp
+    from tuktuk_tui.screens.live import LiveScreen
+    from tuktuk_tui.widgets.trace_plot import TracePlot
+
+    app = TuktukApp(AppOptions(recordings_dir=recordings))
+    lateness: list[float] = []
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen(port))
+        await pilot.pause()
+        live = app.screen
+        deadline = time.monotonic() + 15
+        while (live.feed.ring is None or live.feed.ring.total < 250) and time.monotonic() < deadline:
+            await asyncio.sleep(0.05)
+        if probe is not None:
+            probe.install(live.feed, live.query_one(TracePlot))
+        await pilot.press("l")  # a lap: recording, a_w since lap start, lap timer
+        await asyncio.sleep(3.0)  # warm-up: first spectrum, plotext themes, caches
+        stop = asyncio.Event()
+        ticker = asyncio.create_task(_stall_ticker(stop, lateness))
+        cpu0, wall0 = time.process_time(), time.perf_counter()
+        total0 = live.feed.ring.total
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            await asyncio.sleep(1.0)
+            if rss is not None:
+                rss.append((time.perf_counter() - wall0, _rss_mb()))
+        cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+        frames = live.feed.ring.total - total0
+        stats = live.feed._stats()
+        stop.set()
+        await ticker
+        await pilot.press("e")
+        await pilot.press("d")
+        await pilot.pause()
+    lat = np.array(lateness)
+    return {"cpu_pct": 100 * cpu / wall, "wall_s": wall, "frames": frames,
+            "frames_per_s": frames / wall, "stall_max_ms": float(lat.max()),
+            "stall_p99_ms": float(np.percentile(lat, 99)), "crc_errors": stats.get("crc_errors"),
+            "lost_frames": stats.get("lost_frames")}
+
+
+def phase_realtime(seconds: float, tmp: Path) -> None:
+    sim = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "simulate", "--seed", "5"],
+                           stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        port = sim.stdout.readline().strip()
+        probe = _Probe()
+        r = asyncio.run(_run_app(port, seconds, tmp / "rt", probe=probe))
+    finally:
+        sim.terminate()
+        sim.wait(5)
+    lat = probe.latencies_ms()
+    print(f"phase 1: 250 Hz real time for {r['wall_s']:.0f} s (tuktuk simulate on a pty), "
+          f"recording, default refresh 5 Hz, 80x24")
+    print(f"  frames received         {r['frames']} ({r['frames_per_s']:.1f}/s), "
+          f"CRC errors {r['crc_errors']}, lost {r['lost_frames']}")
+    print(f"  app CPU (all threads)   {r['cpu_pct']:.1f} % of one core   (target <= 30 %: "
+          f"{r['cpu_pct'] / 30:.2f} of budget)")
+    print(f"  event-loop stalls       max {r['stall_max_ms']:.1f} ms, p99 {r['stall_p99_ms']:.1f} ms"
+          f"   (target <= 100 ms: {r['stall_max_ms'] / 100:.2f} of budget)")
+    if lat.size:
+        print(f"  arrival -> on screen    p50 {np.percentile(lat, 50):.0f} ms, p99 "
+              f"{np.percentile(lat, 99):.0f} ms, max {lat.max():.0f} ms over {lat.size} blocks"
+              f"   (target <= 300 ms: {np.percentile(lat, 99) / 300:.2f} of budget at p99)")
+
+
+def phase_memory(minutes: float, speedup: float, tmp: Path) -> None:
+    stream = tmp / "stream.bin"
+    subprocess.run([sys.executable, "-m", "tuktuk_tui", "simulate", "--seed", "6", "--duration",
+                    str(minutes * 60), "--out", str(stream)], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    size = stream.stat().st_size
+    rate = 250 * 24 * speedup
+    writer = subprocess.Popen([sys.executable, "-c", _WRITER, str(stream), str(rate)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        port = writer.stdout.readline().strip()
+        rss: list[tuple[float, float]] = []
+        seconds = size / rate
+        r = asyncio.run(_run_app(port, seconds, tmp / "mem", probe=None, rss=rss))
+    finally:
+        writer.kill()
+        writer.wait(5)
+    t = np.array([a for a, _ in rss])
+    m = np.array([b for _, b in rss])
+    first = m[t >= min(10.0, t[-1] / 4)][0]
+    slope = np.polyfit(t[len(t) // 4:], m[len(m) // 4:], 1)[0] * 60 if len(t) > 8 else float("nan")
+    print(f"phase 2: {minutes:.0f} min of stream ({size / 1e6:.1f} MB) replayed at {speedup:.0f}x "
+          f"in {r['wall_s']:.0f} s, recording")
+    print(f"  frames received         {r['frames']} ({r['frames_per_s']:.0f}/s)")
+    print(f"  RSS                     {first:.1f} MB after warm-up -> {m[-1]:.1f} MB at the end "
+          f"(drift {slope:+.2f} MB per wall minute over the last 3/4)")
+    print(f"  app CPU at {speedup:.0f}x        {r['cpu_pct']:.1f} % of one core; stalls max "
+          f"{r['stall_max_ms']:.1f} ms, p99 {r['stall_p99_ms']:.1f} ms")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="15 s real time, 5 min replay")
+    parser.add_argument("--speedup", type=float, default=30.0)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        phase_realtime(15.0 if args.quick else 60.0, Path(tmp))
+        phase_memory(5.0 if args.quick else 30.0, args.speedup, Path(tmp))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
