@@ -32,7 +32,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from tuktuk_tui.decoder import SampleBlock
+from tuktuk_tui.decoder import RESTART_REASON, SampleBlock
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.link import Backoff, LinkError, LinkLost, SerialLink
 from tuktuk_tui.protocol import BAUD_RATE, WHOAMI_MPU6050
@@ -114,6 +114,9 @@ class Acquisition:
         self._session_lock = threading.RLock()
         self._lost_since_sample = False
         self._lost_reason = ""
+        # Host time of the last chunk, for the outage estimate a restarted device needs.
+        self._last_data_host: float | None = None
+        self._outage_noted = False
         self._last_t: float | None = None
         self._last_seq: int | None = None
         self._config_seen = None
@@ -237,6 +240,7 @@ class Acquisition:
                     link.close()
                     self.losses += 1
                     self._lost_since_sample = True
+                    self._outage_noted = False
                     self._lost_reason = str(exc)
                     self.state = "reconnecting"
                     self._emit("lost", str(exc), last_t=self._last_t)
@@ -275,6 +279,14 @@ class Acquisition:
         self._emit("stats", "", **snapshot)
 
     def _handle(self, data: bytes) -> None:
+        now = time.monotonic()
+        if self._lost_since_sample and not self._outage_noted \
+                and self._last_data_host is not None:
+            # First bytes after a loss: if the device restarted meanwhile, its clock restarted
+            # too; the host clock is the only measure of how long it was away.
+            self.decoder.note_outage(now - self._last_data_host)
+            self._outage_noted = True
+        self._last_data_host = now
         session = self._session
         if session is not None:
             try:
@@ -327,9 +339,12 @@ class Acquisition:
         self._lost_since_sample = False
         for k, gap in enumerate(gaps):
             after_loss = first_after_loss and k == 0 and gap.seq_after == int(block.seq[0])
-            if not after_loss and gap.t_after - gap.t_before < self._gap_min_s:
+            if not (after_loss or gap.restart) and gap.t_after - gap.t_before < self._gap_min_s:
                 continue
             reason = "link lost: " + self._lost_reason if after_loss else "frames missing"
+            if gap.restart:
+                reason = ("link lost: " + self._lost_reason + "; " if after_loss else "") + \
+                    RESTART_REASON
             self._add_gap(gap.t_before, gap.t_after, gap.lost_frames, reason, session)
         if first_after_loss and not (gaps and gaps[0].seq_after == int(block.seq[0])) \
                 and self._last_t is not None:

@@ -54,7 +54,13 @@ from tuktuk_tui.protocol import (
     parse_config_payload,
 )
 
-__all__ = ["SampleBlock", "SeqGap", "DecoderStats", "FrameDecoder", "decode_bytes"]
+__all__ = ["SampleBlock", "SeqGap", "DecoderStats", "FrameDecoder", "decode_bytes",
+           "RESTART_REASON"]
+
+#: Reason of a manifest gap where the device restarted; :meth:`Session.redecode` replays
+#: these outages (in order) so a re-decoded log gets the same time axis as the live one.
+RESTART_REASON = ("device restarted (seq and micros reset): lost frames unknown, "
+                  "outage measured by the host clock")
 
 #: A text frame on the wire: type + 1..64 bytes + CRC, COBS adds one byte.
 _TEXT_MIN_ENCODED = 1 + 1 + 2 + 1
@@ -73,6 +79,10 @@ class SeqGap:
     seq_after: int
     t_before: float
     t_after: float
+    #: The device restarted between the two samples (seq and micros reset): the number of
+    #: frames lost is unknown (0 here) and ``t_after - t_before`` is the host clock's
+    #: estimate of the outage (:meth:`FrameDecoder.note_outage`), or one sample period.
+    restart: bool = False
 
     @property
     def lost_frames(self) -> int:
@@ -198,8 +208,15 @@ class FrameDecoder:
     """
 
     def __init__(self, range_g: int = _DEFAULT_RANGE_G, rate_hz: float = _DEFAULT_RATE_HZ,
-                 wait_for_config: bool = False, max_wait_s: float = 2.5):
+                 wait_for_config: bool = False, max_wait_s: float = 2.5,
+                 restart_outages_s: tuple[float, ...] | list[float] = ()):
         self.stats = DecoderStats()
+        # A restarted device resets seq and micros: its time axis cannot say how long it was
+        # away. The host's estimate (note_outage, or, re-decoding a log, the outages recorded
+        # in the manifest, in order) keeps that stretch a gap in time instead of a splice
+        # (DESIGN.md "Time": gaps never papered over).
+        self._outage_s = 0.0
+        self._restart_outages = [float(s) for s in restart_outages_s]
         # Joining a stream between two config frames (every 2 s), the range is unknown:
         # with ``wait_for_config`` samples are held until the first config frame scales them,
         # or for at most ``max_wait_s`` of device time (then the assumed ``range_g`` is used,
@@ -222,6 +239,15 @@ class FrameDecoder:
     def range_g(self) -> int:
         """Full-scale range currently used for scaling."""
         return self._range_g
+
+    def note_outage(self, seconds: float) -> None:
+        """Tell the decoder the link was down for about ``seconds`` (host clock).
+
+        Used only if the next sample shows that the device restarted meanwhile (seq and
+        micros reset): the device time then advances by this estimate instead of one sample
+        period, so the outage stays visible as a gap. Forgotten at the next sample.
+        """
+        self._outage_s = max(0.0, float(seconds))
 
     def feed(self, data: bytes | bytearray | memoryview) -> SampleBlock:
         """Decode the next piece of the stream; return the samples it completed."""
@@ -436,17 +462,25 @@ class FrameDecoder:
             stats.restarts += int(restart.sum())
             dt[restart] = np.rint(period_us[restart]).astype(np.int64)
             dseq[restart] = 1
+            outage = self._outage_s
+            if not outage and self._restart_outages:
+                outage = self._restart_outages.pop(0)
+            if outage:
+                i0 = int(np.flatnonzero(restart)[0])
+                dt[i0] = max(int(dt[i0]), int(round(outage * 1e6)))
+        self._outage_s = 0.0
         duplicate = (dseq == 0) & (dt == 0)
         # A silence longer than 65536 samples aliases the u16 counter: the device clock says
         # how many wraps happened (acquisition.md: seq counts every sample attempt).
         expected = dt / period_us
         wraps = np.rint((expected - dseq) / 65536.0)
-        wraps[wraps < 0] = 0
+        wraps[(wraps < 0) | restart] = 0  # a restart's dt is the host's, not the counter's
         dseq = dseq + (wraps.astype(np.int64) << 16)
         if duplicate.any():
             stats.duplicates += int(duplicate.sum())
             keep = ~duplicate
             rec, ranges, dseq, dt = rec[keep], ranges[keep], dseq[keep], dt[keep]
+            restart = restart[keep]
             seq16, t32 = seq16[keep], t32[keep]
             n = int(keep.sum())
             if n == 0:
@@ -455,14 +489,14 @@ class FrameDecoder:
             seq16[0] + np.cumsum(dseq) - 1
         )
         t_us = (self._last_t_us if not first_ever else t32[0]) + np.cumsum(dt)
-        gap_idx = np.flatnonzero(dseq > 1)
+        gap_idx = np.flatnonzero((dseq > 1) | restart)
         gaps = []
         t = t_us / 1e6
         for i in gap_idx:
             i = int(i)
             before_seq = int(seq[i] - dseq[i])
             before_t = float(t[i - 1]) if i > 0 else self._last_t_us / 1e6
-            gaps.append(SeqGap(before_seq, int(seq[i]), before_t, float(t[i])))
+            gaps.append(SeqGap(before_seq, int(seq[i]), before_t, float(t[i]), bool(restart[i])))
         lost = int((dseq[gap_idx] - 1).sum())
         stats.lost_frames += lost
         stats.frames += n

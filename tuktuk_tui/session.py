@@ -55,7 +55,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from tuktuk_tui.decoder import FrameDecoder, SampleBlock
+from tuktuk_tui.decoder import RESTART_REASON, FrameDecoder, SampleBlock
 from tuktuk_tui.errors import InputError
 
 __all__ = [
@@ -774,7 +774,11 @@ class Session:
         if raw_path is None:
             raise InputError(f"{self.path} has no {RAW} to decode")
         range_g = int(self._manifest.get("device", {}).get("range_g", 2) or 2)
-        decoder = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9)
+        # The outages the live decoder measured across device restarts (host clock).
+        outages = [float(g["t_end"]) - float(g["t_start"]) for g in self._manifest["gaps"]
+                   if RESTART_REASON in str(g.get("reason", ""))]
+        decoder = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9,
+                               restart_outages_s=outages)
         blocks = []
         try:
             with _open_read(raw_path) as fh:
@@ -782,7 +786,8 @@ class Session:
                     blocks.append(decoder.feed(chunk))
         except (EOFError, lzma.LZMAError):
             # Start again on what decompresses (the stream decoder kept no partial state).
-            decoder = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9)
+            decoder = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9,
+                                   restart_outages_s=outages)
             blocks = [decoder.feed(_read_partial(raw_path))]
             problem = f"{raw_path.name} is truncated; decoded up to the damage"
             if problem not in self.problems:

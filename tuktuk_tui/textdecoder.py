@@ -307,6 +307,13 @@ class AutoDecoder:
             return self._text.format or "text"
         return "detecting"
 
+    def note_outage(self, seconds: float) -> None:
+        """Forward the host's outage estimate (:meth:`FrameDecoder.note_outage`).
+
+        Text sketches carry no sequence numbers, so only the binary decoder uses it.
+        """
+        self._binary.note_outage(seconds)
+
     def flush(self) -> SampleBlock:
         """Release samples the binary decoder holds until its first config frame."""
         return self._binary.flush() if self.mode == "binary" else SampleBlock.empty()

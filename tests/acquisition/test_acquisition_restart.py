@@ -1,0 +1,83 @@
+"""A device that restarts while the link is down (seq and micros reset): a gap, not a splice."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from tuktuk_tui import protocol as P
+from tuktuk_tui.acquisition import Acquisition
+from tuktuk_tui.decoder import RESTART_REASON, FrameDecoder
+from tuktuk_tui.link import Backoff, SerialLink
+from tuktuk_tui.session import Session
+
+
+def _wait(cond, timeout=15.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _frames(seq0: int, t0_us: int, n: int) -> bytes:
+    seq = np.arange(seq0, seq0 + n)
+    return P.encode_sample_frames(seq, t0_us + (seq - seq0) * 4000, np.zeros((n, 6)), 3)
+
+
+def test_restart_is_a_flagged_gap_of_the_host_measured_length():
+    dec = FrameDecoder()
+    first = dec.feed(P.encode_config_frame(100, 5_000_000) + _frames(100, 5_000_000, 50))
+    dec.note_outage(600.0)  # ten minutes away: longer than a u16 seq wrap at 250 Hz
+    after = dec.feed(P.encode_config_frame(0, 100_000) + _frames(0, 100_000, 50))
+    assert len(after.gaps) == 1
+    gap = after.gaps[0]
+    assert gap.restart and gap.lost_frames == 0
+    assert gap.t_after - gap.t_before == pytest.approx(600.0, abs=1e-6)
+    assert after.t[0] - first.t[-1] == pytest.approx(600.0, abs=1e-6)
+    assert dec.stats.restarts == 1 and dec.stats.lost_frames == 0  # no phantom wraps
+    assert np.all(np.diff(np.concatenate([first.seq, after.seq])) == 1)
+
+
+def test_restart_without_an_outage_estimate_is_still_flagged():
+    dec = FrameDecoder()
+    dec.feed(P.encode_config_frame(100, 5_000_000) + _frames(100, 5_000_000, 10))
+    dec.note_outage(3.0)
+    dec.feed(_frames(110, 5_040_000, 10))  # no restart: the estimate is forgotten
+    after = dec.feed(_frames(0, 100_000, 10))
+    assert [g.restart for g in after.gaps] == [True]
+    assert after.gaps[0].t_after - after.gaps[0].t_before == pytest.approx(0.004)
+
+
+def test_restart_during_a_link_loss_is_recorded_and_redecoded_alike(tmp_path):
+    link = SerialLink("loop://", silence_s=0.3)
+    events = []
+    acq = Acquisition("loop://", link=link, on_event=events.append, backoff=Backoff(0.05, 0.1))
+    session = Session.create(tmp_path, "restart")
+    acq.start_recording(session)
+    acq.start()
+    assert _wait(lambda: link.is_open)
+    link.write(P.encode_config_frame(1000, 9_000_000) + _frames(1000, 9_000_000, 100))
+    assert _wait(lambda: acq.ring.total == 100)
+    sent_last = time.monotonic()
+    assert _wait(lambda: any(e.kind == "reconnected" for e in events))  # silence → lost → reopen
+    # The UNO rebooted meanwhile: seq from 0, micros from 0.2 s.
+    link.write(P.encode_config_frame(0, 200_000) + _frames(0, 200_000, 100))
+    outage_floor = time.monotonic() - sent_last
+    assert _wait(lambda: acq.ring.total == 200)
+    acq.stop()
+    acq.stop_recording()
+    r = Session.open(session.path)
+    assert len(r.gaps) == 1
+    gap = r.gaps[0]
+    assert gap["reason"].startswith("link lost") and RESTART_REASON in gap["reason"]
+    assert gap["lost_frames"] == 0
+    # The device's clock cannot tell how long it was away; the host's says at least this.
+    assert gap["t_end"] - gap["t_start"] >= outage_floor - 0.05
+    live = r.samples()
+    again = r.redecode()
+    assert len(again) == len(live) == 200
+    np.testing.assert_allclose(again.t, live.t, atol=2e-6)
