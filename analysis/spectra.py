@@ -61,6 +61,8 @@ def _signal(x, fs: float, name: str = "signal") -> np.ndarray:
 
 def _nperseg(n: int, fs: float, resolution_hz: float, min_averages: int) -> int:
     """Segment length for a wanted resolution, shortened so at least ``min_averages`` fit."""
+    if not (np.isfinite(resolution_hz) and resolution_hz > 0):
+        raise AnalysisInputError(f"frequency resolution {resolution_hz!r} Hz is not a positive number")
     want = int(round(fs / resolution_hz))
     # With 50 % overlap, k segments need (k + 1)/2 segment lengths.
     nper = max(8, min(want, int(2 * n / (min_averages + 1)) + 1, n))

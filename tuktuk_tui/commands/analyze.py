@@ -65,8 +65,15 @@ def analyze_path(args) -> dict:
 
     if args.daily_hours <= 0 or not math.isfinite(args.daily_hours):
         raise InputError("--daily-hours must be a positive number of hours")
-    if args.resolution <= 0:
+    if not (math.isfinite(args.resolution) and args.resolution > 0):
         raise InputError("--resolution must be a positive frequency in Hz")
+    if args.range_g is not None and not (math.isfinite(args.range_g) and args.range_g > 0):
+        raise InputError(f"--range-g {args.range_g:g} is not a sensor range; give the range in g, "
+                         "e.g. --range-g 2")
+    for flag, value in (("--start", args.start), ("--end", args.end)):
+        if value is not None and not (math.isfinite(value) and value >= 0):
+            raise InputError(f"{flag} {value:g} is not a time in the record; give seconds after "
+                             "the first sample (0 or more)")
     if args.start is not None and args.end is not None and args.end <= args.start:
         raise InputError(f"--end {args.end:g} is not after --start {args.start:g}")
     rec = load(args.path, fs=args.fs, units=args.units, range_g=args.range_g, lap=args.lap)

@@ -1,0 +1,46 @@
+"""QA: option values that are not numbers a user could mean give one line and exit 2, and the
+spectra refuse a resolution that is not a positive number (AnalysisInputError, not ValueError)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis.errors import AnalysisInputError
+from analysis.preprocess import G0
+from analysis.spectra import welch_psd
+from tuktuk_tui.cli import main
+
+
+def _csv(tmp_path):
+    t = np.arange(3000) / 100.0
+    z = G0 + np.sin(2 * np.pi * 1.2 * t)
+    lines = ["t,ax,ay,az"] + [f"{ti:.2f},0.01,{0.1 * np.sin(ti):.5f},{zi:.5f}" for ti, zi in zip(t, z)]
+    path = tmp_path / "ok.csv"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--resolution", "nan"], "--resolution"),
+    (["--resolution", "inf"], "--resolution"),
+    (["--range-g", "-2"], "--range-g"),
+    (["--range-g", "0"], "--range-g"),
+    (["--start", "-5"], "--start"),
+    (["--end", "-1"], "--end"),
+    (["--start", "nan"], "--start"),
+])
+def test_analyze_option_values_one_line_exit_2(tmp_path, capsys, extra, message):
+    code = main(["analyze", str(_csv(tmp_path)), *extra])
+    cap = capsys.readouterr()
+    assert code == 2, cap.err
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], cap.err
+    assert cap.out == ""
+
+
+@pytest.mark.parametrize("resolution", [float("nan"), 0.0, -0.1, float("inf")])
+def test_welch_refuses_a_resolution_that_is_not_positive(resolution):
+    x = np.sin(np.arange(2000) / 10.0)
+    with pytest.raises(AnalysisInputError, match="resolution"):
+        welch_psd(x, 100.0, resolution_hz=resolution)
