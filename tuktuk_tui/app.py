@@ -114,11 +114,9 @@ class TuktukApp(App[None]):
         if self.options.open_recording is not None:
             from tuktuk_tui.screens.reports import ReportsScreen
 
-            self.push_screen(ReportsScreen(self.options.open_recording))
-        elif self.options.virtual:
-            self.screen.call_after_refresh(self.screen.run_action, "virtual")
-        elif self.options.port:
-            self.screen.call_after_refresh(self.screen.run_action, "connect")
+            # after the connect screen has composed (its header would miss its title otherwise)
+            self.call_after_refresh(self.push_screen, ReportsScreen(self.options.open_recording))
+        # --virtual and --port are acted on by the connect screen once it is up
 
     def on_unmount(self) -> None:
         """Stop the virtual tuk-tuk with the app (screens stop their own feeds)."""

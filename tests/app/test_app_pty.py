@@ -123,3 +123,15 @@ async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_
         assert manifest["laps"][0]["speed_kmh"] == 20.0  # the lap's start survived
     finally:
         subprocess.run(["umount", str(small)], capture_output=True)
+
+
+async def test_port_option_connects_at_start(options, pty_tuktuk, wait):
+    sim = pty_tuktuk()
+    options.port = sim.port
+    options.list_ports = lambda: []
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await wait(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed and
+                   app.screen.feed.ring is not None and app.screen.feed.ring.total > 0, 10,
+                   "the live screen streaming")
+        assert app.screen.port == sim.port

@@ -101,3 +101,15 @@ async def test_reports_view_of_a_broken_folder_says_why(options, tmp_path, wait)
                    20, "the failure message")
         await pilot.press("s", "w", "n")  # keys on an empty report: messages, no crash
         assert app.screen is screen
+
+
+async def test_open_option_starts_on_the_reports_view(options, recorded, wait):
+    folder = recorded(seconds=15.0)
+    options.open_recording = folder
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        assert isinstance(app.screen, ReportsScreen) and app.screen.path == folder
+        await wait(pilot, lambda: app.screen.report is not None, 60, "the report")
+        await pilot.press("escape")
+        assert type(app.screen).__name__ == "ConnectScreen"

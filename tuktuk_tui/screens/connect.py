@@ -123,6 +123,9 @@ class ConnectScreen(WorkerScreen):
         if opts.baud:
             self.baud = opts.baud
             self.query_one("#baud", Label).update(f" baud {self.baud}")
+        if opts.open_recording is None and (opts.virtual or opts.port):
+            # --virtual / --port: connect once, after this screen has been drawn
+            self.set_timer(0.05, self.action_virtual if opts.virtual else self.action_connect)
 
     # -- ports ---------------------------------------------------------------------------------
     def action_refresh(self) -> None:

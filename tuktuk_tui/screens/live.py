@@ -63,6 +63,8 @@ class LiveScreen(Screen[None]):
         self.axis = 2
         self.message = ""
         self._spectrum_shown = None
+        # set before the header mounts: its title watcher would race a fast screen switch
+        self.sub_title = f"{port} @ {baud}" + (" (virtual tuk-tuk)" if virtual else "")
 
     def compose(self) -> ComposeResult:
         """Two rows of plots with side panels, the segment strip, the footer."""
@@ -85,7 +87,6 @@ class LiveScreen(Screen[None]):
     def on_mount(self) -> None:
         """Open the port and start the redraw timer."""
         opts = self.app.options
-        self.sub_title = f"{self.port} @ {self.baud}" + (" (virtual tuk-tuk)" if self.virtual else "")
         if self.feed is None:
             self.feed = LiveFeed(self.port, baud=self.baud, target=self,
                                  recordings_dir=opts.recordings_dir, vehicle=opts.vehicle,

@@ -77,6 +77,7 @@ class ReportsScreen(WorkerScreen):
         self.path = Path(path)
         self.report = None
         self.speed_index = 0
+        self.sub_title = self.path.name  # before the header mounts (see LiveScreen)
 
     def compose(self) -> ComposeResult:
         """Progress line, then the tabs."""
@@ -102,7 +103,6 @@ class ReportsScreen(WorkerScreen):
 
     def on_mount(self) -> None:
         """Start building the report."""
-        self.sub_title = self.path.name
         self._build()
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="report")
