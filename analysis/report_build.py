@@ -113,11 +113,29 @@ def _stretches(data: RecordingData, settings: ReportSettings) -> list[_Stretch]:
 # --------------------------------------------------------------------------- comfort
 
 
-def _axis_comfort(data, sl, axis, settings) -> tuple[AxisComfort | None, tuple[str, ...]]:
+def _seat_in_vertical_frame(seat: np.ndarray) -> np.ndarray:
+    """The stretch's seat samples rotated so its measured gravity is +z, gravity removed.
+
+    The same projection as ``tuktuk analyze`` (:func:`analysis.preprocess.project_gravity` on
+    the same samples), so a lap's a_w here equals ``tuktuk analyze --lap N``. A stretch with a
+    missing axis or missing samples cannot be projected; it is returned as recorded (the
+    weightings remove the DC of gravity, and such axes are reported as not evaluated anyway).
+    """
+    from analysis.preprocess import project_gravity
+
+    if seat.shape[0] == 0 or not np.all(np.isfinite(seat)):
+        return seat
+    try:
+        return project_gravity(seat).acceleration
+    except AnalysisInputError:
+        return seat
+
+
+def _axis_comfort(data, sl, axis, settings, seat=None) -> tuple[AxisComfort | None, tuple[str, ...]]:
     from analysis import iso2631
 
     i = AXES.index(axis)
-    x = data.seat[sl, i]
+    x = (data.seat[sl] if seat is None else seat)[:, i]
     w_name = "Wk" if axis == "z" else "Wd"
     tr = _trace(data, sl, "seat", w_name, "")
 
@@ -163,8 +181,9 @@ def _comfort_row(data, stretch: _Stretch, settings) -> tuple[ComfortRow, list[st
 
     sl = stretch.sl
     axes, warnings = [], []
+    seat = _seat_in_vertical_frame(data.seat[sl])
     for axis in data.seat_axes():
-        ac, w = _axis_comfort(data, sl, axis, settings)
+        ac, w = _axis_comfort(data, sl, axis, settings, seat)
         axes.append(ac)
         warnings.extend(w)
     tr = _trace(data, sl, "seat", "Wd x, Wd y, Wk z", CLAUSES["a_v"])

@@ -51,8 +51,12 @@ def test_lap_comfort_is_iso2631_on_exactly_the_lap_samples(data, report):
     sl = data.index_range(lap.t_start, lap.t_end)
     assert row.trace.n_samples == sl.stop - sl.start == 7500
     assert row.trace.t_start == data.t[sl.start] and row.trace.t_end == data.t[sl.stop - 1]
+    # Gravity removed as `tuktuk analyze` does: projection on the lap's measured vertical.
+    from analysis.preprocess import project_gravity
+
+    seat = project_gravity(data.seat[sl]).acceleration
     for i, axis in enumerate("xyz"):
-        ref = iso2631.evaluate_axis(data.seat[sl, i], data.fs, axis=axis)
+        ref = iso2631.evaluate_axis(seat[:, i], data.fs, axis=axis)
         got = row.axis(axis)
         assert got.weighting == ("Wk" if axis == "z" else "Wd")
         assert_allclose(

@@ -87,13 +87,19 @@ def analyze_path(args) -> dict:
 
 
 def _lap_table(rec, prep, args) -> list[dict]:
-    """Per-lap seat evaluation of a session (the same pipeline on each lap's samples)."""
+    """Per-lap seat evaluation of a session: each lap's own samples through the whole pipeline.
+
+    Each lap is prepared on its own (gravity projected on the lap's measured vertical, held
+    rows, resampling), exactly as ``--lap N`` does, so a row equals ``tuktuk analyze --lap N``
+    and the report's lap row (same samples, same projection, same weighting).
+    """
     from analysis.errors import AnalysisInputError
     from analysis.iso2631 import evaluate_triaxial
+    from analysis.preprocess import prepare
     from analysis.spectra import natural_frequency_peaks
 
-    seat = prep.channels.get("seat")
-    if seat is None:
+    raw_seat = rec.channels.get("seat")
+    if raw_seat is None or rec.t is None:
         return []
     rows = []
     for lap in rec.laps:
@@ -101,14 +107,17 @@ def _lap_table(rec, prep, args) -> list[dict]:
         t1 = lap.get("t_end") if lap.get("t_end") is not None else float("inf")
         if t0 is None:
             continue
-        sel = (prep.t >= t0) & (prep.t < t1)
+        sel = (rec.t >= t0) & (rec.t < t1)
         row = {"id": lap.get("id"), "speed_kmh": lap.get("speed_kmh"), "run": lap.get("run"),
                "t_start": t0, "t_end": lap.get("t_end"), "n_samples": int(sel.sum())}
         try:
-            iso = evaluate_triaxial(seat[sel], prep.fs, filter_method=args.filter_method,
+            lap_prep = prepare({"seat": raw_seat[sel]}, t=rec.t[sel], fs=args.fs,
+                               drop_held=not args.keep_held, full_scale=rec.full_scale)
+            seat = lap_prep.channels["seat"]
+            iso = evaluate_triaxial(seat, lap_prep.fs, filter_method=args.filter_method,
                                     running_method=args.running,
                                     daily_exposure_h=args.daily_hours)
-            pk = natural_frequency_peaks(seat[sel, 2], prep.fs, resolution_hz=args.resolution)
+            pk = natural_frequency_peaks(seat[:, 2], lap_prep.fs, resolution_hz=args.resolution)
         except AnalysisInputError as exc:
             row["error"] = str(exc)
             rows.append(row)
