@@ -112,3 +112,51 @@ def test_export_errors_are_one_line(tmp_path, capsys):
                                   str(tmp_path / "x.csv")]))
     _one_line_error(capsys, main(["export", str(DEMO), "--lap", "99", "--out",
                                   str(tmp_path / "x.csv")]))
+
+
+def test_record_keeps_every_frame_from_the_moment_the_port_opens(tmp_path):
+    """The session exists before the port opens: nothing decoded is missing from the folder."""
+    import os
+    import threading
+    import tty
+
+    from tuktuk_tui import protocol as P
+
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    link = tmp_path / "ttyFAST"
+    link.symlink_to(os.ttyname(slave))
+    stop = threading.Event()
+
+    def device():  # 2000 frames/s in small bursts, config first and every 500 frames
+        k = 0
+        while not stop.is_set():
+            seq = np.arange(k, k + 4)
+            chunk = P.encode_sample_frames(seq, seq * 500, np.zeros((4, 6)), 3)
+            if k % 500 == 0:
+                chunk = P.encode_config_frame(k, k * 500, rate_hz=2000) + chunk
+            try:
+                os.write(master, chunk)
+            except OSError:
+                return
+            k += 4
+            stop.wait(0.002)
+
+    writer = threading.Thread(target=device, daemon=True)
+    writer.start()
+    try:
+        rec = subprocess.run([sys.executable, "-m", "tuktuk_tui", "record", "--port", str(link),
+                              "--duration", "1.5", "--root", str(tmp_path / "rec"),
+                              "--session", "fast", "--json"],
+                             capture_output=True, text=True, timeout=60)
+    finally:
+        stop.set()
+        writer.join(5)
+        os.close(master)
+        os.close(slave)
+    assert rec.returncode == 0, rec.stderr
+    summary = json.loads(rec.stdout)
+    s = Session.open(summary["session"])
+    assert summary["frames"] > 1000
+    assert len(s.samples()) == s.manifest["frames"] == summary["frames"]
+    assert len(s.redecode()) == summary["frames"]  # raw.bin holds them all too

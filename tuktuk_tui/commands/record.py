@@ -9,6 +9,7 @@ any moment (crash-safe: a kill loses at most the last second).
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 __all__ = ["add_arguments", "run"]
 
@@ -39,6 +40,19 @@ def _status(stats: dict, elapsed: float, name: str) -> str:
             f"{stats.get('state', '')}")
 
 
+def _discard_empty(folder: Path, root: Path | None) -> None:
+    """Remove a session folder that recorded nothing (and ``root`` if made for it)."""
+    from tuktuk_tui.session import RAW
+
+    if (folder / RAW).is_file() and (folder / RAW).stat().st_size:
+        return  # bytes arrived after all: keep them
+    for child in folder.iterdir():
+        child.unlink()
+    folder.rmdir()
+    if root is not None and not any(root.iterdir()):
+        root.rmdir()
+
+
 def run(args: argparse.Namespace) -> int:
     """Record until the duration, Ctrl-C or SIGTERM."""
     import json
@@ -57,7 +71,12 @@ def run(args: argparse.Namespace) -> int:
     events: queue.Queue = queue.Queue()
     acq = Acquisition(args.port, baudrate=args.baud, on_event=events.put,
                       silence_s=args.silence)
-    # Fail early on a port that does not exist, before creating a session folder.
+    # Record from the first byte after the port opens (a session started only once the port
+    # is open loses what arrives meanwhile); a port that never opens leaves no folder behind.
+    root = Path(args.root)
+    root_existed = root.exists()
+    session = Session.create(root, args.session, vehicle=args.vehicle, port=args.port)
+    acq.start_recording(session)
     deadline = time.monotonic() + args.open_timeout
     acq.start()
     opened = False
@@ -74,10 +93,10 @@ def run(args: argparse.Namespace) -> int:
             last_error = ev.detail
     if not opened:
         acq.stop()
+        acq.stop_recording("failed")
+        _discard_empty(session.path, root if not root_existed else None)
         raise InputError(f"{last_error or 'cannot open ' + args.port}; check the path with "
                          "'tuktuk ports' (or start 'tuktuk simulate')")
-    session = Session.create(args.root, args.session, vehicle=args.vehicle, port=args.port)
-    acq.start_recording(session)
     stop = threading.Event()
 
     def _stop(signum, frame):  # noqa: ARG001 - signal API
