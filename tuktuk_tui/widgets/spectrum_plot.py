@@ -37,8 +37,8 @@ class SpectrumPlot(PlotextPlot):
             plt.plot([lo, lo, hi, hi], [0, top, top, 0], color="gray", fillx=True,
                      marker="░")
             # Welch bins up to f_max are few (≈45 at 0.45 Hz resolution): no decimation needed
-            plt.plot(f.tolist(), d.tolist(), color="orange", marker="braille")
-            plt.plot(f.tolist(), s.tolist(), color="cyan", marker="braille")
+            plt.plot(f.tolist(), d.tolist(), color="orange", marker="hd")
+            plt.plot(f.tolist(), s.tolist(), color="cyan", marker="hd")
             for peak, color in ((sprung_hz, "cyan"), (unsprung_hz, "orange")):
                 if peak is not None and 0 < peak <= f_max:
                     plt.vline(peak, color)

@@ -59,8 +59,10 @@ class TracePlot(PlotextPlot):
             offset = 9.80665 if axis == 2 else 0.0  # sensors mounted z up: +1 g at rest
             ts, ys = downsample_minmax(t_rel, seat[:, axis] - offset, columns)
             td, yd = downsample_minmax(t_rel, diff[:, axis] - offset, columns)
-            plt.plot(td.tolist(), yd.tolist(), color="orange", label="diff", marker="braille")
-            plt.plot(ts.tolist(), ys.tolist(), color="cyan", label="seat", marker="braille")
+            # "hd" (2×2 per cell) builds in half the time of braille (2×4): the trace is
+            # redrawn on every tick, and its cost is most of the event loop's (bench_app.py)
+            plt.plot(td.tolist(), yd.tolist(), color="orange", label="diff", marker="hd")
+            plt.plot(ts.tolist(), ys.tolist(), color="cyan", label="seat", marker="hd")
             plt.xlim(float(t_rel[0]), 0.0)
         plt.xlabel("s")
         self.refresh()
