@@ -240,7 +240,9 @@ def detect_clipping(values, *, full_scale: float | None = None, gravity: float =
     for j in range(v.shape[1]):
         # A flat top: samples at the extreme whose neighbour is at the extreme too (a clipped
         # signal rides the rail for several samples; a peak that merely recurs does not).
-        flat = bool(_flat_samples(v[:, j] == mx[j]) >= 3 or _flat_samples(v[:, j] == mn[j]) >= 3)
+        # A constant column (a dead or unrecorded axis) has no rail to ride: not clipping.
+        flat = bool(mx[j] != mn[j] and (_flat_samples(v[:, j] == mx[j]) >= 3
+                                        or _flat_samples(v[:, j] == mn[j]) >= 3))
         rail = False
         if full_scale:
             hits = np.abs(v[:, j]) >= 0.995 * full_scale
@@ -411,7 +413,10 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         clip[k] = c
         for j, ax in enumerate("xyz"):
             mx, mn = c.maximum[j], c.minimum[j]
-            if c.clipped[j]:
+            if mx == mn and not c.clipped[j]:
+                warnings.append(f"{k} {ax}: constant {mx:.3f} m/s² in every sample: no signal "
+                                f"(a dead or unrecorded axis); its values are meaningless")
+            elif c.clipped[j]:
                 warnings.append(f"{k} {ax}: clipping: {max(c.n_at_max[j], c.n_at_min[j])} samples "
                                 f"at the extreme ({mx:.3f} / {mn:.3f} m/s²)")
             elif c.near_range_g[j] is not None:

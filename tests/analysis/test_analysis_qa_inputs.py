@@ -44,3 +44,19 @@ def test_welch_refuses_a_resolution_that_is_not_positive(resolution):
     x = np.sin(np.arange(2000) / 10.0)
     with pytest.raises(AnalysisInputError, match="resolution"):
         welch_psd(x, 100.0, resolution_hz=resolution)
+
+
+def test_a_constant_axis_is_no_signal_not_clipping():
+    from analysis.preprocess import detect_clipping, prepare
+
+    t = np.arange(3000) / 100.0
+    acc = np.column_stack([np.zeros_like(t), 0.1 * np.sin(t), G0 + np.sin(2 * np.pi * 1.2 * t)])
+    c = detect_clipping(acc)
+    assert c.clipped == (False, False, False)
+    warnings = prepare({"a": acc}, t=t).warnings
+    assert not any("clipping" in w for w in warnings), warnings
+    assert any(w.startswith("a x: constant") and "no signal" in w for w in warnings), warnings
+    # A real flat top next to it is still found.
+    clipped = acc.copy()
+    clipped[:, 2] = np.minimum(clipped[:, 2], G0 + 0.8)
+    assert detect_clipping(clipped).clipped == (False, False, True)
