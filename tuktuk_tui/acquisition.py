@@ -238,6 +238,7 @@ class Acquisition:
                     data = link.read()
                 except LinkLost as exc:
                     link.close()
+                    self._sync_session(force=True)  # what came before the loss is on disk
                     self.losses += 1
                     self._lost_since_sample = True
                     self._outage_noted = False
@@ -276,7 +277,19 @@ class Acquisition:
         session = self._session
         if session is not None:
             session.set_stats(snapshot)
+        self._sync_session()
         self._emit("stats", "", **snapshot)
+
+    def _sync_session(self, force: bool = False) -> None:
+        """fsync the recording on the reader's clock, not only when samples arrive."""
+        with self._session_lock:
+            session = self._session
+            if session is None:
+                return
+            try:
+                session.sync(force)
+            except InputError as exc:
+                self._recording_failed(exc)
 
     def _handle(self, data: bytes) -> None:
         now = time.monotonic()

@@ -652,14 +652,38 @@ class Session:
                     m["frames"] = int(m["frames"]) + len(block)
             now = time.monotonic()
             if now - self._last_fsync >= _FSYNC_EVERY_S:
-                self._last_fsync = now
-                os.fsync(self._raw_fh.fileno())
-                os.fsync(self._csv_fh.fileno())
+                self._fsync_files(now)
             if now - self._last_progress >= _PROGRESS_EVERY_S:
                 self._last_progress = now
                 self._save()
         except OSError as exc:
             self._fail(exc)
+
+    @property
+    def last_sync(self) -> float:
+        """``time.monotonic()`` of the last fsync of raw.bin and samples.csv."""
+        return self._last_fsync
+
+    def sync(self, force: bool = False) -> None:
+        """fsync raw.bin and samples.csv when the last fsync is ≥ 1 s old (or ``force``).
+
+        The recorder calls it on its own clock as well: a link that falls silent or drops
+        must not leave the last second in the page cache only (DESIGN.md "Contracts": a kill
+        or power loss loses at most the last second).
+        """
+        if self._csv_fh is None:
+            return
+        now = time.monotonic()
+        if force or now - self._last_fsync >= _FSYNC_EVERY_S:
+            try:
+                self._fsync_files(now)
+            except OSError as exc:
+                self._fail(exc)
+
+    def _fsync_files(self, now: float) -> None:
+        self._last_fsync = now
+        os.fsync(self._raw_fh.fileno())
+        os.fsync(self._csv_fh.fileno())
 
     def set_stats(self, stats: dict) -> None:
         """Keep the link statistics for the manifest (saved with the next progress save)."""

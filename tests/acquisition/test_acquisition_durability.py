@@ -1,0 +1,65 @@
+"""samples.csv and raw.bin reach the disk within about a second even when the link goes quiet."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from tuktuk_tui import protocol as P
+from tuktuk_tui.acquisition import Acquisition
+from tuktuk_tui.link import Backoff, SerialLink
+from tuktuk_tui.session import Session
+
+
+def _wait(cond, timeout=15.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _frames(n: int) -> bytes:
+    seq = np.arange(n)
+    return P.encode_config_frame(0, 0) + P.encode_sample_frames(seq, seq * 4000,
+                                                                np.zeros((n, 6)), 3)
+
+
+def test_a_quiet_link_still_gets_its_last_samples_fsynced(tmp_path):
+    link = SerialLink("loop://", silence_s=60.0)  # quiet, but not yet "lost"
+    acq = Acquisition("loop://", link=link, stats_every_s=0.2)
+    session = Session.create(tmp_path, "quiet")
+    acq.start_recording(session)
+    acq.start()
+    try:
+        assert _wait(lambda: link.is_open)
+        link.write(_frames(100))
+        assert _wait(lambda: acq.ring.total == 100)
+        stored = time.monotonic()  # the samples are written (not necessarily synced) by now
+        # No more bytes arrive; the recorder's own clock must fsync within about a second.
+        assert _wait(lambda: session.last_sync > stored, timeout=10.0)
+    finally:
+        acq.stop()
+        acq.stop_recording()
+
+
+def test_a_lost_link_fsyncs_at_once(tmp_path):
+    link = SerialLink("loop://", silence_s=0.3)
+    events = []
+    acq = Acquisition("loop://", link=link, on_event=events.append, stats_every_s=3600.0,
+                      reconnect=False, backoff=Backoff(0.05, 0.1))
+    session = Session.create(tmp_path, "lost")
+    acq.start_recording(session)
+    acq.start()
+    try:
+        assert _wait(lambda: link.is_open)
+        link.write(_frames(50))
+        assert _wait(lambda: acq.ring.total == 50)
+        stored = time.monotonic()
+        assert _wait(lambda: any(e.kind == "lost" for e in events))
+        assert session.last_sync > stored
+    finally:
+        acq.stop()
+        acq.stop_recording()
