@@ -142,7 +142,9 @@ def test_kill_9_while_recording_loses_at_most_a_second(tmp_path):
             folder = None
             deadline = time.monotonic() + 20
             while folder is None and time.monotonic() < deadline:
-                found = [p for p in root.glob(f"*_kill{k}") if (p / "samples.csv").exists()]
+                # The folder exists before the port opens: wait for the first rows.
+                found = [p for p in root.glob(f"*_kill{k}") if (p / "samples.csv").exists()
+                         and (p / "samples.csv").stat().st_size > 200]
                 folder = found[0] if found else None
                 time.sleep(0.02)
             assert folder is not None, rec.stderr.read() if rec.poll() is not None else "no folder"
