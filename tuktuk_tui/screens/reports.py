@@ -31,7 +31,11 @@ COMFORT_COLUMNS = ("lap", "speed_kmh", "run", "segment", "a_wz", "mtvv_z", "vdv_
 _RENAME = {"speed_kmh": "km/h", "a_wz": "a_w z", "mtvv_z": "MTVV", "vdv_z": "VDV",
            "crest_z": "crest", "sprung_peak_hz": "sprung Hz", "unsprung_peak_hz": "unsprung Hz",
            "measured_hz": "measured Hz", "model_hz": "model Hz", "difference_pct": "diff %",
-           "tolerance_pct": "tol %"}
+           "tolerance_pct": "tol %", "measured_low_hz": "meas lo Hz",
+           "measured_high_hz": "meas hi Hz", "a_w_original": "a_w orig",
+           "a_w_recommended": "a_w rec", "peak_original": "peak orig",
+           "peak_recommended": "peak rec", "label_original": "label orig",
+           "label_recommended": "label rec"}
 
 
 class ReportsScreen(WorkerScreen):
