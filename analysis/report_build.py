@@ -100,6 +100,15 @@ class _Stretch:
     sl: slice
 
 
+def _stretch_label(stretch: _Stretch) -> str:
+    """How a warning names a stretch: 'the recording', 'lap 3', "lap 3 segment 'left curve 1'"."""
+    if stretch.lap is None:
+        return "the recording"
+    if stretch.segment is None:
+        return f"lap {stretch.lap.id}"
+    return f"lap {stretch.lap.id} segment '{stretch.segment}'"
+
+
 def _stretches(data: RecordingData, settings: ReportSettings) -> list[_Stretch]:
     out = [_Stretch("recording", None, None, slice(0, data.n_samples))]
     for lap in data.laps:
@@ -147,7 +156,8 @@ def _axis_comfort(data, sl, axis, settings, seat=None) -> tuple[AxisComfort | No
         vals = [mk(k, f"{k}_{axis}", u, NAN, note) for k, u in (
             ("a_w", "m/s²"), ("mtvv", "m/s²"), ("vdv", "m/s^1.75"), ("crest_factor", "1"),
             ("peak", "m/s²"))]
-        return AxisComfort(axis, w_name, *vals, False, (note,)), (note,)
+        # Not a warning here: the row's builder names the stretch in it (see _comfort_row).
+        return AxisComfort(axis, w_name, *vals, False, (note,)), ()
 
     if x.size == 0:
         return bad("no samples in this stretch")
@@ -186,6 +196,9 @@ def _comfort_row(data, stretch: _Stretch, settings) -> tuple[ComfortRow, list[st
         ac, w = _axis_comfort(data, sl, axis, settings, seat)
         axes.append(ac)
         warnings.extend(w)
+    where = _stretch_label(stretch)
+    for note in dict.fromkeys(a.a_w.note for a in axes if not a.a_w.valid):
+        warnings.append(f"{where}: not evaluated: {note}")
     tr = _trace(data, sl, "seat", "Wd x, Wd y, Wk z", CLAUSES["a_v"])
     have = {a.axis: a for a in axes if a.a_w.valid}
     if all(a in have for a in AXES):

@@ -1129,19 +1129,37 @@ def load_recording(path: Path | str):
             gaps.append(Gap(float(g["t_start"]), float(g["t_end"]), int(g.get("lost_frames", 0))))
         except (KeyError, TypeError, ValueError):
             problems.append(f"a gap entry in {_session.MANIFEST} is malformed and was skipped")
+    rate_hz = _manifest_number(device, "rate_hz", problems, "the rate is taken from the time stamps")
+    range_g = _manifest_number(device, "range_g", problems, "clipping at the rail is not checked")
     meta = {k: manifest.get(k) for k in ("vehicle", "created", "notes", "status") if manifest.get(k)}
     if device.get("firmware"):
         meta["firmware"] = device["firmware"]
     try:
         return RecordingData.from_arrays(
             t, seat, diff if diff_present else None,
-            fs=float(device["rate_hz"]) if device.get("rate_hz") else None,
+            fs=rate_hz,
             seq=seq, flags=flags, laps=laps, gaps=gaps, name=folder.resolve().name,
-            range_g=float(device["range_g"]) if device.get("range_g") else None,
+            range_g=range_g,
             metadata=meta, problems=problems,
         )
     except AnalysisInputError as exc:
         raise InputError(f"{folder}: {exc}") from exc
+
+
+def _manifest_number(device: dict, key: str, problems: list, consequence: str) -> float | None:
+    """A positive number from the manifest's device entry, or None with a problem noted."""
+    value = device.get(key)
+    if value is None or value == "":
+        return None
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if not (math.isfinite(number) and number > 0):
+        problems.append(f"device {key} {value!r} in manifest.json is not a positive number: "
+                        f"ignored, {consequence}")
+        return None
+    return number
 
 
 def generated_at_now() -> str:

@@ -110,6 +110,11 @@ def _lap_table(rec, prep, args) -> list[dict]:
         sel = (rec.t >= t0) & (rec.t < t1)
         row = {"id": lap.get("id"), "speed_kmh": lap.get("speed_kmh"), "run": lap.get("run"),
                "t_start": t0, "t_end": lap.get("t_end"), "n_samples": int(sel.sum())}
+        if row["n_samples"] < 2:
+            row["error"] = (f"no samples between t = {t0:g} s and {lap.get('t_end')} s; "
+                            "check the lap's times in the manifest")
+            rows.append(row)
+            continue
         try:
             lap_prep = prepare({"seat": raw_seat[sel]}, t=rec.t[sel], fs=args.fs,
                                drop_held=not args.keep_held, full_scale=rec.full_scale)

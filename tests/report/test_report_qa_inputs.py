@@ -1,0 +1,63 @@
+"""QA: damaged manifest entries that a report can live with give a warning that says where,
+never an internal error; and ``tuktuk analyze``'s lap table says why an empty lap is empty."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+from synth_report_data import write_session  # noqa: E402
+
+from tuktuk_tui.cli import main  # noqa: E402
+from tuktuk_tui.report_bundle import make_report  # noqa: E402
+
+
+@pytest.fixture
+def session(tmp_path):
+    return write_session(tmp_path / "2026-01-05_tuk-tuk_qa", lap_s=12.0, speeds=(20,), runs=(1, 2))
+
+
+def _edit(folder: Path, change) -> None:
+    path = folder / "manifest.json"
+    manifest = json.loads(path.read_text("utf-8"))
+    change(manifest)
+    path.write_text(json.dumps(manifest), encoding="utf-8")
+
+
+@pytest.mark.parametrize("key, value", [("rate_hz", "abc"), ("rate_hz", -250), ("range_g", "x")])
+def test_report_with_a_bad_device_number_warns_instead_of_crashing(session, tmp_path, capsys,
+                                                                  key, value):
+    _edit(session, lambda m: m["device"].update({key: value}))
+    code = main(["report", str(session), "--out", str(tmp_path / "out"), "--format", "json"])
+    cap = capsys.readouterr()
+    assert code == 0, cap.err
+    assert "internal error" not in cap.err
+    report = json.loads((tmp_path / "out" / "report.json").read_text("utf-8"))["report"]
+    assert any(f"device {key}" in w and "not a positive number" in w for w in report["warnings"])
+
+
+def test_report_warning_names_the_lap_that_could_not_be_evaluated(session):
+    def shorten(m):
+        lap = m["laps"][0]
+        lap["t_end"] = lap["t_start"] + 0.5
+    _edit(session, shorten)
+    report = make_report(session, generated_at="2026-01-01T00:00:00Z")
+    lap_id = report.comfort.rows[1].lap_id
+    assert any(w.startswith(f"lap {lap_id}: not evaluated:") and "1 s" in w
+               for w in report.warnings), report.warnings
+    assert not any(w.startswith("no samples") or w.startswith("record is") for w in report.warnings)
+
+
+def test_analyze_lap_table_says_a_lap_without_samples_is_empty(session, capsys):
+    def backwards(m):
+        lap = m["laps"][0]
+        lap["t_end"] = lap["t_start"] - 5.0
+    _edit(session, backwards)
+    assert main(["analyze", str(session), "--json"]) == 0
+    laps = json.loads(capsys.readouterr().out)["laps"]
+    assert "no samples between" in laps[0]["error"] and "--start" not in laps[0]["error"]
+    assert "error" not in laps[1] and laps[1]["a_w_z"] > 0
