@@ -372,18 +372,30 @@ class HealthVerdict:
     clause: str = "ISO 2631-1:1997 Annex B (B.1, B.2, Figure B.1); k = 1.4, 1.4, 1 (7.2.3)"
 
 
+def _check_exposure_times(daily_exposure_h: float, measured_s: float) -> None:
+    if daily_exposure_h <= 0 or measured_s <= 0:
+        raise AnalysisInputError("daily exposure time and measured duration must be positive")
+
+
+def _dominant_health_axis(per_axis: dict[str, float]) -> tuple[str, float]:
+    """The axis with the highest k·value (seated health k = 1.4, 1.4, 1; 7.2.3) and that k·value.
+
+    Annex B and Directive 2002/44/EC take the highest weighted axis, not the vector sum.
+    """
+    k = K_FACTORS["health_seated"]
+    weighted = {ax: k[ax][0] * v for ax, v in per_axis.items()}
+    dom = max(weighted, key=weighted.get)
+    return dom, weighted[dom]
+
+
 def health_verdict(a_w: dict[str, float], vdv: dict[str, float], measured_s: float, *,
                    daily_exposure_h: float = 8.0) -> HealthVerdict:
     """Caution-zone verdict from per-axis a_w and VDV (seated, health k factors)."""
-    if daily_exposure_h <= 0 or measured_s <= 0:
-        raise AnalysisInputError("daily exposure time and measured duration must be positive")
-    k = K_FACTORS["health_seated"]
-    kaw = {ax: k[ax][0] * v for ax, v in a_w.items()}
-    kvdv = {ax: k[ax][0] * v for ax, v in vdv.items()}
-    dom = max(kaw, key=kaw.get)
-    rms_8h = kaw[dom] * math.sqrt(daily_exposure_h / 8.0)
-    dom_v = max(kvdv, key=kvdv.get)
-    vdv_day = kvdv[dom_v] * (daily_exposure_h * 3600.0 / measured_s) ** 0.25
+    _check_exposure_times(daily_exposure_h, measured_s)
+    dom, k_aw = _dominant_health_axis(a_w)
+    rms_8h = k_aw * math.sqrt(daily_exposure_h / 8.0)
+    _, k_vdv = _dominant_health_axis(vdv)
+    vdv_day = k_vdv * (daily_exposure_h * 3600.0 / measured_s) ** 0.25
     rz, vz = _zone(rms_8h, *_HGCZ_RMS_8H), _zone(vdv_day, *_HGCZ_VDV)
     text = (f"r.m.s. {rms_8h:.2f} m/s² (8 h equivalent) {_ZONE_TEXT[rz]}; "
             f"VDV {vdv_day:.1f} m/s^1.75 over {daily_exposure_h:g} h {_ZONE_TEXT[vz]}")
@@ -425,19 +437,13 @@ class DailyExposure:
 def daily_exposure(a_w: dict[str, float], vdv: dict[str, float], measured_s: float, *,
                    daily_exposure_h: float = 8.0) -> DailyExposure:
     """A(8), A(8) per hour of driving and the driving time that reaches the EU values."""
-    if daily_exposure_h <= 0 or measured_s <= 0:
-        raise AnalysisInputError("daily exposure time and measured duration must be positive")
-    k = K_FACTORS["health_seated"]
-    kaw = {ax: k[ax][0] * v for ax, v in a_w.items()}
-    dom = max(kaw, key=kaw.get)
-    ka = kaw[dom]
+    _check_exposure_times(daily_exposure_h, measured_s)
+    dom, ka = _dominant_health_axis(a_w)
     a8 = ka * math.sqrt(daily_exposure_h / 8.0)
     inf = float("inf")
     h_act = 8.0 * (_EU_A8["action"] / ka) ** 2 if ka > 0 else inf
     h_lim = 8.0 * (_EU_A8["limit"] / ka) ** 2 if ka > 0 else inf
-    kvdv = {ax: k[ax][0] * v for ax, v in vdv.items()}
-    dv = max(kvdv, key=kvdv.get)
-    kv = kvdv[dv]
+    dv, kv = _dominant_health_axis(vdv)
     vdv_day = kv * (daily_exposure_h * 3600.0 / measured_s) ** 0.25
     # VDV grows as T^(1/4): T = T_meas·(VDV_target / VDV_meas)^4.
     hv_act = measured_s * (_EU_VDV["action"] / kv) ** 4 / 3600.0 if kv > 0 else inf
