@@ -339,7 +339,8 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
     t0 = float(tt[0]) if n else 0.0
     rel = tt - t0
     lo = 0.0 if start_s is None else float(start_s)
-    hi = float(rel[-1]) if (end_s is None and n) else float(end_s if end_s is not None else 0)
+    # The latest time, not the last row's: a log whose clock steps back must not be cut short.
+    hi = float(rel.max()) if (end_s is None and n) else float(end_s if end_s is not None else 0)
     sel = (rel >= lo - 1e-12) & (rel <= hi + 1e-12)
     if start_s is not None or end_s is not None:
         notes.append(f"trimmed to {lo:g}-{hi:g} s")
@@ -371,8 +372,15 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
     else:
         # The rate of distinct samples, gaps (> 3 median intervals) left out.
         dts = np.diff(tt)
+        back = dts[dts < 0]
+        if back.size:
+            # A clock reset or several logs in one file; the resampler keeps time increasing.
+            warnings.append(f"the time column steps back {back.size} "
+                            f"time{'s' if back.size != 1 else ''} (largest "
+                            f"{-back.min():.3g} s back): rows earlier than a time already seen "
+                            f"are dropped; if the file joins several logs, split it")
         fs_out = float(fs) if fs else _nice_rate(
-            1.0 / float(np.mean(dts[dts <= 3 * jitter.dt_median_s])))
+            1.0 / float(np.mean(dts[(dts > 0) & (dts <= 3 * jitter.dt_median_s)])))
         if jitter.irregular or jitter.n_gaps or (drop_held and held.fraction > 0.01) or fs:
             # Gaps longer than 10 sample intervals (and 0.2 s) are cut out, not interpolated:
             # a spline across a lost second would invent vibration (DESIGN.md: gaps are never

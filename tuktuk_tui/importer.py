@@ -70,6 +70,11 @@ class ImportedRecording:
     metadata: dict = field(default_factory=dict)
 
 
+#: Files of a session folder: naming one of them means the session (its laps, its units).
+_SESSION_FILES = ("manifest.json", "samples.csv", "samples.csv.gz", "samples.csv.xz", "raw.bin",
+                  "raw.bin.gz", "raw.bin.xz")
+
+
 def load(path, *, fs: float | None = None, units: str | None = None,
          range_g: float | None = None, lap: int | None = None) -> ImportedRecording:
     """Read a session folder or a text file (see the module docstring).
@@ -95,8 +100,7 @@ def load(path, *, fs: float | None = None, units: str | None = None,
         raise InputError(f"--fs {fs!r} is not a positive sample rate in Hz")
     if not p.exists():
         raise InputError(f"{p}: no such file or folder; give a recording folder or a text file")
-    if p.is_dir() or (p.name in ("samples.csv", "samples.csv.gz") and
-                      (p.parent / "manifest.json").is_file()):
+    if p.is_dir() or (p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
         return load_session(p if p.is_dir() else p.parent, lap=lap, range_g=range_g)
     if lap is not None:
         raise InputError("--lap only applies to tuktuk session folders")
@@ -474,8 +478,13 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     )
 
 
+def _mean_magnitude(acc: np.ndarray) -> float:
+    """|mean acceleration|; math.hypot does not overflow (and warn) on absurd values like 1e300."""
+    return float(math.hypot(*(float(v) for v in acc.mean(axis=0))))
+
+
 def _detect_units(acc: np.ndarray, hinted: str | None, range_g: float | None, p: Path):
-    mag = float(np.linalg.norm(acc.mean(axis=0)))
+    mag = _mean_magnitude(acc)
     if hinted:
         return hinted, f"column names say {hinted}", range_g
     if 0.7 * G0 <= mag <= 1.3 * G0:
@@ -491,7 +500,7 @@ def _detect_units(acc: np.ndarray, hinted: str | None, range_g: float | None, p:
 
 
 def _check_gravity(acc: np.ndarray, units: str, how: str) -> None:
-    mag = float(np.linalg.norm(acc.mean(axis=0)))
+    mag = _mean_magnitude(acc)
     if not (0.7 * G0 <= mag <= 1.3 * G0):
         raise InputError(
             f"units {units} ({how}) give a mean acceleration of {mag:.4g} m/s² = {mag / G0:.3g} g, "

@@ -60,3 +60,47 @@ def test_a_constant_axis_is_no_signal_not_clipping():
     clipped = acc.copy()
     clipped[:, 2] = np.minimum(clipped[:, 2], G0 + 0.8)
     assert detect_clipping(clipped).clipped == (False, False, True)
+
+
+def test_a_clock_that_steps_back_keeps_the_rate_and_the_first_log():
+    from analysis.preprocess import prepare
+
+    fs = 100.0
+    t1 = np.arange(3000) / fs          # 30 s log ...
+    t2 = np.arange(500) / fs           # ... followed by a 5 s log whose clock restarts at 0
+    t = np.concatenate([t1, t2])
+    rng = np.random.default_rng(3)
+    acc = np.column_stack([0.1 * rng.normal(size=t.size), 0.1 * rng.normal(size=t.size),
+                           G0 + np.sin(2 * np.pi * 1.2 * t)])
+    p = prepare({"a": acc}, t=t)
+    assert p.fs == pytest.approx(fs)                       # not 2x from the negative step
+    assert p.t[-1] - p.t[0] == pytest.approx(29.99, abs=0.02)  # the 30 s log is kept whole
+    assert any("steps back 1 time " in w and "split it" in w for w in p.warnings), p.warnings
+
+
+def test_absurd_values_give_one_line_without_numpy_warnings(tmp_path):
+    import subprocess
+    import sys
+
+    lines = ["t,ax,ay,az"] + [f"{i / 100:.2f},0.01,0.02,9.8{i % 7}" for i in range(3000)]
+    lines[101] = "1.00,1e300,0,9.8"
+    path = tmp_path / "huge.csv"
+    path.write_text("\n".join(lines) + "\n")
+    proc = subprocess.run([sys.executable, "-W", "default", "-m", "tuktuk_tui", "analyze", str(path)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.count("\n") == 1 and "cannot tell the units" in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize("name", ["samples.csv.xz", "raw.bin.xz", "manifest.json"])
+def test_a_file_of_a_session_folder_means_the_session(repo_dir, capsys, name):
+    demo = repo_dir / "recordings" / "demo-paper-plan"
+    assert (demo / name).is_file(), f"demo recording lacks {name}"
+    code = main(["analyze", str(demo / name), "--lap", "2", "--json"])
+    cap = capsys.readouterr()
+    assert code == 0, cap.err
+    import json
+
+    doc = json.loads(cap.out)
+    assert doc["input"]["format"] == "tuktuk-session"
+    assert doc["preprocessing"]["n_samples"] == 126 * 250
