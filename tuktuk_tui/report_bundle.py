@@ -38,6 +38,7 @@ from tuktuk_tui.errors import InputError
 __all__ = [
     "FORMATS",
     "Table",
+    "coherent_transmissibility",
     "report_to_dict",
     "report_tables",
     "render_markdown",
@@ -585,7 +586,8 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
             b.append(("figure", "psd", "PSD of seat z and differential z per speed, peaks marked."))
         if "transmissibility" in figs:
             b.append(
-                ("figure", "transmissibility", "Transmissibility seat/differential with coherence.")
+                ("figure", "transmissibility", "Transmissibility seat/differential with coherence "
+                 "(|T| drawn where γ² ≥ 0.5; every bin in tables/transmissibility.csv).")
             )
         b.append(("p", "Full spectra: `tables/psd.csv`, `tables/transmissibility.csv` and "
                        "`report.json`."))
@@ -851,6 +853,22 @@ def _fig_psd(report):
     return fig
 
 
+#: Below this coherence the transmissibility figure leaves |T| out (the CSV keeps every bin).
+_MIN_COHERENCE = 0.5
+
+
+def coherent_transmissibility(speed_spectrum, min_coherence: float = _MIN_COHERENCE):
+    """|T| of a :class:`~analysis.report.SpeedSpectrum` with NaN where γ² < ``min_coherence``.
+
+    Where the coherence says nothing (no road input at that frequency) |T| is noise, not a
+    response; the figure leaves it out.
+    """
+    import numpy as np
+
+    coh = np.asarray(speed_spectrum.coherence, dtype=float)
+    return np.where(coh >= min_coherence, np.asarray(speed_spectrum.transmissibility, float), np.nan)
+
+
 def _fig_transmissibility(report):
     speeds = [s for s in report.spectra.speeds if s.transmissibility]
     if not report.spectra.available or not speeds:
@@ -860,10 +878,11 @@ def _fig_transmissibility(report):
     for s in speeds:
         tag = "all" if s.speed_kmh is None else f"{s.speed_kmh:g} km/h"
         f = s.transmissibility_frequency_hz
-        ax1.semilogy(f[1:], s.transmissibility[1:], label=tag, lw=1)
+        mag = coherent_transmissibility(s)
+        ax1.semilogy(f[1:], mag[1:], label=tag, lw=1)
         ax2.plot(f[1:], s.coherence[1:], label=tag, lw=1)
     ax1.axhline(1.0, color="k", lw=0.6, ls="--")
-    ax1.set_ylabel("|T| seat z / diff z")
+    ax1.set_ylabel(f"|T| seat z / diff z (γ² ≥ {_MIN_COHERENCE:g})")
     ax1.set_title("Transmissibility differential → seat (H1 estimate)")
     ax2.set_ylabel("coherence γ²")
     ax2.set_ylim(0, 1.05)

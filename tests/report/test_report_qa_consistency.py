@@ -59,9 +59,15 @@ def _analyze_json(capsys, *argv):
     return json.loads(cap.out)
 
 
-def _report_laps(path):
-    report = make_report(path, generated_at="2026-01-01T00:00:00Z")
+def _report_laps(path, report=None):
+    report = report or make_report(path, generated_at="2026-01-01T00:00:00Z")
     return {row.lap_id: row for row in report.comfort.rows if row.scope == "lap"}
+
+
+@pytest.fixture(scope="module")
+def demo_report():
+    assert (DEMO / "manifest.json").is_file(), "recordings/demo-paper-plan is missing"
+    return make_report(DEMO, generated_at="2026-01-01T00:00:00Z")
 
 
 def test_lap_a_w_of_analyze_equals_the_report_tilted_sensor(tmp_path, capsys):
@@ -79,9 +85,8 @@ def test_lap_a_w_of_analyze_equals_the_report_tilted_sensor(tmp_path, capsys):
         assert table[lap_id]["n_samples"] == laps[lap_id].trace.n_samples
 
 
-def test_lap_a_w_z_of_analyze_equals_the_report_demo(capsys):
-    assert (DEMO / "manifest.json").is_file(), "recordings/demo-paper-plan is missing"
-    laps = _report_laps(DEMO)
+def test_lap_a_w_z_of_analyze_equals_the_report_demo(capsys, demo_report):
+    laps = _report_laps(DEMO, demo_report)
     for lap_id in (3, 6):
         alone = _analyze_json(capsys, str(DEMO), "--lap", str(lap_id))["sensors"]["seat"]["iso"]
         z = next(a for a in alone["axes"] if a["axis"] == "z")
@@ -89,3 +94,17 @@ def test_lap_a_w_z_of_analyze_equals_the_report_demo(capsys):
         assert report_z.a_w.value == pytest.approx(z["weighted_rms"], rel=1e-9)
         assert report_z.a_w.trace.n_samples == z["n_samples"]
         assert report_z.a_w.trace.weighting == z["weighting"] == "Wk"
+
+
+def test_transmissibility_figure_leaves_out_incoherent_bins(demo_report):
+    from tuktuk_tui.report_bundle import coherent_transmissibility
+
+    speed = next(s for s in demo_report.spectra.speeds if s.speed_kmh == 20.0)
+    f = np.asarray(speed.transmissibility_frequency_hz)
+    coh = np.asarray(speed.coherence)
+    mag = coherent_transmissibility(speed)
+    # 20 km/h: the road gives no input above ~16 Hz, coherence ~0 there: nothing drawn.
+    assert np.all(np.isnan(mag[(f > 17) & (f < 30)]))
+    keep = coh >= 0.5
+    assert keep[(f > 2) & (f < 15)].all()
+    np.testing.assert_array_equal(mag[keep], np.asarray(speed.transmissibility)[keep])
