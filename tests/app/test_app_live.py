@@ -130,6 +130,7 @@ async def test_axis_freeze_and_record_toggle(options, replay_feed):
         live.redraw()
         assert traces.last_t == shown  # frozen: the traces stay still
         await pilot.press("f")
+        live.redraw()  # a tick that brings a new spectrum leaves the traces to the next one
         live.redraw()
         assert traces.last_t > shown
 

@@ -111,13 +111,15 @@ class LiveScreen(Screen[None]):
             return
         view = feed.view(self.axis, spectrum=not self.frozen)
         if not self.frozen:
-            self.query_one(TracePlot).show(view.t, view.seat, view.diff)
             if view.spectrum is not None and view.spectrum is not self._spectrum_shown:
-                # a new spectrum comes once a second; redrawing the same one costs a plotext
-                # build per tick for nothing
+                # A new spectrum comes once a second. On that tick the traces wait for the next
+                # one, so one frame never pays for two plotext builds (event-loop stalls,
+                # bench/bench_app.py); the traces still move at 4/5 of the redraw rate.
                 self._spectrum_shown = s = view.spectrum
                 self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
                                                   s.sprung_hz, s.unsprung_hz)
+            else:
+                self.query_one(TracePlot).show(view.t, view.seat, view.diff)
         self.query_one(ComfortGauge).show(view.comfort)
         self.query_one(LinkHealth).show(view.link)
         self.query_one(RecordingStatus).show(view.recording)
