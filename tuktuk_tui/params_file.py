@@ -88,6 +88,12 @@ def load_field_record(path: str, lap: int | None = None) -> FieldRecord:
     if block.t.size < 10:
         raise InputError(f"{path}: {'lap ' + str(lap) if lap is not None else 'recording'} "
                          "holds fewer than 10 samples")
+    # Protocol flags bit0 seat_ok, bit1 diff_ok: a sensor never ok was not there (its columns
+    # hold no measurement), and both are needed here.
+    for bit, sensor in ((0x01, "seat"), (0x02, "differential")):
+        if block.flags.size and not np.any(block.flags & bit):
+            raise InputError(f"{path}: the {sensor} sensor was not recorded (its ok flag is never "
+                             "set); the model needs both the seat and the differential")
     speed = None
     if lap is not None:
         for entry in session.laps:

@@ -844,10 +844,14 @@ def _fig_psd(report):
                 ax.plot(f[i], psd[i], "o", color=line.get_color(), ms=6, mec="k", mew=0.6)
     ax1.set_title("Seat z (sprung mass): PSD, body-mode peak marked")
     ax2.set_title("Differential z (unsprung mass): PSD, wheel-mode peak marked")
-    for ax in (ax1, ax2):
+    for ax, sensor in ((ax1, "seat z"), (ax2, "differential z")):
         ax.set_ylabel("PSD ((m/s²)²/Hz)")
         ax.grid(True, which="major", lw=0.3)
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+        else:  # a sensor that was not recorded: say so instead of an empty legend
+            ax.text(0.5, 0.5, f"{sensor} not recorded", transform=ax.transAxes, ha="center",
+                    va="center", color="0.4")
     ax2.set_xlabel("frequency (Hz)")
     ax2.set_xlim(0, min(30.0, speeds[0].frequency_hz[-1]))
     return fig

@@ -61,3 +61,32 @@ def test_analyze_lap_table_says_a_lap_without_samples_is_empty(session, capsys):
     laps = json.loads(capsys.readouterr().out)["laps"]
     assert "no samples between" in laps[0]["error"] and "--start" not in laps[0]["error"]
     assert "error" not in laps[1] and laps[1]["a_w_z"] > 0
+
+
+def _seat_only(folder: Path) -> Path:
+    """Clear the diff_ok flag (protocol bit1) in every sample: the differential was not there."""
+    path = folder / "samples.csv"
+    lines = path.read_text("utf-8").splitlines()
+    lines = lines[:1] + [row.rsplit(",", 1)[0] + ",1" for row in lines[1:]]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return folder
+
+
+def test_report_of_a_seat_only_recording_is_quiet_and_says_so(session, tmp_path, capsys, recwarn):
+    _seat_only(session)
+    code = main(["report", str(session), "--out", str(tmp_path / "out"), "--format", "md,png"])
+    cap = capsys.readouterr()
+    assert code == 0, cap.err
+    assert "Warning" not in cap.err and cap.err.count("\n") == 0, cap.err
+    assert not [w for w in recwarn.list if "legend" in str(w.message)]
+    assert (tmp_path / "out" / "figures" / "psd.png").is_file()
+
+
+@pytest.mark.parametrize("argv", [["tune", "field", "--recording"], ["modal", "field", "--measured"]])
+def test_model_commands_refuse_a_recording_without_the_differential(session, capsys, argv):
+    _seat_only(session)
+    code = main([*argv, str(session)])
+    cap = capsys.readouterr()
+    assert code == 2, cap.err
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and "differential sensor was not recorded" in lines[0], cap.err
