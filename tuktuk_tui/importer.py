@@ -123,18 +123,30 @@ def load_session(path, *, lap: int | None = None, range_g: float | None = None) 
     manifest = session.manifest
     device = manifest.get("device") or {}
     rg = range_g or device.get("range_g")
-    channels = {"seat": np.asarray(block.seat, dtype=float)}
-    cols = {"seat": ["seat_x", "seat_y", "seat_z"]}
+    channels, cols = {}, {}
     diff = np.asarray(block.diff, dtype=float)
     flags = np.asarray(block.flags)
+    # Protocol flags: bit0 seat_ok, bit1 diff_ok. A sensor never ok was not there: its columns
+    # hold no measurement (the report reads them the same way).
+    seat_ok = bool(np.any(flags & 0x01)) if flags.size else True
     diff_ok = bool(np.any(flags & 0x02)) if flags.size else True
+    if seat_ok:
+        channels["seat"] = np.asarray(block.seat, dtype=float)
+        cols["seat"] = ["seat_x", "seat_y", "seat_z"]
+    else:
+        notes.append("no seat sensor data (seat_ok never set): the differential is evaluated, "
+                     "which is not a seat position")
     if diff_ok and np.any(diff != 0):
         channels["diff"] = diff
         cols["diff"] = ["diff_x", "diff_y", "diff_z"]
-    else:
+    elif seat_ok:
         notes.append("no differential sensor data (diff_ok never set): seat only")
+    if not channels:
+        raise InputError(f"{p}: neither sensor was recorded (seat_ok and diff_ok never set); "
+                         "check the wiring and record again")
     t = np.asarray(block.t, dtype=float)
-    _check_gravity(channels["seat"], "m/s^2", "session samples are m/s²")
+    first = next(iter(channels))
+    _check_gravity(channels[first], "m/s^2", "session samples are m/s²")
     return ImportedRecording(
         path=str(p), source_format="tuktuk-session", channels=channels, t=t, fs=None,
         units="m/s^2", units_source="tuktuk session (samples.csv is m/s²)",

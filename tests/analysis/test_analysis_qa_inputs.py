@@ -104,3 +104,40 @@ def test_a_file_of_a_session_folder_means_the_session(repo_dir, capsys, name):
     doc = json.loads(cap.out)
     assert doc["input"]["format"] == "tuktuk-session"
     assert doc["preprocessing"]["n_samples"] == 126 * 250
+
+
+def _session_with_flags(root, flags):
+    from tuktuk_tui.decoder import SampleBlock
+    from tuktuk_tui.session import Session
+
+    n = 5000
+    t = np.arange(n) / 250.0
+    rng = np.random.default_rng(4)
+    acc = np.column_stack([0.05 * rng.normal(size=n), 0.05 * rng.normal(size=n),
+                           G0 + np.sin(2 * np.pi * 1.1 * t)])
+    s = Session.create(root, "qa-flags", created="2026-01-05T10:00:00Z",
+                       device={"rate_hz": 250, "range_g": 4})
+    diff = acc + np.column_stack([np.zeros(n), np.zeros(n), 2 * np.sin(2 * np.pi * 9 * t)])
+    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, acc, diff,
+                                np.full(n, flags, np.uint8)))
+    s.close()
+    return s.path
+
+
+def test_a_seat_that_was_never_ok_is_not_evaluated_as_a_seat(tmp_path, capsys):
+    import json
+
+    path = _session_with_flags(tmp_path, 0x02)   # diff_ok only
+    assert main(["analyze", str(path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert set(doc["sensors"]) == {"diff"} and doc["evaluation_sensor"] == "diff"
+    assert any("seat_ok never set" in n for n in doc["input"]["notes"])
+    assert main(["analyze", str(path)]) == 0
+    assert "ISO 2631-1 diff (for comparison, not a seat)" in capsys.readouterr().out
+
+
+def test_a_session_with_neither_sensor_ok_is_refused(tmp_path, capsys):
+    path = _session_with_flags(tmp_path, 0x00)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "neither sensor was recorded" in err

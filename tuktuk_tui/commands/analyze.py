@@ -228,8 +228,8 @@ def _table(res: dict, args) -> str:
         out.append(f"  WARNING: {w}")
     for s in ev.sensors:
         iso = s.iso
-        role = ("evaluation position" if s.name == ev.evaluation_sensor
-                else "for comparison, not a seat")
+        role = ("for comparison, not a seat" if s.name == "diff"
+                else "evaluation position" if s.name == ev.evaluation_sensor else "for comparison")
         out.append("")
         out.append(f"ISO 2631-1 {s.name} ({role})")
         rows = [
