@@ -96,7 +96,22 @@ class LiveScreen(Screen[None]):
         except InputError as exc:
             self.say(str(exc))
         self.redraw()
-        self.set_interval(1.0 / max(1.0, min(10.0, opts.refresh_hz)), self.redraw)
+        period = 1.0 / max(1.0, min(10.0, opts.refresh_hz))
+        self.set_interval(period, self.redraw)
+        # The spectrum (1 Hz) on its own timer, half a period after the traces: one plotext
+        # build per frame keeps event-loop stalls short without delaying the traces.
+        self.set_timer(period / 2, lambda: self.set_interval(1.0, self.redraw_spectrum))
+        self.redraw_spectrum()
+
+    def redraw_spectrum(self) -> None:
+        """Recompute (at most once a second) and draw the spectrum unless frozen."""
+        if self.feed is None or self.frozen:
+            return
+        spectrum = self.feed.spectrum()
+        if spectrum is not None and spectrum is not self._spectrum_shown:
+            self._spectrum_shown = s = spectrum
+            self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
+                                              s.sprung_hz, s.unsprung_hz)
 
     def on_unmount(self) -> None:
         """Close the port and the session."""
@@ -109,17 +124,9 @@ class LiveScreen(Screen[None]):
         feed = self.feed
         if feed is None:
             return
-        view = feed.view(self.axis, spectrum=not self.frozen)
+        view = feed.view(self.axis, spectrum=False)
         if not self.frozen:
-            if view.spectrum is not None and view.spectrum is not self._spectrum_shown:
-                # A new spectrum comes once a second. On that tick the traces wait for the next
-                # one, so one frame never pays for two plotext builds (event-loop stalls,
-                # bench/bench_app.py); the traces still move at 4/5 of the redraw rate.
-                self._spectrum_shown = s = view.spectrum
-                self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
-                                                  s.sprung_hz, s.unsprung_hz)
-            else:
-                self.query_one(TracePlot).show(view.t, view.seat, view.diff)
+            self.query_one(TracePlot).show(view.t, view.seat, view.diff)
         self.query_one(ComfortGauge).show(view.comfort)
         self.query_one(LinkHealth).show(view.link)
         self.query_one(RecordingStatus).show(view.recording)

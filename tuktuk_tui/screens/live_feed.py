@@ -31,7 +31,7 @@ __all__ = ["LiveFeed", "LiveView", "SpectrumView", "BUFFER_S", "SPECTRUM_S"]
 BUFFER_S = 30.0
 #: Seconds of data per live spectrum and how often it is recomputed.
 SPECTRUM_S = 20.0
-SPECTRUM_EVERY_S = 1.0
+SPECTRUM_EVERY_S = 0.9  # the 1 Hz timer fires a little early at times
 _DEFAULT_FS = 250.0
 
 
@@ -273,6 +273,12 @@ class LiveFeed:
         return LiveView(block.t[window], block.seat[window], block.diff[window],
                         self._spectrum, self._comfort, self._link_reading(),
                         self._recording_reading())
+
+    def spectrum(self) -> SpectrumView | None:
+        """The live spectrum, recomputed when the last one is a second old."""
+        if self.ring is not None:
+            self._update_spectrum(self.ring.snapshot(SPECTRUM_S))
+        return self._spectrum
 
     def _update_comfort(self, block) -> None:
         from analysis.iso2631 import COMFORT_BANDS, LiveEvaluator, comfort_reaction
