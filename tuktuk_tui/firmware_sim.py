@@ -420,9 +420,9 @@ def _run_pty(sim: "FirmwareSim", link: str | None, speed_kmh: float) -> int:
     with sim:
         assert sim.pty_path is not None
         if link:
-            tmp = f"{link}.tmp{os.getpid()}"
-            os.symlink(sim.pty_path, tmp)
-            os.replace(tmp, link)  # atomic: a reader never sees a missing link
+            from tuktuk_tui.virtual import point_link
+
+            point_link(link, sim.pty_path)  # atomic: a reader never sees a missing link
         print(link or sim.pty_path, flush=True)
         print(f"simulate --firmware: {sim.elf.name} in simavr (16 MHz ATmega328P), two virtual "
               f"MPU-6050 fed by the virtual tuk-tuk at {speed_kmh:g} km/h; UART0 on "

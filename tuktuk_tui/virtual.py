@@ -65,6 +65,8 @@ __all__ = [
     "FirmwareStream",
     "write_stream",
     "run_pty",
+    "check_link_path",
+    "point_link",
     "make_demo",
     "DEMO_PLAN",
 ]
@@ -176,7 +178,7 @@ class VirtualTukTuk:
             raise InputError(f"range {range_g} g: choose one of {', '.join(map(str, RANGES_G))}")
         if not 1 <= rate_hz <= 1000:
             raise InputError(f"rate {rate_hz} Hz: the MPU-6050 samples at 1..1000 Hz")
-        if speed_kmh < 0:
+        if not (np.isfinite(speed_kmh) and speed_kmh >= 0):
             raise InputError("speed must be 0 or positive (km/h)")
         self.rate_hz = int(rate_hz)
         self.range_g = int(range_g)
@@ -563,6 +565,37 @@ def write_stream(out: str | Path, duration_s: float, stream: FirmwareStream,
 
 
 # -- real time on a pseudo-terminal -------------------------------------------------------------
+def check_link_path(link: str) -> None:
+    """Refuse a ``--link`` path that is not a symlink already or cannot be made.
+
+    The link is replaced while the simulator runs; an existing regular file or folder there
+    would be lost, so it is never overwritten.
+    """
+    path = Path(link)
+    if os.path.lexists(path) and not path.is_symlink():
+        raise InputError(f"--link {link} exists and is not a symlink; give a new path "
+                         "(e.g. /tmp/ttyTUKTUK) — it is never overwritten")
+    if not path.parent.is_dir():
+        raise InputError(f"--link {link}: folder {path.parent} does not exist")
+
+
+def point_link(link: str, target: str) -> None:
+    """Make the symlink ``link`` point at ``target`` atomically (temp link, rename).
+
+    A reader never sees the link missing or half-made (like a stale /dev/rfcomm0 node, it
+    may point at a pty that just closed). Raises :class:`InputError` when it cannot.
+    """
+    check_link_path(link)
+    tmp = f"{link}.{os.getpid()}.tmp"
+    try:
+        if os.path.lexists(tmp):
+            os.unlink(tmp)
+        os.symlink(target, tmp)
+        os.replace(tmp, link)
+    except OSError as exc:
+        raise InputError(f"cannot make the link {link}: {exc.strerror or exc}") from exc
+
+
 class _Pty:
     """A pty pair in raw mode; the master is non-blocking (a full buffer = the HC-05 is not
     being read, and the firmware then drops frames instead of waiting)."""
@@ -576,11 +609,7 @@ class _Pty:
         self.path = os.ttyname(self.slave)
         self.link = link
         if link:
-            tmp = f"{link}.{os.getpid()}.tmp"
-            if os.path.lexists(tmp):
-                os.unlink(tmp)
-            os.symlink(self.path, tmp)
-            os.replace(tmp, link)  # atomic: the link always points at a live pty or none
+            point_link(link, self.path)
 
     @property
     def name(self) -> str:

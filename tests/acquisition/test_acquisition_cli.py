@@ -48,6 +48,13 @@ def test_simulate_corrupt_out(tmp_path, capsys):
     ["simulate", "--road", "Z", "--out", "x", "--duration", "1"],
     ["simulate", "--out", "x"],
     ["simulate", "--corrupt", "0.9", "--out", "x", "--duration", "1"],
+    ["simulate", "--speed", "nan", "--out", "x", "--duration", "1"],
+    ["simulate", "--out", "x", "--duration", "inf"],
+    ["simulate", "--out", "x", "--duration", "nan"],
+    ["simulate", "--start-seq", "70000", "--out", "x", "--duration", "1"],
+    ["simulate", "--start-micros", "-5", "--out", "x", "--duration", "1"],
+    ["simulate", "--link", "no/such/folder/tty", "--duration", "1"],
+    ["simulate", "--firmware", "--speed", "nan", "--duration", "1"],
 ])
 def test_simulate_bad_input_is_one_line(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -160,3 +167,22 @@ def test_record_keeps_every_frame_from_the_moment_the_port_opens(tmp_path):
     assert summary["frames"] > 1000
     assert len(s.samples()) == s.manifest["frames"] == summary["frames"]
     assert len(s.redecode()) == summary["frames"]  # raw.bin holds them all too
+
+
+@pytest.mark.parametrize("extra", [
+    ["--silence", "0"], ["--silence", "-1"], ["--open-timeout", "0"], ["--baud", "0"],
+    ["--duration", "nan"],
+])
+def test_record_bad_numbers_are_one_line_and_leave_no_folder(extra, tmp_path, capsys):
+    code = main(["record", "--port", "loop://", "--root", str(tmp_path / "rec"), *extra])
+    line = _one_line_error(capsys, code)
+    assert extra[0] in line
+    assert not (tmp_path / "rec").exists()
+
+
+def test_simulate_never_overwrites_a_file_at_the_link_path(tmp_path, capsys):
+    precious = tmp_path / "notes.txt"
+    precious.write_text("field notes\n")
+    line = _one_line_error(capsys, main(["simulate", "--link", str(precious), "--duration", "1"]))
+    assert "not a symlink" in line
+    assert precious.read_text() == "field notes\n" and not precious.is_symlink()

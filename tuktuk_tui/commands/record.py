@@ -56,6 +56,7 @@ def _discard_empty(folder: Path, root: Path | None) -> None:
 def run(args: argparse.Namespace) -> int:
     """Record until the duration, Ctrl-C or SIGTERM."""
     import json
+    import math
     import queue
     import signal
     import sys
@@ -66,8 +67,15 @@ def run(args: argparse.Namespace) -> int:
     from tuktuk_tui.errors import InputError
     from tuktuk_tui.session import Session
 
-    if args.duration is not None and args.duration <= 0:
-        raise InputError("--duration must be positive (seconds)")
+    # NaN and inf pass a plain "<= 0" test.
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise InputError("--duration must be positive (seconds); leave it out to record until "
+                         "Ctrl-C")
+    for option, value in (("--silence", args.silence), ("--open-timeout", args.open_timeout)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"{option} {value}: give a positive number of seconds")
+    if args.baud <= 0:
+        raise InputError(f"--baud {args.baud}: give the port's baud rate (115200 for tuktuk)")
     events: queue.Queue = queue.Queue()
     acq = Acquisition(args.port, baudrate=args.baud, on_event=events.put,
                       silence_s=args.silence)

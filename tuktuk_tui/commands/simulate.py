@@ -64,22 +64,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Build the model and stream it."""
     import json
+    import math
     import signal
     import sys
 
     from tuktuk_tui.errors import InputError
-    from tuktuk_tui.virtual import (FirmwareStream, VirtualTukTuk, parse_faults, run_pty,
-                                    write_stream)
+    from tuktuk_tui.virtual import (FirmwareStream, VirtualTukTuk, check_link_path,
+                                    parse_faults, run_pty, write_stream)
 
+    # Checked for both branches; NaN and inf pass a plain "< 0" test.
+    if not (math.isfinite(args.speed) and args.speed >= 0):
+        raise InputError("--speed must be 0 or positive (km/h)")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise InputError("--duration must be positive (seconds); leave it out to run until "
+                         "Ctrl-C")
+    if not 0 <= args.start_seq <= 0xFFFF:
+        raise InputError(f"--start-seq {args.start_seq}: the firmware's seq is a u16 (0..65535)")
+    if args.start_micros is not None and not 0 <= args.start_micros <= 0xFFFFFFFF:
+        raise InputError(f"--start-micros {args.start_micros}: micros() is a u32 "
+                         "(0..4294967295)")
+    if args.link:
+        check_link_path(args.link)
     if args.firmware:  # the firmware owner's branch: delegate to tuktuk_tui/firmware_sim.py
         from tuktuk_tui.firmware_sim import run_from_args
 
         return run_from_args(args)
 
-    if args.speed < 0:
-        raise InputError("--speed must be 0 or positive (km/h)")
-    if args.duration is not None and args.duration <= 0:
-        raise InputError("--duration must be positive (seconds)")
     model = VirtualTukTuk(args.speed, args.road, args.seed, args.rate, args.range_g, args.preset)
     if args.plan:
         from tuktuk_tui.virtual import DEMO_PLAN
