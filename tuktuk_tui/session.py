@@ -847,7 +847,7 @@ class Session:
                         mask = (block.t >= t0) & (block.t < t1)
                         part = _select(block, mask)
                         if name:
-                            suffix = [f",{lap_id},{name}"] * len(part)
+                            suffix = [f",{lap_id},{_csv_label(name)}"] * len(part)
                         else:
                             suffix = self._labels(part.t, only_lap=lap_id)
                         total += write_samples_csv(fh, part, suffix)
@@ -873,7 +873,7 @@ class Session:
             inside = (t >= entry["t_start"]) & (t < end)
             lap_col[inside] = entry["id"]
             for name, t0, t1 in self.segment_ranges(entry["id"]):
-                names.append(name.replace(",", ";"))
+                names.append(_csv_label(name))
                 seg_idx[(t >= t0) & (t < t1)] = len(names) - 1
         return [f",{l if l else ''},{names[s] if s >= 0 else ''}"
                 for l, s in zip(lap_col.tolist(), seg_idx.tolist())]
@@ -894,6 +894,11 @@ class Session:
 
     def __repr__(self) -> str:
         return f"Session({str(self.path)!r})"
+
+
+def _csv_label(name: str) -> str:
+    """A segment name as one unquoted CSV field (no comma, no line break)."""
+    return re.sub(r"[\r\n]+", " ", name).replace(",", ";")
 
 
 def _select(block: SampleBlock, mask: np.ndarray) -> SampleBlock:

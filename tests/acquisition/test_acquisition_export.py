@@ -1,0 +1,29 @@
+"""Exported CSV keeps one field per label, whatever the user typed as a segment name."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tuktuk_tui.decoder import SampleBlock
+from tuktuk_tui.session import Session
+
+
+@pytest.mark.parametrize("how", [{}, {"lap": 1}, {"segment": "curve, north\nside"}])
+def test_segment_names_with_commas_and_newlines_stay_one_field(tmp_path, how):
+    s = Session.create(tmp_path, "labels")
+    n = 500
+    seq = np.arange(n)
+    s.write_samples(SampleBlock(seq=seq, t=seq * 0.004, seat=np.zeros((n, 3)),
+                                diff=np.zeros((n, 3)), flags=np.full(n, 3, np.uint8)))
+    s.start_lap(20, 1, t=0.0)
+    s.mark_segment("straight", 0.0)
+    s.mark_segment("curve, north\nside", 1.0)
+    s.end_lap(2.0)
+    s.close()
+    out = tmp_path / "out.csv"
+    rows = Session.open(s.path).export_csv(out, **how)
+    lines = out.read_text().splitlines()
+    assert len(lines) == rows + 1 and rows > 0
+    assert all(line.count(",") == 10 for line in lines)
+    assert any(line.endswith(",1,curve; north side") for line in lines)
