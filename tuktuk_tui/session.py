@@ -148,16 +148,24 @@ def _atomic_write_json(path: Path, data: dict) -> None:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except OSError as exc:
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
+        _unlink_quietly(tmp)
         if _is_enospc(exc):
             raise DiskFullError(
                 f"disk full while saving {path.name} in {path.parent}; free space — the previous "
                 "manifest and all samples written so far are intact") from exc
-        raise
+        # A vanished or read-only folder (a pulled USB stick, a remount after an I/O error):
+        # an InputError, so the recorder reports it instead of its thread dying.
+        raise InputError(f"cannot save {path.name} in {path.parent}: "
+                         f"{exc.strerror or exc}") from exc
     _fsync_dir(path.parent)
+
+
+def _unlink_quietly(path: Path) -> None:
+    """Remove a temp file after a failed write; it may never have been created."""
+    try:
+        path.unlink()
+    except OSError:
+        pass
 
 
 def write_samples_csv(fh, block: SampleBlock, extra: Iterable[str] | None = None) -> int:
@@ -726,7 +734,7 @@ class Session:
             self._manifest["status"] = status if error is None else "interrupted"
             try:
                 self._save()
-            except DiskFullError:
+            except InputError:
                 if error is None:
                     raise
         if error is not None:
@@ -853,10 +861,7 @@ class Session:
                         total += write_samples_csv(fh, part, suffix)
             os.replace(tmp, out)
         except OSError as exc:
-            try:
-                tmp.unlink()
-            except OSError:
-                pass
+            _unlink_quietly(tmp)
             if _is_enospc(exc):
                 raise DiskFullError(f"disk full writing {out}; nothing was exported") from exc
             raise InputError(f"cannot write {out}: {exc.strerror or exc}") from exc

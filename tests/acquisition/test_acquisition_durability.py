@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import pytest
 
 from tuktuk_tui import protocol as P
 from tuktuk_tui.acquisition import Acquisition
@@ -63,3 +64,33 @@ def test_a_lost_link_fsyncs_at_once(tmp_path):
     finally:
         acq.stop()
         acq.stop_recording()
+
+
+def test_a_vanished_folder_is_a_record_error_and_the_reader_goes_on(tmp_path):
+    """The USB stick is pulled: saving the manifest fails with ENOENT, not ENOSPC."""
+    import shutil
+
+    from tuktuk_tui.errors import InputError
+
+    link = SerialLink("loop://", silence_s=60.0)
+    events = []
+    acq = Acquisition("loop://", link=link, on_event=events.append)
+    session = Session.create(tmp_path / "stick", "pulled")
+    acq.start_recording(session)
+    acq.start()
+    try:
+        assert _wait(lambda: link.is_open)
+        link.write(_frames(50))
+        assert _wait(lambda: acq.ring.total == 50)
+        shutil.rmtree(tmp_path / "stick")
+        with pytest.raises(InputError, match="cannot save manifest.json"):
+            session.add_gap(0.0, 0.1, 3)
+        # A config frame with a new rate makes the recorder save the device settings.
+        seq = np.arange(50, 100)
+        link.write(P.encode_config_frame(50, 200_000, rate_hz=500) + P.encode_sample_frames(
+            seq, seq * 2000, np.zeros((50, 6)), 3))
+        assert _wait(lambda: any(e.kind == "record_error" for e in events))
+        assert _wait(lambda: acq.ring.total == 100)  # the live view keeps streaming
+        assert acq.running and not any(e.kind == "error" for e in events)
+    finally:
+        acq.stop()
