@@ -8,12 +8,9 @@ header, and focus on tables (no blinking text cursor). Update after a deliberate
 
 from __future__ import annotations
 
-import shutil
-
 from tuktuk_tui.app import TuktukApp
 from tuktuk_tui.link import PortInfo
 from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.screens.reports import ReportsScreen
 
 PORTS = [
     PortInfo("/dev/rfcomm0", "HC-05", "n/a", "bluetooth", True),
@@ -79,17 +76,5 @@ def test_snapshot_plan(snap_compare, options, replay_feed):
     assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
 
 
-def test_snapshot_reports(snap_compare, options, recorded, tmp_path):
-    folder = recorded(seconds=45.0)
-    fixed = folder.with_name("snapshot-session")
-    shutil.move(folder, fixed)
-    app = TuktukApp(options)
-
-    async def run_before(pilot) -> None:
-        app.push_screen(ReportsScreen(fixed))
-        await pilot.pause()
-        while app.screen.report is None:
-            await pilot.pause(0.1)
-        await pilot.pause()
-
-    assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+# The reports view is not snapshotted: its numbers are the report owner's and move with their
+# work; test_app_recordings.py checks that the view renders exactly the report objects.
