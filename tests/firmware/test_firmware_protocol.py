@@ -9,6 +9,7 @@ bytes, and ``tuktuk_tui.decoder`` must decode the C frames back to their inputs.
 from __future__ import annotations
 
 import json
+import os
 import random
 import subprocess
 
@@ -170,7 +171,10 @@ def test_protocol_code_is_clean_under_sanitizers(firmware_build, firmware_dir, t
         capture_output=True, text=True, timeout=120,
     )
     if proc.returncode != 0 and "sanitize" in proc.stderr and "cannot find" in proc.stderr:
-        pytest.skip("gcc without the sanitizer runtime (libasan/libubsan)")
+        message = "gcc without the sanitizer runtime (libasan/libubsan)"
+        if os.environ.get("CI", "").lower() in {"1", "true", "yes"}:
+            pytest.fail(message)  # CI installs gcc with it: a silent skip would hide the check
+        pytest.skip(message)
     assert proc.returncode == 0, proc.stderr
     rng = random.Random(99)
     lines = ["crc ", "cobs ", "text ", "text " + "ab" * 100, "cobs " + "00" * 253,
