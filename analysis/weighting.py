@@ -599,11 +599,45 @@ def _fft_weight(x: np.ndarray, fs: float, name: str) -> np.ndarray:
     # Odd reflection about the end points continues value and slope, so the record's edges do not
     # ring the filter (a plain cut would add a start transient to the peak and crest factor); the
     # circular wrap then falls in the middle of the padding, where it decays before reaching data.
-    ext = np.concatenate([x, _odd_extension(x, after), _odd_extension(x[::-1], before)[::-1]])
-    spec = np.fft.rfft(ext, axis=0)
     h = _fft_response(name, fs, nfft)
     shape = (-1,) + (1,) * (x.ndim - 1)
-    return np.fft.irfft(spec * h.reshape(shape), n=nfft, axis=0)[:n]
+
+    def _filtered(ext: np.ndarray) -> np.ndarray:
+        return np.fft.irfft(np.fft.rfft(ext, axis=0) * h.reshape(shape), n=nfft, axis=0)[:n]
+
+    odd = _filtered(np.concatenate([x, _odd_extension(x, after),
+                                    _odd_extension(x[::-1], before)[::-1]]))
+    # Odd reflection suits smooth records (a sine continues exactly), but on broadband road
+    # vibration it reflects about one noisy end sample: the padding then sits 2·(x_end − mean)
+    # off the record's level and that step rings the 0.4 Hz high-pass into the first and last
+    # second (measured on the demo laps: MTVV of x +29 %, peak +38 % against the same samples
+    # weighted inside the whole recording). Padding with the edge's local mean has no such
+    # offset. Each column blends the two by how much their first and last second differ from
+    # the rest of the record (power ratio edge/interior, |log|): an edge artefact is what makes
+    # the edges differ from the interior. The blend is continuous in the data (no switch that a
+    # last-bit change could flip).
+    e = max(1, int(round(fs)))
+    if n < 4 * e:
+        return odd
+    mean = _filtered(np.concatenate([x, _mean_extension(x, after, fs),
+                                     _mean_extension(x[::-1], before, fs)[::-1]]))
+    m_odd, m_mean = _edge_mismatch(odd, e), _edge_mismatch(mean, e)
+    w_mean = m_odd / np.maximum(m_odd + m_mean, np.finfo(float).tiny)
+    return odd + (mean - odd) * w_mean
+
+
+def _edge_mismatch(y: np.ndarray, e: int) -> np.ndarray:
+    """Per column, |log| of the power ratio of the first and last ``e`` samples to the interior."""
+    tiny = np.finfo(float).tiny
+    interior = np.mean(y[e:-e] ** 2, axis=0) + tiny
+    return (np.abs(np.log((np.mean(y[:e] ** 2, axis=0) + tiny) / interior))
+            + np.abs(np.log((np.mean(y[-e:] ** 2, axis=0) + tiny) / interior)))
+
+
+def _mean_extension(x: np.ndarray, length: int, fs: float) -> np.ndarray:
+    """``length`` samples of the mean of ``x``'s last second (its local level, without noise)."""
+    level = x[-max(1, min(x.shape[0], int(round(fs)))):].mean(axis=0, keepdims=True)
+    return np.repeat(level, length, axis=0)
 
 
 def weight(x, fs: float, name: str, *, method: str = "fft", axis: int = 0) -> np.ndarray:

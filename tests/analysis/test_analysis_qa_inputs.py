@@ -141,3 +141,40 @@ def test_a_session_with_neither_sensor_ok_is_refused(tmp_path, capsys):
     assert main(["analyze", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "neither sensor was recorded" in err
+
+
+def _running_max(y, fs):
+    n1 = int(fs)
+    return float(np.sqrt(np.max(np.convolve(y ** 2, np.ones(n1) / n1, "valid"))))
+
+
+def test_fft_weighting_of_a_cut_record_has_no_edge_transient():
+    """Broadband vibration cut out of a longer ride: weighting the cut alone must give the MTVV
+    and peak of the same samples weighted inside the whole ride (the edges must not ring)."""
+    from scipy import signal as sg
+
+    from analysis.weighting import weight
+
+    fs = 250.0
+    rng = np.random.default_rng(8)
+    ride = sg.lfilter(*sg.butter(2, [0.5, 30.0], btype="band", fs=fs), rng.normal(size=int(600 * fs)))
+    worst_mtvv = worst_peak = 0.0
+    for k in range(8):
+        cut = slice(int((20 + 70 * k) * fs), int((80 + 70 * k) * fs))
+        ref = weight(ride, fs, "Wd")[cut]
+        alone = weight(ride[cut], fs, "Wd")
+        worst_mtvv = max(worst_mtvv, abs(_running_max(alone, fs) / _running_max(ref, fs) - 1))
+        worst_peak = max(worst_peak, abs(np.max(np.abs(alone)) / np.max(np.abs(ref)) - 1))
+    # (the old odd reflection about the noisy end sample: MTVV +149 %)
+    assert worst_mtvv < 0.05 and worst_peak < 0.1, (worst_mtvv, worst_peak)
+
+
+def test_fft_weighting_of_a_steady_sine_still_continues_it():
+    from analysis.weighting import weight
+
+    fs = 250.0
+    t = np.arange(int(60 * fs)) / fs
+    y = weight(np.sin(2 * np.pi * 1.0 * t), fs, "Wk")
+    steady = np.sqrt(np.mean(y[int(10 * fs):-int(10 * fs)] ** 2))
+    assert _running_max(y, fs) == pytest.approx(steady, rel=2e-3)
+    assert np.max(np.abs(y)) == pytest.approx(steady * np.sqrt(2), rel=2e-3)
