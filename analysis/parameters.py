@@ -327,11 +327,15 @@ def bounce_pitch_preset(name: str = "table1") -> BouncePitchParameters:
 #: dimension -> {unit spelling (normalised) -> factor to SI}
 _UNITS: dict[str, dict[str, float]] = {
     "mass": {"kg": 1.0, "g": 1e-3, "t": 1e3},
-    "stiffness": {"n/m": 1.0, "kn/m": 1e3, "n/mm": 1e3},
+    "stiffness": {"n/m": 1.0, "kn/m": 1e3, "n/mm": 1e3, "kn/mm": 1e6},
     "damping": {"ns/m": 1.0, "kns/m": 1e3, "n/(m/s)": 1.0, "kg/s": 1.0},
     "inertia": {"kgm^2": 1.0, "kgm2": 1.0},
     "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2},
 }
+#: how an error message spells the normalised units (as a user writes them)
+_UNIT_SPELLING = {"n/m": "N/m", "kn/m": "kN/m", "n/mm": "N/mm", "kn/mm": "kN/mm",
+                  "ns/m": "N·s/m", "kns/m": "kN·s/m", "n/(m/s)": "N/(m/s)", "kgm^2": "kg·m²",
+                  "kgm2": "kg m2"}
 _QC_DIMENSIONS = {"m_s": "mass", "m_u": "mass", "k_s": "stiffness", "k_t": "stiffness",
                   "C_s": "damping"}
 _BP_DIMENSIONS = {"M": "mass", "J0": "inertia", "k1": "stiffness", "k2": "stiffness",
@@ -383,7 +387,7 @@ def parse_quantity(value: Any, dimension: str, key: str = "value") -> float:
     if unit == "":
         return number
     if unit not in units:
-        allowed = ", ".join(sorted(units))
+        allowed = ", ".join(_UNIT_SPELLING.get(u, u) for u in units)
         raise AnalysisInputError(
             f"{key} = {value!r}: unit {match.group(2)!r} is not a {dimension} unit "
             f"(use one of {allowed})")
