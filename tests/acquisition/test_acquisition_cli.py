@@ -186,3 +186,22 @@ def test_simulate_never_overwrites_a_file_at_the_link_path(tmp_path, capsys):
     line = _one_line_error(capsys, main(["simulate", "--link", str(precious), "--duration", "1"]))
     assert "not a symlink" in line
     assert precious.read_text() == "field notes\n" and not precious.is_symlink()
+
+
+def test_ctrl_c_while_waiting_for_the_port_leaves_no_folder(tmp_path):
+    import signal
+    import time
+
+    root = tmp_path / "rec"
+    rec = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "record", "--port",
+                            str(tmp_path / "ttyLATER"), "--open-timeout", "60", "--root",
+                            str(root)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while not any(root.glob("*/manifest.json")) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert any(root.glob("*/manifest.json")), "the session folder should exist while waiting"
+    rec.send_signal(signal.SIGINT)
+    out, err = rec.communicate(timeout=30)
+    assert rec.returncode == 130
+    assert len(err.strip().splitlines()) == 1 and "interrupted" in err, err
+    assert not root.exists()  # nothing recorded, nothing left behind

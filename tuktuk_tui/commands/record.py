@@ -85,11 +85,19 @@ def run(args: argparse.Namespace) -> int:
     root_existed = root.exists()
     session = Session.create(root, args.session, vehicle=args.vehicle, port=args.port)
     acq.start_recording(session)
+    stop = threading.Event()
+
+    def _stop(signum, frame):  # noqa: ARG001 - signal API
+        stop.set()
+
+    # Installed before the port opens: Ctrl-C while waiting must still clean up the folder.
+    signal.signal(signal.SIGTERM, _stop)
+    signal.signal(signal.SIGINT, _stop)
     deadline = time.monotonic() + args.open_timeout
     acq.start()
     opened = False
     last_error = ""
-    while time.monotonic() < deadline:
+    while time.monotonic() < deadline and not stop.is_set():
         try:
             ev = events.get(timeout=0.1)
         except queue.Empty:
@@ -103,15 +111,12 @@ def run(args: argparse.Namespace) -> int:
         acq.stop()
         acq.stop_recording("failed")
         _discard_empty(session.path, root if not root_existed else None)
+        if stop.is_set():
+            print(f"tuktuk record: interrupted before {args.port} opened; nothing recorded",
+                  file=sys.stderr)
+            return 130
         raise InputError(f"{last_error or 'cannot open ' + args.port}; check the path with "
                          "'tuktuk ports' (or start 'tuktuk simulate')")
-    stop = threading.Event()
-
-    def _stop(signum, frame):  # noqa: ARG001 - signal API
-        stop.set()
-
-    signal.signal(signal.SIGTERM, _stop)
-    signal.signal(signal.SIGINT, _stop)
     tty = sys.stderr.isatty()
     started = time.monotonic()
     next_status = started
