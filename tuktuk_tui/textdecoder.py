@@ -166,23 +166,21 @@ class TextLineDecoder:
         self._pending_rows += 1
         return [(t, seat, diff)]
 
-    def _parse_mpu6050_labelled(self, line, nan3):
-        m = _RE_LABELLED.search(line)
+    def _parse_one_sensor(self, regex: re.Pattern, units: str, line: str, nan3):
+        """A line of one sensor's x, y, z in a known pattern (the seat; no differential)."""
+        m = regex.search(line)
         if not m:
             return None
-        return self._rows_with_time(self._accel([float(g) for g in m.groups()], "counts"), nan3)
+        return self._rows_with_time(self._accel([float(g) for g in m.groups()], units), nan3)
+
+    def _parse_mpu6050_labelled(self, line, nan3):
+        return self._parse_one_sensor(_RE_LABELLED, "counts", line, nan3)
 
     def _parse_i2cdevlib_raw(self, line, nan3):
-        m = _RE_I2CDEV.search(line)
-        if not m:
-            return None
-        return self._rows_with_time(self._accel([float(g) for g in m.groups()], "counts"), nan3)
+        return self._parse_one_sensor(_RE_I2CDEV, "counts", line, nan3)
 
     def _parse_adafruit_plotter(self, line, nan3):
-        m = _RE_ADAFRUIT.search(line)
-        if not m:
-            return None
-        return self._rows_with_time(self._accel([float(g) for g in m.groups()], "m/s2"), nan3)
+        return self._parse_one_sensor(_RE_ADAFRUIT, "m/s2", line, nan3)
 
     def _parse_address_prefixed(self, line, nan3):
         m = _RE_ADDR.match(line)
