@@ -136,9 +136,15 @@ def rank_ports(raw) -> list[PortInfo]:
 
 
 class Backoff:
-    """Reconnect delays: ``initial``, doubling up to ``maximum``; :meth:`reset` on success."""
+    """Reconnect delays: ``initial``, doubling up to ``maximum``; :meth:`reset` on success.
 
-    def __init__(self, initial: float = 0.2, maximum: float = 5.0):
+    The ceiling is short on purpose: the firmware streams on while the link is away, and
+    every second the host waits after the port is back loses another 250 frames, while a
+    failed open of a missing device costs next to nothing (an rfcomm connect attempt blocks
+    in the open itself, so a short ceiling does not hammer the radio).
+    """
+
+    def __init__(self, initial: float = 0.2, maximum: float = 1.0):
         self.initial = float(initial)
         self.maximum = float(maximum)
         self._next = self.initial

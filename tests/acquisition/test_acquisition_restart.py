@@ -81,3 +81,45 @@ def test_restart_during_a_link_loss_is_recorded_and_redecoded_alike(tmp_path):
     again = r.redecode()
     assert len(again) == len(live) == 200
     np.testing.assert_allclose(again.t, live.t, atol=2e-6)
+
+
+def test_the_port_is_reopened_within_a_second_of_its_return(tmp_path):
+    """A 3.2 s Bluetooth drop: the default back-off must not sleep through the return."""
+    import os
+    import tty
+
+    link_path = tmp_path / "rfcomm0"
+
+    def new_pty():
+        master, slave = os.openpty()
+        tty.setraw(slave)
+        tmp = tmp_path / "rfcomm0.tmp"
+        tmp.symlink_to(os.ttyname(slave))
+        os.replace(tmp, link_path)
+        return master, slave
+
+    master, slave = new_pty()
+    events = []
+    acq = Acquisition(str(link_path), on_event=events.append, silence_s=5.0)  # default back-off
+    acq.start()
+    try:
+        assert _wait(lambda: any(e.kind == "opened" for e in events))
+        os.write(master, P.encode_config_frame(0, 0) + _frames(0, 0, 10))
+        assert _wait(lambda: acq.ring.total == 10)
+        os.close(master)
+        os.close(slave)
+        link_path.unlink()
+        assert _wait(lambda: any(e.kind == "lost" for e in events))
+        gone = time.monotonic()
+        while time.monotonic() - gone < 3.2:  # the outage itself, not a synchronisation wait
+            time.sleep(0.05)
+        master, slave = new_pty()
+        back = time.time()
+        assert _wait(lambda: any(e.kind == "reconnected" for e in events))
+        reopened = next(e.host_time for e in events if e.kind == "reconnected")
+        # At most one back-off ceiling (1 s) plus scheduling slack on a loaded machine.
+        assert reopened - back < 1.5, f"reopened {reopened - back:.2f} s after the port returned"
+    finally:
+        acq.stop()
+        os.close(master)
+        os.close(slave)
