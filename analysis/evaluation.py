@@ -121,8 +121,8 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
                     filter_method: str = "fft", running_method: str = "linear",
                     daily_exposure_h: float = 8.0, resolution_hz: float = 0.1,
                     band_hz: tuple[float, float] = (4.0, 8.0),
-                    transmissibility_band_hz: tuple[float, float] = (0.5, 20.0)
-                    ) -> RecordingEvaluation:
+                    transmissibility_band_hz: tuple[float, float] = (0.5, 20.0),
+                    select: slice | None = None, breaks=()) -> RecordingEvaluation:
     """Evaluate every sensor of a record; transmissibility when both seat and diff exist.
 
     Parameters
@@ -143,6 +143,12 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
         Band for :func:`analysis.spectra.band_rms` of the vertical.
     transmissibility_band_hz : tuple
         Band over which the transmissibility maximum and mean coherence are taken.
+    select : slice, optional
+        Evaluate only these rows (a lap): the whole record is weighted once per continuous
+        stretch and the ISO 2631-1 numbers are taken over the slice (see
+        :func:`analysis.iso2631.evaluate_triaxial`); spectra use the slice's samples.
+    breaks : sequence of int
+        Rows where a new continuous stretch starts (gaps); no weighting filter crosses them.
     """
     if not channels:
         raise AnalysisInputError("no sensors to evaluate")
@@ -153,9 +159,11 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
     sensors = []
     warnings: list[str] = []
     for name in names:
-        acc = np.asarray(channels[name], dtype=float)
-        iso = evaluate_triaxial(acc, fs, filter_method=filter_method,
-                                running_method=running_method, daily_exposure_h=daily_exposure_h)
+        whole = np.asarray(channels[name], dtype=float)
+        iso = evaluate_triaxial(whole, fs, filter_method=filter_method,
+                                running_method=running_method, daily_exposure_h=daily_exposure_h,
+                                select=select, breaks=breaks)
+        acc = whole if select is None else whole[select]
         peaks = natural_frequency_peaks(acc[:, 2], fs, resolution_hz=resolution_hz)
         sensors.append(SensorEvaluation(name, iso, peaks, band_rms(acc[:, 2], fs, band_hz)))
         for w in iso.warnings + peaks.warnings:
@@ -164,8 +172,9 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
                 warnings.append(text)
     trans = None
     if "seat" in channels and "diff" in channels:
-        t = transmissibility(np.asarray(channels["diff"])[:, 2], np.asarray(channels["seat"])[:, 2],
-                             fs)
+        sl = slice(None) if select is None else select
+        t = transmissibility(np.asarray(channels["diff"])[sl, 2],
+                             np.asarray(channels["seat"])[sl, 2], fs)
         lo, hi = transmissibility_band_hz
         sel = (t.frequency_hz >= lo) & (t.frequency_hz <= min(hi, fs / 2))
         # Body bounce shows best on the seat, wheel hop on the differential.

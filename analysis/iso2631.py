@@ -8,6 +8,10 @@ Layers:
 
 * plain functions on an already weighted signal (:func:`weighted_rms`, :func:`running_rms`,
   :func:`vibration_dose_value`, ...);
+* :func:`weight_continuous` - weight one axis once per continuous stretch (split at gaps, never
+  across one) with its running r.m.s., so laps and segments are evaluated as slices of it;
+* :func:`evaluate_weighted` - the clause 6 quantities of an already weighted signal (or a slice
+  of one, with the running r.m.s. of its whole stretch);
 * :func:`evaluate_axis` - weight one axis and compute everything clause 6 asks for;
 * :func:`evaluate_triaxial` - x, y (Wd) and z (Wk) on the seat surface: total values with the
   comfort and health k factors, the Annex C comfort reaction with its overlap, the health guidance
@@ -48,6 +52,9 @@ __all__ = [
     "combine_vdv",
     "crest_factor",
     "AxisEvaluation",
+    "WeightedSignal",
+    "weight_continuous",
+    "evaluate_weighted",
     "evaluate_axis",
     "TotalValue",
     "total_value",
@@ -211,6 +218,185 @@ class AxisEvaluation:
     clause: str = "ISO 2631-1:1997 6.1 (Eq. 1), 6.2.1, 6.3.1 (Eqs. 2-4), 6.3.2 (Eq. 5), 6.3.3"
 
 
+@dataclass(frozen=True)
+class WeightedSignal:
+    """One axis weighted once per continuous stretch, with its running r.m.s.
+
+    Attributes
+    ----------
+    weighted : (n,) weighted acceleration a_w(t), m/s²; NaN where the input was missing or a
+        stretch was too short to weight.
+    running_linear, running_exponential : (n,) running r.m.s. (ISO 2631-1 6.3.1 Eqs. 2, 3) of
+        each stretch, restarted at every stretch.
+    full_window : (n,) True where the linear running r.m.s. integrates a full ``tau_s`` inside
+        its stretch (only those count for MTVV, 6.3.1 Eq. 4).
+    stretches : ``(start, stop)`` index pairs of the continuous stretches that were weighted.
+    weighting, filter_method, tau_s : how.
+    """
+
+    weighted: np.ndarray = field(repr=False)
+    running_linear: np.ndarray = field(repr=False)
+    running_exponential: np.ndarray = field(repr=False)
+    full_window: np.ndarray = field(repr=False)
+    stretches: tuple[tuple[int, int], ...]
+    weighting: str
+    filter_method: str
+    tau_s: float
+
+    def running(self, sl: slice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(linear, exponential, full_window)`` over ``sl``, for :func:`evaluate_weighted`."""
+        return self.running_linear[sl], self.running_exponential[sl], self.full_window[sl]
+
+    def stretches_in(self, sl: slice) -> tuple[tuple[int, int], ...]:
+        """The stretches ``(start, stop)`` that the index range ``sl`` overlaps."""
+        return tuple((a, b) for a, b in self.stretches if a < sl.stop and b > sl.start)
+
+
+def weight_continuous(x, fs: float, weighting: str, *, breaks=(), filter_method: str = "fft",
+                      tau_s: float = TAU_S) -> WeightedSignal:
+    """Weight a whole record once per continuous stretch; never filter across a gap.
+
+    Weighting a short stretch on its own differs from the same samples weighted inside the
+    continuous record (start-up of the 0.4 Hz high-pass and the FFT padding at the edges), so
+    laps and segments are evaluated as slices of this signal (:func:`evaluate_weighted`).
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        Acceleration in m/s²; non-finite samples split the record too (they stay NaN).
+    fs : float
+        Sample rate in Hz.
+    weighting : str
+        ``"Wk"``, ``"Wd"``, ...
+    breaks : sequence of int
+        Indices where a new continuous stretch starts (a recorded gap lies before them).
+    filter_method : str
+        Realisation of the weighting (see :func:`analysis.weighting.weight`).
+    tau_s : float
+        Running r.m.s. integration time (1 s, 6.3.1).
+
+    Returns
+    -------
+    WeightedSignal
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.random.default_rng(1).normal(size=2500)
+    >>> w = weight_continuous(x, 250.0, "Wk", breaks=[1000])
+    >>> w.stretches
+    ((0, 1000), (1000, 2500))
+    """
+    a = np.asarray(x, dtype=float)
+    if a.ndim != 1:
+        raise AnalysisInputError(f"expected a 1-D signal, got shape {a.shape}")
+    if not np.isfinite(fs) or fs <= 0:
+        raise AnalysisInputError(f"sample rate {fs!r} is not a positive number")
+    if weighting not in WEIGHTINGS:
+        raise AnalysisInputError(f"unknown weighting {weighting!r}; use one of {', '.join(WEIGHTINGS)}")
+    n = a.size
+    finite = np.isfinite(a)
+    # Stretch edges: the given breaks and the edges of every run of finite samples.
+    edges = {0, n}
+    edges.update(int(b) for b in breaks if 0 < int(b) < n)
+    change = np.flatnonzero(np.diff(finite.astype(np.int8))) + 1
+    edges.update(int(c) for c in change)
+    edges = sorted(edges)
+    aw = np.full(n, np.nan)
+    lin = np.full(n, np.nan)
+    expo = np.full(n, np.nan)
+    full = np.zeros(n, bool)
+    n_tau = max(1, int(round(tau_s * fs)))
+    stretches = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        if hi <= lo or not finite[lo]:
+            continue
+        try:
+            seg = weight(a[lo:hi], fs, weighting, method=filter_method)
+        except AnalysisInputError:
+            continue  # too short to weight: stays NaN, so a slice over it is "not evaluated"
+        stretches.append((lo, hi))
+        aw[lo:hi] = seg
+        lin[lo:hi] = running_rms(seg, fs, tau_s=tau_s, method="linear")
+        expo[lo:hi] = running_rms(seg, fs, tau_s=tau_s, method="exponential")
+        full[lo + n_tau - 1:hi] = True
+    return WeightedSignal(aw, lin, expo, full, tuple(stretches), weighting, filter_method,
+                          float(tau_s))
+
+
+def evaluate_weighted(aw, fs: float, *, axis: str = "z", weighting: str | None = None,
+                      running=None, unweighted=None, filter_method: str = "fft",
+                      running_method: str = "linear", tau_s: float = TAU_S) -> AxisEvaluation:
+    """The clause 6 quantities of an already weighted signal (or a slice of one).
+
+    a_w, VDV, peak and crest factor are computed over ``aw``; MTVV is the maximum of the
+    running r.m.s. over the same samples. Give ``running`` when ``aw`` is a slice of a longer
+    weighted stretch: the running r.m.s. of the whole stretch over the slice's samples, so the
+    first second of a segment integrates the second before it (6.3.1).
+
+    Parameters
+    ----------
+    aw : array_like, shape (n,)
+        Weighted acceleration, m/s².
+    fs : float
+        Sample rate in Hz.
+    axis, weighting : str
+        Labels (the weighting was applied already); weighting defaults to Wk for z, Wd else.
+    running : tuple of 3 arrays, optional
+        ``(linear, exponential, full_window)`` over the same samples, e.g.
+        :meth:`WeightedSignal.running`; default: computed from ``aw`` itself.
+    unweighted : array_like, optional
+        The input acceleration over the same samples, for ``peak_unweighted`` (NaN without).
+    filter_method, running_method, tau_s
+        As in :func:`evaluate_axis`.
+
+    Returns
+    -------
+    AxisEvaluation
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from analysis.weighting import weight
+    >>> x = np.random.default_rng(0).normal(size=25000)
+    >>> w = weight_continuous(x, 250.0, "Wk")
+    >>> sl = slice(5000, 6000)
+    >>> r = evaluate_weighted(w.weighted[sl], 250.0, running=w.running(sl))
+    >>> bool(np.isclose(r.weighted_rms, np.sqrt(np.mean(w.weighted[sl] ** 2))))
+    True
+    """
+    aw = _as_signal(aw, fs, min_duration_s=tau_s)
+    w_name = weighting or ("Wk" if axis == "z" else "Wd")
+    if w_name not in WEIGHTINGS:
+        raise AnalysisInputError(f"unknown weighting {w_name!r}; use one of {', '.join(WEIGHTINGS)}")
+    if running_method not in ("linear", "exponential"):
+        raise AnalysisInputError(f"unknown running r.m.s. method {running_method!r}")
+    n = len(aw)
+    if running is None:
+        lin = running_rms(aw, fs, tau_s=tau_s, method="linear")
+        expo = running_rms(aw, fs, tau_s=tau_s, method="exponential")
+        full = np.arange(n) >= max(0, int(round(tau_s * fs)) - 1)
+    else:
+        lin, expo, full = (np.asarray(r) for r in running)
+        full = full.astype(bool)
+        if not (lin.shape == expo.shape == full.shape == (n,)):
+            raise AnalysisInputError("running r.m.s. must cover the same samples as the signal")
+    # MTVV: only running values with a full window count (the first tau_s integrates less);
+    # a slice with none (inside a stretch's first second) takes what there is.
+    if not np.any(full):
+        full = np.zeros(n, bool)
+        full[-1] = True
+    idx = np.flatnonzero(full)
+    run = lin if running_method == "linear" else expo
+    i_max = int(idx[int(np.argmax(run[idx]))])
+    a = None if unweighted is None else np.asarray(unweighted, dtype=float)
+    peak_unweighted = (float(np.max(np.abs(a - np.mean(a)))) if a is not None and a.size
+                       else float("nan"))
+    return _clause6(aw, fs, axis, w_name, filter_method, running_method, tau_s,
+                    float(run[i_max]), i_max, float(np.max(lin[idx])), float(np.max(expo[idx])),
+                    peak_unweighted)
+
+
 def evaluate_axis(x, fs: float, *, axis: str = "z", weighting: str | None = None,
                   filter_method: str = "fft", running_method: str = "linear",
                   tau_s: float = TAU_S) -> AxisEvaluation:
@@ -242,23 +428,17 @@ def evaluate_axis(x, fs: float, *, axis: str = "z", weighting: str | None = None
     if w_name not in WEIGHTINGS:
         raise AnalysisInputError(f"unknown weighting {w_name!r}; use one of {', '.join(WEIGHTINGS)}")
     aw = weight(a, fs, w_name, method=filter_method)
-    return _evaluate_weighted(aw, a, fs, axis, w_name, filter_method, running_method, tau_s)
+    return evaluate_weighted(aw, fs, axis=axis, weighting=w_name, unweighted=a,
+                             filter_method=filter_method, running_method=running_method,
+                             tau_s=tau_s)
 
 
-def _evaluate_weighted(aw, a, fs, axis, w_name, filter_method, running_method, tau_s):
+def _clause6(aw, fs, axis, w_name, filter_method, running_method, tau_s, mtvv, i_max,
+             mtvv_linear, mtvv_exponential, peak_unweighted) -> AxisEvaluation:
     valid, band_warning = band_coverage(w_name, fs, filter_method)
     n = len(aw)
     duration = n / fs
     rms = weighted_rms(aw)
-    lin = running_rms(aw, fs, tau_s=tau_s, method="linear")
-    expo = running_rms(aw, fs, tau_s=tau_s, method="exponential")
-    # MTVV: only running values with a full window count (the first tau_s integrates less).
-    if running_method not in ("linear", "exponential"):
-        raise AnalysisInputError(f"unknown running r.m.s. method {running_method!r}")
-    first = min(n - 1, max(0, int(round(tau_s * fs)) - 1))
-    run = lin if running_method == "linear" else expo
-    i_max = first + int(np.argmax(run[first:]))
-    mtvv = float(run[i_max])
     vdv = vibration_dose_value(aw, fs)
     peak = float(np.max(np.abs(aw)))
     cf = peak / rms if rms > 0 else float("nan")
@@ -278,8 +458,8 @@ def _evaluate_weighted(aw, a, fs, axis, w_name, filter_method, running_method, t
         axis=axis, weighting=w_name, filter_method=filter_method, fs=float(fs), n_samples=n,
         duration_s=duration, weighted_rms=rms, mtvv=mtvv, mtvv_time_s=i_max / fs,
         running_method=running_method, tau_s=tau_s,
-        mtvv_linear=float(np.max(lin[first:])), mtvv_exponential=float(np.max(expo[first:])),
-        vdv=vdv, peak=peak, peak_unweighted=float(np.max(np.abs(a - np.mean(a)))),
+        mtvv_linear=mtvv_linear, mtvv_exponential=mtvv_exponential,
+        vdv=vdv, peak=peak, peak_unweighted=peak_unweighted,
         crest_factor=cf, mtvv_ratio=mtvv_ratio, vdv_ratio=vdv_ratio,
         additional_methods_needed=bool(reasons), reasons=tuple(reasons),
         valid_band_hz=(float(valid[0]), float(valid[1])), warnings=tuple(warnings),
@@ -504,7 +684,8 @@ class TriaxialEvaluation:
 
 def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
                       running_method: str = "linear", daily_exposure_h: float = 8.0,
-                      tau_s: float = TAU_S) -> TriaxialEvaluation:
+                      tau_s: float = TAU_S, select: slice | None = None, breaks=(),
+                      weighted=None) -> TriaxialEvaluation:
     """Evaluate a seated person's triaxial seat-surface acceleration.
 
     Parameters
@@ -517,6 +698,13 @@ def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
         See :func:`evaluate_axis`.
     daily_exposure_h : float
         Hours of such riding per day, for the health verdict and A(8).
+    select : slice, optional
+        Evaluate only these rows (a lap), as slices of the whole record weighted once per
+        continuous stretch (:func:`weight_continuous`); default: every row.
+    breaks : sequence of int
+        Row indices where a new continuous stretch starts (gaps); the weighting never crosses one.
+    weighted : tuple of 3 WeightedSignal, optional
+        x, y, z already weighted by :func:`weight_continuous` (reused across laps).
 
     Returns
     -------
@@ -525,15 +713,20 @@ def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
     a = np.asarray(acc, dtype=float)
     if a.ndim != 2 or a.shape[1] != 3:
         raise AnalysisInputError(f"expected (n, 3) acceleration x, y, z; got shape {a.shape}")
+    sl = slice(0, a.shape[0]) if select is None else slice(*select.indices(a.shape[0])[:2])
     for i in range(3):
-        _as_signal(a[:, i], fs, min_duration_s=tau_s)
-    # Weight the two Wd axes together in one pass, z with Wk.
-    aw_xy = weight(a[:, :2], fs, "Wd", method=filter_method)
-    aw_z = weight(a[:, 2], fs, "Wk", method=filter_method)
-    axes = (
-        _evaluate_weighted(aw_xy[:, 0], a[:, 0], fs, "x", "Wd", filter_method, running_method, tau_s),
-        _evaluate_weighted(aw_xy[:, 1], a[:, 1], fs, "y", "Wd", filter_method, running_method, tau_s),
-        _evaluate_weighted(aw_z, a[:, 2], fs, "z", "Wk", filter_method, running_method, tau_s),
+        _as_signal(a[:, i], fs, min_duration_s=0.0)
+        _as_signal(a[sl, i], fs, min_duration_s=tau_s)
+    if weighted is None:
+        # Once per continuous stretch of the whole record; a lap is a slice of it.
+        weighted = tuple(weight_continuous(a[:, i], fs, w, breaks=breaks,
+                                           filter_method=filter_method, tau_s=tau_s)
+                         for i, w in enumerate(("Wd", "Wd", "Wk")))
+    axes = tuple(
+        evaluate_weighted(w.weighted[sl], fs, axis=ax, weighting=w.weighting,
+                          running=w.running(sl), unweighted=a[sl, i],
+                          filter_method=filter_method, running_method=running_method, tau_s=tau_s)
+        for i, (ax, w) in enumerate(zip("xyz", weighted))
     )
     rms = {e.axis: e.weighted_rms for e in axes}
     vdv = {e.axis: e.vdv for e in axes}
@@ -565,7 +758,7 @@ def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
         comfort_z=comfort_reaction(rms["z"]),
         health=health_verdict(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
         exposure=daily_exposure(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
-        msdv=motion_sickness_dose(a[:, 2], fs, filter_method=filter_method),
+        msdv=motion_sickness_dose(a[sl, 2], fs, filter_method=filter_method),
         warnings=tuple(warnings),
         settings={"fs_hz": float(fs), "filter_method": filter_method,
                   "running_method": running_method, "tau_s": tau_s,

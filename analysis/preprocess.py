@@ -36,6 +36,8 @@ __all__ = [
     "SamplingJitter",
     "sampling_jitter",
     "resample_uniform",
+    "gap_threshold_s",
+    "continuous_breaks",
     "Clipping",
     "detect_clipping",
     "PreparedRecord",
@@ -206,6 +208,48 @@ def resample_uniform(t, values, fs: float, *, method: str = "cubic",
         parts_t.append(tu)
         parts_v.append(vu)
     return np.concatenate(parts_t), np.concatenate(parts_v)
+
+
+def gap_threshold_s(fs: float) -> float:
+    """Longest interval joined as if continuous, s: 10 sample intervals, at least 0.2 s.
+
+    The same threshold :func:`prepare` cuts gaps at (a spline across a lost second would invent
+    vibration; DESIGN.md: gaps are never papered over).
+    """
+    return max(0.2, 10.0 / float(fs))
+
+
+def continuous_breaks(t, fs: float, *, seq=None, gaps=(), max_gap_s: float | None = None
+                      ) -> tuple[int, ...]:
+    """Row indices where a new continuous stretch starts (a gap lies just before them).
+
+    A gap is an interval between rows longer than ``max_gap_s`` (default
+    :func:`gap_threshold_s`), a jump of the sequence numbers by more frames than that, or a
+    recorded gap ``(t_start, t_end)`` (objects with those attributes, or pairs) longer than
+    that. Weighting filters run once per stretch, never across a gap.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.r_[np.arange(100), np.arange(200, 300)] / 250.0
+    >>> continuous_breaks(t, 250.0)
+    (100,)
+    """
+    tt = np.asarray(t, dtype=float)
+    limit = gap_threshold_s(fs) if max_gap_s is None else float(max_gap_s)
+    out = set(int(i) + 1 for i in np.flatnonzero(np.diff(tt) > limit))
+    if seq is not None:
+        sq = np.asarray(seq, dtype=np.int64)
+        if sq.shape == tt.shape:
+            lost = np.diff(sq) - 1
+            out.update(int(i) + 1 for i in np.flatnonzero(lost / float(fs) > limit))
+    for g in gaps:
+        g0, g1 = (g.t_start, g.t_end) if hasattr(g, "t_start") else g
+        if g1 - g0 > limit:
+            i = int(np.searchsorted(tt, g1, side="left"))
+            if 0 < i < tt.size:
+                out.add(i)
+    return tuple(sorted(i for i in out if 0 < i < tt.size))
 
 
 @dataclass(frozen=True)

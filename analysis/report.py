@@ -421,13 +421,17 @@ class ExposureRow:
 
 @dataclass(frozen=True)
 class ComfortSection:
-    """Comfort per recording, lap and segment, run agreement, and driver exposure."""
+    """Comfort per recording, lap and segment, run agreement, and driver exposure.
+
+    ``method`` says how the numbers were computed (projection, weighting, slicing), in words.
+    """
 
     available: bool
     reason: str
     rows: tuple[ComfortRow, ...]
     agreement: tuple[RunAgreement, ...]
     exposure: tuple[ExposureRow, ...]
+    method: str = ""
 
     def laps(self) -> tuple[ComfortRow, ...]:
         """Only the per-lap rows."""

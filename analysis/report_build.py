@@ -123,28 +123,72 @@ def _stretches(data: RecordingData, settings: ReportSettings) -> list[_Stretch]:
 
 
 def _seat_in_vertical_frame(seat: np.ndarray) -> np.ndarray:
-    """The stretch's seat samples rotated so its measured gravity is +z, gravity removed.
+    """The whole recording's seat samples rotated so its measured gravity is +z, gravity removed.
 
-    The same projection as ``tuktuk analyze`` (:func:`analysis.preprocess.project_gravity` on
-    the same samples), so a lap's a_w here equals ``tuktuk analyze --lap N``. A stretch with a
-    missing axis or missing samples cannot be projected; it is returned as recorded (the
-    weightings remove the DC of gravity, and such axes are reported as not evaluated anyway).
+    Projected ONCE per recording: the sensor mount is fixed during a recording, and a vertical
+    measured per lap or segment tilts with the centripetal acceleration in curves. The same
+    projection as ``tuktuk analyze`` (:func:`analysis.preprocess.project_gravity` on the whole
+    recording), so a lap's a_w here equals ``tuktuk analyze --lap N``. Rows with a missing value
+    are left out of the mean and stay missing; with an axis not recorded at all the samples are
+    returned as recorded (the weightings remove the DC of gravity).
     """
     from analysis.preprocess import project_gravity
 
-    if seat.shape[0] == 0 or not np.all(np.isfinite(seat)):
+    ok = np.all(np.isfinite(seat), axis=1)
+    if not np.any(ok):
         return seat
+    if np.all(ok):
+        try:
+            return project_gravity(seat).acceleration
+        except AnalysisInputError:
+            return seat
     try:
-        return project_gravity(seat).acceleration
+        gp = project_gravity(seat[ok])
     except AnalysisInputError:
         return seat
+    out = seat @ gp.rotation.T
+    out[:, 2] -= gp.gravity_magnitude
+    return out
 
 
-def _axis_comfort(data, sl, axis, settings, seat=None) -> tuple[AxisComfort | None, tuple[str, ...]]:
+@dataclass(frozen=True)
+class _Weighted:
+    """The seat in the vertical frame and each axis weighted once per continuous stretch."""
+
+    seat: np.ndarray
+    axes: dict
+    breaks: tuple[int, ...]
+
+
+def _weighted_seat(data: RecordingData, settings: ReportSettings) -> _Weighted:
+    from analysis import iso2631
+    from analysis.preprocess import continuous_breaks
+
+    seat = _seat_in_vertical_frame(data.seat)
+    breaks = continuous_breaks(data.t, data.fs, seq=data.seq, gaps=data.gaps)
+    axes = {}
+    for axis in data.seat_axes():
+        i = AXES.index(axis)
+        axes[axis] = iso2631.weight_continuous(seat[:, i], data.fs, "Wk" if axis == "z" else "Wd",
+                                               breaks=breaks, tau_s=settings.running_rms_tau_s)
+    return _Weighted(seat, axes, breaks)
+
+
+def _slice_note(data: RecordingData, w, sl: slice, where: str) -> str:
+    """How a number was computed: which continuous stretch was weighted, sliced to what."""
+    parts = [f"{data.t[a]:.1f}–{data.t[b - 1]:.1f} s" for a, b in w.stretches_in(sl)]
+    if not parts:
+        return ""
+    what = "stretch" if len(parts) == 1 else "stretches"
+    return f"weighted over the continuous {what} {', '.join(parts)}, sliced to {where}"
+
+
+def _axis_comfort(data, sl, axis, settings, weighted: _Weighted,
+                  where: str = "this stretch") -> tuple[AxisComfort | None, tuple[str, ...]]:
     from analysis import iso2631
 
     i = AXES.index(axis)
-    x = (data.seat[sl] if seat is None else seat)[:, i]
+    x = weighted.seat[sl, i]
     w_name = "Wk" if axis == "z" else "Wd"
     tr = _trace(data, sl, "seat", w_name, "")
 
@@ -164,21 +208,28 @@ def _axis_comfort(data, sl, axis, settings, seat=None) -> tuple[AxisComfort | No
     n_nan = int(np.count_nonzero(~np.isfinite(x)))
     if n_nan:
         return bad(f"{n_nan} missing samples on seat {axis}: not evaluated")
+    w = weighted.axes[axis]
     try:
-        ev = iso2631.evaluate_axis(x, data.fs, axis=axis, weighting=w_name,
-                                   tau_s=settings.running_rms_tau_s)
+        # Sliced out of the signal weighted over the whole continuous stretch (no filter
+        # start-up or FFT padding at the slice's edges); MTVV from the stretch's running r.m.s.
+        ev = iso2631.evaluate_weighted(w.weighted[sl], data.fs, axis=axis, weighting=w_name,
+                                       running=w.running(sl), unweighted=x,
+                                       tau_s=settings.running_rms_tau_s)
     except AnalysisInputError as exc:
         return bad(str(exc))
+    how = _slice_note(data, w, sl, where)
     note = "; ".join(ev.reasons)
+    cf_note = "; ".join(p for p in (note, how) if p)
     return (
         AxisComfort(
             axis,
             w_name,
-            mk("a_w", f"a_w{axis}", "m/s²", ev.weighted_rms),
-            mk("mtvv", f"mtvv_{axis}", "m/s²", ev.mtvv),
-            mk("vdv", f"vdv_{axis}", "m/s^1.75", ev.vdv),
-            mk("crest_factor", f"crest_factor_{axis}", "1", ev.crest_factor, note),
-            mk("peak", f"peak_{axis}", "m/s²", ev.peak),
+            mk("a_w", f"a_w{axis}", "m/s²", ev.weighted_rms, how),
+            mk("mtvv", f"mtvv_{axis}", "m/s²", ev.mtvv,
+               how + ("; " if how else "") + "max of the stretch's running r.m.s. over the slice"),
+            mk("vdv", f"vdv_{axis}", "m/s^1.75", ev.vdv, how),
+            mk("crest_factor", f"crest_factor_{axis}", "1", ev.crest_factor, cf_note),
+            mk("peak", f"peak_{axis}", "m/s²", ev.peak, how),
             ev.additional_methods_needed,
             tuple(ev.reasons),
         ),
@@ -186,17 +237,16 @@ def _axis_comfort(data, sl, axis, settings, seat=None) -> tuple[AxisComfort | No
     )
 
 
-def _comfort_row(data, stretch: _Stretch, settings) -> tuple[ComfortRow, list[str]]:
+def _comfort_row(data, stretch: _Stretch, settings, weighted: _Weighted) -> tuple[ComfortRow, list[str]]:
     from analysis import iso2631
 
     sl = stretch.sl
     axes, warnings = [], []
-    seat = _seat_in_vertical_frame(data.seat[sl])
+    where = _stretch_label(stretch)
     for axis in data.seat_axes():
-        ac, w = _axis_comfort(data, sl, axis, settings, seat)
+        ac, w = _axis_comfort(data, sl, axis, settings, weighted, where)
         axes.append(ac)
         warnings.extend(w)
-    where = _stretch_label(stretch)
     for note in dict.fromkeys(a.a_w.note for a in axes if not a.a_w.valid):
         warnings.append(f"{where}: not evaluated: {note}")
     tr = _trace(data, sl, "seat", "Wd x, Wd y, Wk z", CLAUSES["a_v"])
@@ -339,15 +389,35 @@ def _comfort(data, settings) -> tuple[ComfortSection, list[str]]:
     if "z" not in data.seat_axes():
         reason = "the seat z axis was not recorded: no ISO 2631-1 comfort evaluation"
         return ComfortSection(False, reason, (), (), ()), [reason]
+    weighted = _weighted_seat(data, settings)
     for stretch in _stretches(data, settings):
-        row, w = _comfort_row(data, stretch, settings)
+        row, w = _comfort_row(data, stretch, settings, weighted)
         rows.append(row)
         for item in w:
             if item not in warnings:
                 warnings.append(item)
     return (
-        ComfortSection(True, "", tuple(rows), _agreement(rows, settings), _exposure(data, rows, settings)),
+        ComfortSection(True, "", tuple(rows), _agreement(rows, settings),
+                       _exposure(data, rows, settings), _comfort_method(data, weighted, settings)),
         warnings,
+    )
+
+
+def _comfort_method(data: RecordingData, weighted: _Weighted, settings: ReportSettings) -> str:
+    """The comfort section's method text: projection once, weighting once per stretch, slices."""
+    n = 1 + len(weighted.breaks)
+    gaps = ("one continuous stretch (no gap longer than the cut threshold)" if n == 1 else
+            f"{n} continuous stretches, split at the recorded gaps longer than the cut threshold")
+    return (
+        "Gravity is projected out once for the whole recording (the seat's measured vertical; the "
+        "mount is fixed, and a vertical measured per curve would tilt with the centripetal "
+        f"acceleration). Each seat axis is weighted (Wd x, y; Wk z) once per continuous stretch "
+        f"- here {gaps}; a filter never runs across a gap - and every lap and segment is a slice "
+        "of that weighted signal: a_w, VDV, peak and crest factor over the slice's samples, MTVV "
+        f"the maximum of the stretch's running r.m.s. (linear, tau = {settings.running_rms_tau_s:g}"
+        " s) over the slice's times. Weighting a 2-16 s segment on its own would add the 0.4 Hz "
+        "high-pass's start-up and the FFT padding at its edges. `tuktuk analyze --lap N` slices "
+        "the same way and gives the same numbers."
     )
 
 

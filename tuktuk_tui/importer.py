@@ -50,6 +50,8 @@ class ImportedRecording:
     columns : which file columns became which channel axes.
     laps : lap entries of a tuktuk session (empty otherwise).
     notes : what the reader decided, in words.
+    selection : with ``load(..., lap=N, whole=True)``: boolean mask of lap N's rows in the
+        whole recording (None otherwise).
     """
 
     path: str
@@ -68,6 +70,7 @@ class ImportedRecording:
     laps: tuple = ()
     notes: tuple[str, ...] = ()
     metadata: dict = field(default_factory=dict)
+    selection: np.ndarray | None = field(default=None, repr=False)
 
 
 #: Files of a session folder: naming one of them means the session (its laps, its units).
@@ -76,7 +79,8 @@ _SESSION_FILES = ("manifest.json", "samples.csv", "samples.csv.gz", "samples.csv
 
 
 def load(path, *, fs: float | None = None, units: str | None = None,
-         range_g: float | None = None, lap: int | None = None) -> ImportedRecording:
+         range_g: float | None = None, lap: int | None = None,
+         whole: bool = False) -> ImportedRecording:
     """Read a session folder or a text file (see the module docstring).
 
     Parameters
@@ -92,6 +96,10 @@ def load(path, *, fs: float | None = None, units: str | None = None,
         Sensor range in g (for ``counts``, and to detect clipping at the rail).
     lap : int, optional
         Only this lap of a tuktuk session.
+    whole : bool
+        With ``lap``: read the whole recording and mark the lap's rows in
+        :attr:`ImportedRecording.selection` (the lap is then evaluated as a slice of the
+        recording weighted as a whole).
     """
     p = Path(path)
     if units is not None and units not in UNITS:
@@ -101,23 +109,27 @@ def load(path, *, fs: float | None = None, units: str | None = None,
     if not p.exists():
         raise InputError(f"{p}: no such file or folder; give a recording folder or a text file")
     if p.is_dir() or (p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
-        return load_session(p if p.is_dir() else p.parent, lap=lap, range_g=range_g)
+        return load_session(p if p.is_dir() else p.parent, lap=lap, range_g=range_g, whole=whole)
     if lap is not None:
         raise InputError("--lap only applies to tuktuk session folders")
     return load_text(p, fs=fs, units=units, range_g=range_g)
 
 
-def load_session(path, *, lap: int | None = None, range_g: float | None = None) -> ImportedRecording:
-    """Read a tuktuk session folder through :class:`tuktuk_tui.session.Session`."""
+def load_session(path, *, lap: int | None = None, range_g: float | None = None,
+                 whole: bool = False) -> ImportedRecording:
+    """Read a tuktuk session folder through :class:`tuktuk_tui.session.Session` (see :func:`load`)."""
     from tuktuk_tui.session import Session
 
     p = Path(path)
     with _warnings.catch_warnings(record=True) as caught:
         _warnings.simplefilter("always")
         session = Session.open(p)
-        block = session.samples(lap=lap)
+        block = session.samples(lap=None if whole else lap)
+        selection = None
+        if whole and lap is not None:
+            selection = session.selection_mask(np.asarray(block.t, dtype=float), lap=lap)
     notes = [str(w.message) for w in caught]
-    if block.t.size == 0:
+    if block.t.size == 0 or (selection is not None and not selection.any()):
         raise InputError(f"{p}: the recording{' lap ' + str(lap) if lap is not None else ''} "
                          f"holds no samples")
     manifest = session.manifest
@@ -155,6 +167,7 @@ def load_session(path, *, lap: int | None = None, range_g: float | None = None) 
         header=True, laps=tuple(manifest.get("laps") or ()), notes=tuple(notes),
         metadata={"name": manifest.get("name"), "vehicle": manifest.get("vehicle"),
                   "device": device, "lap": lap, "gaps": manifest.get("gaps") or []},
+        selection=selection,
     )
 
 

@@ -548,6 +548,8 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
     b.append(("h", 2, "Comfort (ISO 2631-1)"))
     if not report.comfort.available:
         b.append(("p", f"Not available: {report.comfort.reason}"))
+    if report.comfort.method:
+        b.append(("p", f"Method: {report.comfort.method}"))
     b.append(("table", tables["comfort"]))
     if "comfort" in figs:
         b.append(("figure", "comfort", "Total value a_v per lap against the Annex C comfort bands."))

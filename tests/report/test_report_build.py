@@ -51,12 +51,18 @@ def test_lap_comfort_is_iso2631_on_exactly_the_lap_samples(data, report):
     sl = data.index_range(lap.t_start, lap.t_end)
     assert row.trace.n_samples == sl.stop - sl.start == 7500
     assert row.trace.t_start == data.t[sl.start] and row.trace.t_end == data.t[sl.stop - 1]
-    # Gravity removed as `tuktuk analyze` does: projection on the lap's measured vertical.
+    # Gravity removed as `tuktuk analyze` does: projection on the recording's measured vertical;
+    # the whole (continuous) recording weighted once, the lap a slice of it.
     from analysis.preprocess import project_gravity
+    from analysis.weighting import weight
 
-    seat = project_gravity(data.seat[sl]).acceleration
+    seat = project_gravity(data.seat).acceleration
     for i, axis in enumerate("xyz"):
-        ref = iso2631.evaluate_axis(seat[:, i], data.fs, axis=axis)
+        aw = weight(seat[:, i], data.fs, "Wk" if axis == "z" else "Wd")
+        run = iso2631.running_rms(aw, data.fs)[sl]
+        ref = iso2631.evaluate_weighted(aw[sl], data.fs, axis=axis)
+        assert ref.weighted_rms == pytest.approx(np.sqrt(np.mean(aw[sl] ** 2)), rel=1e-12)
+        ref = type(ref)(**{**ref.__dict__, "mtvv": float(run.max())})
         got = row.axis(axis)
         assert got.weighting == ("Wk" if axis == "z" else "Wd")
         assert_allclose(

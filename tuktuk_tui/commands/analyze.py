@@ -59,7 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def analyze_path(args) -> dict:
     """Load, prepare and evaluate; return ``{"recording", "prepared", "evaluation"}``."""
     from analysis.evaluation import evaluate_record
-    from analysis.preprocess import prepare
+    from analysis.preprocess import continuous_breaks, prepare
     from tuktuk_tui.errors import InputError
     from tuktuk_tui.importer import load
 
@@ -76,53 +76,85 @@ def analyze_path(args) -> dict:
                              "the first sample (0 or more)")
     if args.start is not None and args.end is not None and args.end <= args.start:
         raise InputError(f"--end {args.end:g} is not after --start {args.start:g}")
-    rec = load(args.path, fs=args.fs, units=args.units, range_g=args.range_g, lap=args.lap)
-    prep = prepare(rec.channels, t=rec.t, fs=args.fs, start_s=args.start, end_s=args.end,
+    rec = load(args.path, fs=args.fs, units=args.units, range_g=args.range_g, lap=args.lap,
+               whole=True)
+    whole_lap = rec.selection is not None
+    # --lap: the whole recording is prepared (one gravity projection, the mount is fixed) and
+    # weighted once per continuous stretch; the lap is a slice of it, as in the report.
+    prep = prepare(rec.channels, t=rec.t, fs=args.fs,
+                   start_s=None if whole_lap else args.start,
+                   end_s=None if whole_lap else args.end,
                    drop_held=not args.keep_held, full_scale=rec.full_scale)
+    breaks = continuous_breaks(prep.t, prep.fs)
+    select = _lap_slice(rec, prep, args) if whole_lap else None
     ev = evaluate_record(prep.channels, prep.fs, filter_method=args.filter_method,
                          running_method=args.running, daily_exposure_h=args.daily_hours,
-                         resolution_hz=args.resolution)
-    laps = _lap_table(rec, prep, args) if rec.laps and args.lap is None else []
-    return {"recording": rec, "prepared": prep, "evaluation": ev, "laps": laps}
+                         resolution_hz=args.resolution, select=select, breaks=breaks)
+    laps = _lap_table(rec, prep, args, breaks) if rec.laps and args.lap is None else []
+    return {"recording": rec, "prepared": prep, "evaluation": ev, "laps": laps,
+            "select": select, "breaks": breaks}
 
 
-def _lap_table(rec, prep, args) -> list[dict]:
-    """Per-lap seat evaluation of a session: each lap's own samples through the whole pipeline.
+def _lap_slice(rec, prep, args) -> slice:
+    """Rows of lap ``args.lap`` in the prepared whole recording (``--start/--end`` from its start)."""
+    import numpy as np
 
-    Each lap is prepared on its own (gravity projected on the lap's measured vertical, held
-    rows, resampling), exactly as ``--lap N`` does, so a row equals ``tuktuk analyze --lap N``
-    and the report's lap row (same samples, same projection, same weighting).
+    from tuktuk_tui.errors import InputError
+
+    t_lap = rec.t[rec.selection]
+    t0, t1 = float(t_lap[0]), float(t_lap[-1])
+    lo = t0 + (args.start or 0.0)
+    hi = t1 if args.end is None else min(t1, t0 + args.end)
+    i0 = int(np.searchsorted(prep.t, lo - 1e-9, side="left"))
+    i1 = int(np.searchsorted(prep.t, hi + 1e-9, side="right"))
+    if i1 - i0 < 3:
+        raise InputError(f"lap {args.lap}: only {max(0, i1 - i0)} samples between t = {lo:g} s "
+                         f"and {hi:g} s; check --start/--end or the lap's times")
+    return slice(i0, i1)
+
+
+def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
+    """Per-lap seat evaluation of a session: slices of the whole recording, weighted once.
+
+    The whole recording is projected on its measured vertical and weighted once per continuous
+    stretch; each lap's numbers are taken over its rows, exactly as ``--lap N`` does, so a row
+    equals ``tuktuk analyze --lap N`` and the report's lap row (same samples, same projection,
+    same weighting, same slice).
     """
+    import numpy as np
+
     from analysis.errors import AnalysisInputError
-    from analysis.iso2631 import evaluate_triaxial
-    from analysis.preprocess import prepare
+    from analysis.iso2631 import evaluate_triaxial, weight_continuous
     from analysis.spectra import natural_frequency_peaks
 
-    raw_seat = rec.channels.get("seat")
-    if raw_seat is None or rec.t is None:
+    seat = prep.channels.get("seat")
+    if seat is None or rec.t is None:
         return []
+    weighted = tuple(weight_continuous(seat[:, i], prep.fs, w, breaks=breaks,
+                                       filter_method=args.filter_method)
+                     for i, w in enumerate(("Wd", "Wd", "Wk")))
     rows = []
     for lap in rec.laps:
         t0 = lap.get("t_start")
         t1 = lap.get("t_end") if lap.get("t_end") is not None else float("inf")
         if t0 is None:
             continue
-        sel = (rec.t >= t0) & (rec.t < t1)
+        i0 = int(np.searchsorted(prep.t, t0, side="left"))
+        i1 = int(np.searchsorted(prep.t, t1, side="left"))
+        sl = slice(i0, i1)
         row = {"id": lap.get("id"), "speed_kmh": lap.get("speed_kmh"), "run": lap.get("run"),
-               "t_start": t0, "t_end": lap.get("t_end"), "n_samples": int(sel.sum())}
+               "t_start": t0, "t_end": lap.get("t_end"), "n_samples": max(0, i1 - i0)}
         if row["n_samples"] < 2:
             row["error"] = (f"no samples between t = {t0:g} s and {lap.get('t_end')} s; "
                             "check the lap's times in the manifest")
             rows.append(row)
             continue
         try:
-            lap_prep = prepare({"seat": raw_seat[sel]}, t=rec.t[sel], fs=args.fs,
-                               drop_held=not args.keep_held, full_scale=rec.full_scale)
-            seat = lap_prep.channels["seat"]
-            iso = evaluate_triaxial(seat, lap_prep.fs, filter_method=args.filter_method,
+            iso = evaluate_triaxial(seat, prep.fs, filter_method=args.filter_method,
                                     running_method=args.running,
-                                    daily_exposure_h=args.daily_hours)
-            pk = natural_frequency_peaks(seat[:, 2], lap_prep.fs, resolution_hz=args.resolution)
+                                    daily_exposure_h=args.daily_hours, select=sl,
+                                    weighted=weighted)
+            pk = natural_frequency_peaks(seat[sl, 2], prep.fs, resolution_hz=args.resolution)
         except AnalysisInputError as exc:
             row["error"] = str(exc)
             rows.append(row)
@@ -134,7 +166,9 @@ def _lap_table(rec, prep, args) -> list[dict]:
                    a8_per_hour=iso.exposure.a8_per_hour,
                    sprung_hz=pk.sprung.frequency_hz if pk.sprung else None,
                    unsprung_hz=pk.unsprung.frequency_hz if pk.unsprung else None,
-                   resolution_hz=pk.spectrum.resolution_hz)
+                   resolution_hz=pk.spectrum.resolution_hz,
+                   method="weighted over the whole recording's continuous stretches, sliced "
+                          "to the lap")
         rows.append(row)
     return rows
 
@@ -179,7 +213,10 @@ def _json_report(res: dict, args) -> dict:
             "full_scale_m_s2": to_jsonable(rec.full_scale), "notes": list(rec.notes),
         },
         "preprocessing": {
-            "fs_hz": prep.fs, "n_samples": int(prep.t.size), "resampled": prep.resampled,
+            "fs_hz": prep.fs, "n_samples": int(ev.n_samples),
+            "n_samples_recording": int(prep.t.size), "resampled": prep.resampled,
+            "weighting_stretches": 1 + len(res["breaks"]),
+            "method": _method(res),
             "trimmed_s": to_jsonable(prep.trimmed_s),
             "held": to_jsonable(prep.held), "jitter": to_jsonable(prep.jitter),
             "clipping": to_jsonable(prep.clipping),
@@ -195,6 +232,17 @@ def _json_report(res: dict, args) -> dict:
         "laps": to_jsonable(res["laps"]),
         "warnings": list(prep.warnings) + list(ev.warnings),
     }
+
+
+def _method(res: dict) -> str:
+    """How the ISO 2631-1 numbers were computed, in words (also in the table's header)."""
+    prep, sel = res["prepared"], res["select"]
+    n = 1 + len(res["breaks"])
+    where = ("the whole record" if sel is None else
+             f"the lap (t = {prep.t[sel.start]:.1f}-{prep.t[sel.stop - 1]:.1f} s)")
+    return (f"gravity projected once on the recording's vertical; weighted once per continuous "
+            f"stretch ({n} stretch{'es' if n != 1 else ''}, never across a gap), sliced to "
+            f"{where}")
 
 
 def _fmt(v, digits=3) -> str:
@@ -222,7 +270,7 @@ def _table(res: dict, args) -> str:
     out.append(f"  record: {ev.duration_s:.1f} s at {prep.fs:g} Hz"
                f"{' (resampled)' if prep.resampled else ''}, {ev.n_samples} samples; weighting "
                f"realised by {ev.settings['filter_method']}")
-    for n in list(rec.notes) + list(prep.notes):
+    for n in list(rec.notes) + list(prep.notes) + [_method(res)]:
         out.append(f"  note: {n}")
     for w in list(prep.warnings) + list(ev.warnings):
         out.append(f"  WARNING: {w}")
