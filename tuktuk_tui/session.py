@@ -833,8 +833,9 @@ class Session:
                    segment: str | None = None) -> int:
         """Write samples (all, a lap or a segment) to ``out`` as CSV with ``lap,segment``
         columns; return the number of rows. Written to a temp file, then renamed."""
-        block = self.samples()
         out = Path(out)
+        self._refuse_own_file(out)
+        block = self.samples()
         if lap is None and segment is None:
             stretches = self.ranges() if self._manifest["laps"] else []
             if not stretches:
@@ -866,6 +867,17 @@ class Session:
                 raise DiskFullError(f"disk full writing {out}; nothing was exported") from exc
             raise InputError(f"cannot write {out}: {exc.strerror or exc}") from exc
         return total
+
+    def _refuse_own_file(self, out: Path) -> None:
+        """An export never replaces a file of the recording itself (nothing recorded is lost;
+        a plain samples.csv next to samples.csv.xz would also change what the session reads)."""
+        target = out.resolve()
+        if target.parent != self.path.resolve():
+            return
+        own = set(_data_files(SAMPLES) + _data_files(RAW) + (MANIFEST,))
+        if target.name in own or target.exists():
+            raise InputError(f"{out} is a file of the recording {self.path.name}; export to "
+                             "another name or folder (e.g. --out lap1.csv)")
 
     def _labels(self, t: np.ndarray, only_lap: int | None = None) -> list[str]:
         lap_col = np.zeros(t.shape[0], np.int64)

@@ -27,3 +27,24 @@ def test_segment_names_with_commas_and_newlines_stay_one_field(tmp_path, how):
     assert len(lines) == rows + 1 and rows > 0
     assert all(line.count(",") == 10 for line in lines)
     assert any(line.endswith(",1,curve; north side") for line in lines)
+
+
+@pytest.mark.parametrize("name", ["samples.csv", "manifest.json", "raw.bin", "samples.csv.xz",
+                                  "notes.txt"])
+def test_export_never_overwrites_a_file_of_the_recording(tmp_path, name):
+    from tuktuk_tui.errors import InputError
+
+    s = Session.create(tmp_path, "own")
+    n = 50
+    seq = np.arange(n)
+    s.write_samples(SampleBlock(seq=seq, t=seq * 0.004, seat=np.zeros((n, 3)),
+                                diff=np.zeros((n, 3)), flags=np.full(n, 3, np.uint8)))
+    s.close()
+    (s.path / "notes.txt").write_text("driver: A\n")
+    before = {p.name: p.read_bytes() for p in s.path.iterdir()}
+    with pytest.raises(InputError, match="file of the recording"):
+        Session.open(s.path).export_csv(s.path / name)
+    assert {p.name: p.read_bytes() for p in s.path.iterdir()} == before
+    assert len(Session.open(s.path).samples()) == n
+    # Next to the data under a new name is fine.
+    assert Session.open(s.path).export_csv(s.path / "lap-export.csv") == n
