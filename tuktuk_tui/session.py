@@ -872,11 +872,13 @@ class Session:
         """An export never replaces a file of the recording itself (nothing recorded is lost;
         a plain samples.csv next to samples.csv.xz would also change what the session reads)."""
         target = out.resolve()
-        if target.parent != self.path.resolve():
+        folder = target.parent
+        # This recording's folder, or any other session folder (it has a manifest).
+        if folder != self.path.resolve() and not (folder / MANIFEST).is_file():
             return
         own = set(_data_files(SAMPLES) + _data_files(RAW) + (MANIFEST,))
         if target.name in own or target.exists():
-            raise InputError(f"{out} is a file of the recording {self.path.name}; export to "
+            raise InputError(f"{out} is a file of the recording {folder.name}; export to "
                              "another name or folder (e.g. --out lap1.csv)")
 
     def _labels(self, t: np.ndarray, only_lap: int | None = None) -> list[str]:

@@ -48,3 +48,19 @@ def test_export_never_overwrites_a_file_of_the_recording(tmp_path, name):
     assert len(Session.open(s.path).samples()) == n
     # Next to the data under a new name is fine.
     assert Session.open(s.path).export_csv(s.path / "lap-export.csv") == n
+
+
+def test_export_never_overwrites_another_recordings_samples(tmp_path):
+    from tuktuk_tui.errors import InputError
+
+    a = Session.create(tmp_path, "a")
+    b = Session.create(tmp_path, "b")
+    for s in (a, b):
+        s.write_samples(SampleBlock(seq=np.arange(5), t=np.arange(5) * 0.004,
+                                    seat=np.zeros((5, 3)), diff=np.zeros((5, 3)),
+                                    flags=np.full(5, 3, np.uint8)))
+        s.close()
+    before = (b.path / "samples.csv").read_bytes()
+    with pytest.raises(InputError, match="file of the recording"):
+        Session.open(a.path).export_csv(b.path / "samples.csv")
+    assert (b.path / "samples.csv").read_bytes() == before
