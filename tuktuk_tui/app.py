@@ -152,7 +152,9 @@ class TuktukApp(App[None]):
             seen.add(binding.action)
             display = self.get_key_display(binding)
             yield SystemCommand(
-                f"{binding.description} [{display}]",
+                # "(l)", not "[l]": the palette reads titles as markup, where "[l]" is a tag
+                # and vanished (only "[^c]" and the like survived)
+                f"{binding.description} ({display})",
                 binding.tooltip or f"key: {display}",
                 _bound_runner(active.node, binding.action),
             )

@@ -62,7 +62,7 @@ async def test_lap_with_segments_is_saved_at_once(options, replay_feed):
         await pilot.press("e")
         lap = _manifest(feed)["laps"][0]
         assert lap["t_end"] is not None and abs(lap["t_end"] - lap["t_start"] - 70) < 0.01
-        assert "OFF BY MORE THAN 10 %" in live.message
+        assert "OFF >10 %" in live.message
         assert app.plan.next_pending(feed.laps()) is None
         await pilot.press("l")  # plan complete: refused with a message, no crash
         assert "complete" in live.message and feed.open_lap() is None

@@ -80,7 +80,7 @@ def test_tmux_records_a_lap_with_segments(tmp_path):
         keys("4")
         _poll(lambda: "4. uphill turn 1" in screen(), 10, "digit jump", screen)
         keys("e")
-        _poll(lambda: "ended after" in screen(), 10, "the lap to end", screen)
+        _poll(lambda: "ended:" in screen(), 10, "the lap to end", screen)
         text = screen()
         assert all(len(line) <= 80 for line in text.splitlines())
         keys("d")

@@ -62,7 +62,9 @@ class ConnectScreen(WorkerScreen):
 
     TITLE = "Connect"
     BINDINGS = [
-        Binding("enter", "connect", "Connect"),
+        # priority: the ports table (focused) takes enter itself, and the footer would then
+        # not show the screen's main key; the typed path connects the same way
+        Binding("enter", "connect", "Connect", priority=True),
         Binding("v", "virtual", "Virtual"),
         Binding("o", "recordings", "Recordings"),
         Binding("r", "refresh", "Rescan"),
@@ -91,6 +93,7 @@ class ConnectScreen(WorkerScreen):
         super().__init__(name=name, id=id, classes=classes)
         self.baud = 115200
         self.rows: list[PortRow] = []
+        self._live: tuple[str, bool] | None = None  # (port, virtual) of the live screen above
 
     def compose(self) -> ComposeResult:
         """Ports table, path field, baud and the hints."""
@@ -207,7 +210,25 @@ class ConnectScreen(WorkerScreen):
         from tuktuk_tui.screens.live import LiveScreen
 
         self.status(f"connecting to {port} at {self.baud} baud…")
+        self._live = (port, virtual)
         self.app.push_screen(LiveScreen(port, baud=self.baud, virtual=virtual))
+
+    def on_screen_resume(self) -> None:
+        """Back from the live screen (d): say so, and stop the virtual tuk-tuk it drove.
+
+        Otherwise the status still read "connecting to …", and each v left one more
+        ``tuktuk simulate`` running until the app quit.
+        """
+        if self._live is None:
+            return
+        (port, virtual), self._live = self._live, None
+        note = ""
+        simulator = getattr(self.app, "simulator", None)
+        if virtual and simulator is not None:
+            simulator.stop()
+            self.app.simulator = None
+            note = "; the virtual tuk-tuk stopped"
+        self.status(f"disconnected from {port}{note}. enter connects, v starts the virtual one")
 
     def action_virtual(self) -> None:
         """Start ``tuktuk simulate`` on a pty and connect to it."""

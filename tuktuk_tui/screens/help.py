@@ -18,16 +18,24 @@ _INTRO = (
 
 
 def key_rows(screen: Screen) -> list[tuple[str, str]]:
-    """``(key, description)`` for every described binding active on ``screen``."""
-    rows: list[tuple[str, str]] = []
-    seen: set[str] = set()
+    """``(key, description)`` for every described binding active on ``screen``: the keys
+    tuktuk's screen defines first, then the app's, then Textual's own (focus, copy) and the
+    focused widget's (a table's cursor keys filled the first page of the help at 80×24)."""
+    rows: list[tuple[int, str, str]] = []
+    seen: set[tuple[str, str]] = set()
+    own = {(b.action, b.description) for cls in type(screen).__mro__
+           if cls.__module__.startswith("tuktuk_tui") for b in vars(cls).get("BINDINGS", ())
+           if isinstance(b, Binding)}
     for _key, active in screen.active_bindings.items():
         binding = active.binding
         if not binding.description or (binding.action, binding.description) in seen:
             continue
         seen.add((binding.action, binding.description))
-        rows.append((screen.app.get_key_display(binding), binding.description))
-    return rows
+        rank = 0 if (binding.action, binding.description) in own else (
+            1 if active.node is screen.app else 2)
+        rows.append((rank, screen.app.get_key_display(binding), binding.description))
+    rows.sort(key=lambda row: row[0])  # stable: each group keeps its binding order
+    return [(key, description) for _rank, key, description in rows]
 
 
 class HelpScreen(ModalScreen[None]):

@@ -224,9 +224,10 @@ class LiveScreen(Screen[None]):
                 from tuktuk_tui.testplan import lap_timing
 
                 final = lap_timing(timing.elapsed_s, timing.expected_s, finished=True)
-                note = f"; {final.deviation:+.0%} against {final.expected_s:.0f} s" + (
-                    " — OFF BY MORE THAN 10 %, consider repeating it" if final.off else "")
-            self.say(f"lap {reading.lap} ended after {timing.elapsed_s:.1f} s{note}"
+                note = f", {final.deviation:+.0%} vs {final.expected_s:.0f} s" + (
+                    " — OFF >10 %: repeat it (p plan)" if final.off else "")
+            # one line of 80 columns: the warning was cut off at the end of a longer one
+            self.say(f"lap {reading.lap} ended: {timing.elapsed_s:.1f} s{note}"
                      if timing else "lap ended")
         self._guarded(end)
 

@@ -40,12 +40,14 @@ class RecordingsScreen(WorkerScreen):
 
     TITLE = "Recordings"
     BINDINGS = [
-        Binding("enter", "open", "Open report"),
+        # priority: the focused table would take enter itself (DataTable's select), and the
+        # footer would then not list the screen's most important key
+        Binding("enter", "open", "Open report", priority=True),
         Binding("tab", "switch_table", "Sessions/laps", show=False),
         Binding("n", "relabel_lap", "Relabel lap"),
         Binding("m", "relabel_segment", "Rename seg"),
         Binding("x", "export_csv", "Export CSV"),
-        Binding("delete,D", "delete", "Delete"),
+        Binding("D,delete", "delete", "Delete"),
         Binding("r", "rescan", "Rescan"),
         Binding("escape", "back", "Back"),
     ]
@@ -71,6 +73,7 @@ class RecordingsScreen(WorkerScreen):
         self.root = root
         self.sessions: list[tuple[Path, dict]] = []
         self.lap_rows: list[tuple[int, int | None]] = []  # (lap id, segment index or None)
+        self._quiet_rescan = False  # the next listing keeps the message of the action before
 
     def compose(self) -> ComposeResult:
         """Sessions, laps, message."""
@@ -121,8 +124,11 @@ class RecordingsScreen(WorkerScreen):
         if table.row_count:
             table.move_cursor(row=min(max(cursor, 0), table.row_count - 1))
         self.fill_laps()
-        self.say(f"{len(self.sessions)} recording(s)" if self.sessions else
-                 f"no recordings in {self.root} yet: connect and press r or l to record")
+        if self._quiet_rescan:
+            self._quiet_rescan = False
+        else:
+            self.say(f"{len(self.sessions)} recording(s)" if self.sessions else
+                     f"no recordings in {self.root} yet: connect and press r or l to record")
 
     def selected(self) -> tuple[Path, dict]:
         """The highlighted session's folder and manifest; InputError when there is none."""
@@ -210,9 +216,12 @@ class RecordingsScreen(WorkerScreen):
             def done(text: str | None) -> None:
                 if text:
                     speed, run = parse_lap_label(text)
-                    self._guarded(lambda: _session(path).relabel_lap(lap_id, speed_kmh=speed, run=run))
-                    self.say(f"lap {lap_id} is now {speed:g} km/h run {run}")
-                    self.action_rescan()
+
+                    def relabel() -> None:
+                        self._session(path).relabel_lap(lap_id, speed_kmh=speed, run=run)
+                        self.say(f"lap {lap_id} is now {speed:g} km/h run {run}")
+                        self._rescan_keeping_message()
+                    self._guarded(relabel)
 
             self.app.push_screen(PromptDialog(
                 f"Lap {lap_id}: speed (km/h) and run", f"{float(lap['speed_kmh']):g} {lap['run']}",
@@ -237,9 +246,12 @@ class RecordingsScreen(WorkerScreen):
 
             def done(text: str | None) -> None:
                 if text:
-                    self._guarded(lambda: _rename_segment(path, lap_id, index, text))
-                    self.say(f"lap {lap_id}: {old} → {text}")
-                    self.action_rescan()
+
+                    def rename() -> None:
+                        self._session(path).rename_segment(lap_id, index, text)
+                        self.say(f"lap {lap_id}: {old} → {text}")
+                        self._rescan_keeping_message()
+                    self._guarded(rename)
 
             self.app.push_screen(PromptDialog(f"Lap {lap_id}, segment {index + 1}: name", old,
                                               validate=valid), done)
@@ -277,6 +289,9 @@ class RecordingsScreen(WorkerScreen):
 
         def ask() -> None:
             path, _ = self.selected()
+            if self.recording_now(path) is not None:
+                raise InputError(f"{path.name} still recording: stop it first (r on the "
+                                 "live screen)")
 
             def done(yes: bool | None) -> None:
                 if yes:
@@ -285,7 +300,7 @@ class RecordingsScreen(WorkerScreen):
                         return
                     shutil.rmtree(path)
                     self.say(f"deleted {path.name}")
-                    self.action_rescan()
+                    self._rescan_keeping_message()
                 else:
                     self.say("nothing deleted")
 
@@ -296,16 +311,34 @@ class RecordingsScreen(WorkerScreen):
         """Back."""
         self.dismiss(None)
 
+    def _rescan_keeping_message(self) -> None:
+        """List again after a change, leaving the change's confirmation on the message line."""
+        self._quiet_rescan = True
+        self.action_rescan()
+
+    def recording_now(self, path: Path):
+        """The live screen's open :class:`~tuktuk_tui.session.Session` when ``path`` is the
+        recording in progress (the live screen stays under this one), else None."""
+        for screen in self.app.screen_stack:
+            session = getattr(getattr(screen, "feed", None), "session", None)
+            if session is not None and Path(session.path).resolve() == Path(path).resolve():
+                return session
+        return None
+
+    def _session(self, path: Path):
+        """The session to change: the live one when ``path`` is being recorded.
+
+        A second :class:`Session` opened on a recording in progress would write its manifest
+        beside the live one's, and the live session's next save (a lap, a mark, a gap) would
+        silently put the old labels back.
+        """
+        return self.recording_now(path) or _session(path)
+
 
 def _session(path: Path):
     from tuktuk_tui.session import Session
 
     return Session.open(path)
-
-
-def _rename_segment(path: Path, lap_id: int, index: int, name: str) -> None:
-    session = _session(path)
-    session.rename_segment(lap_id, index, name)
 
 
 def _list(root: Path) -> list[tuple[Path, dict]]:

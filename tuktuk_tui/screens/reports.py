@@ -22,12 +22,20 @@ from tuktuk_tui.widgets.key_footer import KeyFooter
 from tuktuk_tui.widgets.report_table import ReportTable
 from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
 
-__all__ = ["ReportsScreen", "COMFORT_COLUMNS"]
+__all__ = ["ReportsScreen", "COMFORT_COLUMNS", "MODAL_COLUMNS", "TUNING_COLUMNS"]
 
 #: The comfort matrix at 80 columns: speed × run × segment with a_w, MTVV, VDV, crest factor
 #: and the Annex C label (ISO 2631-1 clause 6; all of the vertical axis, Wk).
 COMFORT_COLUMNS = ("lap", "speed_kmh", "run", "segment", "a_wz", "mtvv_z", "vdv_z",
                    "crest_z", "label")
+#: The modal and tuning tables, most important column first: at 80 columns the last ones are
+#: left out by :meth:`ReportTable.show` (the bundle's CSV keeps them all).
+MODAL_COLUMNS = ("mode", "model", "measured_low_hz", "measured_high_hz", "model_hz",
+                 "difference_pct", "verdict", "tolerance_pct", "predicted_peak_hz",
+                 "predicted_difference_pct", "predicted_verdict")
+TUNING_COLUMNS = ("lap", "speed_kmh", "run", "a_w_original", "a_w_recommended", "label_original",
+                  "label_recommended", "peak_original", "peak_recommended", "travel_original",
+                  "travel_recommended", "tyre_load_original", "tyre_load_recommended")
 _RENAME = {"speed_kmh": "km/h", "a_wz": "a_w z", "mtvv_z": "MTVV", "vdv_z": "VDV",
            "crest_z": "crest", "sprung_peak_hz": "sprung Hz", "unsprung_peak_hz": "unsprung Hz",
            "measured_hz": "measured Hz", "model_hz": "model Hz", "difference_pct": "diff %",
@@ -35,7 +43,10 @@ _RENAME = {"speed_kmh": "km/h", "a_wz": "a_w z", "mtvv_z": "MTVV", "vdv_z": "VDV
            "measured_high_hz": "meas hi Hz", "a_w_original": "a_w orig",
            "a_w_recommended": "a_w rec", "peak_original": "peak orig",
            "peak_recommended": "peak rec", "label_original": "label orig",
-           "label_recommended": "label rec"}
+           "label_recommended": "label rec", "predicted_peak_hz": "pred. Hz",
+           "predicted_difference_pct": "pred. %", "predicted_verdict": "pred.",
+           "travel_original": "travel orig", "travel_recommended": "travel rec",
+           "tyre_load_original": "tyre N orig", "tyre_load_recommended": "tyre N rec"}
 
 
 class ReportsScreen(WorkerScreen):
@@ -141,22 +152,25 @@ class ReportsScreen(WorkerScreen):
         def table(name: str):
             return tables.get(name, empty)
 
-        self.query_one("#comfort-table", ReportTable).show(table("comfort"), COMFORT_COLUMNS,
-                                                           _RENAME)
+        width = self.app.size.width
+        self.query_one("#comfort-table", ReportTable).show(
+            table("comfort"), COMFORT_COLUMNS, _RENAME, width=width, blank={"lap": "all"})
         modal = report.modal
         self.query_one("#modal-verdict", Static).update(
             modal.verdict if modal.available else f"modal report not available: {modal.reason}")
-        self.query_one("#modal-table", ReportTable).show(table("modal"), rename=_RENAME)
+        self.query_one("#modal-table", ReportTable).show(table("modal"), MODAL_COLUMNS, _RENAME,
+                                                         width=width)
         tuning = report.tuning
         self.query_one("#tuning-text", Static).update(
             tuning.method if tuning.available else f"tuning report not available: {tuning.reason}")
-        self.query_one("#tuning-table", ReportTable).show(table("tuning"), rename=_RENAME)
+        self.query_one("#tuning-table", ReportTable).show(table("tuning"), TUNING_COLUMNS,
+                                                          _RENAME, width=width)
         quality = report.data_quality
         self.query_one("#quality-text", Static).update(
             f"fs {quality.fs_measured:.1f} Hz (nominal {quality.fs_nominal:g}), jitter r.m.s. "
             f"{quality.jitter_rms_s * 1e3:.2f} ms" +
             ("".join(f"\n! {w}" for w in quality.warnings)))
-        self.query_one("#quality-table", ReportTable).show(table("data_quality"))
+        self.query_one("#quality-table", ReportTable).show(table("data_quality"), width=width)
         self.show_spectrum()
         self.query_one(ProgressBar).display = False
         self.say(f"report ready: {len(report.comfort.rows)} comfort rows; "

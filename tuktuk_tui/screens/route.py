@@ -61,7 +61,7 @@ class RouteScreen(Screen[None]):
                 marks[mark["name"]] = float(mark["t"]) - float(lap["t_start"])
         self.query_one("#route-line", Label).update(
             f"route: {route.name}, {len(route.segments)} segments" +
-            ("" if lap else "  (no lap running: marks appear here during a lap)"))
+            ("" if lap else "  (marks appear here during a lap)"))  # fits 80 columns
         table = self.query_one(DataTable)
         cursor = table.cursor_row
         table.clear()

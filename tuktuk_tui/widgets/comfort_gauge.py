@@ -62,11 +62,14 @@ class ComfortGauge(QuietStatic):
         text.append("\n")
         band_colour = colours.get(ANNEX_C_SCALE[min(reading.band, 5)][1], "")
         text.append(reading.label or "–", style=f"bold {band_colour}")
-        if len(reading.overlap) > 1:
-            text.append(" (also " + ", ".join(o for o in reading.overlap
-                                             if o != reading.label) + ")", style="dim")
-        text.append("\n")
         width = max(10, self.content_size.width or 24)
+        if len(reading.overlap) > 1:
+            # Annex C bands overlap; the other band is named only when it fits on the label's
+            # line: a wrapped label took the bar's row, and the panel below lost its last line.
+            also = " (also " + ", ".join(o for o in reading.overlap if o != reading.label) + ")"
+            if len(reading.label or "–") + len(also) <= width:
+                text.append(also, style="dim")
+        text.append("\n")
         shown = reading.a_w if reading.a_w is not None else reading.running_rms
         marker = None if shown is None else min(width - 1, int(shown / _SCALE_MAX * width))
         for column in range(width):

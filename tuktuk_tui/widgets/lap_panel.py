@@ -53,7 +53,7 @@ class LapPanel(QuietStatic):
             if reading.segment:
                 text.append(f"{reading.segment_number}. {reading.segment}", style="bold")
             else:
-                text.append("– (space marks the first)", style="dim")
+                text.append("– (space marks it)", style="dim")  # fits 28 columns
             text.append(f"\nnext {reading.next_segment}", style="dim")
         else:
             text.append("no lap  ", style="dim")

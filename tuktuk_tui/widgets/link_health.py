@@ -46,7 +46,13 @@ class LinkHealth(QuietStatic):
         text.append(reading.state.upper() if bad else reading.state,
                     style=f"bold {colours.get('error' if bad else 'success', '')}")
         if reading.detail:
-            text.append(f" {reading.detail}"[:40], style="dim")
+            # the rest of the state line only: a wrapped detail pushed the recording panel's
+            # last line out of the side column at 80×24
+            room = (self.content_size.width or 40) - len(text.plain) - 1
+            if room >= 4:
+                detail = reading.detail if len(reading.detail) <= room else (
+                    reading.detail[: room - 1] + "…")
+                text.append(f" {detail}", style="dim")
         text.append(f"\n{reading.frames_per_s:4.0f} fr/s  lost {reading.lost_percent:.1f} %")
         text.append(f"\nCRC {reading.crc_errors}  reconn {reading.reconnects}  gaps {reading.gaps}")
         text.append(f"\nsilence {reading.silence_s:.1f} s")

@@ -1,0 +1,137 @@
+"""What a new user met at 80×24 in a real terminal (QA pass): panels that lost their last line,
+keys the footer did not show, help and palette entries, tables cut mid-cell, and a relabel of
+the recording in progress that the live session silently undid."""
+
+from __future__ import annotations
+
+import json
+
+from textual.content import Content
+
+from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.screens.connect import ConnectScreen
+from tuktuk_tui.screens.help import HelpScreen
+from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.screens.recordings import RecordingsScreen
+from tuktuk_tui.screens.reports import ReportsScreen
+from tuktuk_tui.widgets.key_footer import KeyFooter
+
+
+def _screen_lines(app) -> list[str]:
+    """The text of every row of the terminal as the compositor draws it."""
+    return ["".join(segment.text for segment in strip)
+            for strip in app.screen._compositor.render_strips()]
+
+
+def _footer_keys(screen) -> list[str]:
+    return [k.description for k in screen.query_one(KeyFooter).children if k.display]
+
+
+async def test_live_side_panels_keep_every_line_while_recording(options, replay_feed):
+    app = TuktukApp(options)
+    feed = replay_feed()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        live = app.screen
+        await pilot.press("l")  # recording starts: "● REC" and a dated folder name
+        await pilot.pause()
+        live.redraw()
+        await pilot.pause()
+        lines = _screen_lines(app)
+        text = "\n".join(lines)
+        assert feed.session.path.name in text
+        # the recording panel's last line (it was pushed out by the wrapped session name)
+        assert "free disk 11.5 GB" in text, text
+        # the lap panel's last line and the gauge's bar (lost when a label wrapped)
+        assert "next straight 1" in text, text
+        assert any("█" in line and "▁" in line for line in lines), text
+        await pilot.press("space")
+        feed.acquisition.advance(2)
+        await pilot.press("e")
+        assert len(live.message) <= 80  # the lap-end line, warning included, is not cut
+
+
+async def test_main_keys_are_in_the_footer_and_first_in_the_help(options, recorded, wait):
+    recorded()
+    options.list_ports = lambda: []
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert isinstance(app.screen, ConnectScreen)
+        assert "Connect" in _footer_keys(app.screen)  # enter, though the ports table has focus
+        await pilot.press("o")
+        screen = app.screen
+        assert isinstance(screen, RecordingsScreen)
+        await wait(pilot, lambda: screen.query_one("#sessions").row_count == 1, 5, "the list")
+        keys = {k.description: k.key_display for k in screen.query_one(KeyFooter).children}
+        assert "Open report" in keys and keys["Delete"] == "D"
+        await pilot.press("question_mark")
+        assert isinstance(app.screen, HelpScreen)
+        table = app.screen.query_one("#help-keys")
+        actions = [table.get_row_at(i)[1] for i in range(table.row_count)]
+        assert actions[0] == "Open report", actions
+        assert actions.index("Delete") < actions.index("Cursor up")  # screen keys before the table's
+        await pilot.press("escape")
+        await pilot.press("enter")  # enter on the focused sessions table opens the reports
+        await wait(pilot, lambda: isinstance(app.screen, ReportsScreen), 5, "the reports view")
+
+
+async def test_palette_titles_show_their_key(options, replay_feed):
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay", feed=replay_feed()))
+        await pilot.pause()
+        titles = [c.title for c in app.get_system_commands(app.screen)]
+        assert "Lap start (l)" in titles
+        for title in titles:  # the palette renders titles as markup: nothing may vanish
+            assert Content.from_markup(title).plain == title, title
+
+
+async def test_report_tables_fit_80_columns(options, recorded, wait):
+    folder = recorded()
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(ReportsScreen(folder))
+        screen = app.screen
+        await wait(pilot, lambda: screen.report is not None, 60, "the report")
+        await pilot.pause()
+        comfort = screen.query_one("#comfort-table")
+        assert comfort.get_row_at(0)[0] == "all"  # the whole recording's row says so
+        assert "a_w z" in [str(c.label) for c in comfort.columns.values()]
+        for name in ("comfort", "modal", "tuning"):
+            await pilot.press(name[0])
+            await pilot.pause()
+            table = screen.query_one(f"#{name}-table")
+            # every column drawn fits: nothing cut mid-label at the right edge
+            assert table.virtual_size.width <= table.size.width, name
+        labels = [str(c.label) for c in screen.query_one("#modal-table").columns.values()]
+        assert labels[:2] == ["mode", "model"] and "verdict" in labels
+        assert "a_w rec" in [str(c.label) for c in screen.query_one("#tuning-table").columns.values()]
+
+
+async def test_relabel_and_delete_of_the_recording_in_progress(options, replay_feed, wait):
+    app = TuktukApp(options)
+    feed = replay_feed()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        await pilot.press("l")
+        feed.acquisition.advance(3)
+        await pilot.press("e")
+        folder = feed.session.path
+        await pilot.press("o")
+        screen = app.screen
+        await wait(pilot, lambda: screen.query_one("#sessions").row_count == 1, 5, "the list")
+        await pilot.press("tab", "n")
+        await pilot.press("ctrl+a", "ctrl+k", *"40 2", "enter")
+        await pilot.pause()
+        assert "is now 40 km/h run 2" in str(screen.query_one("#recordings-message").render())
+        await pilot.press("D")  # refused while it records: no dialog, the folder stays
+        assert app.screen is screen and folder.exists()
+        assert "still recording" in str(screen.query_one("#recordings-message").render())
+        await pilot.press("escape")
+        feed.acquisition.advance(1)
+        await pilot.press("l")  # the live session saves its manifest again
+        laps = json.loads((folder / "manifest.json").read_text())["laps"]
+        assert (laps[0]["speed_kmh"], laps[0]["run"]) == (40.0, 2)  # the relabel was kept
+        assert len(laps) == 2
