@@ -3,7 +3,9 @@
 PATH is a tuktuk session folder (manifest.json + samples.csv) or a text file from another tool
 (comma, semicolon, tab or space separated; header or not; decimal commas; time in s, ms, clock
 HH:MM:SS:mmm or a dt column; or give --fs). Gravity is removed by projecting on the measured
-vertical; irregular or held samples are resampled to a uniform grid (with a warning).
+vertical; irregular or held samples are resampled to a uniform grid (with a warning). The
+weightings run once per continuous stretch of the whole recording (never across a gap); --lap N
+and the per-lap table take their numbers over the lap's slice of it, as `tuktuk report` does.
 
 Prints a table: a_w, MTVV, VDV, peak, crest factor per axis (Wd, Wd, Wk), the total value and
 Annex C comfort reaction (with the overlapping bands), the health caution zone, A(8) and the
