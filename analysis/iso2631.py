@@ -646,10 +646,17 @@ class MotionSicknessDose:
     clause: str = "ISO 2631-1:1997 9.2.2 / Annex D"
 
 
-def motion_sickness_dose(z, fs: float, *, filter_method: str = "fft") -> MotionSicknessDose:
-    """MSDV of vertical acceleration ``z`` (m/s²) with the Wf weighting."""
+def motion_sickness_dose(z, fs: float, *, filter_method: str = "fft",
+                         weighted=None) -> MotionSicknessDose:
+    """MSDV of vertical acceleration ``z`` (m/s²) with the Wf weighting.
+
+    ``weighted``: the Wf-weighted signal over the same samples when ``z`` is a slice of a longer
+    continuous record (a slice of :func:`weight_continuous`); default: weight ``z`` itself.
+    """
     a = _as_signal(z, fs)
-    aw = weight(a, fs, "Wf", method=filter_method)
+    aw = weight(a, fs, "Wf", method=filter_method) if weighted is None else _as_signal(weighted, fs)
+    if aw.shape != a.shape:
+        raise AnalysisInputError("the weighted signal must cover the same samples as z")
     warnings = []
     if len(a) / fs < 20.0:
         warnings.append(f"MSDV over {len(a) / fs:.1f} s: Wf covers 0.1-0.5 Hz, which needs minutes "
@@ -758,7 +765,10 @@ def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
         comfort_z=comfort_reaction(rms["z"]),
         health=health_verdict(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
         exposure=daily_exposure(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
-        msdv=motion_sickness_dose(a[sl, 2], fs, filter_method=filter_method),
+        msdv=motion_sickness_dose(a[sl, 2], fs, filter_method=filter_method, weighted=(
+            None if select is None and not len(breaks) else
+            weight_continuous(a[:, 2], fs, "Wf", breaks=breaks, filter_method=filter_method,
+                              tau_s=tau_s).weighted[sl])),
         warnings=tuple(warnings),
         settings={"fs_hz": float(fs), "filter_method": filter_method,
                   "running_method": running_method, "tau_s": tau_s,

@@ -111,3 +111,5 @@ def test_triaxial_select_equals_slices_of_the_whole():
         np.testing.assert_allclose(ev.axis(ax).weighted_rms, np.sqrt(np.mean(aw[sl] ** 2)),
                                    rtol=1e-9)
     assert ev.axis("z").n_samples == 750
+    wf = weight(acc[:, 2], FS, "Wf")  # MSDV too: Wf (0.1 Hz high-pass) over the whole record
+    np.testing.assert_allclose(ev.msdv.msdv, np.sqrt(np.sum(wf[sl] ** 2) / FS), rtol=1e-9)
