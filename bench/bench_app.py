@@ -100,6 +100,65 @@ class _Probe:
         return np.array(out)
 
 
+class _Timings:
+    """Wall time of each redraw step on the event loop (where a stall comes from)."""
+
+    def __init__(self) -> None:
+        self.ms: dict[str, list[float]] = {}
+
+    def wrap(self, owner, name: str, label: str) -> None:
+        original = getattr(owner, name)
+        times = self.ms.setdefault(label, [])
+
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                times.append((time.perf_counter() - t0) * 1e3)
+
+        setattr(owner, name, timed)
+
+    def install(self, live) -> None:
+        from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
+        from tuktuk_tui.widgets.trace_plot import TracePlot
+
+        traces, spectrum = live.query_one(TracePlot), live.query_one(SpectrumPlot)
+        feed = live.feed
+        self.wrap(feed, "view", "feed.view (all of it)")
+        self.wrap(feed.ring, "snapshot", "  ring.snapshot")
+        self.wrap(feed, "_update_comfort", "  _update_comfort (LiveEvaluator)")
+        self.wrap(feed, "_stats", "  _stats (acquisition.stats)")
+        self.wrap(feed, "spectrum", "feed.spectrum (Welch + peaks, 1 Hz)")
+        self.wrap(traces, "render", "TracePlot.render (envelope, no plotext)")
+        self.install_gc()
+        self.wrap(spectrum, "render", "SpectrumPlot.render (plotext build)")
+
+    def install_gc(self) -> None:
+        """Time the cyclic collector's passes too (a full one can stall the loop)."""
+        import gc
+
+        started: list[float] = []
+        for generation in range(3):
+            self.ms.setdefault(f"gc generation {generation} (any thread)", [])
+
+        def callback(phase: str, info: dict) -> None:
+            if phase == "start":
+                started[:] = [time.perf_counter()]
+            elif started:
+                self.ms[f"gc generation {info['generation']} (any thread)"].append(
+                    (time.perf_counter() - started[0]) * 1e3)
+
+        gc.callbacks.append(callback)
+
+    def report(self) -> None:
+        for label, values in self.ms.items():
+            v = np.array(values)
+            if v.size:
+                print(f"    {label:<44} n {v.size:4d}  p50 {np.percentile(v, 50):5.1f}  p99 "
+                      f"{np.percentile(v, 99):5.1f}  max {v.max():5.1f} ms")
+
+
 async def _stall_ticker(stop: asyncio.Event, lateness: list[float]) -> None:
     period = 0.010
     while not stop.is_set():
@@ -109,7 +168,8 @@ async def _stall_ticker(stop: asyncio.Event, lateness: list[float]) -> None:
 
 
 async def _run_app(port: str, seconds: float, recordings: Path, *, probe: _Probe | None,
-                   rss: list[tuple[float, float]] | None = None) -> dict:
+                   rss: list[tuple[float, float]] | None = None,
+                   timings: _Timings | None = None) -> dict:
     from tuktuk_tui.app import AppOptions, TuktukApp
     from tuktuk_tui.screens.live import LiveScreen
     from tuktuk_tui.widgets.trace_plot import TracePlot
@@ -125,6 +185,8 @@ async def _run_app(port: str, seconds: float, recordings: Path, *, probe: _Probe
             await asyncio.sleep(0.05)
         if probe is not None:
             probe.install(live.feed, live.query_one(TracePlot))
+        if timings is not None:
+            timings.install(live)
         await pilot.press("l")  # a lap: recording, a_w since lap start, lap timer
         await asyncio.sleep(3.0)  # warm-up: first spectrum, plotext themes, caches
         stop = asyncio.Event()
@@ -157,7 +219,8 @@ def phase_realtime(seconds: float, tmp: Path) -> None:
     try:
         port = sim.stdout.readline().strip()
         probe = _Probe()
-        r = asyncio.run(_run_app(port, seconds, tmp / "rt", probe=probe))
+        timings = _Timings()
+        r = asyncio.run(_run_app(port, seconds, tmp / "rt", probe=probe, timings=timings))
     finally:
         sim.terminate()
         sim.wait(5)
@@ -174,6 +237,8 @@ def phase_realtime(seconds: float, tmp: Path) -> None:
         print(f"  arrival -> on screen    p50 {np.percentile(lat, 50):.0f} ms, p99 "
               f"{np.percentile(lat, 99):.0f} ms, max {lat.max():.0f} ms over {lat.size} blocks"
               f"   (target <= 300 ms: {np.percentile(lat, 99) / 300:.2f} of budget at p99)")
+    print("  time per step on the event loop (warm-up included):")
+    timings.report()
 
 
 def phase_memory(minutes: float, speedup: float, tmp: Path) -> None:
@@ -210,10 +275,14 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="15 s real time, 5 min replay")
     parser.add_argument("--speedup", type=float, default=30.0)
+    parser.add_argument("--only", choices=("realtime", "memory"),
+                        help="run one phase (e.g. realtime, to compare rendering changes)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        phase_realtime(15.0 if args.quick else 60.0, Path(tmp))
-        phase_memory(5.0 if args.quick else 30.0, args.speedup, Path(tmp))
+        if args.only in (None, "realtime"):
+            phase_realtime(15.0 if args.quick else 60.0, Path(tmp))
+        if args.only in (None, "memory"):
+            phase_memory(5.0 if args.quick else 30.0, args.speedup, Path(tmp))
     return 0
 
 

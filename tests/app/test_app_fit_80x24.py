@@ -130,8 +130,41 @@ async def test_relabel_and_delete_of_the_recording_in_progress(options, replay_f
         assert app.screen is screen and folder.exists()
         assert "still recording" in str(screen.query_one("#recordings-message").render())
         await pilot.press("escape")
+        assert feed.laps()[0]["speed_kmh"] == 40.0  # the live screen's cached laps follow
         feed.acquisition.advance(1)
         await pilot.press("l")  # the live session saves its manifest again
         laps = json.loads((folder / "manifest.json").read_text())["laps"]
         assert (laps[0]["speed_kmh"], laps[0]["run"]) == (40.0, 2)  # the relabel was kept
         assert len(laps) == 2
+
+
+async def test_traces_draw_both_envelopes_without_plotext(options):
+    import numpy as np
+
+    from tuktuk_tui.widgets.trace_plot import TracePlot
+
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://none"))
+        await pilot.pause()
+        traces = app.screen.query_one(TracePlot)
+        t = np.arange(2500) / 250.0
+        seat = np.zeros((2500, 3))
+        diff = np.zeros((2500, 3))
+        seat[:, 2] = 9.80665 + 1.0 * np.sin(2 * np.pi * 1.0 * t)  # ±1 m/s² body motion
+        diff[:, 2] = 9.80665 + 8.0 * np.sin(2 * np.pi * 10.0 * t)  # ±8 m/s² wheel hop
+        traces.show(t, seat, diff)
+        text = traces.render()
+        lines = text.plain.split("\n")
+        assert len(lines) == traces.content_size.height  # title, plot rows, time axis
+        assert "seat" in lines[0] and "diff" in lines[0]
+        assert lines[1].lstrip().startswith("8.0") and lines[-2].lstrip().startswith("-8.0")
+        assert lines[-1].strip().startswith("-10.0 s") and lines[-1].rstrip().endswith("0")
+        primary = app.theme_variables["primary"]
+        accent = app.theme_variables["accent"]
+        styles = {str(span.style) for span in text.spans}
+        assert any(primary in s for s in styles) and any(accent in s for s in styles)
+        # the wheel's envelope fills the whole plot height in every column (10 Hz in 0.2 s bins)
+        plot_rows = [line[6:] for line in lines[1:-1]]
+        assert all(row.strip(" ") == row for row in plot_rows) and all(" " not in r for r in plot_rows)
+        assert traces.last_t == t[-1]

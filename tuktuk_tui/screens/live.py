@@ -109,6 +109,14 @@ class LiveScreen(Screen[None]):
             return
         spectrum = self.feed.spectrum()
         if spectrum is not None and spectrum is not self._spectrum_shown:
+            if self._spectrum_shown is None:
+                import gc
+
+                # The first spectrum means scipy, the evaluators and the plots are loaded and
+                # built (lazily, after the app's own gc.freeze): move them out of the cyclic
+                # collector's reach as well. Full collections scanning them stalled the event
+                # loop for up to 100 ms (bench/bench_app.py, "gc generation 2").
+                gc.freeze()
             self._spectrum_shown = s = spectrum
             self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
                                               s.sprung_hz, s.unsprung_hz)

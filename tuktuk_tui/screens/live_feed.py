@@ -97,6 +97,10 @@ class LiveFeed:
         self.acquisition = acquisition
         self.ring = ring if ring is not None else getattr(acquisition, "ring", None)
         self.session = None
+        self._laps: list[dict] | None = None
+        """The session's laps as last read; laps change only through this feed (UI thread) or a
+        relabel that calls :meth:`laps_changed`, so a redraw tick need not take the session's
+        lock (held by the reader thread while it saves the manifest with an fsync)."""
         self.link_state = "connecting"
         self.link_detail = ""
         self.stopped_reason = ""
@@ -178,22 +182,32 @@ class LiveFeed:
             self.stopped_reason = self._recording_failed
             self._stopped_session = self.session
             self.session = None
+            self._laps = None
 
     def laps(self) -> list[dict]:
         """The session's laps (empty when not recording)."""
         self._check_recording()
-        return self.session.laps if self.session is not None else []
+        if self.session is None:
+            return []
+        if self._laps is None:
+            self._laps = self.session.laps
+        return self._laps
 
     def open_lap(self) -> dict | None:
         """The lap in progress."""
-        self._check_recording()
-        return self.session.open_lap() if self.session is not None else None
+        laps = self.laps()
+        return next((lap for lap in reversed(laps) if lap.get("t_end") is None), None)
+
+    def laps_changed(self) -> None:
+        """Read the laps from the session again at the next look (after a relabel)."""
+        self._laps = None
 
     def start_lap(self, speed_kmh: float, run: int, distance_m: float) -> int:
         """Start a lap now (recording starts first if needed); a_w restarts."""
         t = self.latest_t()
         if self.session is None:
             self.start_recording()
+        self._laps = None
         lap_id = self.session.start_lap(speed_kmh, run, t, distance_m=distance_m)
         if self._evaluator is not None:
             self._evaluator.reset()
@@ -203,14 +217,18 @@ class LiveFeed:
         """End the lap now."""
         if self.session is None:
             raise InputError("no lap is running")
-        return self.session.end_lap(max(self.latest_t(), float(self.open_lap()["t_start"])))
+        t_start = float(self.open_lap()["t_start"])
+        self._laps = None
+        return self.session.end_lap(max(self.latest_t(), t_start))
 
     def mark_segment(self, name: str) -> None:
         """The open lap enters ``name`` now (saved at once by the session)."""
+        self._laps = None
         self.session.mark_segment(name, self.latest_t())
 
     def undo_last_mark(self) -> None:
         """Remove the last mark of the open lap."""
+        self._laps = None
         self.session.undo_last_mark()
 
     # -- recording -----------------------------------------------------------------------------
@@ -226,6 +244,7 @@ class LiveFeed:
         free = self._disk_free()
         if free is not None and free < 1 << 20:
             raise InputError(f"less than 1 MB free under {self.recordings_dir}; free space first")
+        self._laps = None
         self.session = Session.create(self.recordings_dir, self.session_name,
                                       vehicle=self.vehicle, port=self.port,
                                       folder=self.session_folder)
@@ -236,6 +255,7 @@ class LiveFeed:
     def stop_recording(self) -> None:
         """Stop writing and close the session."""
         session, self.session = self.session, None
+        self._laps = None
         if session is None:
             return
         if self.acquisition is not None:

@@ -219,6 +219,7 @@ class RecordingsScreen(WorkerScreen):
 
                     def relabel() -> None:
                         self._session(path).relabel_lap(lap_id, speed_kmh=speed, run=run)
+                        self._changed(path)
                         self.say(f"lap {lap_id} is now {speed:g} km/h run {run}")
                         self._rescan_keeping_message()
                     self._guarded(relabel)
@@ -249,6 +250,7 @@ class RecordingsScreen(WorkerScreen):
 
                     def rename() -> None:
                         self._session(path).rename_segment(lap_id, index, text)
+                        self._changed(path)
                         self.say(f"lap {lap_id}: {old} → {text}")
                         self._rescan_keeping_message()
                     self._guarded(rename)
@@ -319,11 +321,22 @@ class RecordingsScreen(WorkerScreen):
     def recording_now(self, path: Path):
         """The live screen's open :class:`~tuktuk_tui.session.Session` when ``path`` is the
         recording in progress (the live screen stays under this one), else None."""
+        feed = self._live_feed(path)
+        return feed.session if feed is not None else None
+
+    def _live_feed(self, path: Path):
         for screen in self.app.screen_stack:
-            session = getattr(getattr(screen, "feed", None), "session", None)
+            feed = getattr(screen, "feed", None)
+            session = getattr(feed, "session", None)
             if session is not None and Path(session.path).resolve() == Path(path).resolve():
-                return session
+                return feed
         return None
+
+    def _changed(self, path: Path) -> None:
+        """Tell the live feed (if it records ``path``) that its laps were changed here."""
+        feed = self._live_feed(path)
+        if feed is not None:
+            feed.laps_changed()
 
     def _session(self, path: Path):
         """The session to change: the live one when ``path`` is being recorded.
