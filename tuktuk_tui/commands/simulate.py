@@ -52,6 +52,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="seq of the first sample (e.g. 65000 to test wrapping)")
     parser.add_argument("--json", action="store_true",
                         help="the end summary as one JSON line on stderr")
+    parser.add_argument("--control-stdin", action="store_true",
+                        help="read 'speed KMH' lines on stdin and drive at that speed from the "
+                             "next chunk on (the app sends each lap's speed); acknowledged on "
+                             "stdout as 'speed KMH km/h'")
     parser.add_argument("--firmware", action="store_true",
                         help="run the real UNO firmware in simavr, its two virtual MPU-6050 fed "
                              "by this model (issue 7; needs gcc-avr, arduino-core-avr, "
@@ -114,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
 
         signal.signal(signal.SIGTERM, _stop)
         signal.signal(signal.SIGINT, _stop)
+        if args.control_stdin:
+            _follow_speed_commands(model)
         counters = run_pty(stream, args.duration, link=args.link,
                            print_fn=lambda line: print(line, flush=True),
                            stop_check=lambda: bool(stopping))
@@ -128,3 +134,30 @@ def run(args: argparse.Namespace) -> int:
               f"{dropped} dropped ({detail}; unread = nobody was reading the port), "
               f"{summary['corrupted_bytes']} bytes corrupted", file=sys.stderr)
     return 0
+
+
+def _follow_speed_commands(model) -> None:
+    """A daemon thread: each ``speed KMH`` line on stdin sets ``model.speed_kmh`` (read by the
+    next chunk: position and vehicle state carry on, so the change is seamless); a test plan
+    (--plan) gives way to the commands. Bad lines are answered on stdout and ignored."""
+    import math
+    import sys
+    import threading
+
+    def follow() -> None:
+        for line in sys.stdin:
+            words = line.split()
+            if not words:
+                continue
+            try:
+                speed = float(words[1]) if words[0] == "speed" and len(words) == 2 else math.nan
+            except ValueError:
+                speed = math.nan
+            if not (math.isfinite(speed) and 0 <= speed <= 200):
+                print(f"ignored {line.strip()!r}: write 'speed KMH' (0..200)", flush=True)
+                continue
+            model.speed_plan = None
+            model.speed_kmh = speed
+            print(f"speed {speed:g} km/h", flush=True)
+
+    threading.Thread(target=follow, name="simulate-control", daemon=True).start()
