@@ -68,9 +68,11 @@ async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait)
         await wait(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 15,
                    "a second of the virtual tuk-tuk's samples")
         assert live.feed.view().link.crc_errors == 0
-        # once the firmware's config frame (every 2 s) said ±4 g, seat z reads about +1 g.
-        # (Samples decoded before the first config frame are scaled at the decoder's default
-        # ±2 g and read half: reported to the acquisition owner.)
+        # From the very first samples seat z reads about +1 g: the acquisition holds samples
+        # until the firmware's first config frame (every 2 s) says ±4 g. (They were once
+        # scaled at the decoder's default ±2 g and read 0.5 g for up to 2 s.)
+        first = live.feed.ring.snapshot().seat[:125, 2]
+        assert 8.8 < float(first.mean()) < 10.8, float(first.mean())
         await wait(pilot, lambda: (live.feed._stats().get("device") or {}).get("range_g") == 4,
                    10, "the config frame")
         total = live.feed.ring.total
@@ -135,3 +137,50 @@ async def test_port_option_connects_at_start(options, pty_tuktuk, wait):
                    app.screen.feed.ring is not None and app.screen.feed.ring.total > 0, 10,
                    "the live screen streaming")
         assert app.screen.port == sim.port
+
+
+async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
+    """l tells the virtual tuk-tuk the lap's speed, e the idle speed between laps; the wheel's
+    vibration follows (a class C road is rougher in time at 40 km/h than at 20 km/h), and d
+    stops the child and says so."""
+    import numpy as np
+
+    from tuktuk_tui.screens.connect import ConnectScreen
+    from tuktuk_tui.testplan import TestPlan
+
+    options.list_ports = lambda: []
+    options.plan = TestPlan.parse("20 40 x1 700m")
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("v")
+        await wait(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 20,
+                   "the live screen")
+        live, simulator = app.screen, app.simulator
+        feed = live.feed
+        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 15,
+                   "samples")
+
+        def wheel_rms_after(total: int) -> float:
+            block = feed.ring.snapshot()
+            new = block.diff[-(feed.ring.total - total):, 2]
+            return float(np.std(new))
+
+        async def lap(speed: str) -> float:
+            await pilot.press("l")
+            await wait(pilot, lambda: f"speed {speed} km/h" in simulator.output, 5,
+                       f"the simulator to drive at {speed} km/h")
+            start = feed.ring.total + 125  # half a second of pty backlog at the old speed
+            await wait(pilot, lambda: feed.ring.total > start + 1000, 15, "4 s of the lap")
+            rms = wheel_rms_after(start)
+            await pilot.press("e")
+            await wait(pilot, lambda: simulator.output[-1] == "speed 30 km/h", 5, "idle speed")
+            return rms
+
+        slow = await lap("20")
+        fast = await lap("40")
+        assert [lap["speed_kmh"] for lap in feed.laps()] == [20.0, 40.0]
+        assert fast > 1.3 * slow, (slow, fast)
+        await pilot.press("d")
+        await wait(pilot, lambda: isinstance(app.screen, ConnectScreen), 5, "the connect screen")
+        assert not simulator.running and app.simulator is None
+        assert "virtual tuk-tuk stopped" in str(app.screen.query_one("#connect-status").render())

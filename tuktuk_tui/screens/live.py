@@ -171,6 +171,13 @@ class LiveScreen(Screen[None]):
             return None
         return lap["segments"][-1]["name"]
 
+    def drive(self, speed_kmh: float | None) -> None:
+        """Tell the virtual tuk-tuk this screen reads to drive at the lap's speed (``None``:
+        its idle speed between laps); a real vehicle is driven by its driver."""
+        simulator = getattr(self.app, "simulator", None)
+        if self.virtual and simulator is not None and simulator.port == self.port:
+            simulator.set_speed(speed_kmh)
+
     def say(self, text: str) -> None:
         """One message line above the footer (errors, confirmations)."""
         self.message = text
@@ -211,6 +218,7 @@ class LiveScreen(Screen[None]):
             if pending is None:
                 raise InputError("the test plan is complete; p edits the plan to add laps")
             self.feed.start_lap(pending.speed_kmh, pending.run, pending.distance_m)
+            self.drive(pending.speed_kmh)
             self.say(f"lap {pending.label} started; expected {pending.expected_s:.0f} s; "
                      "space marks segments")
         self._guarded(start)
@@ -226,6 +234,7 @@ class LiveScreen(Screen[None]):
                 raise InputError("no lap is running; l starts the next one")
             reading = self.lap_reading()
             self.feed.end_lap()
+            self.drive(None)
             timing = reading.timing
             note = ""
             if timing is not None:

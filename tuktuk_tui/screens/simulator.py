@@ -3,6 +3,9 @@
 Not a screen itself; the connect screen starts it and the app stops it on exit. Running the
 simulator as a separate process means the app reads a real pseudo-terminal through pyserial,
 exactly as it reads the HC-05 (DESIGN.md, "the virtual tuk-tuk sits where the hardware sits").
+The only other channel is the child's stdin (``tuktuk simulate --control-stdin``): the live
+screen writes ``speed 40`` when a 40 km/h lap starts, and the idle speed when it ends, so the
+virtual vehicle drives the lap the plan asks for.
 """
 
 from __future__ import annotations
@@ -35,14 +38,17 @@ class Simulator:
     process: subprocess.Popen
     port: str
     output: list[str] = field(default_factory=list)
+    """Every line the child printed so far (its port, ``speed … km/h`` acknowledgements)."""
+    idle_kmh: float = 30.0
+    """Speed between laps: ``--speed`` of the extra arguments (``tuktuk simulate``'s default)."""
 
     @classmethod
     def start(cls, extra_args: tuple[str, ...] = (), timeout_s: float = 15.0) -> "Simulator":
         """Start the simulator and wait (with a deadline) until it prints its pty path."""
-        cmd = [sys.executable, "-m", "tuktuk_tui", "simulate", *extra_args]
+        cmd = [sys.executable, "-m", "tuktuk_tui", "simulate", "--control-stdin", *extra_args]
         env = dict(os.environ, PYTHONUNBUFFERED="1")
         process = subprocess.Popen(
-            cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.PIPE,
             text=True, env=env,
         )
         lines: list[str] = []
@@ -69,15 +75,33 @@ class Simulator:
             tail = "; ".join(lines[-3:]) or "no output"
             raise InputError(f"the virtual tuk-tuk did not start ({tail}); "
                              "try 'tuktuk simulate' in a terminal")
-        return cls(process, found[0], lines)
+        return cls(process, found[0], lines, _speed_option(extra_args))
 
     @property
     def running(self) -> bool:
         """Whether the child is still alive."""
         return self.process.poll() is None
 
+    def set_speed(self, speed_kmh: float | None) -> bool:
+        """Drive at ``speed_kmh`` from now on (``None``: the idle speed); False if it is gone."""
+        speed = self.idle_kmh if speed_kmh is None else float(speed_kmh)
+        stdin = self.process.stdin
+        if stdin is None or not self.running:
+            return False
+        try:
+            stdin.write(f"speed {speed:g}\n")
+            stdin.flush()
+        except (BrokenPipeError, OSError, ValueError):  # ValueError: stdin already closed
+            return False
+        return True
+
     def stop(self) -> None:
         """Terminate the child (SIGTERM, then SIGKILL after 3 s)."""
+        if self.process.stdin is not None:
+            try:
+                self.process.stdin.close()
+            except (BrokenPipeError, OSError):
+                pass  # the child is gone already; terminate below is then a no-op
         if self.process.poll() is None:
             self.process.terminate()
             try:
@@ -85,3 +109,16 @@ class Simulator:
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait(3)
+
+
+def _speed_option(args: tuple[str, ...]) -> float:
+    """The ``--speed`` value among ``tuktuk simulate`` arguments (30 km/h when absent)."""
+    for i, arg in enumerate(args):
+        value = arg.split("=", 1)[1] if arg.startswith("--speed=") else (
+            args[i + 1] if arg == "--speed" and i + 1 < len(args) else None)
+        if value is not None:
+            try:
+                return float(value)
+            except ValueError:
+                break  # simulate itself refuses it in one line
+    return 30.0
