@@ -104,6 +104,9 @@ async def test_report_tables_fit_80_columns(options, recorded, wait):
             table = screen.query_one(f"#{name}-table")
             # every column drawn fits: nothing cut mid-label at the right edge
             assert table.virtual_size.width <= table.size.width, name
+        method = screen.query_one("#tuning-text")  # the tuning tab is active: laid out
+        assert method.size.height >= method.get_content_height(app.size, app.size,
+                                                               method.size.width)
         labels = [str(c.label) for c in screen.query_one("#modal-table").columns.values()]
         assert labels[:2] == ["mode", "model"] and "verdict" in labels
         assert "a_w rec" in [str(c.label) for c in screen.query_one("#tuning-table").columns.values()]
@@ -168,3 +171,17 @@ async def test_traces_draw_both_envelopes_without_plotext(options):
         plot_rows = [line[6:] for line in lines[1:-1]]
         assert all(row.strip(" ") == row for row in plot_rows) and all(" " not in r for r in plot_rows)
         assert traces.last_t == t[-1]
+
+
+async def test_tuning_method_is_shown_whole_at_120x40(options, recorded, wait):
+    folder = recorded()
+    app = TuktukApp(options)
+    async with app.run_test(size=(120, 40)) as pilot:
+        app.push_screen(ReportsScreen(folder))
+        screen = app.screen
+        await wait(pilot, lambda: screen.report is not None, 60, "the report")
+        await pilot.press("t")
+        await pilot.pause()
+        method = screen.query_one("#tuning-text")
+        needed = method.get_content_height(app.size, app.size, method.size.width)
+        assert needed > 3 and method.size.height >= needed  # was cut to 3 rows (max-height 60 %)
