@@ -137,6 +137,21 @@ def _fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
+def _remove_new_folder(path: Path) -> None:
+    """Remove a session folder that :meth:`Session.create` made but could not start.
+
+    Only the files ``create`` itself writes are removed, so a folder that somehow holds
+    anything else is left alone rather than deleted with it.
+    """
+    for child in list(path.iterdir()) if path.is_dir() else []:
+        if child.name in (MANIFEST, RAW, SAMPLES) or child.name.startswith(f".{MANIFEST}."):
+            _unlink_quietly(child)
+    try:
+        path.rmdir()
+    except OSError:
+        pass  # not empty (someone else's file) or already gone: keep it
+
+
 def _atomic_write_json(path: Path, data: dict) -> None:
     """Write-temp, fsync, rename, fsync the folder: the file is old or new, never half."""
     text = json.dumps(data, indent=1, sort_keys=False) + "\n"
@@ -387,19 +402,27 @@ class Session:
             "frames": 0,
         }
         session = cls(path, manifest)
-        session._save()
-        if not record:
-            return session
         try:
-            session._raw_fh = open(path / RAW, "ab")
-            session._csv_fh = open(path / SAMPLES, "a", encoding="utf-8", newline="\n")
-            session._csv_fh.write(CSV_HEADER + "\n")
-            session._csv_fh.flush()
-        except OSError as exc:
+            session._save()
+            if record:
+                session._raw_fh = open(path / RAW, "ab")
+                session._csv_fh = open(path / SAMPLES, "a", encoding="utf-8", newline="\n")
+                session._csv_fh.write(CSV_HEADER + "\n")
+                session._csv_fh.flush()
+        except (OSError, InputError) as exc:
+            # Nothing was recorded yet: leave no half-made folder behind (it would list as a
+            # damaged session), and say so rather than "earlier data intact".
             session._close_files()
-            if _is_enospc(exc):
-                raise DiskFullError(f"disk full: cannot start recording in {path}") from exc
-            raise
+            _remove_new_folder(path)
+            cause = exc.__cause__ if isinstance(exc, InputError) else exc
+            if isinstance(exc, DiskFullError) or (isinstance(cause, OSError)
+                                                  and _is_enospc(cause)):
+                raise DiskFullError(f"disk full: cannot start a session in {root}; free space "
+                                    "and try again (nothing was recorded)") from exc
+            if isinstance(exc, InputError):
+                raise
+            raise InputError(f"cannot start a session in {root}: "
+                             f"{exc.strerror or exc}") from exc
         return session
 
     @classmethod

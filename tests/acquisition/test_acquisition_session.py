@@ -274,3 +274,20 @@ def test_truncated_compressed_files_open_with_warning(tmp_path):
     with pytest.warns(SessionWarning, match="raw.bin.xz is truncated"):
         raw = Session.open(s.path).samples()
     assert 0 < len(raw) < 3000 and np.array_equal(raw.counts, counts[: len(raw)])
+
+
+def test_a_session_that_cannot_start_on_a_full_disk_leaves_no_folder(tmp_path):
+    mnt = _tmpfs(tmp_path / f"small-{uuid.uuid4().hex[:6]}", size="64k")
+    try:
+        # Fill the disk to the last byte with someone else's file.
+        with open(mnt / "filler", "wb", buffering=0) as fh:
+            with pytest.raises(OSError):
+                while True:
+                    fh.write(b"\0" * 4096)
+                    fh.flush()
+        with pytest.raises(DiskFullError, match="nothing was recorded"):
+            Session.create(mnt, "field", created="2026-01-05T10:00:00Z")
+        assert sorted(p.name for p in mnt.iterdir()) == ["filler"]
+        assert list_sessions(mnt) == []
+    finally:
+        subprocess.run(["umount", str(mnt)], check=False)
