@@ -23,6 +23,7 @@ async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_
                    "a second of samples through the pty")
         await wait(pilot, lambda: live.query_one(LinkHealth).has_class("-bad") is False and
                    feed.view().link.state == "streaming", 5, "link streaming")
+        before_lap = feed.ring.total
         await pilot.press("l")
         await pilot.press("space")
         folder = feed.session.path
@@ -33,6 +34,7 @@ async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_
         total = feed.ring.total
         sim.resume()
         await wait(pilot, lambda: feed.ring.total > total + 125, 15, "data after the drop")
+        after_drop = feed.ring.total - total
         await wait(pilot, lambda: json.loads((folder / "manifest.json").read_text())["gaps"],
                    10, "the gap in the manifest")
         await pilot.press("space")
@@ -45,9 +47,14 @@ async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_
         assert gap["lost_frames"] > 0
         await pilot.press("d")
         await pilot.pause()
+        seen = feed.ring.total - before_lap
     assert (folder / "raw.bin").stat().st_size > 0
     final = json.loads((folder / "manifest.json").read_text())
-    assert final["status"] == "closed" and final["frames"] > 250
+    # Recording starts at l; how many samples arrive before the pause depends on the
+    # machine's load (CI once recorded exactly 250), so the bounds come from the ring: at
+    # least what arrived after the drop, at most what arrived from l to d.
+    assert final["status"] == "closed"
+    assert after_drop <= final["frames"] <= seen, (after_drop, final["frames"], seen)
     assert (folder / "samples.csv").read_text().count("\n") == final["frames"] + 1
 
 
