@@ -13,40 +13,31 @@ from tuktuk_tui.link import Backoff, SerialLink
 from tuktuk_tui.session import Session
 
 
-def _wait(cond, timeout=15.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 def _frames(n: int) -> bytes:
     seq = np.arange(n)
     return P.encode_config_frame(0, 0) + P.encode_sample_frames(seq, seq * 4000,
                                                                 np.zeros((n, 6)), 3)
 
 
-def test_a_quiet_link_still_gets_its_last_samples_fsynced(tmp_path):
+def test_a_quiet_link_still_gets_its_last_samples_fsynced(tmp_path, wait):
     link = SerialLink("loop://", silence_s=60.0)  # quiet, but not yet "lost"
     acq = Acquisition("loop://", link=link, stats_every_s=0.2)
     session = Session.create(tmp_path, "quiet")
     acq.start_recording(session)
     acq.start()
     try:
-        assert _wait(lambda: link.is_open)
+        assert wait(lambda: link.is_open, timeout=15.0)
         link.write(_frames(100))
-        assert _wait(lambda: acq.ring.total == 100)
+        assert wait(lambda: acq.ring.total == 100, timeout=15.0)
         stored = time.monotonic()  # the samples are written (not necessarily synced) by now
         # No more bytes arrive; the recorder's own clock must fsync within about a second.
-        assert _wait(lambda: session.last_sync > stored, timeout=10.0)
+        assert wait(lambda: session.last_sync > stored, timeout=10.0)
     finally:
         acq.stop()
         acq.stop_recording()
 
 
-def test_a_lost_link_fsyncs_at_once(tmp_path):
+def test_a_lost_link_fsyncs_at_once(tmp_path, wait):
     link = SerialLink("loop://", silence_s=0.3)
     events = []
     acq = Acquisition("loop://", link=link, on_event=events.append, stats_every_s=3600.0,
@@ -55,18 +46,18 @@ def test_a_lost_link_fsyncs_at_once(tmp_path):
     acq.start_recording(session)
     acq.start()
     try:
-        assert _wait(lambda: link.is_open)
+        assert wait(lambda: link.is_open, timeout=15.0)
         link.write(_frames(50))
-        assert _wait(lambda: acq.ring.total == 50)
+        assert wait(lambda: acq.ring.total == 50, timeout=15.0)
         stored = time.monotonic()
-        assert _wait(lambda: any(e.kind == "lost" for e in events))
+        assert wait(lambda: any(e.kind == "lost" for e in events), timeout=15.0)
         assert session.last_sync > stored
     finally:
         acq.stop()
         acq.stop_recording()
 
 
-def test_a_vanished_folder_is_a_record_error_and_the_reader_goes_on(tmp_path):
+def test_a_vanished_folder_is_a_record_error_and_the_reader_goes_on(tmp_path, wait):
     """The USB stick is pulled: saving the manifest fails with ENOENT, not ENOSPC."""
     import shutil
 
@@ -79,9 +70,9 @@ def test_a_vanished_folder_is_a_record_error_and_the_reader_goes_on(tmp_path):
     acq.start_recording(session)
     acq.start()
     try:
-        assert _wait(lambda: link.is_open)
+        assert wait(lambda: link.is_open, timeout=15.0)
         link.write(_frames(50))
-        assert _wait(lambda: acq.ring.total == 50)
+        assert wait(lambda: acq.ring.total == 50, timeout=15.0)
         shutil.rmtree(tmp_path / "stick")
         with pytest.raises(InputError, match="cannot save manifest.json"):
             session.add_gap(0.0, 0.1, 3)
@@ -89,8 +80,8 @@ def test_a_vanished_folder_is_a_record_error_and_the_reader_goes_on(tmp_path):
         seq = np.arange(50, 100)
         link.write(P.encode_config_frame(50, 200_000, rate_hz=500) + P.encode_sample_frames(
             seq, seq * 2000, np.zeros((50, 6)), 3))
-        assert _wait(lambda: any(e.kind == "record_error" for e in events))
-        assert _wait(lambda: acq.ring.total == 100)  # the live view keeps streaming
+        assert wait(lambda: any(e.kind == "record_error" for e in events), timeout=15.0)
+        assert wait(lambda: acq.ring.total == 100, timeout=15.0)  # the live view keeps streaming
         assert acq.running and not any(e.kind == "error" for e in events)
     finally:
         acq.stop()

@@ -26,15 +26,6 @@ from tuktuk_tui.virtual import FirmwareStream, VirtualTukTuk, parse_faults
 PY = sys.executable
 
 
-def _wait(cond, timeout=20.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 def _simulate(tmp_path, *args):
     link = tmp_path / "ttyVIRT"
     proc = subprocess.Popen(
@@ -52,7 +43,7 @@ def _summary(proc):
     return json.loads(err.strip().splitlines()[-1])
 
 
-def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path):
+def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path, wait):
     args = ["--duration", "6", "--seed", "11", "--speed", "40", "--dropout", "0.4@2.5",
             "--dropout", "0.2@4.4"]
     proc, link = _simulate(tmp_path, *args)
@@ -62,7 +53,8 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path):
     acq.start_recording(session)
     acq.start()
     summary = _summary(proc)
-    assert _wait(lambda: any(e.kind == "lost" for e in events))  # the simulator closed its pty
+    # The simulator closed its pty.
+    assert wait(lambda: any(e.kind == "lost" for e in events), timeout=20.0)
     acq.stop()
     acq.stop_recording()
     block = Session.open(session.path).samples()
@@ -95,7 +87,7 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path):
     assert [g["lost_frames"] for g in gaps] == [100, 50]
 
 
-def test_link_loss_and_return_same_session_gap_recorded(tmp_path):
+def test_link_loss_and_return_same_session_gap_recorded(tmp_path, wait):
     proc, link = _simulate(tmp_path, "--duration", "6", "--seed", "3", "--link-loss", "1@2")
     events = []
     acq = Acquisition(str(link), on_event=events.append, backoff=Backoff(0.05, 0.2))
@@ -103,7 +95,7 @@ def test_link_loss_and_return_same_session_gap_recorded(tmp_path):
     acq.start_recording(session)
     acq.start()
     summary = _summary(proc)
-    assert _wait(lambda: sum(e.kind == "lost" for e in events) >= 2)
+    assert wait(lambda: sum(e.kind == "lost" for e in events) >= 2, timeout=20.0)
     acq.stop()
     acq.stop_recording()
     kinds = [e.kind for e in events]
