@@ -43,11 +43,14 @@ import numpy as np
 
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.protocol import (
+    BAUD_RATE,
     FLAG_DIFF_OK,
     FLAG_SEAT_OK,
     FLAG_TX_DROPPED,
     G0,
+    LINE_RATE_BPS,
     RANGES_G,
+    WIRE_LEN,
     encode_config_frame,
     encode_sample_frames,
     encode_text_frame,
@@ -57,6 +60,12 @@ from tuktuk_tui.protocol import (
 __all__ = [
     "RouteFeature",
     "campus_route",
+    "GYRO_RATE_HZ",
+    "SMPLRT_DIV_MAX",
+    "LINE_MAX_FRAMES_S",
+    "mpu_rates",
+    "smplrt_div",
+    "check_rate",
     "VirtualTukTuk",
     "raw_counts",
     "Fault",
@@ -82,6 +91,87 @@ NOISE_DENSITY_G = 400e-6
 _CONFIG_PERIOD_US = 2_000_000
 _BOOT_US = 1_873_000  # micros() when the sample clock starts (setup + 50 ms MPU start-up)
 _ROUTE_DX_M = 0.05  # road profile resolution; ISO 8608's band ends at 2.83 cycle/m
+
+#: The MPU-6050's sample rate is GYRO_RATE_HZ / (1 + SMPLRT_DIV) (RM-MPU-6000A 4.2, register
+#: 0x19); the gyro output rate is 1 kHz with the DLPF on, and the firmware always turns it on
+#: (TT_DLPF_CFG 2: 94 Hz; 8 kHz would need DLPF_CFG 0 or 7).
+GYRO_RATE_HZ = 1000
+#: SMPLRT_DIV is one byte: the slowest rate is 1000/256 = 3.9 Hz, the slowest whole-Hz one 4 Hz.
+SMPLRT_DIV_MAX = 255
+#: Sample frames per second the 115200-baud 8N1 line carries: 11,520 B/s / 24 B = 480
+#: (acquisition.md, "A wire format that fits").
+LINE_MAX_FRAMES_S = LINE_RATE_BPS // WIRE_LEN
+
+
+# -- the sample rate ----------------------------------------------------------------------------
+def mpu_rates(max_hz: float = GYRO_RATE_HZ) -> tuple[int, ...]:
+    """The whole-Hz sample rates an MPU-6050 makes exactly, up to ``max_hz``, ascending.
+
+    Whole Hz because the config frame carries the rate as a u16 in Hz; 1 kHz/(1 + SMPLRT_DIV)
+    is whole for the divisors of 1000 that fit the 8-bit divider.
+
+    Examples
+    --------
+    >>> mpu_rates(LINE_MAX_FRAMES_S)
+    (4, 5, 8, 10, 20, 25, 40, 50, 100, 125, 200, 250)
+    """
+    return tuple(sorted(GYRO_RATE_HZ // (1 + div) for div in range(SMPLRT_DIV_MAX + 1)
+                        if GYRO_RATE_HZ % (1 + div) == 0 and GYRO_RATE_HZ // (1 + div) <= max_hz))
+
+
+def smplrt_div(rate_hz: int) -> int:
+    """The SMPLRT_DIV register value of an achievable rate (250 Hz → 3, 4 Hz → 249)."""
+    return GYRO_RATE_HZ // int(rate_hz) - 1
+
+
+def check_rate(rate_hz: float, *, max_hz: float = LINE_MAX_FRAMES_S, what: str = "--rate") -> int:
+    """``rate_hz`` as an int when the MPU-6050 makes it exactly and it is at most ``max_hz``.
+
+    The default ``max_hz`` is what the 115200-baud line carries (480 frames/s), so 500 and
+    1000 Hz, which the sensor makes, are refused for a stream; the sensor model alone passes
+    ``GYRO_RATE_HZ``. A rate is refused, never rounded: a pipeline test at a rate no device
+    produces would test nothing real, and a silently changed rate breaks the caller's sums.
+
+    Raises
+    ------
+    InputError
+        One line: what is wrong with the rate and the nearest achievable rates (with their
+        SMPLRT_DIV), e.g. ``--rate 251 Hz is not a rate the MPU-6050 makes ...; nearest
+        achievable: 250 Hz (SMPLRT_DIV=3)``.
+    """
+    rates = mpu_rates(max_hz)
+    try:
+        value = float(rate_hz)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if value.is_integer() and int(value) in rates:
+        return int(value)
+    shown = f"{int(value)}" if value.is_integer() else f"{rate_hz}"
+
+    def name(rate: int) -> str:
+        return f"{rate} Hz (SMPLRT_DIV={smplrt_div(rate)})"
+
+    line_limit = (f"the {BAUD_RATE}-baud line carries ({LINE_MAX_FRAMES_S} frames/s of "
+                  f"{WIRE_LEN} bytes)")
+    if not np.isfinite(value):
+        raise InputError(f"{what} {shown}: give a whole number of Hz, one of "
+                         f"{', '.join(map(str, rates))}")
+    if value > max_hz:
+        problem = (f"is more than {line_limit}" if max_hz == LINE_MAX_FRAMES_S
+                   else f"is more than the MPU-6050 makes ({max_hz:g} Hz at most)")
+    elif value < rates[0]:
+        problem = ("is below the MPU-6050's slowest whole-Hz rate (1 kHz/(1+SMPLRT_DIV), an "
+                   "8-bit divider)")
+    else:
+        problem = "is not a rate the MPU-6050 makes (1 kHz/(1+SMPLRT_DIV), DLPF on)"
+    nearest = [name(r) for r in (max((r for r in rates if r < value), default=None),
+                                 min((r for r in rates if r > value), default=None))
+               if r is not None]
+    faster = [r for r in mpu_rates() if r > rates[-1]]
+    note = (f"; {faster[0]} Hz, the next, is more than {line_limit}"
+            if rates[-1] < value <= max_hz and faster else "")
+    raise InputError(f"{what} {shown} Hz {problem}; nearest achievable: "
+                     f"{' or '.join(nearest)}{note}")
 
 
 # -- the route ---------------------------------------------------------------------------------
@@ -153,7 +243,8 @@ class VirtualTukTuk:
     seed : int
         One seed for the road, the sensor errors and the noise: same seed, same bytes.
     rate_hz : int
-        Sample rate.
+        Sample rate, one the MPU-6050 makes: 1 kHz/(1 + SMPLRT_DIV), whole Hz
+        (:func:`mpu_rates`); :class:`FirmwareStream` also needs it to fit the line.
     range_g : int
         Accelerometer full scale, 2/4/8/16 (both sensors).
     preset : str
@@ -176,11 +267,13 @@ class VirtualTukTuk:
 
         if range_g not in RANGES_G:
             raise InputError(f"range {range_g} g: choose one of {', '.join(map(str, RANGES_G))}")
-        if not 1 <= rate_hz <= 1000:
-            raise InputError(f"rate {rate_hz} Hz: the MPU-6050 samples at 1..1000 Hz")
+        # The sensor alone may run at 500 or 1000 Hz (firmware_sim.feed_chunks can feed a
+        # firmware built for 500 Hz, which overloads the line); the line's limit is
+        # FirmwareStream's.
+        rate_hz = check_rate(rate_hz, max_hz=GYRO_RATE_HZ, what="rate")
         if not (np.isfinite(speed_kmh) and speed_kmh >= 0):
             raise InputError("speed must be 0 or positive (km/h)")
-        self.rate_hz = int(rate_hz)
+        self.rate_hz = rate_hz
         self.range_g = int(range_g)
         self.dlpf_cfg = int(dlpf_cfg)
         self.speed_kmh = float(speed_kmh)
@@ -407,6 +500,7 @@ class FirmwareStream:
                  hello: bool = True):
         if not 0 <= corrupt < 0.5:
             raise InputError(f"--corrupt {corrupt}: give a byte error rate in [0, 0.5)")
+        check_rate(model.rate_hz, what="rate")  # the 115200-baud line: 480 frames/s at most
         self.model = model
         self.corrupt = float(corrupt)
         self.dropouts = tuple(dropouts)
@@ -500,7 +594,7 @@ class FirmwareStream:
             if isinstance(piece, tuple):
                 out += encode_config_frame(
                     piece[1], piece[2], self.model.rate_hz, self.model.range_g,
-                    self.model.dlpf_cfg, max(0, 1000 // self.model.rate_hz - 1), FW_VERSION,
+                    self.model.dlpf_cfg, smplrt_div(self.model.rate_hz), FW_VERSION,
                     tx_dropped_total=c.dropped_tx)
                 c.configs += 1
             elif len(piece):

@@ -7,6 +7,10 @@ stream is written to a file as fast as possible instead ('-' = stdout). Faults:
 --corrupt RATE (byte errors), --dropout and --link-loss DUR[@START][/PERIOD] in seconds
 (e.g. 2@10: 2 s from t = 10 s; 1/30: 1 s every 30 s). A summary (frames generated, sent,
 dropped by cause) goes to stderr at the end.
+
+--rate takes only rates the real device produces: the MPU-6050's 1 kHz/(1 + SMPLRT_DIV) in
+whole Hz that the 115200-baud line carries (4 ... 250 Hz); any other rate is refused in one
+line naming the nearest achievable ones (exit code 2), never rounded.
 """
 
 from __future__ import annotations
@@ -27,7 +31,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ISO 8608 road class A..H (default C)")
     parser.add_argument("--seed", type=int, default=0, help="seed of road, sensors, noise")
     parser.add_argument("--rate", type=int, default=250, metavar="HZ",
-                        help="sample rate (default 250, the firmware's)")
+                        help="sample rate, one the MPU-6050 makes (1 kHz/(1+SMPLRT_DIV)) and "
+                             "the 115200-baud line carries: "
+                             f"{', '.join(map(str, _achievable_rates()))} "
+                             "(default 250, the firmware's)")
     parser.add_argument("--range", type=int, default=4, choices=(2, 4, 8, 16), dest="range_g",
                         metavar="G", help="accelerometer full scale ±G (default 4)")
     parser.add_argument("--preset", default="field-soft",
@@ -65,6 +72,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(simulated seconds, T1 may be inf; repeatable)")
 
 
+def _achievable_rates() -> tuple[int, ...]:
+    """The rates --rate accepts (tuktuk_tui.virtual.mpu_rates up to the line's 480 frames/s)."""
+    from tuktuk_tui.virtual import LINE_MAX_FRAMES_S, mpu_rates
+
+    return mpu_rates(LINE_MAX_FRAMES_S)
+
+
 def run(args: argparse.Namespace) -> int:
     """Build the model and stream it."""
     import json
@@ -73,10 +87,12 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from tuktuk_tui.errors import InputError
-    from tuktuk_tui.virtual import (FirmwareStream, VirtualTukTuk, check_link_path,
+    from tuktuk_tui.virtual import (FirmwareStream, VirtualTukTuk, check_link_path, check_rate,
                                     parse_faults, run_pty, write_stream)
 
-    # Checked for both branches; NaN and inf pass a plain "< 0" test.
+    # Checked for both branches; NaN and inf pass a plain "< 0" test. The rate first, so that
+    # --firmware refuses an impossible rate with the same line as the virtual tuk-tuk.
+    check_rate(args.rate)
     if not (math.isfinite(args.speed) and args.speed >= 0):
         raise InputError("--speed must be 0 or positive (km/h)")
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
