@@ -161,14 +161,15 @@ async def test_traces_draw_both_envelopes_without_plotext(options):
         lines = text.plain.split("\n")
         assert len(lines) == traces.content_size.height  # title, plot rows, time axis
         assert "seat" in lines[0] and "diff" in lines[0]
-        assert lines[1].lstrip().startswith("8.0") and lines[-2].lstrip().startswith("-8.0")
+        # the seat's own scale on top (±1), the differential's at the bottom (±8)
+        assert lines[1].lstrip().startswith("1┤") and lines[-2].lstrip().startswith("-8┤")
         assert lines[-1].strip().startswith("-10.0 s") and lines[-1].rstrip().endswith("0")
         primary = app.theme_variables["primary"]
         accent = app.theme_variables["accent"]
         styles = {str(span.style) for span in text.spans}
         assert any(primary in s for s in styles) and any(accent in s for s in styles)
-        # the wheel's envelope fills the whole plot height in every column (10 Hz in 0.2 s bins)
-        plot_rows = [line[6:] for line in lines[1:-1]]
+        # the wheel's envelope fills its panel's height in every column (10 Hz in 0.2 s bins)
+        plot_rows = [line[6:] for line in lines[-4:-1]]  # the differential's 3 rows at 80x24
         assert all(row.strip(" ") == row for row in plot_rows) and all(" " not in r for r in plot_rows)
         assert traces.last_t == t[-1]
 
