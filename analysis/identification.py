@@ -104,11 +104,14 @@ def transmissibility_model(f: np.ndarray, m_s: float, k_s: float, C_s: float) ->
 
 
 def measured_transmissibility(seat: np.ndarray, diff: np.ndarray, fs: float,
-                              resolution_hz: float | None = None):
+                              resolution_hz: float | None = None, *, pieces=None):
     """H1 transmissibility seat/differential, its coherence and the number of averages.
 
     The estimator is :func:`analysis.spectra.transmissibility` (Welch, Hann, 50 % overlap),
-    the differential being the input and the seat the output.
+    the differential being the input and the seat the output. With ``pieces`` (gap-free row
+    ranges, :class:`analysis.stretches.Piece`) it is
+    :func:`analysis.stretches.transmissibility`: segments never cross from one piece to the
+    next, and the spectra are averaged over all of them before dividing.
 
     Returns
     -------
@@ -117,16 +120,21 @@ def measured_transmissibility(seat: np.ndarray, diff: np.ndarray, fs: float,
     coherence : ndarray
     n_averages : int
     """
-    from analysis import spectra
+    from analysis import spectra, stretches
 
     seat = np.asarray(seat, dtype=float)
     diff = np.asarray(diff, dtype=float)
     if seat.shape != diff.shape or seat.ndim != 1:
         raise AnalysisInputError("seat and differential series must be 1-D and the same length")
+    n = seat.size if pieces is None else sum(p.n_samples for p in pieces)
     if resolution_hz is None:
         # 0.05 Hz resolves a body resonance at ~1 Hz with ξ ≥ 0.1; shorter records get coarser.
-        resolution_hz = max(0.05, 16.0 / (seat.size / fs))
-    tr = spectra.transmissibility(diff, seat, fs, resolution_hz=resolution_hz, min_averages=8)
+        resolution_hz = max(0.05, 16.0 / (n / fs))
+    if pieces is not None:
+        tr = stretches.transmissibility(diff, seat, fs, pieces, resolution_hz=resolution_hz,
+                                        min_averages=8).result
+    else:
+        tr = spectra.transmissibility(diff, seat, fs, resolution_hz=resolution_hz, min_averages=8)
     return tr.frequency_hz, tr.h1, np.nan_to_num(tr.coherence), tr.n_averages
 
 
@@ -214,7 +222,7 @@ def fit_tyre_stiffness(f: np.ndarray, wheel_psd: np.ndarray, m_s: float, m_u: fl
 def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float = 350.0,
              m_u: float = 35.0, band_hz: tuple[float, float] = (0.3, 20.0),
              speed_kmh: float | None = None, min_coherence: float = 0.5,
-             resolution_hz: float | None = None) -> IdentifiedSuspension:
+             resolution_hz: float | None = None, *, pieces=None) -> IdentifiedSuspension:
     """Fit k_s, C_s (and k_t where possible) to seat and differential vertical acceleration.
 
     Parameters
@@ -234,6 +242,10 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
         Bins below this seat/differential coherence are left out of the fit.
     resolution_hz : float, optional
         Welch resolution of the transmissibility (default 0.05 Hz for long records).
+    pieces : sequence of analysis.stretches.Piece, optional
+        Gap-free row ranges of the series (laps, split at gaps). Every spectrum (H1, coherence,
+        the wheel PSD) is then averaged over Welch segments inside the pieces, never across a
+        junction; the 60 s minimum counts the pieces' rows. Default: one continuous record.
 
     Returns
     -------
@@ -243,17 +255,24 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
         raise AnalysisInputError(f"sample rate {fs!r} must be positive")
     seat = np.asarray(seat_acc, dtype=float)
     diff = np.asarray(diff_acc, dtype=float)
-    if seat.size < 60 * fs:
+    if pieces is not None:
+        pieces = tuple(pieces)
+    n_rows = seat.size if pieces is None else sum(p.n_samples for p in pieces)
+    if n_rows < 60 * fs:
         raise AnalysisInputError(
-            f"{seat.size / fs:.0f} s of data: identification needs at least 60 s (ideally the "
+            f"{n_rows / fs:.0f} s of data: identification needs at least 60 s (ideally the "
             "1,200 s straight run)")
-    f, t, coh, n_avg = measured_transmissibility(seat, diff, fs, resolution_hz)
+    f, t, coh, n_avg = measured_transmissibility(seat, diff, fs, resolution_hz, pieces=pieces)
     lo, hi = band_hz
     use = (f >= lo) & (f <= min(hi, fs / 2)) & (coh >= min_coherence) & np.isfinite(t)
     notes = [f"k_s and C_s assume m_s = {m_s:g} kg (the transmissibility fixes k_s/m_s, C_s/m_s)",
              "the seat is taken as the sprung mass (seat cushion dynamics not modelled)",
              "a sensitivity mismatch between the two sensors (MPU-6050: up to ±3 % each) scales "
              "T and is not in the uncertainty"]
+    if pieces is not None:
+        notes.append(f"H1 and coherence averaged over {n_avg} Welch segments inside the "
+                     f"{len(pieces)} gap-free stretches given (none crosses a lap junction or a "
+                     "gap; stretches shorter than a segment add nothing)")
     if use.sum() < 4:
         raise AnalysisInputError(
             "seat/differential coherence too low for a fit; check that both sensors move and "
@@ -264,7 +283,7 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
     # statistical error alone understates that. Refit at half the resolution and add the
     # change as a systematic term, so the stated uncertainty covers it.
     res_used = float(f[1] - f[0])
-    f2, t2, coh2, n2 = measured_transmissibility(seat, diff, fs, 2.0 * res_used)
+    f2, t2, coh2, n2 = measured_transmissibility(seat, diff, fs, 2.0 * res_used, pieces=pieces)
     use2 = ((f2 >= lo) & (f2 <= min(hi, fs / 2)) & (coh2 >= min_coherence) & np.isfinite(t2))
     if use2.sum() >= 4:
         k2, c2, _ = fit_transmissibility(f2[use2], t2[use2], coh2[use2], m_s, n2)
@@ -274,9 +293,12 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
                      f"({res_used:.3g} → {2 * res_used:.3g} Hz)")
 
     # Tyre stiffness from the wheel spectrum's shape (ISO 8608 slope assumed).
-    from analysis import spectra
+    from analysis import spectra, stretches
 
-    wheel_psd = spectra.welch_psd(diff, fs, resolution_hz=0.25)
+    if pieces is not None:
+        wheel_psd = stretches.welch_psd(diff, fs, pieces, resolution_hz=0.25).spectrum
+    else:
+        wheel_psd = spectra.welch_psd(diff, fs, resolution_hz=0.25)
     f_w, p_dd = wheel_psd.frequency_hz, wheel_psd.psd
     hi_w = min(hi if hi > 15 else 25.0, 0.45 * fs)
     if speed_kmh is not None:

@@ -1,7 +1,9 @@
 """Build a :class:`analysis.report.Report` from a :class:`analysis.report.RecordingData`.
 
 The numbers come from the owners' modules -- ISO 2631-1 quantities from
-:mod:`analysis.iso2631`, spectra from :mod:`analysis.spectra`, the identified suspension from
+:mod:`analysis.iso2631`, spectra from :mod:`analysis.stretches` (Welch over segments inside each
+gap-free stretch of the laps, never across a lap junction or a gap; :mod:`analysis.spectra`'s
+estimators and peak finder), the identified suspension from
 :mod:`analysis.identification`, model frequencies from :mod:`analysis.quarter_car`, the
 recommended suspension from :mod:`analysis.tuning` -- and this module only chooses the
 stretches (recording, lap, segment, speed), wraps each number with its
@@ -62,10 +64,15 @@ CLAUSES: dict[str, str] = {
     "a8": "Directive 2002/44/EC Annex A: A(8) = max(1.4 a_wx, 1.4 a_wy, a_wz) sqrt(T / 8 h)",
     "hours_eu": "Directive 2002/44/EC Art. 3: action 0.5, limit 1.15 m/s²; T = 8 h (value / k a_w)²",
     "hours_vdv": "Directive 2002/44/EC Art. 3: VDV action 9.1, limit 21 m/s^1.75; VDV ~ T^(1/4)",
-    "sprung_peak": "Welch PSD of seat z, peak in the sprung band, parabolic interpolation",
-    "unsprung_peak": "Welch PSD of differential z, peak in the unsprung band",
-    "transmissibility": "H1 = G_xy / G_xx (differential -> seat), coherence G_xy² / (G_xx G_yy)",
-    "identified": "fit of eq. 4 transmissibility (C_s s + k_s)/(m_s s² + C_s s + k_s)",
+    "sprung_peak": "Welch PSD of seat z over segments inside each gap-free stretch (never across "
+                   "a lap junction or a gap), averaged by segment count; peak in the sprung band, "
+                   "parabolic interpolation",
+    "unsprung_peak": "Welch PSD of differential z over segments inside each gap-free stretch, "
+                     "averaged by segment count; peak in the unsprung band",
+    "transmissibility": "H1 = G_xy / G_xx (differential -> seat), coherence |G_xy|² / (G_xx G_yy); "
+                        "G averaged over the segments of every gap-free stretch, then divided",
+    "identified": "fit of eq. 4 transmissibility (C_s s + k_s)/(m_s s² + C_s s + k_s) to H1 "
+                  "averaged over segments inside each gap-free stretch",
     "model_frequency": "undamped natural frequencies, det(K - w² M) = 0 (paper eq. 36)",
     "modal_check": "paper section III.C: model within 10 % of the measured natural frequency",
     "tuning": "sprung mass driven by the measured differential acceleration (eq. 4)",
@@ -431,63 +438,114 @@ def _speed_groups(data: RecordingData) -> list[tuple[float | None, tuple[Lap, ..
     return [(s, tuple(lap for lap in data.laps if lap.speed_kmh == s)) for s in speeds]
 
 
-def _joined(data: RecordingData, laps: tuple[Lap, ...], column: int, sensor: str) -> tuple[np.ndarray, int, float, float]:
-    """Vertical acceleration of the laps, each lap's mean removed, joined end to end."""
-    arr = data.seat if sensor == "seat" else data.diff
-    if not laps:
-        x = arr[:, column]
-        return x - np.nanmean(x), x.size, float(data.t[0]), float(data.t[-1])
-    parts = []
-    t0, t1 = math.inf, -math.inf
-    for lap in laps:
-        sl = data.index_range(lap.t_start, lap.t_end)
-        if sl.stop - sl.start < 2:
+def _pieces(data: RecordingData, laps: tuple[Lap, ...], sensors: tuple[str, ...]):
+    """Gap-free pieces of the laps (the whole recording when there are none) for spectra.
+
+    Each lap is its own stretch (laps are never joined end to end), cut at the recorded gaps
+    longer than the cut threshold (:func:`analysis.preprocess.continuous_breaks`, the same
+    stretches the comfort weighting runs over) and at rows where a ``sensors`` z value is
+    missing. Returns a tuple of :class:`analysis.stretches.Piece`.
+    """
+    from analysis import stretches
+    from analysis.preprocess import continuous_breaks
+
+    finite = np.ones(data.n_samples, bool)
+    for sensor in sensors:
+        arr = data.seat if sensor == "seat" else data.diff
+        finite &= np.isfinite(arr[:, 2])
+    breaks = continuous_breaks(data.t, data.fs, seq=data.seq, gaps=data.gaps)
+    if laps:
+        ranges = [data.index_range(lap.t_start, lap.t_end) for lap in laps]
+        labels = [f"lap {lap.id}" for lap in laps]
+    else:
+        ranges, labels = [slice(0, data.n_samples)], ["the recording"]
+    return stretches.split_pieces(ranges, breaks=breaks, finite=finite, labels=labels, t=data.t)
+
+
+def _plan_trace(data: RecordingData, plan, sensor: str, clause: str) -> Trace:
+    """The samples a per-stretch estimate used: first to last row of its pieces, their count."""
+    if not plan.used:
+        return Trace(NAN, NAN, 0, sensor, "none", clause)
+    t0 = min(float(data.t[p.start]) for p in plan.used)
+    t1 = max(float(data.t[p.stop - 1]) for p in plan.used)
+    return Trace(t0, t1, plan.n_samples_used, sensor, "none", clause)
+
+
+def _skipped_warnings(tag: str, plans: list[tuple[str, object]]) -> list[str]:
+    """One warning per distinct set of pieces left out as shorter than one Welch segment."""
+    groups: dict[tuple, list[str]] = {}
+    for what, plan in plans:
+        if plan is None or not plan.skipped:
             continue
-        x = arr[sl, column]
-        parts.append(x - np.nanmean(x))
-        t0, t1 = min(t0, float(data.t[sl.start])), max(t1, float(data.t[sl.stop - 1]))
-    if not parts:
-        return np.zeros(0), 0, NAN, NAN
-    x = np.concatenate(parts)
-    return x, x.size, t0, t1
+        key = (plan.nperseg, plan.resolution_hz, tuple((p.label, p.n_samples) for p in plan.skipped))
+        groups.setdefault(key, []).append(what)
+    out = []
+    for (nper, res, skipped), whats in groups.items():
+        n = len(skipped)
+        out.append(f"{tag} {' and '.join(whats)}: {n} stretch{'es' if n != 1 else ''} shorter "
+                   f"than one {nper}-sample Welch segment ({res:.3g} Hz) left out: "
+                   + ", ".join(f"{label} ({k} samples)" for label, k in skipped))
+    return out
 
 
-def _speed_spectrum(data, speed, laps, settings) -> SpeedSpectrum:
-    from analysis import spectra
+#: The spectra's method text (each SpeedSpectrum's trace clause).
+SPECTRA_METHOD = ("Welch, Hann, 50 % overlap, each segment's mean removed; segments lie inside "
+                  "one gap-free stretch (a lap, or the part of a lap between gaps) and never "
+                  "cross a lap junction or a gap; the stretches' spectra are averaged weighted "
+                  "by their number of segments (H1 and coherence: auto- and cross-spectra "
+                  "averaged over the same segments, then divided); a stretch shorter than one "
+                  "segment is left out and listed in the warnings")
 
-    seat_z, n, t0, t1 = _joined(data, laps, 2, "seat")
+
+def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[str]]:
+    from analysis import stretches
+
+    warnings: list[str] = []
+    tag = "the recording" if speed is None else f"{speed:g} km/h"
     fmax = min(settings.spectrum_max_hz, data.fs / 2)
-    tr_seat = Trace(t0, t1, n, "seat", "none", CLAUSES["sprung_peak"])
-    tr_diff = Trace(t0, t1, n, "diff", "none", CLAUSES["unsprung_peak"])
-    tr_t = Trace(t0, t1, n, "seat+diff", "none", CLAUSES["transmissibility"])
-    nf = spectra.natural_frequency_peaks(seat_z, data.fs, resolution_hz=settings.psd_resolution_hz,
-                                         sprung_band_hz=settings.sprung_band_hz,
-                                         unsprung_band_hz=settings.unsprung_band_hz)
+    nf, plan_seat = stretches.natural_frequency_peaks(
+        data.seat[:, 2], data.fs, _pieces(data, laps, ("seat",)),
+        resolution_hz=settings.psd_resolution_hz, sprung_band_hz=settings.sprung_band_hz,
+        unsprung_band_hz=settings.unsprung_band_hz)
+    tr_seat = _plan_trace(data, plan_seat, "seat", CLAUSES["sprung_peak"])
     keep = nf.spectrum.frequency_hz <= fmax
     freq = nf.spectrum.frequency_hz[keep]
     psd_seat = nf.spectrum.psd[keep]
     sp = nf.sprung
+    how_seat = plan_seat.describe()
     sprung = (_value("sprung_peak_hz", sp.frequency_hz, "Hz", tr_seat,
-                     "at the band edge: a slope, not a resonance" if sp.at_band_edge else
-                     f"resolution {sp.resolution_hz:.3g} Hz")
-              if sp is not None else _invalid("sprung_peak_hz", "Hz", tr_seat, "; ".join(nf.warnings)))
+                     ("at the band edge: a slope, not a resonance" if sp.at_band_edge else
+                      f"resolution {sp.resolution_hz:.3g} Hz") + "; " + how_seat)
+              if sp is not None else _invalid("sprung_peak_hz", "Hz", tr_seat,
+                                              "; ".join(nf.warnings + (how_seat,))))
     psd_diff: tuple[float, ...] = ()
     t_f: tuple[float, ...] = ()
     t_mag: tuple[float, ...] = ()
     t_coh: tuple[float, ...] = ()
+    plan_diff = plan_t = None
     if "z" in data.diff_axes():
-        diff_z, _, _, _ = _joined(data, laps, 2, "diff")
-        nfd = spectra.natural_frequency_peaks(diff_z, data.fs, resolution_hz=settings.psd_resolution_hz,
-                                              sprung_band_hz=settings.sprung_band_hz,
-                                              unsprung_band_hz=settings.unsprung_band_hz)
-        psd_diff = tuple(float(v) for v in nfd.spectrum.psd[keep])
+        nfd, plan_diff = stretches.natural_frequency_peaks(
+            data.diff[:, 2], data.fs, _pieces(data, laps, ("diff",)),
+            resolution_hz=settings.psd_resolution_hz, sprung_band_hz=settings.sprung_band_hz,
+            unsprung_band_hz=settings.unsprung_band_hz)
+        tr_diff = _plan_trace(data, plan_diff, "diff", CLAUSES["unsprung_peak"])
+        # Same segment length as the seat's (same rows unless one sensor missed samples): the
+        # two PSDs share the frequency axis of the table.
+        psd_diff = tuple(float(v) for v in nfd.spectrum.psd[:len(freq)]) \
+            if plan_diff.nperseg == plan_seat.nperseg else tuple(
+                float(v) for v in np.interp(freq, nfd.spectrum.frequency_hz, nfd.spectrum.psd))
         up = nfd.unsprung
+        how_diff = plan_diff.describe()
         unsprung = (_value("unsprung_peak_hz", up.frequency_hz, "Hz", tr_diff,
-                           "at the band edge: a slope, not a resonance" if up.at_band_edge else
-                           f"resolution {up.resolution_hz:.3g} Hz")
-                    if up is not None else _invalid("unsprung_peak_hz", "Hz", tr_diff, "; ".join(nfd.warnings)))
-        tm = spectra.transmissibility(diff_z, seat_z, data.fs,
-                                      resolution_hz=settings.transmissibility_resolution_hz)
+                           ("at the band edge: a slope, not a resonance" if up.at_band_edge else
+                            f"resolution {up.resolution_hz:.3g} Hz") + "; " + how_diff)
+                    if up is not None else _invalid("unsprung_peak_hz", "Hz", tr_diff,
+                                                    "; ".join(nfd.warnings + (how_diff,))))
+        st = stretches.transmissibility(data.diff[:, 2], data.seat[:, 2], data.fs,
+                                        _pieces(data, laps, ("seat", "diff")),
+                                        resolution_hz=settings.transmissibility_resolution_hz)
+        tm, plan_t = st.result, st.plan
+        tr_t = _plan_trace(data, plan_t, "seat+diff", CLAUSES["transmissibility"])
         keep_t = tm.frequency_hz <= fmax
         t_f = tuple(float(v) for v in tm.frequency_hz[keep_t])
         t_mag = tuple(float(v) for v in tm.magnitude[keep_t])
@@ -495,17 +553,24 @@ def _speed_spectrum(data, speed, laps, settings) -> SpeedSpectrum:
         if sprung.valid:
             i = int(np.argmin(np.abs(tm.frequency_hz - sprung.value)))
             t_at = _value("transmissibility_at_sprung", tm.magnitude[i], "1", tr_t,
-                          f"coherence {tm.coherence[i]:.2f} at {tm.frequency_hz[i]:.2f} Hz")
+                          f"coherence {tm.coherence[i]:.2f} at {tm.frequency_hz[i]:.2f} Hz; "
+                          + plan_t.describe())
         else:
             t_at = _invalid("transmissibility_at_sprung", "1", tr_t, "no sprung peak")
     else:
+        tr_diff = Trace(tr_seat.t_start, tr_seat.t_end, 0, "diff", "none", CLAUSES["unsprung_peak"])
         unsprung = _invalid("unsprung_peak_hz", "Hz", tr_diff, "differential z not recorded")
-        t_at = _invalid("transmissibility_at_sprung", "1", tr_t, "differential z not recorded")
+        t_at = _invalid("transmissibility_at_sprung", "1",
+                        Trace(tr_seat.t_start, tr_seat.t_end, 0, "seat+diff", "none",
+                              CLAUSES["transmissibility"]), "differential z not recorded")
+    warnings += _skipped_warnings(f"spectra of {tag}:", [("seat PSD", plan_seat),
+                                                        ("differential PSD", plan_diff),
+                                                        ("transmissibility", plan_t)])
     return SpeedSpectrum(
         speed_kmh=speed,
         lap_ids=tuple(lap.id for lap in laps),
-        trace=Trace(t0, t1, n, "seat+diff" if psd_diff else "seat", "none",
-                    "Welch PSD, Hann, 50 % overlap, laps' means removed and joined"),
+        trace=Trace(tr_seat.t_start, tr_seat.t_end, tr_seat.n_samples,
+                    "seat+diff" if psd_diff else "seat", "none", SPECTRA_METHOD),
         frequency_hz=tuple(float(v) for v in freq),
         psd_seat_z=tuple(float(v) for v in psd_seat),
         psd_diff_z=psd_diff,
@@ -515,7 +580,7 @@ def _speed_spectrum(data, speed, laps, settings) -> SpeedSpectrum:
         transmissibility=t_mag,
         coherence=t_coh,
         transmissibility_at_sprung=t_at,
-    )
+    ), warnings
 
 
 def _spectra(data, settings) -> tuple[SpectraSection, list[str]]:
@@ -525,7 +590,9 @@ def _spectra(data, settings) -> tuple[SpectraSection, list[str]]:
     out, warnings = [], []
     for speed, laps in _speed_groups(data):
         try:
-            out.append(_speed_spectrum(data, speed, laps, settings))
+            ss, w = _speed_spectrum(data, speed, laps, settings)
+            out.append(ss)
+            warnings += w
         except AnalysisInputError as exc:
             tag = "the recording" if speed is None else f"{speed:g} km/h"
             warnings.append(f"spectra of {tag} not evaluated: {exc}")
@@ -566,12 +633,17 @@ def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSectio
         except AnalysisInputError as exc:
             warnings.append(f"model preset {name!r}: {exc}")
     if "z" in data.diff_axes():
-        fit, note = _identify(data, best, settings)
+        fit, note, pieces = _identify(data, best, settings)
         if fit is not None:
-            tr = Trace(best.trace.t_start, best.trace.t_end, best.trace.n_samples, "seat+diff",
-                       "none", CLAUSES["identified"])
+            tr = Trace(min(float(data.t[p.start]) for p in pieces),
+                       max(float(data.t[p.stop - 1]) for p in pieces),
+                       sum(p.n_samples for p in pieces), "seat+diff", "none", CLAUSES["identified"])
+            how = next((n for n in fit.notes if n.startswith("H1 and coherence averaged")), "")
+            speed = "" if best.speed_kmh is None else f" at {best.speed_kmh:g} km/h"
+            how += f"; stretches{speed}: {', '.join(p.label for p in pieces)}"
             identified = [
-                _value("k_s", fit.k_s, "N/m", tr, f"± {fit.k_s_std:.3g}; m_s = {fit.m_s:g} kg assumed"),
+                _value("k_s", fit.k_s, "N/m", tr,
+                       f"± {fit.k_s_std:.3g}; m_s = {fit.m_s:g} kg assumed; {how}"),
                 _value("C_s", fit.C_s, "N·s/m", tr, f"± {fit.C_s_std:.3g}"),
                 _value("k_t", fit.k_t if fit.k_t is not None else NAN, "N/m", tr,
                        f"± {fit.k_t_std:.3g}; m_u = {fit.m_u:g} kg assumed" if fit.k_t_std is not None
@@ -581,7 +653,7 @@ def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSectio
                 _value("m_u", fit.m_u, "kg", tr, "assumed (Table II)"),
                 _value("f_body_identified", fit.f_body_hz, "Hz", tr, "sqrt(k_s / m_s) / 2 pi"),
                 _value("mean_coherence", fit.mean_coherence, "1", tr,
-                       f"band {fit.band_hz[0]:g}-{fit.band_hz[1]:g} Hz"),
+                       f"band {fit.band_hz[0]:g}-{fit.band_hz[1]:g} Hz; {how}"),
             ]
             if fit.k_t is not None:
                 models.append(QuarterCarParameters(m_s=fit.m_s, m_u=fit.m_u, k_s=fit.k_s,
@@ -620,12 +692,14 @@ def _identify(data, best: SpeedSpectrum, settings):
     from analysis import identification
 
     laps = tuple(lap for lap in data.laps if lap.id in best.lap_ids)
-    seat_z, _, _, _ = _joined(data, laps, 2, "seat")
-    diff_z, _, _, _ = _joined(data, laps, 2, "diff")
+    # The fit is in the frequency domain: H1, coherence and the wheel PSD are averaged over
+    # Welch segments inside each gap-free stretch of these laps, never across a junction.
+    pieces = _pieces(data, laps, ("seat", "diff"))
     try:
-        return identification.identify(seat_z, diff_z, data.fs, speed_kmh=best.speed_kmh), ""
+        return identification.identify(data.seat[:, 2], data.diff[:, 2], data.fs,
+                                       speed_kmh=best.speed_kmh, pieces=pieces), "", pieces
     except AnalysisInputError as exc:
-        return None, str(exc)
+        return None, str(exc), pieces
 
 
 def _modal_verdict(checks, settings) -> str:
@@ -649,10 +723,12 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
     The original is the suspension identified from this recording (or the preset
     ``settings.tuning_preset`` when identification was not possible); the recommendation is
     the paper's damping-ratio design C_s = 2ζ√(k_s m_s), ζ = 0.3 (section III.F), checked on
-    the longest speed group by :func:`analysis.tuning.tuning_report`. Each lap's measured
-    differential acceleration drives the sprung mass of both (quarter_car.simulate_on_wheel).
+    the longest gap-free stretch of the longest speed group by
+    :func:`analysis.tuning.tuning_report`. Each lap's measured differential acceleration (its
+    longest gap-free stretch: a time-domain simulation must not run across a gap) drives the
+    sprung mass of both (quarter_car.simulate_on_wheel).
     """
-    from analysis import tuning
+    from analysis import stretches, tuning
     from analysis.parameters import QuarterCarParameters, quarter_car_preset
     from analysis.quarter_car import simulate_on_wheel
 
@@ -672,7 +748,15 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
         origin = f"the preset '{settings.tuning_preset}' (identification was not possible)"
     groups = [(speed, laps) for speed, laps in _speed_groups(data)]
     longest = max(groups, key=lambda g: sum(l.duration_s for l in g[1]) if g[1] else data.duration_s)
-    wheel, n, t0, t1 = _joined(data, longest[1], 2, "diff")
+    # The response surface simulates the car in the time domain: one continuous drive, so the
+    # longest gap-free stretch of the longest speed group (never laps glued end to end).
+    piece = stretches.longest_piece(_pieces(data, longest[1], ("diff",)))
+    if piece is None:
+        return TuningSection(False, "tuning not evaluated: no gap-free stretch of differential z",
+                             (), (), "", ()), warnings
+    wheel = data.diff[piece.start:piece.stop, 2]
+    wheel = wheel - wheel.mean()
+    n, t0, t1 = wheel.size, float(data.t[piece.start]), float(data.t[piece.stop - 1])
     # The response surface runs the model 25 times: a few minutes of road are plenty for it
     # (the recommendation itself does not depend on the length).
     n_max = int(settings.tuning_surface_max_s * data.fs)
@@ -702,21 +786,31 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
     method = (f"Original: {origin}. Recommended: the paper's damping-ratio design "
               f"ζ = {settings.zeta:g} (C_s = 2ζ√(k_s·m_s), springs unchanged). Each lap's measured "
               "differential acceleration drives the sprung mass of both (the wheel moves as "
-              f"measured); the first {settle:.0f} s of each lap settle and are left out.")
+              "measured) in the time domain, over the lap's longest gap-free stretch (a "
+              "simulation never runs across a gap; the whole lap when it has none); the first "
+              f"{settle:.0f} s of each settle and are left out.")
     if best is not None and best.params is not None:
+        group = 'the recording' if longest[0] is None else f'the {longest[0]:g} km/h laps'
         method += (f" For comparison, the full-quadratic response surface's best point within "
                    f"±20 % is k_s = {best.params.k_s:.4g} N/m, C_s = {best.params.C_s:.4g} N·s/m "
-                   f"(a_w {best.weighted_rms:.3f} m/s² on {n / data.fs:.0f} s of "
-                   f"{'the recording' if longest[0] is None else f'the {longest[0]:g} km/h laps'}).")
+                   f"(a_w {best.weighted_rms:.3f} m/s² on {n / data.fs:.0f} s of {piece.label}, "
+                   f"{t0:.1f}–{t1:.1f} s: the longest gap-free stretch of {group}, never laps "
+                   "joined end to end).")
     method += " Notes: " + "; ".join(rep.notes) + "."
     rows = []
     for lap in data.laps:
-        sl = data.index_range(lap.t_start, lap.t_end)
+        lap_pieces = _pieces(data, (lap,), ("diff",))
+        lp = stretches.longest_piece(lap_pieces)
+        sl = slice(0, 0) if lp is None else slice(lp.start, lp.stop)
         wheel_lap = data.diff[sl, 2]
         skip = int(round(min(10.0, 0.2 * wheel_lap.size / data.fs) * data.fs))
-        if wheel_lap.size - skip < 2 * data.fs or not np.all(np.isfinite(wheel_lap)):
+        if wheel_lap.size - skip < 2 * data.fs:
             warnings.append(f"lap {lap.id}: too short or incomplete for the tuning comparison")
             continue
+        if len(lap_pieces) > 1:
+            warnings.append(f"lap {lap.id}: tuning comparison on its longest gap-free stretch "
+                            f"{lp.label} ({lp.n_samples} of {sum(p.n_samples for p in lap_pieces)}"
+                            f" samples in {len(lap_pieces)} stretches)")
         wheel_lap = wheel_lap - wheel_lap.mean()
         t_a, t_b, n_used = float(data.t[sl.start + skip]), float(data.t[sl.stop - 1]), wheel_lap.size - skip
         tr = Trace(t_a, t_b, n_used, "diff", "Wk", CLAUSES["tuning"])
@@ -803,7 +897,8 @@ def _quality(data: RecordingData, settings) -> DataQualitySection:
     total = rows[0]
     if total.lost_frames:
         warnings.append(f"{total.lost_frames} frames lost in {total.gaps} gaps "
-                        f"({total.gap_s:.2f} s); metrics span the gaps as if joined")
+                        f"({total.gap_s:.2f} s); weighting, spectra and simulations run per "
+                        "gap-free stretch, never across a gap longer than the cut threshold")
     if data.gaps:
         warnings.append(f"the manifest lists {len(data.gaps)} gap(s) "
                         f"({sum(g.lost_frames for g in data.gaps)} lost frames)")
