@@ -19,6 +19,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,6 +38,9 @@ __all__ = [
     "find_peak",
     "NaturalFrequencies",
     "natural_frequency_peaks",
+    "spectrum_peaks",
+    "RunningWelch",
+    "welch_dof",
     "BandRms",
     "band_rms",
     "Transmissibility",
@@ -146,6 +150,12 @@ class SpectralPeak:
     resolution_hz : bin spacing; the peak is known to about ± resolution/2 at best.
     value : PSD (or amplitude) at the highest bin. prominence : value / median of the band.
     at_band_edge : True if the maximum is at the band's edge (a slope, not a peak).
+    range_hz : only when the number of averages is known (:func:`spectrum_peaks`): from the
+        lowest to the highest bin of the band whose level is statistically compatible with it
+        (within the ``confidence`` quantile of the ratio of two averaged estimates, F(ν, ν)),
+        i.e. where the true peak may lie. A resolved line spans one or two bins; a broad,
+        damped mode (the tuk-tuk's wheel hop, ζ ≈ 0.4) spans several Hz.
+    confidence : the confidence of ``range_hz``.
     """
 
     band_hz: tuple[float, float]
@@ -156,11 +166,50 @@ class SpectralPeak:
     prominence: float
     at_band_edge: bool
     source: str
+    range_hz: tuple[float, float] | None = None
+    confidence: float | None = None
+
+    @property
+    def uncertainty_hz(self) -> float | None:
+        """Half the width of ``range_hz`` (at least half a bin); ``None`` without a range."""
+        if self.range_hz is None:
+            return None
+        return max(0.5 * (self.range_hz[1] - self.range_hz[0]), 0.5 * self.resolution_hz)
+
+    @property
+    def resolved(self) -> bool | None:
+        """Whether the peak is a line resolved to its bin (``range_hz`` spans at most 2 bins)."""
+        if self.range_hz is None:
+            return None
+        return self.range_hz[1] - self.range_hz[0] <= 1.01 * self.resolution_hz
+
+
+def welch_dof(n_averages: int, nperseg: int, window: str = "hann") -> float:
+    """Equivalent degrees of freedom of a Welch PSD bin (50 % overlap), Welch (1967) eq. 12.
+
+    Each segment's periodogram is χ² with 2 dof; overlapping segments are correlated by
+    ρ = Σ w(n) w(n + S) ² / (Σ w²)² (Hann at 50 %: ρ ≈ 0.167² ≈ 0.028), which lowers the
+    variance reduction of the average below 1/K.
+    """
+    k = max(1, int(n_averages))
+    w = signal.get_window(window, int(nperseg))
+    hop = int(nperseg) - int(nperseg) // 2
+    rho = float(np.sum(w[hop:] * w[:w.size - hop]) ** 2 / np.sum(w * w) ** 2)
+    return 2.0 * k / (1.0 + 2.0 * rho * (k - 1) / k)
 
 
 def find_peak(frequency_hz, values, band_hz: tuple[float, float], *, resolution_hz: float,
-              source: str = "welch_psd") -> SpectralPeak | None:
-    """Largest value of a spectrum inside ``band_hz``; ``None`` if the band has < 3 bins."""
+              source: str = "welch_psd", dof: float | None = None,
+              confidence: float = 0.9) -> SpectralPeak | None:
+    """Largest value of a spectrum inside ``band_hz``; ``None`` if the band has < 3 bins.
+
+    With ``dof`` (the equivalent degrees of freedom of each bin, :func:`welch_dof`), the
+    result also carries ``range_hz``: the span of the band's bins that are not significantly
+    lower than the maximum. Over a broad span (3 bins or more) the highest bin is chance (the
+    others are as high within the estimate's scatter), so the peak frequency is the power
+    centroid of those bins instead of the 3-bin parabola, which on a flat top only follows the
+    noise; a resolved line (1–2 bins) keeps the parabola.
+    """
     f = np.asarray(frequency_hz, dtype=float)
     v = np.asarray(values, dtype=float)
     sel = np.flatnonzero((f >= band_hz[0]) & (f <= band_hz[1]))
@@ -169,7 +218,24 @@ def find_peak(frequency_hz, values, band_hz: tuple[float, float], *, resolution_
     i = sel[int(np.argmax(v[sel]))]
     edge = i in (sel[0], sel[-1])
     fi = float(f[i])
-    if not edge and 0 < i < len(v) - 1 and np.all(v[i - 1:i + 2] > 0):
+    span = None
+    broad = False
+    if dof is not None and v[i] > 0:
+        from scipy.special import fdtri
+
+        # The ratio of two independent estimates of equal true level is F(ν, ν): a bin above
+        # max / F_q may hold the true peak as well as the highest one does.
+        # Every bin of the band counts, not only those next to the maximum: the scatter
+        # dips single bins of a flat top below the threshold, and a range cut at such a dip
+        # made the centroid jump by Hz from one second to the next.
+        threshold = v[i] / float(fdtri(dof, dof, confidence))
+        near = sel[v[sel] >= threshold]
+        a, b = int(near[0]), int(near[-1])
+        span = (float(f[a]), float(f[b]))
+        broad = b - a >= 2
+        if broad:
+            fi = float(np.sum(f[near] * v[near]) / np.sum(v[near]))
+    if not broad and not edge and 0 < i < len(v) - 1 and np.all(v[i - 1:i + 2] > 0):
         # Parabola through the log of the top three bins; the vertex lies within ± half a bin.
         ya, yb, yc = np.log(v[i - 1:i + 2])
         den = ya - 2 * yb + yc
@@ -179,7 +245,8 @@ def find_peak(frequency_hz, values, band_hz: tuple[float, float], *, resolution_
     med = float(np.median(v[sel]))
     return SpectralPeak((float(band_hz[0]), float(band_hz[1])), fi, float(f[i]),
                         float(resolution_hz), float(v[i]),
-                        float(v[i] / med) if med > 0 else float("inf"), bool(edge), source)
+                        float(v[i] / med) if med > 0 else float("inf"), bool(edge), source,
+                        span, float(confidence) if span is not None else None)
 
 
 @dataclass(frozen=True)
@@ -197,6 +264,36 @@ def natural_frequency_peaks(x, fs: float, *, resolution_hz: float = 0.1,
                             unsprung_band_hz=UNSPRUNG_BAND_HZ) -> NaturalFrequencies:
     """Peaks of the PSD in the sprung (0.5-3 Hz) and unsprung (5-20 Hz) bands."""
     psd = welch_psd(x, fs, resolution_hz=resolution_hz)
+    return _peaks(psd, sprung_band_hz, unsprung_band_hz, None, 0.9)
+
+
+def spectrum_peaks(psd: PowerSpectrum, *, sprung_band_hz=SPRUNG_BAND_HZ,
+                   unsprung_band_hz=UNSPRUNG_BAND_HZ, confidence: float = 0.9
+                   ) -> NaturalFrequencies:
+    """Sprung and unsprung peaks of a given Welch PSD, each with the range where it may lie.
+
+    Unlike :func:`natural_frequency_peaks` (the highest bin, parabola-refined), this uses the
+    number of averages the PSD has: every peak carries ``range_hz`` (bins statistically
+    compatible with the maximum at ``confidence``), and a broad peak is placed at the power
+    centroid of that range (:func:`find_peak`). For live readouts, whose PSD of a heavily
+    damped mode otherwise jumps between the bins of its flat top from one second to the next.
+
+    Examples
+    --------
+    >>> fs = 250.0
+    >>> t = np.arange(int(60 * fs)) / fs
+    >>> x = np.sin(2 * np.pi * 1.1 * t) + 0.3 * np.sin(2 * np.pi * 9.8 * t)
+    >>> p = spectrum_peaks(welch_psd(x, fs, resolution_hz=0.25))
+    >>> round(p.unsprung.frequency_hz, 1), p.unsprung.resolved
+    (9.8, True)
+    """
+    return _peaks(psd, sprung_band_hz, unsprung_band_hz,
+                  welch_dof(psd.n_averages, psd.nperseg, psd.window), confidence)
+
+
+def _peaks(psd: PowerSpectrum, sprung_band_hz, unsprung_band_hz, dof: float | None,
+           confidence: float) -> NaturalFrequencies:
+    fs = psd.fs
     warnings = []
     peaks = []
     for name, band in (("sprung", sprung_band_hz), ("unsprung", unsprung_band_hz)):
@@ -204,7 +301,7 @@ def natural_frequency_peaks(x, fs: float, *, resolution_hz: float = 0.1,
             warnings.append(f"{name} band {band[0]:g}-{band[1]:g} Hz reaches above Nyquist "
                             f"({fs / 2:g} Hz); searched only up to Nyquist")
         pk = find_peak(psd.frequency_hz, psd.psd, (band[0], min(band[1], fs / 2)),
-                       resolution_hz=psd.resolution_hz)
+                       resolution_hz=psd.resolution_hz, dof=dof, confidence=confidence)
         if pk is None:
             warnings.append(f"{name} band {band[0]:g}-{band[1]:g} Hz has fewer than 3 bins at "
                             f"{psd.resolution_hz:.3g} Hz resolution; record too short")
@@ -213,6 +310,114 @@ def natural_frequency_peaks(x, fs: float, *, resolution_hz: float = 0.1,
                             f"a slope, not a resonance peak")
         peaks.append(pk)
     return NaturalFrequencies(peaks[0], peaks[1], psd, tuple(warnings))
+
+
+class RunningWelch:
+    """Welch's PSD of a stream: each segment's periodogram is computed once, when its last
+    sample arrives, and the PSD is the mean of the last ``seconds`` worth of them.
+
+    The same estimate as :func:`welch_psd` over the same samples (Hann, 50 % overlap, mean
+    removed per segment, fixed segment length ``fs / resolution_hz``), at the cost of the new
+    segments only. Samples are placed by their sequence number: a gap (lost frames) or a
+    restart drops the unfinished segment, so no segment spans missing samples (DESIGN.md:
+    gaps are never papered over).
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate, Hz.
+    resolution_hz : float
+        Bin spacing; the segment length is ``round(fs / resolution_hz)`` samples.
+    seconds : float
+        The average covers the segments of about the last ``seconds``.
+    channels : int
+        Signals fed side by side (columns of ``x`` in :meth:`update`).
+
+    Examples
+    --------
+    >>> fs = 250.0
+    >>> t = np.arange(int(30 * fs)) / fs
+    >>> x = np.sin(2 * np.pi * 9.75 * t)[:, None]
+    >>> rw = RunningWelch(fs, resolution_hz=0.25, seconds=20.0)
+    >>> for k in range(0, t.size, 250):  # one second at a time
+    ...     done = rw.update(np.arange(k, min(k + 250, t.size)), x[k:k + 250])
+    >>> p = rw.spectrum(0)
+    >>> p.n_averages, p.resolution_hz, float(p.frequency_hz[np.argmax(p.psd)])
+    (9, 0.25, 9.75)
+    """
+
+    def __init__(self, fs: float, *, resolution_hz: float = 0.25, seconds: float = 60.0,
+                 channels: int = 1) -> None:
+        if not (np.isfinite(fs) and fs > 0):
+            raise AnalysisInputError(f"sample rate {fs!r} is not a positive number")
+        if not (np.isfinite(resolution_hz) and resolution_hz > 0):
+            raise AnalysisInputError(
+                f"frequency resolution {resolution_hz!r} Hz is not a positive number")
+        self.fs = float(fs)
+        self.nperseg = max(8, int(round(fs / resolution_hz)))
+        self.hop = self.nperseg - self.nperseg // 2
+        self.channels = int(channels)
+        self.max_segments = max(1, int((seconds * fs - self.nperseg) // self.hop) + 1)
+        self.frequency_hz = np.fft.rfftfreq(self.nperseg, 1.0 / self.fs)
+        self._segments: deque[np.ndarray] = deque(maxlen=self.max_segments)
+        self._pending = np.empty((0, self.channels))
+        self._next_seq: int | None = None
+
+    @property
+    def n_averages(self) -> int:
+        """Segments in the average now."""
+        return len(self._segments)
+
+    def reset(self) -> None:
+        """Forget every segment and the unfinished one."""
+        self._segments.clear()
+        self._pending = np.empty((0, self.channels))
+        self._next_seq = None
+
+    def update(self, seq, x) -> int:
+        """Feed samples ``x`` (n, channels) with their sequence numbers ``seq`` (n,), in order.
+
+        Returns the number of segments completed by this call.
+        """
+        seq = np.asarray(seq, dtype=np.int64).ravel()
+        x = np.asarray(x, dtype=float).reshape(seq.size, self.channels)
+        if seq.size == 0:
+            return 0
+        if not np.all(np.isfinite(x)):
+            raise AnalysisInputError("running spectrum: samples contain NaN/inf")
+        # Contiguous runs of sequence numbers; a break (gap, restart) starts a new segment.
+        breaks = np.flatnonzero(np.diff(seq) != 1) + 1
+        done = 0
+        for run_seq, run_x in zip(np.split(seq, breaks), np.split(x, breaks)):
+            if self._next_seq is None or int(run_seq[0]) != self._next_seq:
+                self._pending = np.empty((0, self.channels))
+            self._pending = np.concatenate([self._pending, run_x])
+            self._next_seq = int(run_seq[-1]) + 1
+            done += self._segment()
+        return done
+
+    def _segment(self) -> int:
+        n = (self._pending.shape[0] - self.nperseg) // self.hop + 1 if (
+            self._pending.shape[0] >= self.nperseg) else 0
+        if n <= 0:
+            return 0
+        starts = np.arange(n) * self.hop
+        frames = self._pending[starts[:, None] + np.arange(self.nperseg)]  # (n, nperseg, ch)
+        # One periodogram per segment, scaled exactly as scipy's welch (density, one-sided).
+        _, p = signal.welch(np.moveaxis(frames, 1, -1), fs=self.fs, window="hann",
+                            nperseg=self.nperseg, noverlap=0, detrend="constant", axis=-1)
+        self._segments.extend(p)  # (n, channels, bins): the oldest fall out of the deque
+        self._pending = self._pending[n * self.hop:]
+        return n
+
+    def spectrum(self, channel: int = 0) -> PowerSpectrum | None:
+        """The mean of the segments held, for one channel; ``None`` before the first segment."""
+        k = len(self._segments)
+        if k == 0:
+            return None
+        psd = np.mean([seg[channel] for seg in self._segments], axis=0)
+        return PowerSpectrum(self.frequency_hz, psd, self.fs, self.nperseg, k,
+                             self.fs / self.nperseg)
 
 
 @dataclass(frozen=True)

@@ -4,15 +4,23 @@ Data rate is not frame rate (STYLE.md): the acquisition thread fills a ring buff
 only rare events; this screen pulls a snapshot on its own timer (``refresh_hz``, 5 Hz by
 default), downsampled to the plot width, and the widgets redraw themselves. Laps and segment
 marks go straight to the session (saved at once, acquisition contract).
+
+The event loop only draws (issue 5: never blocked > 100 ms). The spectrum's numerics (running
+Welch, peaks) and its plotext build run once a second in a thread worker that posts
+:class:`LiveScreen.SpectrumComputed` (harlequin's pattern); the first imports of ``analysis``
+(scipy, ≈ 1 s) and the Wk filter design (≈ 50 ms) are warmed in a worker at mount.
 """
 
 from __future__ import annotations
 
+from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.message import Message
 from textual.screen import Screen
 from textual.widgets import Header, Label
+from textual.worker import Worker, WorkerState
 
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.screens.live_feed import LiveFeed
@@ -51,6 +59,14 @@ class LiveScreen(Screen[None]):
     ]
     """One key per action; digits 1–9, 0 (= 10) jump to a segment."""
 
+    class SpectrumComputed(Message):
+        """A new live spectrum and its picture, made by the spectrum worker."""
+
+        def __init__(self, spectrum, picture) -> None:
+            super().__init__()
+            self.spectrum = spectrum
+            self.picture = picture
+
     def __init__(self, port: str, *, baud: int = 115200, virtual: bool = False,
                  feed: LiveFeed | None = None, name: str | None = None,
                  id: str | None = None, classes: str | None = None) -> None:
@@ -63,6 +79,7 @@ class LiveScreen(Screen[None]):
         self.axis = 2
         self.message = ""
         self._spectrum_shown = None
+        self._spectrum_worker: Worker | None = None
         # set before the header mounts: its title watcher would race a fast screen switch
         self.sub_title = f"{port} @ {baud}" + (" (virtual tuk-tuk)" if virtual else "")
 
@@ -91,6 +108,7 @@ class LiveScreen(Screen[None]):
             self.feed = LiveFeed(self.port, baud=self.baud, target=self,
                                  recordings_dir=opts.recordings_dir, vehicle=opts.vehicle,
                                  window_s=opts.window_s, disk_free=opts.disk_free)
+        self._warm_up()
         try:
             self.feed.start()
         except InputError as exc:
@@ -98,16 +116,62 @@ class LiveScreen(Screen[None]):
         self.redraw()
         period = 1.0 / max(1.0, min(10.0, opts.refresh_hz))
         self.set_interval(period, self.redraw)
-        # The spectrum (1 Hz) on its own timer, half a period after the traces: one plotext
-        # build per frame keeps event-loop stalls short without delaying the traces.
+        # The spectrum (1 Hz) on its own timer, half a period after the traces, so that its
+        # picture lands on a frame of its own.
         self.set_timer(period / 2, lambda: self.set_interval(1.0, self.redraw_spectrum))
-        self.redraw_spectrum()
+        # Data already in the ring (a replay) gets its spectrum before the first frame.
+        if self.feed.ring is not None and len(self.feed.ring):
+            self.show_spectrum(self.feed.spectrum())
+
+    @work(thread=True, exit_on_error=False, group="warm-up")
+    def _warm_up(self) -> None:
+        """Import ``analysis`` and design the 250 Hz Wk filter off the event loop (the filter
+        designs are cached, so the feed's own evaluator is then built in a moment)."""
+        from analysis.iso2631 import LiveEvaluator
+        from analysis.spectra import spectrum_peaks  # noqa: F401  (scipy.signal, special)
+        from scipy.special import fdtri  # noqa: F401
+
+        LiveEvaluator(250.0)
 
     def redraw_spectrum(self) -> None:
-        """Recompute (at most once a second) and draw the spectrum unless frozen."""
+        """Recompute (at most once a second) and draw the spectrum unless frozen, in a worker.
+
+        One worker at a time: a thread worker cannot be cancelled, and two would share the
+        plot's private figure.
+        """
         if self.feed is None or self.frozen:
             return
-        spectrum = self.feed.spectrum()
+        if self._spectrum_worker is not None and self._spectrum_worker.is_running:
+            return  # the last one is still at it (a loaded machine): skip this second
+        plot = self.query_one(SpectrumPlot)
+        self._spectrum_worker = self._compute_spectrum(
+            self.feed, plot, (plot.size.width, plot.size.height), plot.plotext_theme())
+
+    @work(thread=True, exit_on_error=False, group="spectrum")
+    def _compute_spectrum(self, feed: LiveFeed, plot: SpectrumPlot, size: tuple[int, int],
+                          theme: str) -> None:
+        """The spectrum worker: running Welch + peaks, then the plotext picture; posts them."""
+        spectrum = feed.spectrum()
+        if spectrum is None or spectrum is self._spectrum_shown:
+            return
+        s = spectrum
+        picture = plot.prepare(s.frequency_hz, s.seat, s.diff, s.sprung_hz, s.unsprung_hz,
+                               sprung_pm_hz=s.sprung_pm_hz, unsprung_pm_hz=s.unsprung_pm_hz,
+                               size=size, theme=theme)
+        self.post_message(self.SpectrumComputed(spectrum, picture))
+
+    def on_live_screen_spectrum_computed(self, message: SpectrumComputed) -> None:
+        """Show the worker's spectrum (unless the plots were frozen meanwhile)."""
+        if not self.frozen:
+            self.show_spectrum(message.spectrum, message.picture)
+
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        """A failed spectrum or warm-up says why on the message line; the live view goes on."""
+        if event.state == WorkerState.ERROR and event.worker.group in ("spectrum", "warm-up"):
+            self.say(f"{event.worker.group}: {event.worker.error}")
+
+    def show_spectrum(self, spectrum, picture=None) -> None:
+        """Draw ``spectrum`` (a :class:`SpectrumView`) unless it is the one shown already."""
         if spectrum is not None and spectrum is not self._spectrum_shown:
             if self._spectrum_shown is None:
                 import gc
@@ -119,7 +183,9 @@ class LiveScreen(Screen[None]):
                 gc.freeze()
             self._spectrum_shown = s = spectrum
             self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
-                                              s.sprung_hz, s.unsprung_hz)
+                                              s.sprung_hz, s.unsprung_hz,
+                                              sprung_pm_hz=s.sprung_pm_hz,
+                                              unsprung_pm_hz=s.unsprung_pm_hz, picture=picture)
 
     def on_unmount(self) -> None:
         """Close the port and the session."""

@@ -5,13 +5,24 @@ buffer and reports rare events through a callback, which this class turns into T
 with ``post_message`` (thread-safe, never blocks the reader; STYLE.md forbids
 ``call_from_thread`` in the hot loop). The screen's timer calls :meth:`LiveFeed.view`, which
 takes a snapshot and asks ``analysis`` for the numbers: the streaming Wk evaluator
-(:class:`analysis.iso2631.LiveEvaluator`) on the samples that arrived since the last tick, and
-the sprung/unsprung peaks (:func:`analysis.spectra.natural_frequency_peaks`) at most once a
-second.
+(:class:`analysis.iso2631.LiveEvaluator`) on the samples that arrived since the last tick.
+The sprung/unsprung peaks come at most once a second from :meth:`LiveFeed.spectrum`, which the
+live screen calls in a thread worker (thread-safe: a lock guards the spectrum state): a
+running Welch average (:class:`analysis.spectra.RunningWelch`) over the last
+:data:`SPECTRUM_S` seconds, each 4 s segment transformed once when it is complete, and the
+peaks with the range they may lie in (:func:`analysis.spectra.spectrum_peaks`).
+
+Why 60 s and a range (issue 5): the virtual tuk-tuk's wheel hop is heavily damped (ζ ≈ 0.4),
+so the differential's PSD has a flat top from ≈ 7.5 to 11 Hz; over 20 s (9 averages, ±33 %
+per bin) its highest bin wandered from 6.5 to 13.5 Hz from one second to the next. Over 60 s
+(29 averages) with the peak placed at the centroid of the bins compatible with the maximum,
+it stays within ≈ 8.6–9.8 Hz (bench/bench_app.py --only peaks), and the caption shows the ±
+of a broad peak instead of a precision it does not have.
 """
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,23 +38,50 @@ from tuktuk_tui.widgets.recording_status import RecordingReading
 
 __all__ = ["LiveFeed", "LiveView", "SpectrumView", "BUFFER_S", "SPECTRUM_S"]
 
-#: Seconds kept in the ring buffer (the traces show ``window_s`` of it, the spectrum more).
+#: Seconds kept in the ring buffer (the traces show ``window_s`` of it).
 BUFFER_S = 30.0
-#: Seconds of data per live spectrum and how often it is recomputed.
-SPECTRUM_S = 20.0
+#: Seconds of data averaged in the live spectrum (segments kept by the running Welch, not the
+#: ring) and how often it is recomputed.
+SPECTRUM_S = 60.0
 SPECTRUM_EVERY_S = 0.9  # the 1 Hz timer fires a little early at times
+#: Bin spacing of the live spectrum (4 s segments at any rate).
+SPECTRUM_RESOLUTION_HZ = 0.25
 _DEFAULT_FS = 250.0
 
 
 @dataclass(frozen=True)
 class SpectrumView:
-    """A live spectrum: PSD of seat z and differential z, and the two peaks (Hz)."""
+    """A live spectrum: PSD of seat z and differential z, and the two peaks (Hz).
+
+    ``sprung``/``unsprung`` are the full peaks (``range_hz``: where each may lie);
+    ``sprung_pm_hz``/``unsprung_pm_hz`` are their ± when broader than a bin, else ``None``.
+    """
 
     frequency_hz: np.ndarray
     seat: np.ndarray
     diff: np.ndarray
     sprung_hz: float | None
     unsprung_hz: float | None
+    sprung: object | None = None
+    unsprung: object | None = None
+    n_averages: int = 0
+    resolution_hz: float | None = None
+
+    @property
+    def sprung_pm_hz(self) -> float | None:
+        """± of the sprung peak when it is broader than one bin."""
+        return _pm(self.sprung)
+
+    @property
+    def unsprung_pm_hz(self) -> float | None:
+        """± of the unsprung peak when it is broader than one bin."""
+        return _pm(self.unsprung)
+
+
+def _pm(peak) -> float | None:
+    if peak is None or peak.range_hz is None or peak.resolved:
+        return None
+    return peak.uncertainty_hz
 
 
 @dataclass(frozen=True)
@@ -110,6 +148,10 @@ class LiveFeed:
         self._comfort = ComfortReading(None, None, "", (), 0)
         self._spectrum: SpectrumView | None = None
         self._spectrum_at = -1e9
+        self._spectrum_lock = threading.Lock()
+        """Guards the running spectrum: the screen computes it in a worker thread."""
+        self._welch = None
+        self._welch_seq: int | None = None
         self._free_at = -1e9
         self._free: int | None = None
         self._recording_failed = ""
@@ -295,19 +337,25 @@ class LiveFeed:
                         self._recording_reading())
 
     def spectrum(self) -> SpectrumView | None:
-        """The live spectrum, recomputed when the last one is a second old."""
+        """The live spectrum, recomputed when the last one is a second old.
+
+        Thread-safe (the live screen calls it in a worker, tests on the event loop): the ring
+        snapshot is locked by the ring, the running average by the feed.
+        """
         if self.ring is not None:
-            self._update_spectrum(self.ring.snapshot(SPECTRUM_S))
+            self._update_spectrum(self.ring.snapshot())
         return self._spectrum
 
     def _update_comfort(self, block) -> None:
-        from analysis.iso2631 import COMFORT_BANDS, LiveEvaluator, comfort_reaction
-
         total = self.ring.total
         new = min(total - self._consumed, len(block))
         self._consumed = total
         if new <= 0:
             return
+        # Imported at the first samples, not at the first tick: by then the screen's warm-up
+        # worker has imported scipy (≈ 1 s) off the event loop.
+        from analysis.iso2631 import COMFORT_BANDS, LiveEvaluator, comfort_reaction
+
         if self._evaluator is None:
             self._fs = self._rate()
             self._evaluator = LiveEvaluator(self._fs)
@@ -321,22 +369,42 @@ class LiveFeed:
             reaction.bands, names.index(reaction.label) if reaction.label in names else 0)
 
     def _update_spectrum(self, block) -> None:
-        from analysis.spectra import natural_frequency_peaks
+        with self._spectrum_lock:
+            now = self.clock()
+            if now - self._spectrum_at < SPECTRUM_EVERY_S or not len(block):
+                return
+            self._feed_welch(block)
+            welch = self._welch
+            if welch is None or welch.n_averages == 0:
+                return  # less than one 4 s segment so far
+            from analysis.spectra import spectrum_peaks
 
-        now = self.clock()
-        if now - self._spectrum_at < SPECTRUM_EVERY_S:
-            return
-        keep = block.t >= block.t[-1] - SPECTRUM_S if len(block) else None
-        if keep is None or keep.sum() < 4 * self._fs:
-            return
-        self._spectrum_at = now
+            self._spectrum_at = now
+            seat_psd, diff_psd = welch.spectrum(0), welch.spectrum(1)
+            seat, diff = spectrum_peaks(seat_psd), spectrum_peaks(diff_psd)
+            self._spectrum = SpectrumView(
+                seat_psd.frequency_hz, seat_psd.psd, diff_psd.psd,
+                seat.sprung.frequency_hz if seat.sprung else None,
+                diff.unsprung.frequency_hz if diff.unsprung else None,
+                seat.sprung, diff.unsprung, seat_psd.n_averages, seat_psd.resolution_hz)
+
+    def _feed_welch(self, block) -> None:
+        """Hand the samples not seen yet (by sequence number) to the running Welch."""
+        from analysis.spectra import RunningWelch
+
         fs = self._rate()
-        seat = natural_frequency_peaks(block.seat[keep, 2], fs, resolution_hz=0.25)
-        diff = natural_frequency_peaks(block.diff[keep, 2], fs, resolution_hz=0.25)
-        self._spectrum = SpectrumView(
-            seat.spectrum.frequency_hz, seat.spectrum.psd, diff.spectrum.psd,
-            seat.sprung.frequency_hz if seat.sprung else None,
-            diff.unsprung.frequency_hz if diff.unsprung else None)
+        if self._welch is None or self._welch.fs != fs:
+            self._welch = RunningWelch(fs, resolution_hz=SPECTRUM_RESOLUTION_HZ,
+                                       seconds=SPECTRUM_S, channels=2)
+            self._welch_seq = None
+        seq = block.seq
+        if self._welch_seq is not None and seq[-1] < self._welch_seq:
+            self._welch_seq = None  # the device restarted: its numbering begins again
+        new = slice(None) if self._welch_seq is None else seq > self._welch_seq
+        seq = seq[new]
+        if seq.size:
+            self._welch.update(seq, np.column_stack([block.seat[new, 2], block.diff[new, 2]]))
+            self._welch_seq = int(seq[-1])
 
     def _rate(self) -> float:
         stats = self._stats()

@@ -1,15 +1,45 @@
-"""Live spectrum with the sprung and unsprung peaks marked and the 4–8 Hz band shaded."""
+"""Live spectrum with the sprung and unsprung peaks marked and the 4–8 Hz band shaded.
+
+The plotext build (≈ 6 ms, 20–70 ms on a loaded 2-core machine, bench/bench_app.py) need not
+run on the event loop: :meth:`SpectrumPlot.prepare` builds the picture on a private plotext
+figure in the caller's thread (the live screen's spectrum worker), and :meth:`render` hands
+the finished text over when the size and theme still match; otherwise it builds as before.
+"""
 
 from __future__ import annotations
 
-import numpy as np
-from textual_plotext import PlotextPlot
+from dataclasses import dataclass
 
-__all__ = ["SpectrumPlot", "COMFORT_BAND_HZ"]
+import numpy as np
+from rich.text import Text
+from textual_plotext import PlotextPlot
+from textual_plotext.plot import Plot
+
+__all__ = ["SpectrumPlot", "SpectrumPicture", "COMFORT_BAND_HZ", "peak_label"]
 
 #: ISO 2631-1 Wk is most sensitive between 4 and 8 Hz (Annex A); the paper's band-stop (eq. 48)
 #: targets the same band, so it is shaded on every spectrum.
 COMFORT_BAND_HZ = (4.0, 8.0)
+
+
+def peak_label(peak_hz: float | None, uncertainty_hz: float | None, decimals: int) -> str:
+    """A peak frequency as the caption writes it: ``–`` when none, ``9.3±1.8`` when the peak
+    is broader than its bin (the readout is only that precise), else the value alone."""
+    if peak_hz is None:
+        return "–"
+    if uncertainty_hz is None:
+        return f"{peak_hz:.{decimals}f}"
+    return f"{peak_hz:.{decimals}f}±{uncertainty_hz:.{decimals}f}"
+
+
+@dataclass(frozen=True)
+class SpectrumPicture:
+    """A spectrum drawn in advance: the text for one size and theme, and its caption."""
+
+    size: tuple[int, int]
+    theme: str
+    caption: str
+    text: Text
 
 
 class SpectrumPlot(PlotextPlot):
@@ -18,31 +48,84 @@ class SpectrumPlot(PlotextPlot):
     caption: str = ""
     """The title line with both peak frequencies written out."""
 
+    _picture: SpectrumPicture | None = None
+    _worker_plot: Plot | None = None
+
     def show(self, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
-             sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0) -> None:
-        """Redraw: spectra (same length as ``frequency_hz``) and the two peak frequencies."""
-        plt = self.plt
-        plt.clear_data()
-        sprung = "–" if sprung_hz is None else f"{sprung_hz:.2f}"
-        unsprung = "–" if unsprung_hz is None else f"{unsprung_hz:.1f}"
-        self.caption = f"spectrum z  sprung {sprung} Hz  unsprung {unsprung} Hz"
-        plt.title(self.caption)
-        keep = (frequency_hz > 0) & (frequency_hz <= f_max)
-        if keep.sum() >= 2:
-            f = frequency_hz[keep]
-            s, d = seat[keep], diff[keep]
-            top = float(max(s.max(initial=0.0), d.max(initial=0.0)) or 1.0) * 1.1
-            lo, hi = COMFORT_BAND_HZ
-            # the band as a filled rectangle behind the spectra
-            plt.plot([lo, lo, hi, hi], [0, top, top, 0], color="gray", fillx=True,
-                     marker="░")
-            # Welch bins up to f_max are few (≈45 at 0.45 Hz resolution): no decimation needed
-            plt.plot(f.tolist(), d.tolist(), color="orange", marker="hd")
-            plt.plot(f.tolist(), s.tolist(), color="cyan", marker="hd")
-            for peak, color in ((sprung_hz, "cyan"), (unsprung_hz, "orange")):
-                if peak is not None and 0 < peak <= f_max:
-                    plt.vline(peak, color)
-            plt.xlim(0.0, f_max)
-            plt.ylim(0.0, top)
-        plt.xlabel("Hz")
+             sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
+             sprung_pm_hz: float | None = None, unsprung_pm_hz: float | None = None,
+             picture: SpectrumPicture | None = None) -> None:
+        """Redraw: spectra (same length as ``frequency_hz``) and the two peak frequencies.
+
+        ``sprung_pm_hz``/``unsprung_pm_hz``: the ± of a broad peak (``None``: resolved to its
+        bin, nothing added). ``picture``: the same drawing made by :meth:`prepare` (used by
+        :meth:`render` if the size and theme are still the ones it was made for).
+        """
+        self.caption = _draw(self.plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
+                             sprung_pm_hz, unsprung_pm_hz, self.size.width)
+        self._picture = picture
         self.refresh()
+
+    def prepare(self, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
+                sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
+                sprung_pm_hz: float | None = None, unsprung_pm_hz: float | None = None,
+                size: tuple[int, int], theme: str) -> SpectrumPicture:
+        """Build the picture :meth:`show` would draw, at ``size`` in plotext theme ``theme``.
+
+        Safe in one worker thread at a time: it touches only a private figure, never the
+        widget's own (which :meth:`render` may be building on the event loop meanwhile).
+        """
+        if self._worker_plot is None:
+            self._worker_plot = Plot()
+        plt = self._worker_plot
+        caption = _draw(plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
+                        sprung_pm_hz, unsprung_pm_hz, size[0])
+        # The same steps as PlotextPlot.render, on the private figure.
+        plt.plotsize(*size)
+        plt._set_size(*size)
+        plt.theme(theme)
+        return SpectrumPicture(size, theme, caption, Text.from_ansi(plt.build()))
+
+    def plotext_theme(self) -> str:
+        """The plotext theme name :meth:`render` uses now (read on the event loop)."""
+        return self._get_plotext_theme_name(self.app.theme)
+
+    def render(self):
+        """The prepared picture when it fits, else the plotext build on the spot."""
+        picture = self._picture
+        if (picture is not None and picture.size == (self.size.width, self.size.height)
+                and picture.theme == self.plotext_theme()):
+            return picture.text
+        return super().render()
+
+
+def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
+          sprung_hz: float | None, unsprung_hz: float | None, f_max: float,
+          sprung_pm_hz: float | None, unsprung_pm_hz: float | None, width: int) -> str:
+    """Put the spectra on ``plt`` (no build); returns the caption."""
+    plt.clear_data()
+    sprung = peak_label(sprung_hz, sprung_pm_hz, 2)
+    unsprung = peak_label(unsprung_hz, unsprung_pm_hz, 1)
+    caption = f"spectrum z  sprung {sprung} Hz  unsprung {unsprung} Hz"
+    if width and len(caption) > width:
+        caption = f"z  sprung {sprung} Hz  unsprung {unsprung} Hz"  # 80 columns: 50 wide
+    plt.title(caption)
+    keep = (frequency_hz > 0) & (frequency_hz <= f_max)
+    if keep.sum() >= 2:
+        f = frequency_hz[keep]
+        s, d = seat[keep], diff[keep]
+        top = float(max(s.max(initial=0.0), d.max(initial=0.0)) or 1.0) * 1.1
+        lo, hi = COMFORT_BAND_HZ
+        # the band as a filled rectangle behind the spectra
+        plt.plot([lo, lo, hi, hi], [0, top, top, 0], color="gray", fillx=True,
+                 marker="░")
+        # Welch bins up to f_max are few (80 at 0.25 Hz resolution): no decimation needed
+        plt.plot(f.tolist(), d.tolist(), color="orange", marker="hd")
+        plt.plot(f.tolist(), s.tolist(), color="cyan", marker="hd")
+        for peak, color in ((sprung_hz, "cyan"), (unsprung_hz, "orange")):
+            if peak is not None and 0 < peak <= f_max:
+                plt.vline(peak, color)
+        plt.xlim(0.0, f_max)
+        plt.ylim(0.0, top)
+    plt.xlabel("Hz")
+    return caption

@@ -1,0 +1,51 @@
+"""The live spectrum's numerics and its plotext build run in a thread worker, not on the event
+loop (issue 5: the loop never blocked > 100 ms; the figures are bench/bench_app.py's).
+
+A replay of recorded bytes (real decoder and ring); the feed's and the plot's methods are
+wrapped only to note which thread ran them.
+"""
+
+from __future__ import annotations
+
+import threading
+
+from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
+
+
+def _note_thread(owner, name: str, log: list[bool]) -> None:
+    original = getattr(owner, name)
+
+    def noted(*args, **kwargs):
+        log.append(threading.current_thread() is threading.main_thread())
+        return original(*args, **kwargs)
+
+    setattr(owner, name, noted)
+
+
+async def test_spectrum_is_computed_and_built_in_a_worker(options, replay_feed, wait):
+    app = TuktukApp(options)
+    feed = replay_feed()
+    computed: list[bool] = []
+    _note_thread(feed, "spectrum", computed)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        live = app.screen
+        plot = live.query_one(SpectrumPlot)
+        prepared: list[bool] = []
+        _note_thread(plot, "prepare", prepared)
+        first = live._spectrum_shown
+        assert first is not None and computed == [True]  # the replay's first, before a frame
+        feed.acquisition.advance(3)
+        await wait(pilot, lambda: live._spectrum_shown is not first, 15, "a new spectrum")
+        assert len(computed) >= 2 and not any(computed[1:])  # all later ones in the worker
+        assert prepared and not any(prepared)
+        # the frame shows the worker's picture: no plotext build on the event loop
+        picture = plot._picture
+        assert picture is not None and picture.caption == plot.caption
+        assert plot.render() is picture.text
+        await pilot.resize_terminal(100, 30)  # a picture of the old size is not used
+        await pilot.pause()
+        assert plot.render() is not picture.text
