@@ -141,7 +141,7 @@ class LiveScreen(Screen[None]):
         """
         if self.feed is None or self.frozen:
             return
-        if self._spectrum_worker is not None and self._spectrum_worker.is_running:
+        if self._spectrum_worker is not None and not self._spectrum_worker.is_finished:
             return  # the last one is still at it (a loaded machine): skip this second
         plot = self.query_one(SpectrumPlot)
         self._spectrum_worker = self._compute_spectrum(
