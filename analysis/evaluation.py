@@ -1,6 +1,13 @@
 """One call for a whole record: ISO 2631-1 per sensor, natural-frequency peaks, band r.m.s. and
 seat/differential transmissibility. Used by ``tuktuk analyze``, the benchmark and reports.
 
+The spectra (PSD peaks, transmissibility) are Welch estimates over segments that lie wholly
+inside one gap-free stretch of the evaluated rows (:mod:`analysis.stretches`): a record whose
+cut gaps were joined end to end is never averaged across a junction, where a segment would see
+a step and two unrelated signals (spurious low-frequency power, a shifted body peak). The
+ISO 2631-1 weighting runs per stretch too (``breaks``). A record without gaps is one stretch and
+gets exactly the one-record estimate of :mod:`analysis.spectra`.
+
 Input is gravity-aligned dynamic acceleration on a uniform grid (x, y horizontal; z vertical), as
 produced by :func:`analysis.preprocess.prepare`. The seat is the evaluation position (ISO 2631-1
 seat surface); the differential (unsprung) sensor is evaluated the same way for comparison, and
@@ -22,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from analysis import stretches
 from analysis.errors import AnalysisInputError
 from analysis.iso2631 import TriaxialEvaluation, evaluate_triaxial
 from analysis.spectra import (
@@ -38,8 +46,19 @@ __all__ = [
     "TransmissibilityAt",
     "TransmissibilitySummary",
     "RecordingEvaluation",
+    "SPECTRA_METHOD",
+    "spectrum_pieces",
+    "stretch_peaks",
+    "stretch_transmissibility",
     "evaluate_record",
 ]
+
+#: How the spectra are estimated, in words (notes of ``tuktuk analyze``; as the report's).
+SPECTRA_METHOD = ("Welch, Hann, 50 % overlap, each segment's mean removed; segments lie inside one "
+                  "gap-free stretch (the rows between cut gaps) and never cross a gap; the "
+                  "stretches' spectra are averaged weighted by their number of segments (H1 and "
+                  "coherence: auto- and cross-spectra averaged over the same segments, then "
+                  "divided); a stretch shorter than one segment is left out and listed")
 
 
 @dataclass(frozen=True)
@@ -47,14 +66,16 @@ class SensorEvaluation:
     """ISO 2631-1 and spectra of one triaxial sensor.
 
     iso : seat-surface evaluation (x, y Wd; z Wk) of this sensor's signal.
-    peaks : sprung/unsprung peaks of the unweighted vertical PSD.
+    peaks : sprung/unsprung peaks of the unweighted vertical PSD (per gap-free stretch).
     band : unweighted vertical r.m.s. in ``band.band_hz`` (4-8 Hz by default).
+    spectrum_plan : the PSD's Welch segments: per stretch, and the stretches left out.
     """
 
     name: str
     iso: TriaxialEvaluation
     peaks: NaturalFrequencies
     band: BandRms
+    spectrum_plan: stretches.SegmentPlan | None = None
 
 
 @dataclass(frozen=True)
@@ -72,7 +93,7 @@ class TransmissibilitySummary:
     """Transmissibility seat z / differential z (H1) and the numbers a report quotes.
 
     at_sprung : at the seat's sprung peak; at_unsprung : at the differential's unsprung peak;
-    max_in_band : the largest |H1| in ``band_hz``.
+    max_in_band : the largest |H1| in ``band_hz``. plan : the Welch segments per stretch.
     """
 
     at_sprung: TransmissibilityAt | None
@@ -83,11 +104,16 @@ class TransmissibilitySummary:
     spectrum: Transmissibility = field(repr=False)
     input: str = "diff z"
     output: str = "seat z"
+    plan: stretches.SegmentPlan | None = None
 
 
 @dataclass(frozen=True)
 class RecordingEvaluation:
-    """Everything ``tuktuk analyze`` reports about a record."""
+    """Everything ``tuktuk analyze`` reports about a record.
+
+    ``pieces`` are the gap-free stretches the spectra were taken over; ``notes`` say how (segments,
+    segment length, resolution, per stretch, and which stretches were left out as too short).
+    """
 
     fs: float
     duration_s: float
@@ -97,6 +123,8 @@ class RecordingEvaluation:
     transmissibility: TransmissibilitySummary | None
     warnings: tuple[str, ...]
     settings: dict
+    pieces: tuple[stretches.Piece, ...] = ()
+    notes: tuple[str, ...] = ()
 
     def sensor(self, name: str) -> SensorEvaluation:
         """The :class:`SensorEvaluation` called ``name``."""
@@ -117,12 +145,78 @@ def _at(t: Transmissibility, label: str, f0: float) -> TransmissibilityAt:
                               float(t.coherence[i]))
 
 
+def spectrum_pieces(n_rows: int, *, select: slice | None = None, breaks=(), t=None,
+                    label: str | None = None) -> tuple[stretches.Piece, ...]:
+    """The gap-free stretches of the evaluated rows, for the spectra.
+
+    The rows of ``select`` (all ``n_rows`` when None) cut at ``breaks`` (rows where a new
+    continuous stretch starts, :func:`analysis.preprocess.continuous_breaks`). ``label`` names
+    the rows ("lap 3"; default "the record" or "the selection"); with ``t`` (row times, s) a
+    stretch of a cut range is named by its times. Every row is in a piece (even a one-row
+    stretch), so a report can list what a spectrum left out.
+
+    Examples
+    --------
+    >>> [(p.start, p.stop) for p in spectrum_pieces(10, breaks=(4,))]
+    [(0, 4), (4, 10)]
+    """
+    start, stop, _ = (slice(None) if select is None else select).indices(int(n_rows))
+    name = label or ("the record" if select is None else "the selection")
+    return stretches.split_pieces([(start, stop)], breaks=breaks, labels=[name], t=t,
+                                  min_samples=1)
+
+
+def stretch_peaks(z, fs: float, pieces, *, resolution_hz: float = 0.1
+                  ) -> tuple[NaturalFrequencies, stretches.SegmentPlan]:
+    """Sprung and unsprung peaks of the Welch PSD of ``z`` over segments inside ``pieces``.
+
+    ``z`` is the whole series, ``pieces`` index into it. One piece is the one-record estimate
+    of :func:`analysis.spectra.natural_frequency_peaks` over its rows, bit for bit (the segment
+    plan is the same: :func:`analysis.stretches.plan_segments`); several pieces are averaged by
+    :func:`analysis.stretches.natural_frequency_peaks`, never across a junction.
+    Returns the peaks and the :class:`analysis.stretches.SegmentPlan`.
+    """
+    pcs = tuple(pieces)
+    a = np.asarray(z, dtype=float)
+    if len(pcs) == 1:
+        p = pcs[0]
+        nf = natural_frequency_peaks(a[p.start:p.stop], fs, resolution_hz=resolution_hz)
+        return nf, stretches.plan_segments(pcs, fs, resolution_hz=resolution_hz, min_averages=8)
+    return stretches.natural_frequency_peaks(a, fs, pcs, resolution_hz=resolution_hz)
+
+
+def stretch_transmissibility(input_x, output_y, fs: float, pieces
+                             ) -> tuple[Transmissibility, stretches.SegmentPlan]:
+    """H1 and coherence (0.25 Hz, at least 16 segments) over segments inside ``pieces``.
+
+    One piece is :func:`analysis.spectra.transmissibility` of its rows, bit for bit; several are
+    :func:`analysis.stretches.transmissibility` (spectra averaged over all segments, then divided).
+    """
+    pcs = tuple(pieces)
+    x, y = np.asarray(input_x, dtype=float), np.asarray(output_y, dtype=float)
+    if len(pcs) == 1:
+        p = pcs[0]
+        t = transmissibility(x[p.start:p.stop], y[p.start:p.stop], fs)
+        return t, stretches.plan_segments(pcs, fs, resolution_hz=0.25, min_averages=16)
+    st = stretches.transmissibility(x, y, fs, pcs)
+    return st.result, st.plan
+
+
+def _skipped_warning(what: str, plan: stretches.SegmentPlan) -> str:
+    """The stretches a spectrum left out, in one sentence (samples not in any segment)."""
+    n = len(plan.skipped)
+    return (f"{what}: {n} gap-free stretch{'es' if n != 1 else ''} shorter than one "
+            f"{plan.nperseg}-sample Welch segment ({plan.resolution_hz:.3g} Hz) left out: "
+            + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in plan.skipped))
+
+
 def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None = None,
                     filter_method: str = "fft", running_method: str = "linear",
                     daily_exposure_h: float = 8.0, resolution_hz: float = 0.1,
                     band_hz: tuple[float, float] = (4.0, 8.0),
                     transmissibility_band_hz: tuple[float, float] = (0.5, 20.0),
-                    select: slice | None = None, breaks=()) -> RecordingEvaluation:
+                    select: slice | None = None, breaks=(), t=None,
+                    pieces=None) -> RecordingEvaluation:
     """Evaluate every sensor of a record; transmissibility when both seat and diff exist.
 
     Parameters
@@ -148,7 +242,13 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
         stretch and the ISO 2631-1 numbers are taken over the slice (see
         :func:`analysis.iso2631.evaluate_triaxial`); spectra use the slice's samples.
     breaks : sequence of int
-        Rows where a new continuous stretch starts (gaps); no weighting filter crosses them.
+        Rows where a new continuous stretch starts (gaps); no weighting filter crosses them, and
+        no Welch segment of the spectra either.
+    t : array_like, optional
+        Row times (s), only to name the stretches in the notes by their times.
+    pieces : sequence of analysis.stretches.Piece, optional
+        The gap-free stretches for the spectra; default :func:`spectrum_pieces` of ``select``
+        and ``breaks``.
     """
     if not channels:
         raise AnalysisInputError("no sensors to evaluate")
@@ -156,6 +256,9 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
     ev = evaluation_sensor or ("seat" if "seat" in channels else names[0])
     if ev not in channels:
         raise AnalysisInputError(f"no sensor {ev!r}; have {', '.join(names)}")
+    n_rows = int(np.asarray(channels[names[0]]).shape[0])
+    pcs = tuple(pieces) if pieces is not None else spectrum_pieces(
+        n_rows, select=select, breaks=breaks, t=t)
     sensors = []
     warnings: list[str] = []
     for name in names:
@@ -164,32 +267,45 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
                                 running_method=running_method, daily_exposure_h=daily_exposure_h,
                                 select=select, breaks=breaks)
         acc = whole if select is None else whole[select]
-        peaks = natural_frequency_peaks(acc[:, 2], fs, resolution_hz=resolution_hz)
-        sensors.append(SensorEvaluation(name, iso, peaks, band_rms(acc[:, 2], fs, band_hz)))
+        # Welch segments inside each gap-free stretch: joining the stretches end to end would
+        # put a step and two unrelated signals into the segments that straddle a junction.
+        peaks, plan = stretch_peaks(whole[:, 2], fs, pcs, resolution_hz=resolution_hz)
+        sensors.append(SensorEvaluation(name, iso, peaks, band_rms(acc[:, 2], fs, band_hz), plan))
         for w in iso.warnings + peaks.warnings:
             text = w if len(names) == 1 else f"{name}: {w}"
             if text not in warnings:
                 warnings.append(text)
+    notes: list[str] = []
+    # The sensors share their rows, hence the plan: one note for all of them.
+    psd_plan = sensors[0].spectrum_plan
+    notes.append(f"z PSD ({', '.join(names)}): {psd_plan.describe()}")
+    if psd_plan.skipped:
+        warnings.append(_skipped_warning("z PSD", psd_plan))
     trans = None
     if "seat" in channels and "diff" in channels:
-        sl = slice(None) if select is None else select
-        t = transmissibility(np.asarray(channels["diff"])[sl, 2],
-                             np.asarray(channels["seat"])[sl, 2], fs)
+        t_h, t_plan = stretch_transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
+                                               np.asarray(channels["seat"], dtype=float)[:, 2],
+                                               fs, pcs)
+        notes.append(f"transmissibility: {t_plan.describe()}")
+        if t_plan.skipped:
+            warnings.append(_skipped_warning("transmissibility", t_plan))
         lo, hi = transmissibility_band_hz
-        sel = (t.frequency_hz >= lo) & (t.frequency_hz <= min(hi, fs / 2))
+        sel = (t_h.frequency_hz >= lo) & (t_h.frequency_hz <= min(hi, fs / 2))
         # Body bounce shows best on the seat, wheel hop on the differential.
         seat_peaks = next(s.peaks for s in sensors if s.name == "seat")
         diff_peaks = next(s.peaks for s in sensors if s.name == "diff")
-        i = np.flatnonzero(sel)[int(np.nanargmax(t.magnitude[sel]))]
+        i = np.flatnonzero(sel)[int(np.nanargmax(t_h.magnitude[sel]))]
         trans = TransmissibilitySummary(
-            at_sprung=_at(t, "sprung", seat_peaks.sprung.frequency_hz) if seat_peaks.sprung else None,
-            at_unsprung=(_at(t, "unsprung", diff_peaks.unsprung.frequency_hz)
+            at_sprung=(_at(t_h, "sprung", seat_peaks.sprung.frequency_hz)
+                       if seat_peaks.sprung else None),
+            at_unsprung=(_at(t_h, "unsprung", diff_peaks.unsprung.frequency_hz)
                          if diff_peaks.unsprung else None),
-            max_in_band=TransmissibilityAt("max", float(t.frequency_hz[i]), float(t.magnitude[i]),
-                                           float(t.coherence[i])),
-            mean_coherence=float(np.nanmean(t.coherence[sel])),
+            max_in_band=TransmissibilityAt("max", float(t_h.frequency_hz[i]),
+                                           float(t_h.magnitude[i]), float(t_h.coherence[i])),
+            mean_coherence=float(np.nanmean(t_h.coherence[sel])),
             band_hz=(float(lo), float(hi)),
-            spectrum=t,
+            spectrum=t_h,
+            plan=t_plan,
         )
     first = sensors[0].iso.axes[0]
     return RecordingEvaluation(
@@ -201,5 +317,8 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
                   "daily_exposure_h": daily_exposure_h, "psd_resolution_hz": resolution_hz,
                   "band_hz": list(band_hz), "sprung_band_hz": [0.5, 3.0],
                   "unsprung_band_hz": [5.0, 20.0],
-                  "transmissibility_band_hz": list(transmissibility_band_hz)},
+                  "transmissibility_band_hz": list(transmissibility_band_hz),
+                  "spectra_method": SPECTRA_METHOD},
+        pieces=pcs,
+        notes=tuple(notes),
     )

@@ -6,6 +6,9 @@ HH:MM:SS:mmm or a dt column; or give --fs). Gravity is removed by projecting on 
 vertical; irregular or held samples are resampled to a uniform grid (with a warning). The
 weightings run once per continuous stretch of the whole recording (never across a gap); --lap N
 and the per-lap table take their numbers over the lap's slice of it, as `tuktuk report` does.
+Spectra (natural-frequency peaks, transmissibility) are Welch averages over segments inside each
+gap-free stretch (the pieces between cut gaps), never across a gap; the notes give the segments
+per stretch and the stretches left out as shorter than one segment.
 
 Prints a table: a_w, MTVV, VDV, peak, crest factor per axis (Wd, Wd, Wk), the total value and
 Annex C comfort reaction (with the overlapping bands), the health caution zone, A(8) and the
@@ -60,7 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def analyze_path(args) -> dict:
     """Load, prepare and evaluate; return ``{"recording", "prepared", "evaluation"}``."""
-    from analysis.evaluation import evaluate_record
+    from analysis.evaluation import evaluate_record, spectrum_pieces
     from analysis.preprocess import continuous_breaks, prepare
     from tuktuk_tui.errors import InputError
     from tuktuk_tui.importer import load
@@ -89,9 +92,14 @@ def analyze_path(args) -> dict:
                    drop_held=not args.keep_held, full_scale=rec.full_scale)
     breaks = continuous_breaks(prep.t, prep.fs)
     select = _lap_slice(rec, prep, args) if whole_lap else None
+    # Spectra per gap-free stretch: the pieces between cut gaps (the resampled time axis jumps
+    # over them), never joined end to end.
+    pieces = spectrum_pieces(prep.t.size, select=select, breaks=breaks, t=prep.t,
+                             label=f"lap {args.lap}" if whole_lap else "the record")
     ev = evaluate_record(prep.channels, prep.fs, filter_method=args.filter_method,
                          running_method=args.running, daily_exposure_h=args.daily_hours,
-                         resolution_hz=args.resolution, select=select, breaks=breaks)
+                         resolution_hz=args.resolution, select=select, breaks=breaks,
+                         pieces=pieces)
     laps = _lap_table(rec, prep, args, breaks) if rec.laps and args.lap is None else []
     return {"recording": rec, "prepared": prep, "evaluation": ev, "laps": laps,
             "select": select, "breaks": breaks}
@@ -126,8 +134,8 @@ def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
     import numpy as np
 
     from analysis.errors import AnalysisInputError
+    from analysis.evaluation import spectrum_pieces, stretch_peaks
     from analysis.iso2631 import evaluate_triaxial, weight_continuous
-    from analysis.spectra import natural_frequency_peaks
 
     seat = prep.channels.get("seat")
     if seat is None or rec.t is None:
@@ -156,7 +164,11 @@ def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
                                     running_method=args.running,
                                     daily_exposure_h=args.daily_hours, select=sl,
                                     weighted=weighted)
-            pk = natural_frequency_peaks(seat[sl, 2], prep.fs, resolution_hz=args.resolution)
+            # The lap's gap-free stretches: no Welch segment crosses a cut gap inside it.
+            pk, plan = stretch_peaks(seat[:, 2], prep.fs,
+                                     spectrum_pieces(prep.t.size, select=sl, breaks=breaks,
+                                                     t=prep.t, label=f"lap {lap.get('id')}"),
+                                     resolution_hz=args.resolution)
         except AnalysisInputError as exc:
             row["error"] = str(exc)
             rows.append(row)
@@ -169,6 +181,11 @@ def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
                    sprung_hz=pk.sprung.frequency_hz if pk.sprung else None,
                    unsprung_hz=pk.unsprung.frequency_hz if pk.unsprung else None,
                    resolution_hz=pk.spectrum.resolution_hz,
+                   psd_segments=plan.n_segments, psd_nperseg=plan.nperseg,
+                   psd_stretches=len(plan.used),
+                   psd_skipped=[{"label": p.label, "n_samples": p.n_samples}
+                                for p in plan.skipped],
+                   spectrum=plan.describe(),
                    method="weighted over the whole recording's continuous stretches, sliced "
                           "to the lap")
         rows.append(row)
@@ -229,11 +246,34 @@ def _json_report(res: dict, args) -> dict:
                          lap=args.lap, keep_held=args.keep_held,
                          fs_given=args.fs, units_given=args.units, range_g=args.range_g),
         "evaluation_sensor": ev.evaluation_sensor,
-        "sensors": {s.name: to_jsonable(s) for s in ev.sensors},
-        "transmissibility": to_jsonable(ev.transmissibility),
+        "sensors": {s.name: dict(to_jsonable(s), spectrum_plan=_plan_json(s.spectrum_plan))
+                    for s in ev.sensors},
+        "transmissibility": (None if ev.transmissibility is None else
+                             dict(to_jsonable(ev.transmissibility),
+                                  plan=_plan_json(ev.transmissibility.plan))),
+        "spectra": {"method": ev.settings["spectra_method"], "notes": list(ev.notes),
+                    "stretches": [{"label": p.label, "start": p.start, "stop": p.stop,
+                                   "n_samples": p.n_samples} for p in ev.pieces]},
         "laps": to_jsonable(res["laps"]),
         "warnings": list(prep.warnings) + list(ev.warnings),
     }
+
+
+def _plan_json(plan) -> dict | None:
+    """A spectrum's Welch segments per gap-free stretch, and the stretches left out, for JSON."""
+    if plan is None:
+        return None
+
+    def piece(p):
+        return {"label": p.label, "start": p.start, "stop": p.stop, "n_samples": p.n_samples,
+                "n_segments": p.n_segments}
+
+    return {"nperseg": plan.nperseg, "noverlap": plan.noverlap,
+            "segment_s": plan.nperseg / plan.fs, "resolution_hz": plan.resolution_hz,
+            "n_segments": plan.n_segments, "n_stretches": len(plan.used),
+            "n_samples_used": plan.n_samples_used, "n_samples_skipped": plan.n_samples_skipped,
+            "used": [piece(p) for p in plan.used], "skipped": [piece(p) for p in plan.skipped],
+            "text": plan.describe()}
 
 
 def _method(res: dict) -> str:
@@ -251,6 +291,39 @@ def _fmt(v, digits=3) -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-"
     return f"{v:.{digits}g}" if abs(v) >= 1000 else f"{v:.{digits}f}"
+
+
+def _segments(plan) -> str:
+    """"109 segments in 1 stretch" (and how many stretches were left out as too short)."""
+    if plan is None:
+        return "-"
+    n = len(plan.used)
+    text = f"{plan.n_segments} segments in {n} gap-free stretch{'es' if n != 1 else ''}"
+    if plan.skipped:
+        text += f", {len(plan.skipped)} too short left out"
+    return text
+
+
+def _lap_spectra_notes(rows: list[dict]) -> list[str]:
+    """The lap table's spectra: segment length once, then segments per stretch of each lap."""
+    done = [r for r in rows if "error" not in r]
+    if not done:
+        return []
+    out = []
+    for nper, res_hz in dict.fromkeys((r["psd_nperseg"], r["resolution_hz"]) for r in done):
+        laps = [r for r in done if (r["psd_nperseg"], r["resolution_hz"]) == (nper, res_hz)]
+        fs = nper * res_hz
+        out.append(f"  peaks: Welch segments of {nper} samples ({nper / fs:.3g} s, Δf "
+                   f"{res_hz:.3g} Hz) inside each gap-free stretch of the lap; "
+                   + ", ".join(f"lap {r['id']} {r['psd_segments']} segments in "
+                               f"{r['psd_stretches']} stretch{'es' if r['psd_stretches'] != 1 else ''}"
+                               for r in laps))
+    for r in done:
+        if r["psd_skipped"]:
+            out.append(f"  peaks of lap {r['id']}: left out as shorter than one segment: "
+                       + ", ".join(f"{p['label']} ({p['n_samples']} samples)"
+                                   for p in r["psd_skipped"]))
+    return out
 
 
 def _hours(h: float) -> str:
@@ -273,6 +346,9 @@ def _table(res: dict, args) -> str:
                f"{' (resampled)' if prep.resampled else ''}, {ev.n_samples} samples; weighting "
                f"realised by {ev.settings['filter_method']}")
     for n in list(rec.notes) + list(prep.notes) + [_method(res)]:
+        out.append(f"  note: {n}")
+    out.append(f"  note: spectra: {ev.settings['spectra_method']}")
+    for n in ev.notes:
         out.append(f"  note: {n}")
     for w in list(prep.warnings) + list(ev.warnings):
         out.append(f"  WARNING: {w}")
@@ -318,15 +394,16 @@ def _table(res: dict, args) -> str:
         def _peak(p):
             return "-" if p is None else f"{p.frequency_hz:.2f} Hz (±{res_hz / 2:.2f})"
 
-        out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz): sprung {_peak(pk.sprung)}, "
-                   f"unsprung {_peak(pk.unsprung)}")
+        plan = s.spectrum_plan
+        out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz, {_segments(plan)}): "
+                   f"sprung {_peak(pk.sprung)}, unsprung {_peak(pk.unsprung)}")
         out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted): "
                    f"{s.band.rms:.3f} m/s² ({100 * s.band.fraction_of_power:.0f} % of the power)")
     t = ev.transmissibility
     if t is not None:
         out.append("")
         out.append(f"transmissibility seat z / diff z (H1, Δf {t.spectrum.resolution_hz:.3g} Hz, "
-                   f"{t.spectrum.n_averages} averages)")
+                   f"{t.spectrum.n_averages} averages, {_segments(t.plan)})")
         for a in (t.at_sprung, t.at_unsprung, t.max_in_band):
             if a is not None:
                 out.append(f"  {a.label:<9} {a.frequency_hz:6.2f} Hz  |H| {a.magnitude:.3f}  "
@@ -345,6 +422,7 @@ def _table(res: dict, args) -> str:
             out.append(f"{head} {r['duration_s']:6.1f} {r['a_w_z']:7.3f} {r['mtvv_z']:7.3f} "
                        f"{r['vdv_z']:6.2f} {r['a_v']:6.3f} {_fmt(r['sprung_hz'], 2):>6} "
                        f"{_fmt(r['unsprung_hz'], 2):>8}  {r['comfort']}")
+        out.extend(_lap_spectra_notes(res["laps"]))
     return "\n".join(out)
 
 
