@@ -29,6 +29,7 @@ import io
 import json
 import math
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -41,6 +42,7 @@ __all__ = [
     "coherent_transmissibility",
     "report_to_dict",
     "report_tables",
+    "spectra_notes",
     "render_markdown",
     "render_html",
     "render_figures",
@@ -233,14 +235,41 @@ def _spectra_table(report) -> Table:
         )
         for s in report.spectra.speeds
     )
+    # The method is each speed's trace clause (report_build.SPECTRA_METHOD): per gap-free
+    # stretch, never across a lap junction; shown whole so the caption says how, not just what.
+    methods = list(dict.fromkeys(s.trace.clause for s in report.spectra.speeds if s.trace.clause))
     return Table(
         "spectra",
         "Spectral peaks per speed (Welch PSD of the vertical axes, gravity removed): sprung "
         "(seat, body mode) and unsprung (differential, wheel mode); transmissibility seat/diff "
-        "at the sprung peak.",
+        "at the sprung peak; n = samples of the gap-free stretches the seat PSD used."
+        + "".join(f" Method: {m}." for m in methods)
+        + (" Segments per speed and stretch: the notes below the table." if methods else ""),
         ("speed_kmh", "laps", "n", "sprung_peak_hz", "unsprung_peak_hz", "T_at_sprung"),
         rows,
     )
+
+
+def spectra_notes(report) -> tuple[str, ...]:
+    """One line per speed: the Welch segments behind its peaks and transmissibility.
+
+    Each value's note from report.json (segments, samples per segment and seconds, resolution,
+    segments per gap-free stretch of each lap, the stretches left out as shorter than one
+    segment); the seat and differential PSD share one text when their segments are the same.
+    """
+    out = []
+    for s in report.spectra.speeds:
+        tag = "the recording" if s.speed_kmh is None else f"{s.speed_kmh:g} km/h"
+        laps = f" (laps {', '.join(str(i) for i in s.lap_ids)})" if s.lap_ids else ""
+        # The note's leading "resolution 0.1 Hz; " is repeated inside the segment sentence.
+        seat, diff = (re.sub(r"^resolution [0-9.e+-]+ Hz; ", "", v.note)
+                      for v in (s.sprung_peak_hz, s.unsprung_peak_hz))
+        parts = ([f"seat and differential PSD (sprung and unsprung peaks): {seat}"]
+                 if seat == diff else
+                 [f"seat PSD (sprung peak): {seat}", f"differential PSD (unsprung peak): {diff}"])
+        parts.append(f"transmissibility at the sprung peak: {s.transmissibility_at_sprung.note}")
+        out.append(f"{tag}{laps}: " + "; ".join(p for p in parts if not p.endswith(": ")) + ".")
+    return tuple(out)
 
 
 def _psd_table(report) -> Table:
@@ -584,12 +613,19 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
         b.append(("p", f"Not available: {report.spectra.reason}"))
     else:
         b.append(("table", tables["spectra"]))
+        notes = spectra_notes(report)
+        if notes:
+            b.append(("notes", "Welch segments per speed (segments, segment length, resolution, "
+                               "segments per gap-free stretch of each lap, stretches left out):",
+                      notes))
         if "psd" in figs:
-            b.append(("figure", "psd", "PSD of seat z and differential z per speed, peaks marked."))
+            b.append(("figure", "psd", "PSD of seat z and differential z per speed, peaks marked "
+                                       "(Welch segments inside each gap-free stretch)."))
         if "transmissibility" in figs:
             b.append(
                 ("figure", "transmissibility", "Transmissibility seat/differential with coherence "
-                 "(|T| drawn where γ² ≥ 0.5; every bin in tables/transmissibility.csv).")
+                 "(spectra averaged over the Welch segments inside each gap-free stretch; |T| "
+                 "drawn where γ² ≥ 0.5; every bin in tables/transmissibility.csv).")
             )
         b.append(("p", "Full spectra: `tables/psd.csv`, `tables/transmissibility.csv` and "
                        "`report.json`."))
@@ -660,6 +696,8 @@ def render_markdown(report, tables: dict[str, Table], figures: Sequence[str]) ->
                 out.append(block[1])
         elif kind == "list":
             out.append("\n".join(f"- {_md_escape(x)}" for x in block[1]))
+        elif kind == "notes":
+            out.append(block[1] + "\n\n" + "\n".join(f"- {_md_escape(x)}" for x in block[2]))
         elif kind == "table":
             t: Table = block[1]
             lines = [f"*{_md_escape(t.caption)}* (`tables/{t.name}.csv`)", ""]
@@ -712,6 +750,9 @@ def render_html(report, tables: dict[str, Table], figures: dict[str, bytes]) -> 
             out.append(
                 '<ul class="warn">' + "".join(f"<li>{_inline_md(x)}</li>" for x in block[1]) + "</ul>"
             )
+        elif kind == "notes":
+            items = "".join(f"<li>{_inline_md(x)}</li>" for x in block[2])
+            out.append(f'<p>{_inline_md(block[1])}</p><ul class="notes">{items}</ul>')
         elif kind == "table":
             t: Table = block[1]
             rows = "".join(
