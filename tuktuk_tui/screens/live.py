@@ -80,6 +80,7 @@ class LiveScreen(Screen[None]):
         self.message = ""
         self._spectrum_shown = None
         self._spectrum_worker: Worker | None = None
+        self._view = None
         # set before the header mounts: its title watcher would race a fast screen switch
         self.sub_title = f"{port} @ {baud}" + (" (virtual tuk-tuk)" if virtual else "")
 
@@ -115,7 +116,7 @@ class LiveScreen(Screen[None]):
             self.say(str(exc))
         self.redraw()
         period = 1.0 / max(1.0, min(10.0, opts.refresh_hz))
-        self.set_interval(period, self.redraw)
+        self.set_interval(period, self.redraw_tick)
         # The spectrum (1 Hz) on its own timer, half a period after the traces, so that its
         # picture lands on a frame of its own.
         self.set_timer(period / 2, lambda: self.set_interval(1.0, self.redraw_spectrum))
@@ -193,14 +194,33 @@ class LiveScreen(Screen[None]):
             self.feed.stop()
 
     # -- redraw (timer) ---------------------------------------------------------------------
-    def redraw(self) -> None:
-        """Pull a snapshot and update every widget (never called per sample)."""
+    def redraw_tick(self) -> None:
+        """The redraw timer: the traces now, the panels once that frame is drawn.
+
+        Two short turns of the event loop instead of one long one: a frame that repaints the
+        traces and four panels at once was the longest stall left (bench/bench_app.py); the
+        panels follow one frame later, the traces' latency is unchanged.
+        """
+        self.redraw(panels=False)
+        self.call_after_refresh(self.redraw_panels)
+
+    def redraw(self, *, panels: bool = True) -> None:
+        """Pull a snapshot and update every widget (never called per sample); ``panels=False``
+        leaves the side panels to :meth:`redraw_panels`."""
         feed = self.feed
         if feed is None:
             return
-        view = feed.view(self.axis, spectrum=False)
+        self._view = view = feed.view(self.axis, spectrum=False)
         if not self.frozen:
             self.query_one(TracePlot).show(view.t, view.seat, view.diff)
+        if panels:
+            self.redraw_panels()
+
+    def redraw_panels(self) -> None:
+        """The comfort gauge, link, recording, lap and segment panels from the last snapshot."""
+        view = self._view
+        if view is None or not self.is_mounted:
+            return
         self.query_one(ComfortGauge).show(view.comfort)
         self.query_one(LinkHealth).show(view.link)
         self.query_one(RecordingStatus).show(view.recording)
