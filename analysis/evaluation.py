@@ -4,8 +4,9 @@ seat/differential transmissibility. Used by ``tuktuk analyze``, the benchmark an
 The spectra (PSD peaks, transmissibility) are Welch estimates over segments that lie wholly
 inside one gap-free stretch of the evaluated rows (:mod:`analysis.stretches`): a record whose
 cut gaps were joined end to end is never averaged across a junction, where a segment would see
-a step and two unrelated signals (spurious low-frequency power, a shifted body peak). The
-ISO 2631-1 weighting runs per stretch too (``breaks``). A record without gaps is one stretch and
+a step and two unrelated signals (spurious low-frequency power, a shifted body peak). The band
+r.m.s. takes each stretch's own FFT, and the ISO 2631-1 weighting runs per stretch too
+(``breaks``). A record without gaps is one stretch and
 gets exactly the one-record estimate of :mod:`analysis.spectra`.
 
 Input is gravity-aligned dynamic acceleration on a uniform grid (x, y horizontal; z vertical), as
@@ -50,6 +51,7 @@ __all__ = [
     "spectrum_pieces",
     "stretch_peaks",
     "stretch_transmissibility",
+    "stretch_band_rms",
     "evaluate_record",
 ]
 
@@ -67,7 +69,8 @@ class SensorEvaluation:
 
     iso : seat-surface evaluation (x, y Wd; z Wk) of this sensor's signal.
     peaks : sprung/unsprung peaks of the unweighted vertical PSD (per gap-free stretch).
-    band : unweighted vertical r.m.s. in ``band.band_hz`` (4-8 Hz by default).
+    band : unweighted vertical r.m.s. in ``band.band_hz`` (4-8 Hz by default), from each gap-free
+        stretch's FFT.
     spectrum_plan : the PSD's Welch segments: per stretch, and the stretches left out.
     """
 
@@ -202,6 +205,32 @@ def stretch_transmissibility(input_x, output_y, fs: float, pieces
     return st.result, st.plan
 
 
+def stretch_band_rms(z, fs: float, pieces, band_hz: tuple[float, float] = (4.0, 8.0)
+                     ) -> tuple[BandRms, tuple[stretches.Piece, ...]]:
+    """Band r.m.s. of ``z`` over ``pieces``: each piece's FFT (its mean removed), never joined.
+
+    The band and total mean squares of the pieces (Parseval, :func:`analysis.spectra.band_rms`)
+    are averaged weighted by their samples, so a junction's step adds no power. One piece is
+    :func:`analysis.spectra.band_rms` of its rows, bit for bit. ``resolution_hz`` is the
+    coarsest piece's. Returns the result and the pieces left out (fewer than 8 samples).
+    """
+    pcs = tuple(pieces)
+    a = np.asarray(z, dtype=float)
+    if len(pcs) == 1:
+        return band_rms(a[pcs[0].start:pcs[0].stop], fs, band_hz), ()
+    used = tuple(p for p in pcs if p.n_samples >= 8)
+    if not used:
+        raise AnalysisInputError("no gap-free stretch of at least 8 samples for the band r.m.s.")
+    parts = [(p.n_samples, band_rms(a[p.start:p.stop], fs, band_hz)) for p in used]
+    n = sum(k for k, _ in parts)
+    band = sum(k * r.rms ** 2 for k, r in parts) / n
+    total = sum(k * r.total_rms ** 2 for k, r in parts) / n
+    return (BandRms(parts[0][1].band_hz, float(np.sqrt(band)), float(np.sqrt(total)),
+                    band / total if total > 0 else float("nan"),
+                    max(r.resolution_hz for _, r in parts)),
+            tuple(p for p in pcs if p.n_samples < 8))
+
+
 def _skipped_warning(what: str, plan: stretches.SegmentPlan) -> str:
     """The stretches a spectrum left out, in one sentence (samples not in any segment)."""
     n = len(plan.skipped)
@@ -266,11 +295,15 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
         iso = evaluate_triaxial(whole, fs, filter_method=filter_method,
                                 running_method=running_method, daily_exposure_h=daily_exposure_h,
                                 select=select, breaks=breaks)
-        acc = whole if select is None else whole[select]
         # Welch segments inside each gap-free stretch: joining the stretches end to end would
         # put a step and two unrelated signals into the segments that straddle a junction.
         peaks, plan = stretch_peaks(whole[:, 2], fs, pcs, resolution_hz=resolution_hz)
-        sensors.append(SensorEvaluation(name, iso, peaks, band_rms(acc[:, 2], fs, band_hz), plan))
+        band, band_left = stretch_band_rms(whole[:, 2], fs, pcs, band_hz)
+        if band_left:
+            warnings.append(f"{name}: band r.m.s.: {len(band_left)} gap-free stretches shorter "
+                            "than 8 samples left out: "
+                            + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in band_left))
+        sensors.append(SensorEvaluation(name, iso, peaks, band, plan))
         for w in iso.warnings + peaks.warnings:
             text = w if len(names) == 1 else f"{name}: {w}"
             if text not in warnings:

@@ -6,7 +6,8 @@ inside one stretch: a segment straddling the junction sees a step and two unrela
 The files are real files on disk in formats the importer reads (a text CSV with a time column, a
 tuktuk session folder); each test fails on the old joined estimate (checked: one Welch average
 over the joined rows puts the body peak at the 0.5 Hz band edge, 20-30x the low-frequency power,
-24 segments instead of 11 + 11). Gap-free records keep exactly the one-record estimate.
+24 segments instead of 11 + 11; one FFT over the joined rows gives the 4-8 Hz band 0 % of the
+power instead of 3 %). Gap-free records keep exactly the one-record estimate.
 """
 
 from __future__ import annotations
@@ -94,6 +95,15 @@ def test_psd_is_averaged_over_segments_inside_each_stretch(tmp_path):
     joined = spectra.welch_psd(z, FS)
     lo = (f >= 0.5) & (f <= 0.8)
     assert joined.psd[lo].mean() > 10 * s.peaks.spectrum.psd[lo].mean()  # the scenario bites
+    # 4-8 Hz band r.m.s.: each stretch's own FFT, mean squares weighted by samples (joined,
+    # the step's power made the band 0 % of the total instead of 3 %).
+    c = _rows(prep.t, 200.0, 205.0)
+    parts = [(sl.stop - sl.start, spectra.band_rms(z[sl], FS)) for sl in (a, b, c)]
+    n = sum(k for k, _ in parts)
+    assert_allclose(s.band.rms, np.sqrt(sum(k * r.rms ** 2 for k, r in parts) / n), rtol=1e-12)
+    assert_allclose(s.band.total_rms, np.sqrt(sum(k * r.total_rms ** 2 for k, r in parts) / n),
+                    rtol=1e-12)
+    assert spectra.band_rms(z, FS).fraction_of_power < s.band.fraction_of_power / 3
 
 
 def test_json_and_table_say_segments_stretches_and_what_was_left_out(tmp_path, capsys):
@@ -201,6 +211,7 @@ def _gap_free_reference(res):
         assert s.peaks.sprung == ref.sprung and s.peaks.unsprung == ref.unsprung
         assert s.spectrum_plan.n_segments == ref.spectrum.n_averages
         assert s.spectrum_plan.nperseg == ref.spectrum.nperseg and len(s.spectrum_plan.used) == 1
+        assert s.band == spectra.band_rms(prep.channels[s.name][sel, 2], prep.fs)
     if ev.transmissibility is not None:
         ref = spectra.transmissibility(prep.channels["diff"][sel, 2],
                                        prep.channels["seat"][sel, 2], prep.fs)

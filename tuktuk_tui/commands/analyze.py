@@ -316,8 +316,8 @@ def _lap_spectra_notes(rows: list[dict]) -> list[str]:
         out.append(f"  peaks: Welch segments of {nper} samples ({nper / fs:.3g} s, Δf "
                    f"{res_hz:.3g} Hz) inside each gap-free stretch of the lap; "
                    + ", ".join(f"lap {r['id']} {r['psd_segments']} segments in "
-                               f"{r['psd_stretches']} stretch{'es' if r['psd_stretches'] != 1 else ''}"
-                               for r in laps))
+                               f"{r['psd_stretches']} stretch"
+                               + ("es" if r["psd_stretches"] != 1 else "") for r in laps))
     for r in done:
         if r["psd_skipped"]:
             out.append(f"  peaks of lap {r['id']}: left out as shorter than one segment: "
@@ -397,7 +397,10 @@ def _table(res: dict, args) -> str:
         plan = s.spectrum_plan
         out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz, {_segments(plan)}): "
                    f"sprung {_peak(pk.sprung)}, unsprung {_peak(pk.unsprung)}")
-        out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted): "
+        n_pc = len(ev.pieces)
+        each = f", each of {n_pc} gap-free stretches its own FFT" if n_pc > 1 else ""
+        out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted"
+                   f"{each}): "
                    f"{s.band.rms:.3f} m/s² ({100 * s.band.fraction_of_power:.0f} % of the power)")
     t = ev.transmissibility
     if t is not None:
