@@ -436,7 +436,8 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
                 warnings.append(
                     f"{long_gaps.size} gaps longer than {max_gap:g} s ({long_gaps.sum():.2f} s in "
                     f"all, longest {long_gaps.max():.2f} s) were cut out, not interpolated; the "
-                    f"stretches either side are joined")
+                    f"time axis joins the stretches either side, the weighting and the "
+                    f"spectra run on each stretch separately")
             resampled = True
             msg = (f"sampling is irregular (dt median {1e3 * jitter.dt_median_s:.2f} ms, std "
                    f"{1e3 * jitter.dt_std_s:.2f} ms, 5-95 % {1e3 * jitter.dt_p5_s:.1f}-"
