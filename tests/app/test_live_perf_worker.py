@@ -49,3 +49,32 @@ async def test_spectrum_is_computed_and_built_in_a_worker(options, replay_feed, 
         await pilot.resize_terminal(100, 30)  # a picture of the old size is not used
         await pilot.pause()
         assert plot.render() is not picture.text
+
+
+async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuktuk, wait,
+                                                                 monkeypatch):
+    # scipy's import (≈ 1 s) and the Wk design (≈ 50 ms) ran on the event loop at the first
+    # samples; now a worker does them, and comfort waits for it without losing samples.
+    from tuktuk_tui.screens.live_feed import LiveFeed
+
+    warmed: list[bool] = []
+    original = LiveFeed.warm_up
+
+    def warm_up(self, *args, **kwargs):
+        warmed.append(threading.current_thread() is threading.main_thread())
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(LiveFeed, "warm_up", warm_up)
+    sim = pty_tuktuk()
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen(sim.port))
+        await pilot.pause()
+        feed = app.screen.feed
+        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 10,
+                   "a second of samples through the pty")
+        await wait(pilot, lambda: feed.view().comfort.running_rms is not None, 15,
+                   "a comfort reading")
+        assert warmed == [False]
+        # the samples that arrived while warming up were evaluated once it was done
+        assert feed._evaluator is not None and feed._consumed == feed.ring.total

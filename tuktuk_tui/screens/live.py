@@ -109,11 +109,16 @@ class LiveScreen(Screen[None]):
             self.feed = LiveFeed(self.port, baud=self.baud, target=self,
                                  recordings_dir=opts.recordings_dir, vehicle=opts.vehicle,
                                  window_s=opts.window_s, disk_free=opts.disk_free)
-        self._warm_up()
         try:
             self.feed.start()
         except InputError as exc:
             self.say(str(exc))
+        ring = self.feed.ring
+        if ring is not None and len(ring):
+            self.feed.warm_up()  # data already there (a replay): its numbers at once
+        else:
+            self.feed.begin_warm_up()
+            self._warm_up(self.feed)
         self.redraw()
         period = 1.0 / max(1.0, min(10.0, opts.refresh_hz))
         self.set_interval(period, self.redraw_tick)
@@ -125,14 +130,10 @@ class LiveScreen(Screen[None]):
             self.show_spectrum(self.feed.spectrum())
 
     @work(thread=True, exit_on_error=False, group="warm-up")
-    def _warm_up(self) -> None:
+    def _warm_up(self, feed: LiveFeed) -> None:
         """Import ``analysis`` and design the 250 Hz Wk filter off the event loop (the filter
         designs are cached, so the feed's own evaluator is then built in a moment)."""
-        from analysis.iso2631 import LiveEvaluator
-        from analysis.spectra import spectrum_peaks  # noqa: F401  (scipy.signal, special)
-        from scipy.special import fdtri  # noqa: F401
-
-        LiveEvaluator(250.0)
+        feed.warm_up()
 
     def redraw_spectrum(self) -> None:
         """Recompute (at most once a second) and draw the spectrum unless frozen, in a worker.

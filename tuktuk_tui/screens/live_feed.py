@@ -152,6 +152,11 @@ class LiveFeed:
         """Guards the running spectrum: the screen computes it in a worker thread."""
         self._welch = None
         self._welch_seq: int | None = None
+        self._analysis_ready = threading.Event()
+        """Clear while :meth:`warm_up` imports ``analysis`` in a worker: the comfort evaluation
+        waits meanwhile (its samples stay in the ring for it) instead of blocking the event
+        loop on the import lock."""
+        self._analysis_ready.set()
         self._free_at = -1e9
         self._free: int | None = None
         self._recording_failed = ""
@@ -168,6 +173,22 @@ class LiveFeed:
                                            ring_seconds=BUFFER_S)
             self.ring = self.acquisition.ring
         self.acquisition.start()
+
+    def begin_warm_up(self) -> None:
+        """Announce a :meth:`warm_up` about to run in a worker (call on the UI thread first)."""
+        self._analysis_ready.clear()
+
+    def warm_up(self, fs: float = _DEFAULT_FS) -> None:
+        """Import ``analysis`` (scipy, ≈ 1 s) and design the Wk filter at ``fs`` (≈ 50 ms,
+        cached by ``analysis.weighting``) in the calling thread, then let comfort run."""
+        try:
+            from analysis.iso2631 import LiveEvaluator
+            from analysis.spectra import spectrum_peaks  # noqa: F401  (scipy.signal, special)
+            from scipy.special import fdtri  # noqa: F401
+
+            LiveEvaluator(fs)
+        finally:
+            self._analysis_ready.set()
 
     def stop(self) -> None:
         """End a running lap, close the session, stop the producer thread."""
@@ -347,6 +368,8 @@ class LiveFeed:
         return self._spectrum
 
     def _update_comfort(self, block) -> None:
+        if not self._analysis_ready.is_set():
+            return  # warming up in a worker: these samples are evaluated at the next tick
         total = self.ring.total
         new = min(total - self._consumed, len(block))
         self._consumed = total
