@@ -462,12 +462,15 @@ class FrameDecoder:
             stats.restarts += int(restart.sum())
             dt[restart] = np.rint(period_us[restart]).astype(np.int64)
             dseq[restart] = 1
-            outage = self._outage_s
-            if not outage and self._restart_outages:
-                outage = self._restart_outages.pop(0)
-            if outage:
-                i0 = int(np.flatnonzero(restart)[0])
-                dt[i0] = max(int(dt[i0]), int(round(outage * 1e6)))
+            # Each restart takes the next recorded outage, so a log decoded in one feed gets
+            # the same time axis as the live chunks did (the host's note applies only to the
+            # first restart after it).
+            for k, i0 in enumerate(np.flatnonzero(restart).tolist()):
+                outage = self._outage_s if k == 0 else 0.0
+                if not outage and self._restart_outages:
+                    outage = self._restart_outages.pop(0)
+                if outage:
+                    dt[i0] = max(int(dt[i0]), int(round(outage * 1e6)))
         self._outage_s = 0.0
         duplicate = (dseq == 0) & (dt == 0)
         # A silence longer than 65536 samples aliases the u16 counter: the device clock says
