@@ -279,3 +279,18 @@ def test_flag_statistics():
     assert block.flags.tolist() == flags.tolist()
     st_ = dec.stats
     assert (st_.seat_missing, st_.diff_missing, st_.fifo_overflows, st_.i2c_timeouts) == (2, 2, 1, 1)
+
+
+def test_each_restart_in_one_feed_takes_its_recorded_outage():
+    # A re-decoded log (Session.redecode: 1 MB feeds) replays the outages the live decoder
+    # measured, one per restart in order, however many restarts one feed holds.
+    _, _, counts, flags, _ = _stream(6)
+    parts = [P.encode_sample_frames(np.arange(2), 5_000_000 + np.arange(2) * 4000, counts[:2],
+                                    flags[:2]) for _ in range(3)]  # the device restarts twice
+    one = FrameDecoder(restart_outages_s=(1.5, 0.2))
+    block = one.feed(b"".join(parts))
+    chunked = FrameDecoder(restart_outages_s=(1.5, 0.2))
+    blocks = SampleBlock.concat(chunked.feed(p) for p in parts)
+    assert one.stats.restarts == 2
+    assert [round(g.t_after - g.t_before, 6) for g in block.gaps if g.restart] == [1.5, 0.2]
+    np.testing.assert_array_equal(block.t, blocks.t)
