@@ -1,8 +1,12 @@
 """Decoder throughput: MB/s and frames/s, against the 115200-baud line and a per-frame loop.
 
 DESIGN.md quality bar: the decoder runs at >= 1000x the 115200-baud line rate (11,520 B/s)
-on one core. The baseline is what one would write first: split on 0x00, COBS-decode,
-CRC-check and ``struct.unpack`` each frame in Python. Run:
+on one core, also on the live case: the HC-05 delivers ~230-byte bursts every ~20 ms, so one
+feed call must take <= 20 µs. Feeds up to ``decoder._SMALL_MAX`` bytes take the scalar small
+path (bytes primitives, ``binascii.crc_hqx``); larger ones the vectorised numpy path; the
+"vectorised only" rows force the latter (``_small_max = 0``) to show what the small path
+saves. The baseline is what one would write first: split on 0x00, COBS-decode, CRC-check and
+``struct.unpack`` each frame in Python. Run:
 
     .venv/bin/python bench/bench_decoder.py
 """
@@ -15,7 +19,7 @@ import time
 import numpy as np
 
 from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import FrameDecoder
+from tuktuk_tui.decoder import _SMALL_MAX, FrameDecoder
 
 LINE_BPS = P.LINE_RATE_BPS  # 11,520 B/s
 
@@ -67,38 +71,51 @@ def main() -> None:
     mb = len(data) / 1e6
     print(f"stream: {n} sample frames, {mb:.1f} MB")
 
+    print(f"small path for feeds <= {_SMALL_MAX} B (pending tail included)")
+
     def whole():
         FrameDecoder().feed(data)
 
     t = _best(whole)
     rate = len(data) / t
-    print(f"vectorised, one feed      : {rate / 1e6:7.1f} MB/s  {n / t / 1e3:8.0f} kframes/s  "
+    print(f"one feed                        : {rate / 1e6:7.1f} MB/s  {n / t / 1e3:8.0f} kframes/s  "
           f"{rate / LINE_BPS:7.0f}x line rate")
-    for chunk in (65536, 4096, 230):
+    per_call = {}
+    for chunk, small in ((65536, True), (4096, True), (4096, False), (230, True), (230, False),
+                         (24, True)):
         part = data[: min(len(data), chunk * 4000)]
 
-        def chunked(part=part, chunk=chunk):
+        def chunked(part=part, chunk=chunk, small=small):
             dec = FrameDecoder()
+            if not small:
+                dec._small_max = 0
             for i in range(0, len(part), chunk):
                 dec.feed(part[i : i + chunk])
 
         t = _best(chunked, 3)
         rate = len(part) / t
-        print(f"vectorised, {chunk:>5} B chunks: {rate / 1e6:7.1f} MB/s  "
-              f"{len(part) / 24 / t / 1e3:8.0f} kframes/s  {rate / LINE_BPS:7.0f}x line rate")
+        calls = -(-len(part) // chunk)
+        per_call[chunk, small] = t / calls
+        label = f"{chunk:>5} B chunks" + ("" if small else ", vectorised only")
+        print(f"{label:<32}: {rate / 1e6:7.1f} MB/s  {len(part) / 24 / t / 1e3:8.0f} kframes/s  "
+              f"{rate / LINE_BPS:7.0f}x line rate  {t / calls * 1e6:7.1f} µs/call")
+    print(f"small path / vectorised per call: 230 B "
+          f"{per_call[230, False] / per_call[230, True]:.1f}x faster, 4096 B "
+          f"{per_call[4096, False] / per_call[4096, True]:.1f}x faster")
     part = data[:240_000]
     t_base = _best(lambda: _baseline(part), 3)
     t_vec = _best(lambda: FrameDecoder().feed(part), 5)
     base_rate = len(part) / t_base
-    print(f"per-frame struct.unpack   : {base_rate / 1e6:7.2f} MB/s  "
+    print(f"per-frame struct.unpack         : {base_rate / 1e6:7.2f} MB/s  "
           f"{len(part) / 24 / t_base / 1e3:8.0f} kframes/s  {base_rate / LINE_BPS:7.0f}x line rate")
-    print(f"vectorised / per-frame loop (same 240 kB): {t_base / t_vec:.0f}x")
+    print(f"one feed / per-frame loop (same 240 kB): {t_base / t_vec:.0f}x")
+    small_loop = len(part) / 230 * per_call[230, True]
+    print(f"230 B small path / per-frame loop (same 240 kB): {t_base / small_loop:.1f}x")
     # The live path: one HC-05 burst (~230 B) at a time, per-call overhead.
-    dec = FrameDecoder()
-    burst = data[:230 * 2000]
-    t = _best(lambda: [dec.feed(burst[i : i + 230]) for i in range(0, len(burst), 230)], 3)
-    print(f"per 230-byte feed call    : {t / 2000 * 1e6:7.1f} µs "
-          f"(the line delivers one every {230 / LINE_BPS * 1e3:.0f} ms)")
+    budget = 230 / (1000 * LINE_BPS)
+    print(f"per 230-byte feed call          : {per_call[230, True] * 1e6:7.1f} µs small path, "
+          f"{per_call[230, False] * 1e6:.1f} µs vectorised only (1000x budget "
+          f"{budget * 1e6:.1f} µs; the line delivers one every {230 / LINE_BPS * 1e3:.0f} ms)")
 
 
 if __name__ == "__main__":

@@ -1,11 +1,14 @@
 """Streaming decoder: serial bytes in, validated sample frames out as numpy arrays in m/s².
 
 :class:`FrameDecoder` accepts the byte stream in any chunking (one byte, a Bluetooth burst,
-megabytes of a raw log) and returns a :class:`SampleBlock` per call. The hot path is
+megabytes of a raw log) and returns a :class:`SampleBlock` per call. Large feeds are
 vectorised: delimiter positions with numpy, a vectorised COBS decode of the fixed 23-byte
 encoding of sample/config frames, and a table CRC evaluated column by column over all frames
 at once (acquisition.md, "A wire format that fits"). Text frames and damaged segments, which
-are rare, go through the scalar path.
+are rare, go through the scalar path. Small feeds (a live HC-05 burst is ~230 bytes every
+~20 ms), where numpy's per-call overhead would dominate, take a small path built on C-level
+bytes primitives (``split``, ``translate``, ``binascii.crc_hqx``) when the burst is healthy,
+and the vectorised path otherwise; both give identical results (issue 3, "Decoder").
 
 Robustness (issue 3, "Decoder"): after garbage the decoder re-locks on the next 0x00
 delimiter, so at most the frame that the garbage touched is lost; a segment whose length,
@@ -26,7 +29,10 @@ Examples
 
 from __future__ import annotations
 
+import binascii
+import operator
 from dataclasses import dataclass, field, fields, replace
+from itertools import accumulate, repeat
 from typing import Iterable
 
 import numpy as np
@@ -69,6 +75,59 @@ _TEXT_MAX_ENCODED = 1 + TEXT_MAX + 2 + 1
 _MAX_PENDING = 1024
 _DEFAULT_RATE_HZ = 250
 _DEFAULT_RANGE_G = 2
+#: Feeds up to this many bytes (pending tail included) take the scalar small path: below it
+#: numpy's per-call overhead (~100 µs a feed) costs more than a Python loop over the frames.
+#: Measured crossover (2-core CI box, 230 B .. 8 kB feeds of the bench stream): about 5-6 kB.
+_SMALL_MAX = 5120
+
+
+def _reverse_bits(byte: int) -> int:
+    return int(f"{byte:08b}"[::-1], 2)
+
+
+#: Byte bit-reversal table for ``bytes.translate``. CRC-16/MCRF4XX is the reflected form of
+#: the CCITT polynomial with init 0xFFFF and no final xor, so over bit-reversed bytes it is
+#: ``binascii.crc_hqx`` (CCITT, not reflected) with its result bit-reversed. Reversal maps
+#: 0x00 to 0x00, so a valid frame's register after payload + CRC is 0 in both forms.
+_BIT_REVERSED = bytes(_reverse_bits(b) for b in range(256))
+
+
+def _crc_hqx_preimage(byte: int, target: int) -> int:
+    """The register ``r`` with ``crc_hqx(bytes([byte]), r) == target``.
+
+    One CRC step with a fixed byte is a bijection of the register: the low byte of the result
+    is the low byte of the table entry ``T[x]`` (``x`` = high byte of ``r`` xor ``byte``), and
+    the high byte is the low byte of ``r`` xor the high byte of ``T[x]``.
+    """
+    for x in range(256):
+        entry = binascii.crc_hqx(bytes([x]), 0)  # T[x]
+        if entry & 0xFF == target & 0xFF:
+            r = ((x ^ byte) << 8) | ((target >> 8) ^ (entry >> 8))
+            if binascii.crc_hqx(bytes([byte]), r) == target:
+                return r
+    raise AssertionError("a CRC step is a bijection")  # pragma: no cover
+
+
+#: A sample frame with no zero byte encodes as ``0x17`` + the 22 frame bytes. Starting
+#: ``crc_hqx`` from this register, the (reversed) 0x17 code byte brings it to 0xFFFF, the
+#: MCRF4XX init: the CRC of the whole encoded segment, without slicing the code byte off,
+#: is 0 exactly when the frame's CRC is right.
+_CRC_INIT_AFTER_CODE = _crc_hqx_preimage(_BIT_REVERSED[ENCODED_LEN], 0xFFFF)
+
+#: The sample payload inside a 23-byte segment whose code byte is 0x17 (or was set to it):
+#: one ``np.frombuffer`` over the joined segments parses them all.
+_ENCODED_SAMPLE_DTYPE = np.dtype({
+    "names": list(SAMPLE_DTYPE.names),
+    "formats": [SAMPLE_DTYPE.fields[n][0] for n in SAMPLE_DTYPE.names],
+    "offsets": [SAMPLE_DTYPE.fields[n][1] + 1 for n in SAMPLE_DTYPE.names],
+    "itemsize": ENCODED_LEN,
+})
+#: The code byte of a zero-free sample frame and the sample type byte, bit-reversed.
+_REV_CODE_NO_ZERO = _BIT_REVERSED[ENCODED_LEN]
+_REV_FRAME_SAMPLE = _BIT_REVERSED[FRAME_SAMPLE]
+#: The rows of a burst in the joined bytes, for a C-level ``map`` over them.
+_ROW_SLICES = tuple(slice(k * ENCODED_LEN, (k + 1) * ENCODED_LEN)
+                    for k in range(_SMALL_MAX // ENCODED_LEN + 1))
 
 
 @dataclass(frozen=True)
@@ -129,6 +188,19 @@ class SampleBlock:
     def lost_frames(self) -> int:
         """Frames lost inside this block (sum over its gaps)."""
         return sum(g.lost_frames for g in self.gaps)
+
+    @classmethod
+    def _trusted(cls, seq, t, seat, diff, flags, counts, texts, gaps) -> "SampleBlock":
+        """A block from arrays the decoder built, all fields given, in field order.
+
+        Skips the frozen dataclass ``__init__`` (one ``object.__setattr__`` per field, about
+        1.5 µs, 8 % of a 230-byte live feed on the small path); the result is the same object
+        (tests/acquisition/test_decoder_small_path.py compares ``vars()`` of both).
+        """
+        block = object.__new__(cls)
+        block.__dict__.update(seq=seq, t=t, seat=seat, diff=diff, flags=flags, counts=counts,
+                              texts=texts, gaps=gaps)
+        return block
 
     @classmethod
     def empty(cls) -> "SampleBlock":
@@ -234,6 +306,8 @@ class FrameDecoder:
         self._last_t32 = 0
         self._last_seq = 0
         self._last_t_us = 0
+        # Per instance so a test can force the vectorised path (0) and compare the two.
+        self._small_max = _SMALL_MAX
 
     @property
     def range_g(self) -> int:
@@ -260,6 +334,10 @@ class FrameDecoder:
             self._trim_pending()
             return SampleBlock.empty()
         buf = self._pending + data
+        if len(buf) <= self._small_max:
+            block = self._feed_small(buf)
+            if block is not None:
+                return block
         arr = np.frombuffer(buf, dtype=np.uint8)
         zeros = np.flatnonzero(arr == 0)
         self._pending = buf[int(zeros[-1]) + 1 :]
@@ -288,6 +366,131 @@ class FrameDecoder:
             cut = len(self._pending) - (_TEXT_MAX_ENCODED + 1)
             self.stats.bytes_discarded += cut
             self._pending = self._pending[cut:]
+
+    # -- the small path ---------------------------------------------------------------------
+    def _feed_small(self, buf: bytes) -> SampleBlock | None:
+        """Decode a small buffer (a live Bluetooth burst) with C-level bytes primitives.
+
+        Only the healthy steady state is decoded here: every delimited segment is a valid
+        sample frame, the decoder is synced and holds no samples, and no sample is a
+        duplicate or a restart. Anything else returns ``None`` *before any state changed*
+        and the caller runs the vectorised path on the same buffer (a config frame every 2 s,
+        a damaged burst: rare), so there both paths agree by construction. The arithmetic
+        repeats :meth:`_samples` operation for operation (the same float64 steps, the same
+        round-half-even), so the healthy case agrees too; tests/acquisition/
+        test_decoder_small_path.py checks the two paths against each other on random
+        damaged streams cut at random.
+
+        Everything is checked on the bit-reversed stream: CRC-16/MCRF4XX is ``crc_hqx``
+        there (see ``_BIT_REVERSED``), 0x00 stays 0x00 so the delimiters and COBS zeros are
+        at the same places, and one ``translate`` of the accepted rows gives the payloads
+        back. Per-frame work is done by ``map``, ``count`` and extended slices where it can
+        be, so the Python loop runs only over the frames that contain a zero byte.
+        """
+        if not self._synced or self._waiting or self._last_seq16 is None:
+            return None
+        rev = _BIT_REVERSED
+        segments = buf.translate(rev).split(b"\x00")
+        segments.pop()  # the tail after the last delimiter (kept below, not reversed)
+        n = len(segments)
+        if list(map(len, segments)).count(ENCODED_LEN) != n:
+            return None  # a text frame, an empty or a damaged segment
+        joined = b"".join(segments)
+        codes = joined[::ENCODED_LEN]
+        if codes.count(_REV_CODE_NO_ZERO) == n:
+            # No zero in any frame: COBS is the identity after the code byte.
+            rows = joined
+            crcs = map(binascii.crc_hqx, segments, repeat(_CRC_INIT_AFTER_CODE, n))
+        else:
+            rows = bytearray(joined)
+            for k, code in enumerate(codes):
+                if code == _REV_CODE_NO_ZERO:
+                    continue
+                # Follow the chain of codes as _cobs_decode_fixed does for all rows at once.
+                # The code byte becomes 0x17 so the row CRCs and parses like a zero-free one.
+                base = k * ENCODED_LEN
+                rows[base] = _REV_CODE_NO_ZERO
+                pos = rev[code]
+                while pos < ENCODED_LEN:
+                    nxt = pos + rev[joined[base + pos]]
+                    rows[base + pos] = 0
+                    pos = nxt
+                if pos != ENCODED_LEN:
+                    return None  # the chain does not land on the end: a length error
+            # (More rows than _ROW_SLICES, with a raised _small_max, give fewer CRCs than
+            # rows below: declined, never wrong.)
+            crcs = map(binascii.crc_hqx, map(rows.__getitem__, _ROW_SLICES[:n]),
+                       repeat(_CRC_INIT_AFTER_CODE, n))
+        # The type byte of every decoded row (a code of 1 would have put a zero there), then
+        # the CRC of every row from _CRC_INIT_AFTER_CODE: 0 exactly for a valid frame.
+        if rows[1::ENCODED_LEN].count(_REV_FRAME_SAMPLE) != n or list(crcs).count(0) != n:
+            return None  # a config or text frame, a foreign type, or damage
+        rec = np.frombuffer(rows.translate(rev), dtype=_ENCODED_SAMPLE_DTYPE)
+        seq16 = rec["seq"].tolist()
+        t32 = rec["t_us"].tolist()
+        last16, last32 = self._last_seq16, self._last_t32
+        last_seq, last_t = self._last_seq, self._last_t_us
+        period_us = 1e6 / self._rate_hz
+        # Below this dt the u16 wrap correction of _samples is 0 (|dt/period - dseq| is far
+        # from 32768), so it need not be computed; at and above it, it is, the same way.
+        # (Capped below 2**31, the restart test, for a device announcing a very low rate.)
+        quiet_dt = min(16384 * period_us, float(1 << 31))
+        dts = list(map(operator.sub, t32, [last32] + t32[:-1]))
+        gaps = []
+        lost = 0
+        if (list(map(operator.sub, seq16, [last16] + seq16[:-1])).count(1) == n
+                and min(dts) >= 0 and max(dts) < quiet_dt):
+            # The usual burst: consecutive sequence numbers, no wrap, no long silence.
+            times = list(accumulate(dts, initial=last_t))[1:]
+            seq = np.arange(last_seq + 1, last_seq + n + 1, dtype=np.int64)
+            last_seq += n
+            last_t = times[-1]
+        else:
+            seqs = []
+            times = []
+            for s16, t in zip(seq16, t32):
+                dseq = (s16 - last16) & 0xFFFF
+                dt = (t - last32) & 0xFFFFFFFF
+                if dt >= quiet_dt or not dseq:
+                    if dt >= 1 << 31 or (not dseq and not dt):
+                        return None  # a restart or a duplicate: the vectorised path
+                    # A silence longer than 65536 samples aliases the u16 counter (_samples).
+                    wraps = round((dt / period_us - dseq) / 65536.0)
+                    if wraps > 0:
+                        dseq += wraps << 16
+                if dseq > 1:
+                    gaps.append(SeqGap(last_seq, last_seq + dseq, last_t / 1e6,
+                                       (last_t + dt) / 1e6))
+                    lost += dseq - 1
+                last_seq += dseq
+                last_t += dt
+                seqs.append(last_seq)
+                times.append(last_t)
+                last16 = s16
+                last32 = t
+            seq = np.array(seqs, dtype=np.int64)
+        # Every check passed: commit the state.
+        stats = self.stats
+        self._pending = buf[buf.rfind(0) + 1 :]
+        self._outage_s = 0.0
+        self._last_seq16, self._last_t32 = seq16[-1], t32[-1]
+        self._last_seq, self._last_t_us = last_seq, last_t
+        stats.lost_frames += lost
+        stats.frames += n
+        flags = rec["flags"].copy()
+        if flags.tobytes().count(FLAG_SEAT_OK | FLAG_DIFF_OK) != n:
+            flag_list = flags.tolist()
+            stats.seat_missing += sum(1 for f in flag_list if not f & FLAG_SEAT_OK)
+            stats.diff_missing += sum(1 for f in flag_list if not f & FLAG_DIFF_OK)
+            stats.fifo_overflows += sum(
+                1 for f in flag_list if f & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW))
+            stats.i2c_timeouts += sum(1 for f in flag_list if f & FLAG_I2C_TIMEOUT)
+        counts = rec["counts"].copy()
+        # The same float64 steps as _samples: (G0 * range) / 32768, then count * scale.
+        scale = G0 * float(self._range_g) / 32768.0
+        return SampleBlock._trusted(
+            seq, np.array(times, dtype=np.float64) / 1e6,  # exact: times < 2**53 µs
+            counts[:, :3] * scale, counts[:, 3:] * scale, flags, counts, (), tuple(gaps))
 
     # -- the vectorised path --------------------------------------------------------------
     def _decode_segments(self, arr, buf, starts, lengths, first_unsynced) -> SampleBlock:
