@@ -600,7 +600,8 @@ class FrameDecoder:
         for seg, cfg in configs:
             after = sample_segs > seg
             ranges[after] = cfg.range_g
-            rates[after] = cfg.rate_hz or self._rate_hz
+            if cfg.rate_hz:  # a config without a rate keeps the one in force before it
+                rates[after] = cfg.rate_hz
         self._apply_configs(configs)
         block = self._samples(rec, ranges, rates)
         if texts:

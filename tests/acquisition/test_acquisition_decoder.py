@@ -294,3 +294,18 @@ def test_each_restart_in_one_feed_takes_its_recorded_outage():
     assert one.stats.restarts == 2
     assert [round(g.t_after - g.t_before, 6) for g in block.gaps if g.restart] == [1.5, 0.2]
     np.testing.assert_array_equal(block.t, blocks.t)
+
+
+def test_a_config_without_a_rate_keeps_the_rate_in_force_in_one_feed_too():
+    # The restart's dt is one sample period of the rate in force: 100 Hz from the first
+    # config; the second announces no rate (0) and must not bring back the default 250 Hz.
+    c = np.zeros((2, 6), np.int16)
+    data = (P.encode_config_frame(0, 0, rate_hz=100)
+            + P.encode_sample_frames([0, 1], [5_000_000, 5_010_000], c, 3)
+            + P.encode_config_frame(2, 5_020_000, rate_hz=0)
+            + P.encode_sample_frames([0], [1000], c[:1], 3))  # the device restarted
+    for chunks in ([data], [data[:24], data[24:]], [data[i : i + 24] for i in range(0, 120, 24)]):
+        dec = FrameDecoder()
+        block = SampleBlock.concat(dec.feed(ch) for ch in chunks)
+        (gap,) = block.gaps
+        assert gap.restart and round(gap.t_after - gap.t_before, 6) == 0.01, len(chunks)
