@@ -34,6 +34,18 @@ def _stream(n: int, seed: int = 0) -> bytes:
     return P.encode_config_frame(0, 0, range_g=4) + body
 
 
+def _with_configs(data: bytes, every: int = 500) -> bytes:
+    """The firmware's stream: a config frame after every ``every`` samples (2 s at 250 Hz)."""
+    head, body = data[: P.WIRE_LEN], data[P.WIRE_LEN :]
+    pieces = [head]
+    step = every * P.WIRE_LEN
+    for k in range(0, len(body), step):
+        seq = k // P.WIRE_LEN + every
+        pieces += [body[k : k + step], P.encode_config_frame(seq, 1_000_000 + seq * 4000,
+                                                             range_g=4)]
+    return b"".join(pieces)
+
+
 def _baseline(data: bytes) -> int:
     """A straightforward per-frame loop (scalar COBS, table CRC, struct.unpack)."""
     unpack = struct.Struct("<BHI6hB").unpack
@@ -81,9 +93,11 @@ def main() -> None:
     print(f"one feed                        : {rate / 1e6:7.1f} MB/s  {n / t / 1e3:8.0f} kframes/s  "
           f"{rate / LINE_BPS:7.0f}x line rate")
     per_call = {}
-    for chunk, small in ((65536, True), (4096, True), (4096, False), (230, True), (230, False),
-                         (24, True)):
-        part = data[: min(len(data), chunk * 4000)]
+    live = _with_configs(data[: 230 * 4000])
+    for chunk, small, source in ((65536, True, data), (4096, True, data), (4096, False, data),
+                                 (230, True, data), (230, False, data), (230, "cfg", live),
+                                 (24, True, data)):
+        part = source[: min(len(source), chunk * 4000)]
 
         def chunked(part=part, chunk=chunk, small=small):
             dec = FrameDecoder()
@@ -96,7 +110,8 @@ def main() -> None:
         rate = len(part) / t
         calls = -(-len(part) // chunk)
         per_call[chunk, small] = t / calls
-        label = f"{chunk:>5} B chunks" + ("" if small else ", vectorised only")
+        label = f"{chunk:>5} B chunks" + {True: "", False: ", vectorised only",
+                                           "cfg": ", config every 2 s"}[small]
         print(f"{label:<32}: {rate / 1e6:7.1f} MB/s  {len(part) / 24 / t / 1e3:8.0f} kframes/s  "
               f"{rate / LINE_BPS:7.0f}x line rate  {t / calls * 1e6:7.1f} µs/call")
     print(f"small path / vectorised per call: 230 B "

@@ -125,6 +125,7 @@ _ENCODED_SAMPLE_DTYPE = np.dtype({
 #: The code byte of a zero-free sample frame and the sample type byte, bit-reversed.
 _REV_CODE_NO_ZERO = _BIT_REVERSED[ENCODED_LEN]
 _REV_FRAME_SAMPLE = _BIT_REVERSED[FRAME_SAMPLE]
+_REV_FRAME_CONFIG = _BIT_REVERSED[FRAME_CONFIG]
 #: The rows of a burst in the joined bytes, for a C-level ``map`` over them.
 _ROW_SLICES = tuple(slice(k * ENCODED_LEN, (k + 1) * ENCODED_LEN)
                     for k in range(_SMALL_MAX // ENCODED_LEN + 1))
@@ -372,10 +373,10 @@ class FrameDecoder:
         """Decode a small buffer (a live Bluetooth burst) with C-level bytes primitives.
 
         Only the healthy steady state is decoded here: every delimited segment is a valid
-        sample frame, the decoder is synced and holds no samples, and no sample is a
-        duplicate or a restart. Anything else returns ``None`` *before any state changed*
-        and the caller runs the vectorised path on the same buffer (a config frame every 2 s,
-        a damaged burst: rare), so there both paths agree by construction. The arithmetic
+        sample or config frame, the decoder is synced and holds no samples, and no sample is
+        a duplicate or a restart. Anything else returns ``None`` *before any state changed*
+        and the caller runs the vectorised path on the same buffer (a text frame, a damaged
+        burst: rare), so there both paths agree by construction. The arithmetic
         repeats :meth:`_samples` operation for operation (the same float64 steps, the same
         round-half-even), so the healthy case agrees too; tests/acquisition/
         test_decoder_small_path.py checks the two paths against each other on random
@@ -423,9 +424,37 @@ class FrameDecoder:
                        repeat(_CRC_INIT_AFTER_CODE, n))
         # The type byte of every decoded row (a code of 1 would have put a zero there), then
         # the CRC of every row from _CRC_INIT_AFTER_CODE: 0 exactly for a valid frame.
-        if rows[1::ENCODED_LEN].count(_REV_FRAME_SAMPLE) != n or list(crcs).count(0) != n:
-            return None  # a config or text frame, a foreign type, or damage
-        rec = np.frombuffer(rows.translate(rev), dtype=_ENCODED_SAMPLE_DTYPE)
+        types = rows[1::ENCODED_LEN]
+        n_configs = types.count(_REV_FRAME_CONFIG)
+        if types.count(_REV_FRAME_SAMPLE) + n_configs != n or list(crcs).count(0) != n:
+            return None  # a text frame, a foreign type, or damage
+        plain = rows.translate(rev)
+        # A config frame (every 2 s) scales and times the samples after it, as in
+        # _decode_segments: (index of the first sample after it, config).
+        configs: list[tuple[int, DeviceConfig]] = []
+        if n_configs:
+            pieces = []
+            start = 0
+            k = types.find(_REV_FRAME_CONFIG)
+            while k >= 0:
+                base = k * ENCODED_LEN
+                try:
+                    cfg = parse_config_payload(plain[base + 1 : base + 1 + PAYLOAD_LEN])
+                except ValueError:
+                    return None  # a range no MPU-6050 has: the vectorised path counts it
+                configs.append((k - len(configs), cfg))
+                pieces.append(plain[start:base])
+                start = base + ENCODED_LEN
+                k = types.find(_REV_FRAME_CONFIG, k + 1)
+            pieces.append(plain[start:])
+            plain = b"".join(pieces)
+            n -= n_configs
+            if n == 0:
+                self._pending = buf[buf.rfind(0) + 1 :]
+                self.stats.config_frames += n_configs
+                self._apply_configs(configs)
+                return SampleBlock.empty()
+        rec = np.frombuffer(plain, dtype=_ENCODED_SAMPLE_DTYPE)
         seq16 = rec["seq"].tolist()
         t32 = rec["t_us"].tolist()
         last16, last32 = self._last_seq16, self._last_t32
@@ -438,7 +467,7 @@ class FrameDecoder:
         dts = list(map(operator.sub, t32, [last32] + t32[:-1]))
         gaps = []
         lost = 0
-        if (list(map(operator.sub, seq16, [last16] + seq16[:-1])).count(1) == n
+        if (not configs and list(map(operator.sub, seq16, [last16] + seq16[:-1])).count(1) == n
                 and min(dts) >= 0 and max(dts) < quiet_dt):
             # The usual burst: consecutive sequence numbers, no wrap, no long silence.
             times = list(accumulate(dts, initial=last_t))[1:]
@@ -448,7 +477,12 @@ class FrameDecoder:
         else:
             seqs = []
             times = []
-            for s16, t in zip(seq16, t32):
+            # The period after each config frame that announces a rate (_decode_segments).
+            new_periods = {i: 1e6 / cfg.rate_hz for i, cfg in configs if cfg.rate_hz}
+            for i, (s16, t) in enumerate(zip(seq16, t32)):
+                if i in new_periods:
+                    period_us = new_periods[i]
+                    quiet_dt = min(16384 * period_us, float(1 << 31))
                 dseq = (s16 - last16) & 0xFFFF
                 dt = (t - last32) & 0xFFFFFFFF
                 if dt >= quiet_dt or not dseq:
@@ -477,6 +511,16 @@ class FrameDecoder:
         self._last_seq, self._last_t_us = last_seq, last_t
         stats.lost_frames += lost
         stats.frames += n
+        if configs:
+            stats.config_frames += n_configs
+            ranges = [float(self._range_g)] * n
+            for i, cfg in configs:
+                ranges[i:] = [float(cfg.range_g)] * (n - i)
+            self._apply_configs(configs)
+            # The same float64 steps as _samples: (G0 * range) / 32768, then count * scale.
+            scale = (G0 * np.array(ranges) / 32768.0)[:, None]
+        else:
+            scale = G0 * float(self._range_g) / 32768.0
         flags = rec["flags"].copy()
         if flags.tobytes().count(FLAG_SEAT_OK | FLAG_DIFF_OK) != n:
             flag_list = flags.tolist()
@@ -486,8 +530,6 @@ class FrameDecoder:
                 1 for f in flag_list if f & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW))
             stats.i2c_timeouts += sum(1 for f in flag_list if f & FLAG_I2C_TIMEOUT)
         counts = rec["counts"].copy()
-        # The same float64 steps as _samples: (G0 * range) / 32768, then count * scale.
-        scale = G0 * float(self._range_g) / 32768.0
         return SampleBlock._trusted(
             seq, np.array(times, dtype=np.float64) / 1e6,  # exact: times < 2**53 µs
             counts[:, :3] * scale, counts[:, 3:] * scale, flags, counts, (), tuple(gaps))

@@ -87,7 +87,7 @@ def _build_stream(rng: np.random.Generator, n: int, start_seq: int, start_t: int
             seq, t_us = int(rng.integers(0, 3)), int(rng.integers(0, 20_000))
         if r[3] < events["config"]:
             pieces.append(P.encode_config_frame(
-                seq, t_us, rate_hz=int(rng.choice([250, 100, 500, 5])),
+                seq, t_us, rate_hz=int(rng.choice([250, 100, 500, 5, 0])),  # 0: keep the rate
                 range_g=int(rng.choice([2, 4, 8, 16, 3])),  # 3 g: a config the decoder rejects
                 tx_dropped_total=int(rng.integers(0, 100))))
         if r[4] < events["text"]:
@@ -292,3 +292,41 @@ def test_small_path_rejects_every_kind_of_damaged_frame_by_its_crc():
         assert small.stats.crc_errors == 1 and len(got) == 8, name
         _assert_same_block(got, want)
         assert small.stats.as_dict() == vector.stats.as_dict()
+
+
+def test_small_path_decodes_a_burst_with_a_config_frame_itself():
+    # The firmware sends a config frame every 2 s: a burst holding one (here switching to
+    # ±8 g and 500 Hz mid-burst) stays on the small path; the samples after it get its range.
+    data, seq, counts = _healthy_stream(40)
+    cut = 5 * P.WIRE_LEN
+    config = P.encode_config_frame(int(seq[15]), 0, range_g=8, rate_hz=500, tx_dropped_total=7)
+    small, vector = _CountingDecoder(), _vectorised_only()
+    got = []
+    for dec in (small, vector):
+        first = dec.feed(data[:240])
+        burst = data[240 : 240 + cut] + config + data[240 + cut : 480]
+        got.append(SampleBlock.concat([first, dec.feed(burst), dec.feed(data[480:])]))
+    assert small.small_declined == 1 and small.small_taken == 2
+    _assert_same_block(got[0], got[1])
+    assert small.stats.as_dict() == vector.stats.as_dict() and small.config == vector.config
+    assert small.stats.config_frames == 1 and small.stats.tx_dropped_total == 7
+    assert small.range_g == 8 and small.config.rate_hz == 500
+    scale = np.where(np.arange(40) < 15, 2, 8)[:, None] * (P.G0 / 32768)
+    np.testing.assert_allclose(got[0].seat, counts[:, :3] * scale)
+
+
+def test_small_path_times_samples_with_the_rate_in_force_after_a_config_frame():
+    # A config announcing no rate (0) keeps 100 Hz; the clock then jumps 40000 periods with the
+    # u16 counter +1: the wrap guess from device time (period 10 ms) says 65536 frames lost.
+    c = np.zeros((3, 6), np.int16)
+    start = P.encode_config_frame(0, 0, rate_hz=100) + P.encode_sample_frames([0], [0], c[:1], 3)
+    burst = (P.encode_config_frame(1, 10_000, rate_hz=0)
+             + P.encode_sample_frames([1, 2], [10_000, 10_000 + 40_000 * 10_000], c[1:], 3))
+    results = []
+    for dec in (_CountingDecoder(), _vectorised_only()):
+        results.append((SampleBlock.concat([dec.feed(start), dec.feed(burst)]), dec))
+    (got, small), (want, vector) = results
+    assert small.small_taken == 1
+    _assert_same_block(got, want)
+    assert small.stats.as_dict() == vector.stats.as_dict()
+    assert got.seq.tolist() == [0, 1, 65538] and small.stats.lost_frames == 65536
