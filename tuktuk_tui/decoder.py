@@ -388,8 +388,8 @@ class FrameDecoder:
         back. Per-frame work is done by ``map``, ``count`` and extended slices where it can
         be, so the Python loop runs only over the frames that contain a zero byte.
         """
-        if not self._synced or self._waiting or self._last_seq16 is None:
-            return None
+        if not self._synced or self._waiting or self._last_seq16 is None or not self._rate_hz:
+            return None  # (rate 0 from the caller: numpy's 1e6 / 0 = inf, not an exception)
         rev = _BIT_REVERSED
         segments = buf.translate(rev).split(b"\x00")
         segments.pop()  # the tail after the last delimiter (kept below, not reversed)
