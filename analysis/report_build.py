@@ -785,17 +785,15 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
 
     method = (f"Original: {origin}. Recommended: the paper's damping-ratio design "
               f"ζ = {settings.zeta:g} (C_s = 2ζ√(k_s·m_s), springs unchanged). Each lap's measured "
-              "differential acceleration drives the sprung mass of both (the wheel moves as "
-              "measured) in the time domain, over the lap's longest gap-free stretch (a "
-              "simulation never runs across a gap; the whole lap when it has none); the first "
-              f"{settle:.0f} s of each settle and are left out.")
+              "differential acceleration drives the sprung mass of both in the time domain "
+              "over the lap's longest gap-free stretch (never "
+              f"across a gap); the first {settle:.0f} s of each settle and are left out.")
     if best is not None and best.params is not None:
         group = 'the recording' if longest[0] is None else f'the {longest[0]:g} km/h laps'
-        method += (f" For comparison, the full-quadratic response surface's best point within "
-                   f"±20 % is k_s = {best.params.k_s:.4g} N/m, C_s = {best.params.C_s:.4g} N·s/m "
+        method += (f" The full-quadratic response surface's best point within "
+                   f"±20 %: k_s = {best.params.k_s:.4g} N/m, C_s = {best.params.C_s:.4g} N·s/m "
                    f"(a_w {best.weighted_rms:.3f} m/s² on {n / data.fs:.0f} s of {piece.label}, "
-                   f"{t0:.1f}–{t1:.1f} s: the longest gap-free stretch of {group}, never laps "
-                   "joined end to end).")
+                   f"{t0:.1f}–{t1:.1f} s: the longest gap-free stretch of {group}).")
     method += " Notes: " + "; ".join(rep.notes) + "."
     rows = []
     for lap in data.laps:
