@@ -423,8 +423,17 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
                             f"time{'s' if back.size != 1 else ''} (largest "
                             f"{-back.min():.3g} s back): rows earlier than a time already seen "
                             f"are dropped; if the file joins several logs, split it")
-        fs_out = float(fs) if fs else _nice_rate(
-            1.0 / float(np.mean(dts[(dts > 0) & (dts <= 3 * jitter.dt_median_s)])))
+        if fs:
+            fs_out = float(fs)
+        elif jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s:
+            # A sample clock with a few lost frames (CRC errors, a radio dropout): the intervals
+            # sit on the grid, and a lost frame or two is one 8 or 12 ms interval that would
+            # pull a mean down (250 Hz with 80 lost frames in 36,000 came out as 249 Hz and
+            # every row was re-interpolated); the grid's own interval is the median.
+            fs_out = _nice_rate(1.0 / jitter.dt_median_s)
+        else:
+            fs_out = _nice_rate(
+                1.0 / float(np.mean(dts[(dts > 0) & (dts <= 3 * jitter.dt_median_s)])))
         if jitter.irregular or jitter.n_gaps or (drop_held and held.fraction > 0.01) or fs:
             # Gaps longer than 10 sample intervals (and 0.2 s) are cut out, not interpolated:
             # a spline across a lost second would invent vibration (DESIGN.md: gaps are never

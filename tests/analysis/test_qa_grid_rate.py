@@ -1,0 +1,43 @@
+"""QA: a sample clock with a few lost frames keeps its own rate in ``tuktuk analyze``.
+
+Seen on a 250 Hz recording with a link loss, a dropout and CRC errors: ~80 single lost frames
+(8 ms intervals) pulled the mean interval up and analyze resampled the whole recording to
+249 Hz (``record: 145.6 s at 249 Hz (resampled)``), so its laps no longer matched the report's.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+
+def _write_grid_file(path, fs=250.0, seconds=40.0, lost_every=60, gap=(20.0, 21.0)):
+    rng = np.random.default_rng(7)
+    t = np.arange(int(seconds * fs)) / fs
+    keep = np.ones(t.size, bool)
+    keep[::lost_every] = False  # single lost frames: one 8 ms interval each (1.7 % of rows)
+    keep[(t >= gap[0]) & (t < gap[1])] = False  # a 1 s radio dropout, cut as a gap
+    t = t[keep]
+    z = 9.81 + 0.5 * np.sin(2 * np.pi * 1.1 * t) + rng.normal(0, 0.2, t.size)
+    x = rng.normal(0, 0.1, t.size)
+    y = rng.normal(0, 0.1, t.size)
+    with open(path, "w") as fh:
+        fh.write("t_s,ax,ay,az\n")
+        for row in zip(t, x, y, z):
+            fh.write("%.6f,%.5f,%.5f,%.5f\n" % row)
+
+
+def test_lost_frames_do_not_lower_the_rate(tmp_path):
+    f = tmp_path / "grid.csv"
+    _write_grid_file(f)
+    before = f.read_bytes()
+    out = subprocess.run([sys.executable, "-m", "tuktuk_tui", "analyze", str(f), "--json"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    rep = json.loads(out.stdout)
+    # 250 Hz, not 246 Hz (the mean of intervals with 1.7 % doubled ones, rounded)
+    assert rep["preprocessing"]["fs_hz"] == 250.0
+    assert f.read_bytes() == before
