@@ -50,6 +50,7 @@ class SpectrumPlot(PlotextPlot):
 
     _picture: SpectrumPicture | None = None
     _worker_plot: Plot | None = None
+    _captions: tuple[str, ...] = ()
 
     def show(self, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
              sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
@@ -61,8 +62,9 @@ class SpectrumPlot(PlotextPlot):
         bin, nothing added). ``picture``: the same drawing made by :meth:`prepare` (used by
         :meth:`render` if the size and theme are still the ones it was made for).
         """
-        self.caption = _draw(self.plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
-                             sprung_pm_hz, unsprung_pm_hz, self.size.width)
+        self._captions = _draw(self.plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz,
+                               f_max, sprung_pm_hz, unsprung_pm_hz, self.size.width)
+        self.caption = picture.caption if picture is not None else self._captions[0]
         self._picture = picture
         self.refresh()
 
@@ -78,13 +80,14 @@ class SpectrumPlot(PlotextPlot):
         if self._worker_plot is None:
             self._worker_plot = Plot()
         plt = self._worker_plot
-        caption = _draw(plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
-                        sprung_pm_hz, unsprung_pm_hz, size[0])
+        captions = _draw(plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
+                         sprung_pm_hz, unsprung_pm_hz, size[0])
         # The same steps as PlotextPlot.render, on the private figure.
         plt.plotsize(*size)
         plt._set_size(*size)
         plt.theme(theme)
-        return SpectrumPicture(size, theme, caption, Text.from_ansi(plt.build()))
+        caption, text = _build(plt, captions)
+        return SpectrumPicture(size, theme, caption, text)
 
     def plotext_theme(self) -> str:
         """The plotext theme name :meth:`render` uses now (read on the event loop)."""
@@ -96,20 +99,30 @@ class SpectrumPlot(PlotextPlot):
         if (picture is not None and picture.size == (self.size.width, self.size.height)
                 and picture.theme == self.plotext_theme()):
             return picture.text
-        return super().render()
+        if not self._captions:
+            return super().render()
+        # PlotextPlot.render's steps, with the caption shortened until plotext shows it
+        self.plt.plotsize(self.size.width, self.size.height)
+        self.plt._set_size(self.size.width, self.size.height)
+        self.plt.theme(self.plotext_theme())
+        self.caption, text = _build(self.plt, self._captions)
+        return text
 
 
 def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
           sprung_hz: float | None, unsprung_hz: float | None, f_max: float,
-          sprung_pm_hz: float | None, unsprung_pm_hz: float | None, width: int) -> str:
-    """Put the spectra on ``plt`` (no build); returns the caption."""
+          sprung_pm_hz: float | None, unsprung_pm_hz: float | None,
+          width: int) -> tuple[str, ...]:
+    """Put the spectra on ``plt`` (no build); returns the captions, longest first, that
+    :func:`_build` tries in turn."""
     plt.clear_data()
     sprung = peak_label(sprung_hz, sprung_pm_hz, 2)
     unsprung = peak_label(unsprung_hz, unsprung_pm_hz, 1)
-    caption = f"spectrum z  sprung {sprung} Hz  unsprung {unsprung} Hz"
-    if width and len(caption) > width:
-        caption = f"z  sprung {sprung} Hz  unsprung {unsprung} Hz"  # 80 columns: 50 wide
-    plt.title(caption)
+    captions = (f"spectrum z  sprung {sprung} Hz  unsprung {unsprung} Hz",
+                f"z  sprung {sprung} Hz  unsprung {unsprung} Hz",  # 80 columns: 50 wide
+                f"sprung {sprung}  unsprung {unsprung} Hz")
+    captions = tuple(c for c in captions if not width or len(c) <= width) or captions[-1:]
+    plt.title(captions[0])
     keep = (frequency_hz > 0) & (frequency_hz <= f_max)
     if keep.sum() >= 2:
         f = frequency_hz[keep]
@@ -128,4 +141,21 @@ def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarra
         plt.xlim(0.0, f_max)
         plt.ylim(0.0, top)
     plt.xlabel("Hz")
-    return caption
+    return captions
+
+
+def _build(plt: Plot, captions: tuple[str, ...]) -> tuple[str, Text]:
+    """Build ``plt`` with the first of ``captions`` that plotext shows; (caption, text).
+
+    plotext centres the title on the canvas, right of the y tick labels, and silently drops a
+    title that would cross the right edge: at 80 columns (50 wide) a 47-character caption,
+    or a 43-character one beside the 8-character ticks of a seat at rest, left the peak
+    readout blank. The tick width is known only after the build, so a caption that did not
+    make it is replaced by the next shorter one and the figure built again.
+    """
+    for caption in captions:
+        plt.title(caption)
+        text = Text.from_ansi(plt.build())
+        if caption in text.plain.partition("\n")[0]:
+            return caption, text
+    return "", text
