@@ -150,8 +150,9 @@ def _comfort_table(report, segments: bool = False) -> Table:
     return Table(
         "comfort",
         "Comfort of the whole recording and per lap (seat; ISO 2631-1 clause 6, Annex C). "
-        "Gravity removed by projecting each stretch on its own measured vertical, as "
-        "`tuktuk analyze` does (a lap here equals `tuktuk analyze --lap N`). a_w in m/s², VDV in m/s^1.75; MTVV, VDV, crest factor and peak of the vertical axis (Wk); "
+        "Gravity removed once by projecting the whole recording on its measured vertical, as "
+        "`tuktuk analyze` does (a lap here equals `tuktuk analyze --lap N`). a_w in m/s², VDV "
+        "in m/s^1.75; MTVV, VDV, crest factor and peak of the vertical axis (Wk); "
         "additional_methods: the axes where ISO 2631-1 6.3.3 asks for more than the basic method "
         "(reasons in report.json). The CSV holds the segments too (scope = segment).",
         _COMFORT_HEADERS,
