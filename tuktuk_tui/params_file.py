@@ -68,6 +68,8 @@ class FieldRecord:
     speed_kmh: float | None
     description: str
     notes: tuple[str, ...]
+    #: Row times (s) of the uniform grid; it jumps over the gaps cut out (the stretches' ends).
+    t: np.ndarray | None = None
 
 
 def load_field_record(path: str, lap: int | None = None) -> FieldRecord:
@@ -106,4 +108,5 @@ def load_field_record(path: str, lap: int | None = None) -> FieldRecord:
     desc = f"{Path(path).name}" + (f" lap {lap}" if lap is not None else "")
     return FieldRecord(fs=rec.fs, seat_z=rec.channels["seat"][:, 2],
                        diff_z=rec.channels["diff"][:, 2], speed_kmh=speed, description=desc,
-                       notes=tuple(rec.notes) + tuple(rec.warnings) + tuple(session.problems))
+                       notes=tuple(rec.notes) + tuple(rec.warnings) + tuple(session.problems),
+                       t=rec.t)

@@ -62,12 +62,24 @@ def _parse_hz(text: str) -> tuple[float, float]:
     return parts[0], parts[1]
 
 
+def field_pieces(rec):
+    """The gap-free stretches of a :class:`tuktuk_tui.params_file.FieldRecord` (its rows).
+
+    Cut where the uniform grid jumps over a gap (:func:`analysis.preprocess.continuous_breaks`).
+    """
+    from analysis.evaluation import spectrum_pieces
+    from analysis.preprocess import continuous_breaks
+
+    breaks = () if rec.t is None else continuous_breaks(rec.t, rec.fs)
+    return spectrum_pieces(rec.seat_z.size, breaks=breaks, t=rec.t, label=rec.description)
+
+
 def build_report(args: argparse.Namespace):
     """The :class:`analysis.modal.ModalReport` for parsed arguments."""
     from analysis.errors import AnalysisInputError
     from analysis.identification import identify
     from analysis.modal import modal_report
-    from analysis import spectra
+    from analysis.evaluation import stretch_peaks
     from tuktuk_tui.params_file import load_field_record, load_parameters
 
     if not (0 < args.tolerance < 100):
@@ -83,15 +95,26 @@ def build_report(args: argparse.Namespace):
         source = "--measured-hz"
     elif args.measured:
         rec = load_field_record(args.measured, lap=args.lap)
-        body = spectra.natural_frequency_peaks(rec.seat_z, rec.fs).sprung
-        wheel = spectra.natural_frequency_peaks(rec.diff_z, rec.fs).unsprung
+        # Welch segments inside each gap-free stretch (the grid jumps over the gaps cut out),
+        # as analyze and report: one estimate over the joined rows would straddle the gaps.
+        pieces = field_pieces(rec)
+        try:
+            seat_nf, plan = stretch_peaks(rec.seat_z, rec.fs, pieces)
+            body = seat_nf.sprung
+            wheel = stretch_peaks(rec.diff_z, rec.fs, pieces)[0].unsprung
+        except AnalysisInputError as exc:
+            raise InputError(f"{args.measured}: {exc}") from exc
         if body is None or wheel is None:
             raise InputError(f"{args.measured}: no body/wheel peak found; record longer")
         measured = (body.frequency_hz, wheel.frequency_hz)
-        source = f"FFT peaks of {rec.description} (seat sprung, differential unsprung)"
+        n = len(plan.used)
+        source = (f"FFT peaks of {rec.description} (seat sprung, differential unsprung; "
+                  f"{plan.n_segments} Welch segments of {plan.nperseg / plan.fs:.3g} s inside "
+                  f"{n} gap-free stretch{'es' if n != 1 else ''})")
         try:
             fit = identify(rec.seat_z, rec.diff_z, rec.fs, m_s=qc.m_s, m_u=qc.m_u,
-                           speed_kmh=args.speed or rec.speed_kmh)
+                           speed_kmh=args.speed or rec.speed_kmh,
+                           pieces=pieces if len(pieces) > 1 else None)
         except AnalysisInputError as exc:
             notes.append(f"identification not possible: {exc}")
         notes.extend(rec.notes)

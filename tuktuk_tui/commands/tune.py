@@ -66,6 +66,8 @@ def build_report(args: argparse.Namespace):
     from analysis.errors import AnalysisInputError
     from analysis.road import iso8608_profile
     from analysis.tuning import tuning_report
+    from analysis.stretches import longest_piece
+    from tuktuk_tui.commands.modal import field_pieces
     from tuktuk_tui.params_file import load_field_record, load_parameters
 
     params = load_parameters(args.params)
@@ -81,9 +83,17 @@ def build_report(args: argparse.Namespace):
             speed = args.speed or rec.speed_kmh or 30.0
             road = iso8608_profile(args.road, speed, LAP_M / (speed / 3.6) + settle, args.fs,
                                    seed=args.seed)
-            settle_rec = min(settle, 0.1 * rec.seat_z.size / rec.fs)
-            report = tuning_report(params.quarter_car, wheel_acceleration=rec.diff_z, fs=rec.fs,
-                                   input_description=f"recorded {rec.description} "
+            # The time-domain simulation never runs across a gap (the grid jumps over it): the
+            # longest gap-free stretch drives the model, as in the report's tuning section.
+            pieces = field_pieces(rec)
+            piece = longest_piece(pieces)
+            wheel = rec.diff_z[piece.start:piece.stop]
+            where = ("" if len(pieces) == 1 else
+                     f", its longest gap-free stretch {piece.label} ({piece.n_samples} of "
+                     f"{rec.diff_z.size} samples in {len(pieces)} stretches)")
+            settle_rec = min(settle, 0.1 * wheel.size / rec.fs)
+            report = tuning_report(params.quarter_car, wheel_acceleration=wheel, fs=rec.fs,
+                                   input_description=f"recorded {rec.description}{where} "
                                    "(measured differential acceleration)",
                                    zeta=args.zeta, band_hz=band, settle_s=settle_rec,
                                    synthetic_road=road)

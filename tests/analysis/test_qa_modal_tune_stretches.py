@@ -1,0 +1,82 @@
+"""QA: ``tuktuk modal --measured`` and ``tuktuk tune --recording`` never run across a gap.
+
+Seen on a recording with a 3.4 s link loss and a 1 s dropout inside lap 1: modal took one Welch
+estimate over the joined rows (measured 1.070 / 8.710 Hz, FAIL; per gap-free stretch 1.043 /
+11.0 Hz, PASS) and tune drove the quarter car with the joined differential signal, straight
+across the junctions, while analyze and report work per gap-free stretch.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+FS = 250.0
+G0 = 9.80665
+
+
+def _gap_session(root):
+    """A 250 Hz session, one lap 1-45 s, a 2 s gap at 21 s; the sensors' bias steps at the gap
+    (as after a device restart), so a segment straddling the junction sees a step."""
+    from scipy import signal as sg
+
+    from tuktuk_tui.decoder import SampleBlock
+    from tuktuk_tui.session import Session
+
+    rng = np.random.default_rng(11)
+    n = int(46 * FS)
+    t = np.arange(n) / FS
+    diff_z = sg.lfilter(*sg.iirpeak(9.5, 3, fs=FS), rng.normal(size=n)) * 3.0
+    seat_z = sg.lfilter(*sg.iirpeak(1.1, 2, fs=FS), rng.normal(size=n)) * 0.6 \
+        + 0.05 * rng.normal(size=n)
+    keep = (t < 21.0) | (t >= 23.0)
+    step = np.where(t >= 23.0, 4.0, 0.0)
+    seat = np.column_stack([0.05 * rng.normal(size=n), 0.05 * rng.normal(size=n),
+                            G0 + seat_z + step])
+    diff = np.column_stack([0.1 * rng.normal(size=n), 0.1 * rng.normal(size=n),
+                            G0 + diff_z + step])
+    s = Session.create(root, "qa-gap", created="2026-01-05T10:00:00Z",
+                       device={"rate_hz": 250, "range_g": 4})
+    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64)[keep], t[keep], seat[keep],
+                                diff[keep], np.full(int(keep.sum()), 0x03, np.uint8)))
+    s.add_gap(21.0, 23.0, int((~keep).sum()), "link lost")
+    s.start_lap(20, 1, t=1.0)
+    s.end_lap(45.0)
+    s.close()
+    return s.path
+
+
+def _files(path):
+    return {p.name: p.read_bytes() for p in sorted(path.iterdir()) if p.is_file()}
+
+
+def _run(*argv):
+    return subprocess.run([sys.executable, "-m", "tuktuk_tui", *argv], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_modal_measured_peaks_per_gap_free_stretch(tmp_path):
+    rec = _gap_session(tmp_path)
+    before = _files(rec)
+    out = _run("modal", "field", "--measured", str(rec), "--lap", "1", "--json")
+    assert out.returncode == 0, out.stderr
+    rep = json.loads(out.stdout)
+    body = rep["validation"]["measured_hz"][0][0]
+    # Joined across the gap, the step at the junction puts the body peak at the 0.5 Hz edge.
+    assert abs(body - 1.1) < 0.15, body
+    assert "2 gap-free stretches" in rep["measured_source"]
+    assert _files(rec) == before
+
+
+def test_tune_recording_drives_the_model_on_one_gap_free_stretch(tmp_path):
+    rec = _gap_session(tmp_path)
+    before = _files(rec)
+    out = _run("tune", "field", "--recording", str(rec), "--lap", "1")
+    assert out.returncode == 0, out.stderr
+    # The longer stretch is 23-45 s (22 s); the whole lap joined would be 42 s.
+    assert "longest gap-free stretch" in out.stdout
+    assert "2 stretches" in out.stdout
+    assert _files(rec) == before
