@@ -845,7 +845,6 @@ def _quality(data: RecordingData, settings) -> DataQualitySection:
 
     dt = np.diff(data.t)
     nominal = 1.0 / data.fs
-    jit = preprocess.sampling_jitter(data.t) if data.n_samples >= 3 else None
     if data.seq is not None:
         lost_each = np.maximum(np.diff(data.seq) - 1, 0)
     else:
@@ -910,9 +909,13 @@ def _quality(data: RecordingData, settings) -> DataQualitySection:
     if abs(fs_measured - data.fs) / data.fs > 0.01:
         warnings.append(f"measured rate {fs_measured:.2f} Hz differs from the nominal {data.fs:g} Hz "
                         "by more than 1 %")
-    if jit is not None and jit.irregular:
-        warnings.append(f"irregular sampling: interval std {1e6 * jit.dt_std_s:.0f} µs "
-                        f"({100 * jit.jitter_fraction:.1f} % of the interval)")
+    # The sample clock's own jitter: the intervals without a lost frame (a gap is counted
+    # above; with it, a regular 250 Hz clock with a 3 s link loss read "std 18656 µs, 466 %"
+    # beside "jitter r.m.s. 0.0 µs").
+    std_reg = float(np.std(dt_reg)) if dt_reg.size else 0.0
+    if std_reg > 0.01 * nominal:
+        warnings.append(f"irregular sampling: interval std {1e6 * std_reg:.0f} µs "
+                        f"({100 * std_reg / nominal:.1f} % of the interval; lost frames aside)")
     jitter = dt_reg - nominal
     return DataQualitySection(
         fs_nominal=float(data.fs),

@@ -1,0 +1,56 @@
+"""QA: the data-quality section of a recording with gaps agrees with itself.
+
+Seen on a simulated 250 Hz recording with a 3.4 s link loss: "sample interval jitter r.m.s.
+0.0 µs" above "irregular sampling: interval std 18656 µs (466.4 % of the interval)" -- the
+second counted the gap itself (already reported as lost frames) as clock jitter.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+FS = 250.0
+G0 = 9.80665
+
+
+def _session(root, seconds=40.0, gap=(20.0, 23.4), lap=(2.0, 38.0)):
+    from tuktuk_tui.decoder import SampleBlock
+    from tuktuk_tui.session import Session
+
+    rng = np.random.default_rng(4)
+    n = int(seconds * FS)
+    t = np.arange(n) / FS
+    keep = (t < gap[0]) | (t >= gap[1])
+    seat = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n),
+                            G0 + 0.4 * np.sin(2 * np.pi * 1.1 * t) + rng.normal(0, .2, n)])
+    diff = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n),
+                            G0 + 2.0 * np.sin(2 * np.pi * 9.5 * t) + rng.normal(0, .5, n)])
+    s = Session.create(root, "qa-quality", created="2026-01-05T10:00:00Z",
+                       device={"rate_hz": 250, "range_g": 4})
+    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64)[keep], t[keep] + 1.0, seat[keep],
+                                diff[keep], np.full(int(keep.sum()), 0x03, np.uint8)))
+    s.add_gap(gap[0] + 1.0, gap[1] + 1.0, int((~keep).sum()), "link lost")
+    s.start_lap(20, 1, t=lap[0])
+    s.end_lap(lap[1])
+    s.close()
+    return s.path
+
+
+def _report_json(rec, out):
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
+                          str(out), "--format", "json"], capture_output=True, text=True,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr
+    return json.loads((out / "report.json").read_text(encoding="utf-8"))["report"]
+
+
+def test_a_gap_is_not_reported_as_irregular_sampling(tmp_path):
+    rep = _report_json(_session(tmp_path / "rec"), tmp_path / "rep")
+    warnings = rep["warnings"]
+    assert any("frames lost" in w for w in warnings), warnings  # the gap is reported ...
+    assert not any("irregular sampling" in w for w in warnings), warnings  # ... not as jitter
+    assert rep["data_quality"]["jitter_rms_s"] < 1e-9  # the clock itself is exact
