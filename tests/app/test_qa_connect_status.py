@@ -1,0 +1,34 @@
+"""Back on the connect screen after ``d`` from the virtual tuk-tuk, the status line is read to
+its end at 80x24. It was one line, cut at the 80th column: "disconnected from /dev/pts/0;
+the virtual tuk-tuk stopped. enter connects, v s" (seen in tmux); it wraps now."""
+
+from __future__ import annotations
+
+from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.screens.connect import ConnectScreen
+from tuktuk_tui.screens.live import LiveScreen
+
+
+def _screen_text(app) -> str:
+    """Every row of the terminal as the compositor draws it, joined."""
+    return "\n".join("".join(segment.text for segment in strip)
+                     for strip in app.screen._compositor.render_strips())
+
+
+async def test_disconnect_status_is_not_cut_at_80_columns(options, wait):
+    options.list_ports = lambda: []
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("v")
+        await wait(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 20,
+                   "the live screen")
+        live = app.screen
+        await wait(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 0, 15,
+                   "the virtual tuk-tuk's first samples")
+        await pilot.press("d")
+        await wait(pilot, lambda: isinstance(app.screen, ConnectScreen), 10, "connect screen")
+        await pilot.pause()
+        text = _screen_text(app)
+        assert "the virtual tuk-tuk stopped" in text, text
+        # the end of the line, which the 80th column cut off
+        assert "starts the virtual one" in text, text
