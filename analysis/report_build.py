@@ -840,7 +840,10 @@ def _tuning(data, settings, modal_section: ModalSection) -> tuple[TuningSection,
 # --------------------------------------------------------------------------- data quality
 
 
-def _quality(data: RecordingData, settings) -> DataQualitySection:
+def _quality(data: RecordingData, settings, not_identified: str | None = None
+             ) -> DataQualitySection:
+    """Rate, jitter, lost frames, clipping and held samples; ``not_identified``: why the modal
+    section's identification did not run (None: it ran or was not tried)."""
     from analysis import preprocess
 
     dt = np.diff(data.t)
@@ -925,12 +928,13 @@ def _quality(data: RecordingData, settings) -> DataQualitySection:
         seat_axes=seat_axes,
         diff_axes=diff_axes,
         laps=tuple(rows),
-        validity=_validity(data, seat_axes, diff_axes),
+        validity=_validity(data, seat_axes, diff_axes, not_identified),
         warnings=tuple(warnings),
     )
 
 
-def _validity(data, seat_axes, diff_axes) -> tuple[MetricValidity, ...]:
+def _validity(data, seat_axes, diff_axes, not_identified: str | None = None
+              ) -> tuple[MetricValidity, ...]:
     from analysis.weighting import band_coverage
 
     out = []
@@ -952,9 +956,12 @@ def _validity(data, seat_axes, diff_axes) -> tuple[MetricValidity, ...]:
                               "seat z and differential z recorded" if dz and z else
                               "needs the differential z axis"))
     long_enough = data.duration_s >= 60.0
-    out.append(MetricValidity("identification (k_s, C_s, k_t)", long_enough and dz and z,
-                              f"{data.duration_s:.0f} s recorded" + ("" if long_enough else
-                                                                    "; needs >= 60 s")))
+    reason = f"{data.duration_s:.0f} s recorded" + ("" if long_enough else "; needs >= 60 s")
+    if not_identified and long_enough and dz and z:
+        # 150 s recorded is not 60 s of gap-free laps at one speed: say what the fit found.
+        reason += f"; not possible: {not_identified}"
+    out.append(MetricValidity("identification (k_s, C_s, k_t)",
+                              long_enough and dz and z and not not_identified, reason))
     return tuple(out)
 
 
@@ -998,9 +1005,13 @@ def build(data: RecordingData, settings: ReportSettings, *, files: tuple[FileHas
     warnings += w
     modal, w = _modal(data, settings, spectra_section)
     warnings += w
+    # Why the fit did not run, for the validity table (it fits the laps' gap-free stretches,
+    # not the whole recording's duration).
+    not_identified = next((x.split(": ", 1)[1] for x in w
+                           if x.startswith("identification not possible: ")), None)
     tuning, w = _tuning(data, settings, modal)
     warnings += w
-    quality = _quality(data, settings)
+    quality = _quality(data, settings, not_identified=not_identified)
     warnings += list(quality.warnings)
     flagged = [a for a in comfort.agreement if a.flagged]
     if flagged:

@@ -54,3 +54,13 @@ def test_a_gap_is_not_reported_as_irregular_sampling(tmp_path):
     assert any("frames lost" in w for w in warnings), warnings  # the gap is reported ...
     assert not any("irregular sampling" in w for w in warnings), warnings  # ... not as jitter
     assert rep["data_quality"]["jitter_rms_s"] < 1e-9  # the clock itself is exact
+
+
+def test_identification_is_not_valid_when_the_fit_did_not_run(tmp_path):
+    # 80 s recorded (more than the 60 s the fit needs), but the one lap holds only 36 s.
+    rep = _report_json(_session(tmp_path / "rec", seconds=80.0, lap=(2.0, 38.0)), tmp_path / "rep")
+    assert any(w.startswith("identification not possible") for w in rep["warnings"])
+    row = next(v for v in rep["data_quality"]["validity"]
+               if v["metric"] == "identification (k_s, C_s, k_t)")
+    assert row["valid"] is False, row
+    assert "not possible" in row["reason"]
