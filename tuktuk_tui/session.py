@@ -512,6 +512,11 @@ class Session:
         for lap in self._manifest["laps"]:
             if lap["id"] == lap_id:
                 return lap
+        lost = next((p for p in self.problems if p.startswith(MANIFEST)), None)
+        if lost and not self._manifest["laps"]:
+            # "laps: none" would send the user looking for a lap that was never recorded.
+            raise InputError(f"no lap {lap_id} in {self.name}: {lost}; without --lap the whole "
+                             "recording is used")
         raise InputError(f"no lap {lap_id} in {self.name}; laps: "
                          f"{', '.join(str(l['id']) for l in self._manifest['laps']) or 'none'}")
 

@@ -1,0 +1,48 @@
+"""QA: ``--lap N`` on a recording whose manifest is damaged says so, in one line, exit 2.
+
+Seen: ``tuktuk analyze REC --lap 1`` with a garbage manifest.json answered "no lap 1 in REC;
+laps: none", as if the recording never had laps, hiding that the manifest is the problem.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+FS = 250.0
+
+
+def _damaged(root):
+    from tuktuk_tui.decoder import SampleBlock
+    from tuktuk_tui.session import Session
+
+    n = int(10 * FS)
+    t = np.arange(n) / FS
+    rng = np.random.default_rng(2)
+    acc = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n), 9.81 + rng.normal(0, .3, n)])
+    s = Session.create(root, "qa-damaged", created="2026-01-05T10:00:00Z",
+                       device={"rate_hz": 250, "range_g": 4})
+    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, acc, acc.copy(),
+                                np.full(n, 0x03, np.uint8)))
+    s.start_lap(20, 1, t=1.0)
+    s.end_lap(9.0)
+    s.close()
+    (s.path / "manifest.json").write_text('{"format": "tuktuk-session", garb', encoding="utf-8")
+    return s.path
+
+
+@pytest.mark.parametrize("argv", [["analyze"], ["export", "--out", "-"]])
+def test_lap_of_a_damaged_manifest_names_the_manifest(tmp_path, argv):
+    rec = _damaged(tmp_path)
+    before = {p.name: p.read_bytes() for p in rec.iterdir()}
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", argv[0], str(rec), "--lap", "1",
+                          *argv[1:]], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    err = [line for line in res.stderr.splitlines() if "error" in line]
+    assert len(err) == 1 and "Traceback" not in res.stderr, res.stderr
+    assert "manifest.json is damaged" in err[0], err[0]
+    assert "laps: none" not in err[0]
+    assert {p.name: p.read_bytes() for p in rec.iterdir()} == before
