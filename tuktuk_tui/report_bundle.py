@@ -1157,6 +1157,11 @@ def load_recording(path: Path | str):
     problems = list(dict.fromkeys(sess.problems))
     if len(block) < 2:
         raise InputError(f"{folder} holds {len(block)} samples; record for longer before a report")
+    span = float(block.t[-1] - block.t[0]) + float(np.median(np.diff(block.t)))
+    if not span >= 1.0:
+        # Nothing in a bundle could be evaluated (every table "not evaluated", exit 0 before).
+        raise InputError(f"{folder} holds {len(block)} samples ({span:.3g} s); a report needs at "
+                         "least 1 s (ISO 2631-1's 1 s running r.m.s.); record for longer")
     t, seat, diff = block.t, block.seat.astype(float), block.diff.astype(float)
     seq, flags = block.seq, block.flags
     order = np.argsort(t, kind="stable")

@@ -1,0 +1,50 @@
+"""QA: ``tuktuk report`` of a recording shorter than 1 s is refused in one line, exit 2.
+
+Seen: a samples.csv cut to 3 rows (a truncated file) gave exit 0 and a 20-file bundle in which
+every table said "not evaluated: record is 0.012 s long"; an empty one was refused (exit 2).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+
+FS = 250.0
+
+
+def _short(root, n):
+    from tuktuk_tui.decoder import SampleBlock
+    from tuktuk_tui.session import Session
+
+    t = np.arange(n) / FS
+    rng = np.random.default_rng(1)
+    acc = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n), 9.81 + rng.normal(0, .3, n)])
+    s = Session.create(root, "qa-short", created="2026-01-05T10:00:00Z",
+                       device={"rate_hz": 250, "range_g": 4})
+    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, acc, acc.copy(),
+                                np.full(n, 0x03, np.uint8)))
+    s.close()
+    return s.path
+
+
+def test_report_of_a_fraction_of_a_second_is_refused(tmp_path):
+    rec = _short(tmp_path / "rec", 100)  # 0.4 s
+    before = {p.name: p.read_bytes() for p in rec.iterdir()}
+    out = tmp_path / "rep"
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
+                          str(out)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stdout
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "at least 1 s" in lines[0], res.stderr
+    assert not out.exists()
+    assert {p.name: p.read_bytes() for p in rec.iterdir()} == before
+
+
+def test_report_of_two_seconds_still_works(tmp_path):
+    rec = _short(tmp_path / "rec", 500)
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
+                          str(tmp_path / "rep"), "--format", "json"], capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
