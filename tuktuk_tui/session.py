@@ -864,6 +864,9 @@ class Session:
         out = Path(out)
         self._refuse_own_file(out)
         block = self.samples()
+        if len(block) == 0:
+            # A header-only CSV and exit 0 looked like a successful export.
+            raise InputError(f"{self.path} holds no samples; nothing to export")
         if lap is None and segment is None:
             stretches = self.ranges() if self._manifest["laps"] else []
             if not stretches:

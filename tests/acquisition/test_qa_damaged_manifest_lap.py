@@ -46,3 +46,21 @@ def test_lap_of_a_damaged_manifest_names_the_manifest(tmp_path, argv):
     assert "manifest.json is damaged" in err[0], err[0]
     assert "laps: none" not in err[0]
     assert {p.name: p.read_bytes() for p in rec.iterdir()} == before
+
+
+def test_export_of_an_empty_recording_is_refused(tmp_path):
+    """Seen: an empty samples.csv exported as '0 samples written', exit 0, a header-only CSV."""
+    from tuktuk_tui.session import Session
+
+    s = Session.create(tmp_path / "rec", "qa-empty", created="2026-01-05T10:00:00Z",
+                       device={"rate_hz": 250, "range_g": 4})
+    s.close()
+    before = {p.name: p.read_bytes() for p in s.path.iterdir()}
+    out = tmp_path / "out.csv"
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "export", str(s.path), "--out",
+                          str(out)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stdout
+    err = res.stderr.strip().splitlines()
+    assert len(err) == 1 and "no samples" in err[0], res.stderr
+    assert not out.exists()
+    assert {p.name: p.read_bytes() for p in s.path.iterdir()} == before
