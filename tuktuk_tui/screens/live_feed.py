@@ -78,6 +78,26 @@ class SpectrumView:
         return _pm(self.unsprung)
 
 
+def _gap_line(data: dict) -> str:
+    """A gap in few words for the live screen's one message line of 80 columns ("link gap "
+    and this); the full reason (the port's error text) goes to the manifest. The full text
+    ("855 frames lost between 70.593 s and 74.017 s (link lost: /tmp/ttyQA: device reports
+    …") was cut at the 80th column, and a restart read "0 frames lost" (unknown, in fact)."""
+    try:
+        t0, t1 = float(data["t_start"]), float(data["t_end"])
+        lost = int(data.get("lost_frames") or 0)
+    except (KeyError, TypeError, ValueError):
+        return ""
+    reason = str(data.get("reason", ""))
+    if "device restarted" in reason:
+        what = "device restarted, frames lost unknown"
+    elif reason.startswith("link lost"):
+        what = f"{lost} frames lost, link dropped"
+    else:
+        what = f"{lost} frames missing"
+    return f"{t0:.1f}–{t1:.1f} s ({t1 - t0:.1f} s): {what}"
+
+
 def _pm(peak) -> float | None:
     if peak is None or peak.range_hz is None or peak.resolved:
         return None
@@ -225,7 +245,7 @@ class LiveFeed:
             self.link_state, self.link_detail = "connecting", detail
             self._post(self.LinkChanged("connecting", detail))
         elif kind == "gap":
-            self._post(self.LinkChanged("gap", detail))
+            self._post(self.LinkChanged("gap", _gap_line(event.data) or detail))
         elif kind in ("disk_full", "record_error"):
             # The acquisition has already closed the session; the UI thread forgets it.
             self._recording_failed = detail or kind.replace("_", " ")
