@@ -154,6 +154,14 @@ def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
         sl = slice(i0, i1)
         row = {"id": lap.get("id"), "speed_kmh": lap.get("speed_kmh"), "run": lap.get("run"),
                "t_start": t0, "t_end": lap.get("t_end"), "n_samples": max(0, i1 - i0)}
+        trimmed = args.start is not None or args.end is not None
+        if trimmed and (t0 < prep.t[0] - 1.0 / prep.fs or t1 > prep.t[-1] + 1.0 / prep.fs):
+            # A lap cut by the trim is not the lap (it differed from --lap N, and a lap left
+            # out read "check the lap's times in the manifest").
+            row["error"] = (f"not wholly inside --start/--end (t = {prep.t[0]:.1f}-"
+                            f"{prep.t[-1]:.1f} s); use --lap {lap.get('id')} for the whole lap")
+            rows.append(row)
+            continue
         if row["n_samples"] < 2:
             row["error"] = (f"no samples between t = {t0:g} s and {lap.get('t_end')} s; "
                             "check the lap's times in the manifest")
