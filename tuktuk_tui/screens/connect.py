@@ -198,6 +198,16 @@ class ConnectScreen(WorkerScreen):
 
     def action_connect(self) -> None:
         """Open the live screen on the chosen port."""
+        path = self.query_one("#path", Input)
+        if path.has_focus:
+            # enter is a priority binding: it runs before the field has taken the keys
+            # queued for it just before (a paste then enter, a fast burst), which read as an
+            # empty field and connected the highlighted port; read it after them
+            path.call_later(self._connect)
+            return
+        self._connect()
+
+    def _connect(self) -> None:
         try:
             port = self.chosen_port()
         except InputError as exc:
