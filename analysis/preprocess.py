@@ -423,17 +423,23 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
                             f"time{'s' if back.size != 1 else ''} (largest "
                             f"{-back.min():.3g} s back): rows earlier than a time already seen "
                             f"are dropped; if the file joins several logs, split it")
-        if fs:
-            fs_out = float(fs)
-        elif jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s:
+        if jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s:
             # A sample clock with a few lost frames (CRC errors, a radio dropout): the intervals
             # sit on the grid, and a lost frame or two is one 8 or 12 ms interval that would
             # pull a mean down (250 Hz with 80 lost frames in 36,000 came out as 249 Hz and
             # every row was re-interpolated); the grid's own interval is the median.
-            fs_out = _nice_rate(1.0 / jitter.dt_median_s)
+            native = _nice_rate(1.0 / jitter.dt_median_s)
         else:
-            fs_out = _nice_rate(
+            native = _nice_rate(
                 1.0 / float(np.mean(dts[(dts > 0) & (dts <= 3 * jitter.dt_median_s)])))
+        if fs and fs < native / 1.02:
+            # The spline has no anti-alias filter: the bus file at --fs 20 (51 Hz) gave a_wx
+            # 0.328 instead of 0.279 m/s², power above 10 Hz folded into the band.
+            raise AnalysisInputError(
+                f"--fs {fs:g} Hz is below the record's own rate ({native:.4g} Hz): resampling "
+                f"down without an anti-alias filter would fold everything above {fs / 2:g} Hz "
+                f"into the band; leave --fs out, or give at least {native:.4g} Hz")
+        fs_out = float(fs) if fs else native
         if jitter.irregular or jitter.n_gaps or (drop_held and held.fraction > 0.01) or fs:
             # Gaps longer than 10 sample intervals (and 0.2 s) are cut out, not interpolated:
             # a spline across a lost second would invent vibration (DESIGN.md: gaps are never

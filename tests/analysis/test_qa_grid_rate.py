@@ -41,3 +41,18 @@ def test_lost_frames_do_not_lower_the_rate(tmp_path):
     # 250 Hz, not 246 Hz (the mean of intervals with 1.7 % doubled ones, rounded)
     assert rep["preprocessing"]["fs_hz"] == 250.0
     assert f.read_bytes() == before
+
+
+def test_fs_below_the_records_rate_is_refused(tmp_path):
+    """Seen: the bus file (51 Hz) at --fs 20 was spline-resampled without an anti-alias filter:
+    a_wx rose from 0.279 to 0.328 m/s² (power above 10 Hz folded into the band), exit 0."""
+    f = tmp_path / "grid.csv"
+    _write_grid_file(f)
+    out = subprocess.run([sys.executable, "-m", "tuktuk_tui", "analyze", str(f), "--fs", "50"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2, out.stdout
+    err = out.stderr.strip().splitlines()
+    assert len(err) == 1 and "below the record's own rate" in err[0], out.stderr
+    ok = subprocess.run([sys.executable, "-m", "tuktuk_tui", "analyze", str(f), "--fs", "250"],
+                        capture_output=True, text=True, timeout=120)
+    assert ok.returncode == 0, ok.stderr
