@@ -864,15 +864,26 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
     else:
         held_rows = np.zeros(data.n_samples, bool)
     full_scale = data.range_g * 9.80665 if data.range_g else None
-    laps = [(None, slice(0, data.n_samples))] + [
-        (lap.id, data.index_range(lap.t_start, lap.t_end)) for lap in data.laps
+    laps = [(None, None, slice(0, data.n_samples))] + [
+        (lap.id, lap, data.index_range(lap.t_start, lap.t_end)) for lap in data.laps
     ]
     rows = []
-    for lap_id, sl in laps:
+    for lap_id, lap, sl in laps:
         n = sl.stop - sl.start
         inner = slice(sl.start, max(sl.start, sl.stop - 1))
         lost = lost_each[inner]
         gap_s = float(np.sum(dt[inner][lost > 0] - nominal)) if n > 1 else 0.0
+        n_lost, n_gaps = int(lost.sum()), int(np.count_nonzero(lost))
+        if lap is not None and n:
+            # A gap across the lap's start or end lies between a row outside and one inside:
+            # count the part inside the lap (a lap starting in a 1 s dropout read "0 lost").
+            for k in {sl.start - 1, sl.stop - 1}:
+                if 0 <= k < dt.size and lost_each[k]:
+                    inside = (min(float(data.t[k + 1]), lap.t_end)
+                              - max(float(data.t[k]), lap.t_start))
+                    part = min(int(lost_each[k]), int(round(inside / nominal)))
+                    if part > 0:
+                        n_lost, n_gaps, gap_s = n_lost + part, n_gaps + 1, gap_s + part * nominal
         duration = float(data.t[sl.stop - 1] - data.t[sl.start]) if n > 1 else 0.0
         clipped = 0
         if n and values.shape[1]:
@@ -884,8 +895,8 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
             LapQuality(
                 lap_id=lap_id,
                 n_samples=int(n),
-                lost_frames=int(lost.sum()),
-                gaps=int(np.count_nonzero(lost)),
+                lost_frames=n_lost,
+                gaps=n_gaps,
                 gap_s=gap_s,
                 clipped_samples=clipped,
                 held_samples=int(np.count_nonzero(held_rows[sl])),

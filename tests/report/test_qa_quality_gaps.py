@@ -64,3 +64,14 @@ def test_identification_is_not_valid_when_the_fit_did_not_run(tmp_path):
                if v["metric"] == "identification (k_s, C_s, k_t)")
     assert row["valid"] is False, row
     assert "not possible" in row["reason"]
+
+
+def test_a_gap_across_a_laps_start_is_counted_for_the_lap(tmp_path):
+    """Seen: a lap 42.0-43.5 s starting inside a 1 s dropout (41.87-42.87 s) read 0 lost frames,
+    0 gaps in the data-quality table, though 0.87 s of its 1.5 s were missing."""
+    rep = _report_json(_session(tmp_path / "rec", seconds=40.0, gap=(20.0, 23.4),
+                                lap=(22.0, 30.0)), tmp_path / "rep")
+    lap = next(r for r in rep["data_quality"]["laps"] if r["lap_id"] == 1)
+    # Device times are t + 1 s: the gap is 21.0-24.4 s, the lap 22-30 s: 2.4 s of it inside.
+    assert lap["gaps"] == 1, lap
+    assert abs(lap["lost_frames"] - 2.4 * FS) <= 2, lap
