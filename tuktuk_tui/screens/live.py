@@ -274,9 +274,18 @@ class LiveScreen(Screen[None]):
     def on_live_feed_link_changed(self, message: LiveFeed.LinkChanged) -> None:
         """Link opened / lost / reconnected: say it; the lap goes on."""
         if message.state == "reconnecting":
-            self.say(f"link lost: reconnecting… the lap goes on, the gap is marked ({message.detail})")
+            # the port's reason only when it fits the one message line (the link panel
+            # shows it too): "(/dev/rfcomm0: silent for 1.0 s)" made it 90 wide, cut at 80
+            said = "link lost: reconnecting… the lap goes on, the gap is marked"
+            full = f"{said} ({message.detail})"
+            self.say(full if len(full) <= self.app.size.width else said)
         elif message.state == "streaming":
-            self.say(f"link up {message.detail}")
+            if not (message.detail.startswith("reconnected")
+                    and self.message.startswith("link lost")):
+                self.say(f"link up {message.detail}")
+            # else: the port reopened, which says nothing of the radio: a silent HC-05
+            # reopens at once, and "link up reconnected" said every second of a drop hid
+            # "reconnecting"; the gap message says when samples flow again
         else:
             self.say(f"link {message.state} {message.detail}")
         self.redraw()

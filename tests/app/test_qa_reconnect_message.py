@@ -1,0 +1,46 @@
+"""A dropped link says "reconnecting" for as long as it lasts, in one line of 80x24.
+
+Two faults seen in tmux (``tuktuk simulate --link-loss``) and on a silent pty:
+- the line was "link lost: reconnecting… the lap goes on, the gap is marked (/dev/pts/4:
+  silent for 1.0 s)", 90 characters, cut at the 80th column in the port's reason;
+- a silent port reopens at once, so every second of the drop "link up reconnected:
+  /dev/pts/4" replaced "reconnecting" in the same tick: the engineer read "link up" while
+  no sample came.
+The pty falls silent as a Bluetooth drop does (real acquisition thread).
+"""
+
+from __future__ import annotations
+
+from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.screens.live import LiveScreen
+
+
+def _screen_text(app) -> str:
+    """Every row of the terminal as the compositor draws it, joined."""
+    return "\n".join("".join(segment.text for segment in strip)
+                     for strip in app.screen._compositor.render_strips())
+
+
+async def test_reconnecting_is_said_through_the_drop_in_one_line(options, pty_tuktuk, wait):
+    sim = pty_tuktuk()
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen(sim.port))
+        await pilot.pause()
+        live = app.screen
+        feed = live.feed
+        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 15,
+                   "a second of samples through the pty")
+        sim.pause()
+        acquisition = feed.acquisition
+        await wait(pilot, lambda: acquisition.reconnects >= 2, 15,
+                   "the silent port reopened twice")
+        await pilot.pause()
+        message = live.message
+        assert message.startswith("link lost: reconnecting"), message
+        assert len(message) <= 80, message
+        assert message in _screen_text(app)
+        total = feed.ring.total
+        sim.resume()
+        await wait(pilot, lambda: feed.ring.total > total, 15, "data after the drop")
+        await wait(pilot, lambda: live.message.startswith("link gap"), 10, "the gap message")
