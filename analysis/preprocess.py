@@ -459,7 +459,17 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
                    f"{1e3 * jitter.dt_p95_s:.1f} ms, max {1e3 * jitter.dt_max_s:.1f} ms"
                    f"{f', {jitter.n_gaps} gaps' if jitter.n_gaps else ''}); resampled (cubic "
                    f"spline) to a uniform {fs_out:g} Hz grid")
-            if jitter.irregular or jitter.n_gaps:
+            on_grid = jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s
+            short = int(np.sum((dts > 1.5 * jitter.dt_median_s) & (dts <= max_gap)))
+            if on_grid and not (drop_held and held.fraction > 0.01) and not fs:
+                # A regular clock that lost frames is not irregular sampling (a 250 Hz session
+                # with a link loss read "sampling is irregular ... 5-95 % 4.0-4.0 ms"): the
+                # long gaps are cut (above); the short ones are the only interpolated rows.
+                notes.append(f"sample clock regular (dt {1e3 * jitter.dt_median_s:.2f} ms); "
+                             f"{short} short gap{'s' if short != 1 else ''} of lost frames "
+                             f"(up to {max_gap:g} s) interpolated by the cubic spline on the "
+                             f"uniform {fs_out:g} Hz grid")
+            elif jitter.irregular or jitter.n_gaps:
                 warnings.append(msg)
             else:
                 notes.append(f"resampled (cubic spline) to a uniform {fs_out:g} Hz grid")

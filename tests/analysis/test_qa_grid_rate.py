@@ -56,3 +56,19 @@ def test_fs_below_the_records_rate_is_refused(tmp_path):
     ok = subprocess.run([sys.executable, "-m", "tuktuk_tui", "analyze", str(f), "--fs", "250"],
                         capture_output=True, text=True, timeout=120)
     assert ok.returncode == 0, ok.stderr
+
+
+def test_a_regular_clock_with_lost_frames_is_not_called_irregular(tmp_path):
+    """Seen on a 250 Hz session with a link loss: "WARNING: sampling is irregular (dt median
+    4.00 ms, std 18.66 ms, 5-95 % 4.0-4.0 ms ...)" -- the std was the gaps, already cut."""
+    f = tmp_path / "grid.csv"
+    _write_grid_file(f)
+    out = subprocess.run([sys.executable, "-m", "tuktuk_tui", "analyze", str(f), "--json"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    rep = json.loads(out.stdout)
+    assert not any("irregular" in w for w in rep["warnings"]), rep["warnings"]
+    assert any("gaps longer than" in w for w in rep["warnings"])  # the 1 s gap stays a warning
+    # 1 row in 60 lost, minus those inside the 1 s gap: each a short gap, interpolated.
+    note = next(n for n in rep["preprocessing"]["notes"] if n.startswith("sample clock regular"))
+    assert "short gaps" in note
