@@ -891,6 +891,13 @@ class Session:
                         else:
                             suffix = self._labels(part.t, only_lap=lap_id)
                         total += write_samples_csv(fh, part, suffix)
+            if total == 0 and (lap is not None or segment is not None):
+                # A header-only file and exit 0 looked like a successful export.
+                _unlink_quietly(tmp)
+                what = " ".join(x for x in (f"lap {lap}" if lap is not None else "",
+                                            f"segment {segment!r}" if segment else "") if x)
+                raise InputError(f"{what} of {self.name} holds no samples (it lies in a gap "
+                                 "of the recording, or its times are off); nothing exported")
             os.replace(tmp, out)
         except OSError as exc:
             _unlink_quietly(tmp)

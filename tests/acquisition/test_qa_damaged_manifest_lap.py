@@ -64,3 +64,29 @@ def test_export_of_an_empty_recording_is_refused(tmp_path):
     assert len(err) == 1 and "no samples" in err[0], res.stderr
     assert not out.exists()
     assert {p.name: p.read_bytes() for p in s.path.iterdir()} == before
+
+
+def test_export_of_a_lap_inside_a_gap_is_refused(tmp_path):
+    """Seen: a lap marked inside a 3.4 s link loss exported as '0 samples written', exit 0."""
+    from tuktuk_tui.decoder import SampleBlock
+    from tuktuk_tui.session import Session
+
+    n = int(20 * FS)
+    t = np.arange(n) / FS
+    keep = (t < 5.0) | (t >= 9.0)
+    acc = np.column_stack([np.zeros(n), np.zeros(n), np.full(n, 9.81)])
+    s = Session.create(tmp_path / "rec", "qa-gap-lap", created="2026-01-05T10:00:00Z",
+                       device={"rate_hz": 250, "range_g": 4})
+    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64)[keep], t[keep], acc[keep],
+                                acc[keep], np.full(int(keep.sum()), 0x03, np.uint8)))
+    s.add_gap(5.0, 9.0, int((~keep).sum()), "link lost")
+    s.start_lap(20, 1, t=6.0)
+    s.end_lap(8.0)
+    s.close()
+    out = tmp_path / "lap1.csv"
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "export", str(s.path), "--lap", "1",
+                          "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stdout
+    err = res.stderr.strip().splitlines()
+    assert len(err) == 1 and "holds no samples" in err[0], res.stderr
+    assert not out.exists() and not list(tmp_path.glob(".lap1.csv*"))

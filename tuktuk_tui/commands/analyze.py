@@ -163,8 +163,9 @@ def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
             rows.append(row)
             continue
         if row["n_samples"] < 2:
-            row["error"] = (f"no samples between t = {t0:g} s and {lap.get('t_end')} s; "
-                            "check the lap's times in the manifest")
+            row["error"] = (f"no samples between t = {t0:g} s and {lap.get('t_end')} s: the "
+                            "lap lies in a gap of the recording, or its times in the manifest "
+                            "are off")
             rows.append(row)
             continue
         try:
