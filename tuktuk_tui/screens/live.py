@@ -286,6 +286,9 @@ class LiveScreen(Screen[None]):
             # else: the port reopened, which says nothing of the radio: a silent HC-05
             # reopens at once, and "link up reconnected" said every second of a drop hid
             # "reconnecting"; the gap message says when samples flow again
+        elif message.state == "connecting" and self.message.startswith("link lost"):
+            pass  # a vanished port (rfcomm, a pty) cannot reopen yet: still reconnecting; the
+            # line read "link connecting cannot open …" (cut at column 80) mid-drop
         else:
             self.say(f"link {message.state} {message.detail}")
         self.redraw()
