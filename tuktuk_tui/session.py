@@ -175,6 +175,42 @@ def _atomic_write_json(path: Path, data: dict) -> None:
     _fsync_dir(path.parent)
 
 
+def _is_time(value) -> bool:
+    """A finite number (not a bool), as a lap's times and speed must be."""
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and bool(np.isfinite(value)))
+
+
+def _checked_laps(laps) -> tuple[list, list[str]]:
+    """The well-formed lap entries of a manifest, and one problem per entry left out.
+
+    A hand-edited or foreign manifest with ``"laps": "x"``, a lap without ``t_start`` or a
+    segment mark without a time made analyze, export and tune end in an internal error
+    (exit 1); the entries that cannot be used are left out with a problem instead.
+    """
+    if not isinstance(laps, list):
+        return [], [f"{MANIFEST}: 'laps' is not a list ({type(laps).__name__}); no laps are "
+                    "used (restore manifest.json from a backup)"]
+    good, problems = [], []
+    for entry in laps:
+        ok = (isinstance(entry, dict) and isinstance(entry.get("id"), int)
+              and not isinstance(entry.get("id"), bool) and _is_time(entry.get("t_start"))
+              and (entry.get("t_end") is None or _is_time(entry.get("t_end")))
+              and _is_time(entry.get("speed_kmh")) and isinstance(entry.get("run", 0), int)
+              and isinstance(entry.get("segments", []), list)
+              and all(isinstance(m, dict) and isinstance(m.get("name"), str)
+                      and _is_time(m.get("t")) for m in entry.get("segments", [])))
+        if ok:
+            entry.setdefault("segments", [])
+            entry.setdefault("run", 0)
+            good.append(entry)
+        else:
+            problems.append(f"{MANIFEST}: lap entry {str(entry)[:60]} is malformed (id, "
+                            "speed_kmh, t_start, t_end and segment times must be numbers) and "
+                            "is left out")
+    return good, problems
+
+
 def _unlink_quietly(path: Path) -> None:
     """Remove a temp file after a failed write; it may never have been created."""
     try:
@@ -465,6 +501,8 @@ class Session:
         else:
             for key, default in (("laps", []), ("gaps", []), ("device", {}), ("notes", "")):
                 manifest.setdefault(key, default)
+            manifest["laps"], bad = _checked_laps(manifest["laps"])
+            problems.extend(bad)
             if not has_data:
                 problems.append("no samples.csv or raw.bin: the recording holds no data")
         session = cls(path, manifest, problems=problems)

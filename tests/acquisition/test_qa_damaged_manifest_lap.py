@@ -90,3 +90,27 @@ def test_export_of_a_lap_inside_a_gap_is_refused(tmp_path):
     err = res.stderr.strip().splitlines()
     assert len(err) == 1 and "holds no samples" in err[0], res.stderr
     assert not out.exists() and not list(tmp_path.glob(".lap1.csv*"))
+
+
+@pytest.mark.parametrize("laps", ["x", [{"id": 1, "speed_kmh": 20, "run": 1, "t_start": None,
+                                         "t_end": None, "segments": [{"name": "s", "t": "q"}]}],
+                                  [{"id": 1, "speed_kmh": "abc", "t_start": 1, "t_end": 2}]])
+@pytest.mark.parametrize("argv", [["analyze", "--lap", "1"], ["export", "--list"],
+                                  ["export", "--out", "OUT"]])
+def test_malformed_lap_entries_are_one_line_not_an_internal_error(tmp_path, laps, argv):
+    """Seen: valid JSON with "laps": "x", a lap whose t_start is null or a lap without
+    segments gave 'internal error: TypeError/KeyError' (exit 1) in analyze, export and tune."""
+    import json
+
+    rec = _damaged(tmp_path)
+    (rec / "manifest.json").write_text(json.dumps({
+        "format": "tuktuk-session", "version": 1, "name": "qa", "laps": laps, "gaps": [],
+        "device": {"rate_hz": 250, "range_g": 4}}), encoding="utf-8")
+    before = {p.name: p.read_bytes() for p in rec.iterdir()}
+    argv = [str(tmp_path / "out.csv") if a == "OUT" else a for a in argv]
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", argv[0], str(rec), *argv[1:]],
+                         capture_output=True, text=True, timeout=120)
+    assert "internal error" not in res.stderr and "Traceback" not in res.stderr, res.stderr
+    assert res.returncode in (0, 2), res.stderr
+    assert "malformed" in res.stderr or "not a list" in res.stderr, res.stderr
+    assert {p.name: p.read_bytes() for p in rec.iterdir()} == before

@@ -26,6 +26,7 @@ def run(args: argparse.Namespace) -> int:
     """Write the CSV (or list the laps)."""
     import json
     import re
+    import sys
     import warnings
     from pathlib import Path
 
@@ -48,6 +49,9 @@ def run(args: argparse.Namespace) -> int:
                         print(f"    {t0:9.2f}–{t1:9.2f} s  {name}")
                 if not laps:
                     print("no laps marked")
+            # "no laps marked" alone hid a damaged manifest or malformed lap entries.
+            for w in caught:
+                print(f"tuktuk export: warning: {w.message}", file=sys.stderr)
             return 0
         if args.out:
             out = Path(args.out)
