@@ -1157,7 +1157,8 @@ def load_recording(path: Path | str):
     problems = list(dict.fromkeys(sess.problems))
     if len(block) < 2:
         raise InputError(f"{folder} holds {len(block)} samples; record for longer before a report")
-    span = float(block.t[-1] - block.t[0]) + float(np.median(np.diff(block.t)))
+    t_sorted = np.sort(block.t)
+    span = float(t_sorted[-1] - t_sorted[0]) + float(np.median(np.diff(t_sorted)))
     if not span >= 1.0:
         # Nothing in a bundle could be evaluated (every table "not evaluated", exit 0 before).
         raise InputError(f"{folder} holds {len(block)} samples ({span:.3g} s); a report needs at "

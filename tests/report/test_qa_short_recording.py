@@ -48,3 +48,15 @@ def test_report_of_two_seconds_still_works(tmp_path):
                           str(tmp_path / "rep"), "--format", "json"], capture_output=True,
                          text=True, timeout=300)
     assert res.returncode == 0, res.stderr
+
+
+def test_report_of_rows_out_of_order_is_not_taken_for_short(tmp_path):
+    """The 1 s check looks at the time span, not at the first and last row of the file."""
+    rec = _short(tmp_path / "rec", 500)
+    csv = rec / "samples.csv"
+    head, *rows = csv.read_text(encoding="utf-8").splitlines()
+    csv.write_text("\n".join([head] + rows[250:] + rows[:250]) + "\n", encoding="utf-8")
+    res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
+                          str(tmp_path / "rep"), "--format", "json"], capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
