@@ -157,6 +157,13 @@ def load_session(path, *, lap: int | None = None, range_g: float | None = None,
         raise InputError(f"{p}: neither sensor was recorded (seat_ok and diff_ok never set); "
                          "check the wiring and record again")
     t = np.asarray(block.t, dtype=float)
+    for name, arr in channels.items():
+        # A NaN read as "mean acceleration nan m/s² ... check --units" (the gravity check).
+        bad = int(np.sum(~np.isfinite(arr).all(axis=1)))
+        if bad:
+            raise InputError(f"{p}: {bad} rows of {name} samples are empty or NaN (first at "
+                             f"t = {t[~np.isfinite(arr).all(axis=1)][0]:.3f} s); samples.csv "
+                             "was edited or damaged: fix or remove those rows")
     first = next(iter(channels))
     _check_gravity(channels[first], "m/s^2", "session samples are m/s²")
     return ImportedRecording(
