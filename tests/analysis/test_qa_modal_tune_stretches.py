@@ -80,3 +80,19 @@ def test_tune_recording_drives_the_model_on_one_gap_free_stretch(tmp_path):
     assert "longest gap-free stretch" in out.stdout
     assert "2 stretches" in out.stdout
     assert _files(rec) == before
+
+
+def test_tune_on_a_short_lap_says_what_length_it_needs(tmp_path):
+    """Seen: a 7.7 s lap gave "input is 7.7 s; need at least 10.7688 s (the first 0.7688 s
+    settle)" -- a limit that moves with the input (10 % of it settles), never reachable so."""
+    rec = _gap_session(tmp_path)
+    from tuktuk_tui.session import Session
+
+    s = Session.open(rec)
+    s.start_lap(30, 1, t=30.0)
+    s.end_lap(38.0)
+    s.close()
+    out = _run("tune", "field", "--recording", str(rec), "--lap", "2")
+    assert out.returncode == 2, out.stdout
+    err = out.stderr.strip().splitlines()
+    assert len(err) == 1 and "11.2 s" in err[0] and "lap 2" in err[0], out.stderr

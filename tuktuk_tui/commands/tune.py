@@ -92,6 +92,14 @@ def build_report(args: argparse.Namespace):
                      f", its longest gap-free stretch {piece.label} ({piece.n_samples} of "
                      f"{rec.diff_z.size} samples in {len(pieces)} stretches)")
             settle_rec = min(settle, 0.1 * wheel.size / rec.fs)
+            if wheel.size / rec.fs < 10.0 / 0.9:
+                # 10 s evaluated after a settle of 10 % of the input: 11.2 s at the least (the
+                # model's message "need at least 10.2016 s" moved with the input's length).
+                raise InputError(
+                    f"{args.recording}: {wheel.size / rec.fs:.1f} s of gap-free differential "
+                    f"signal{' in lap ' + str(args.lap) if args.lap is not None else ''}; the "
+                    "tuning comparison needs at least 11.2 s (10 s after a 10 % settle); use a "
+                    "longer lap")
             report = tuning_report(params.quarter_car, wheel_acceleration=wheel, fs=rec.fs,
                                    input_description=f"recorded {rec.description}{where} "
                                    "(measured differential acceleration)",
