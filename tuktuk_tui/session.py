@@ -181,17 +181,20 @@ def _is_time(value) -> bool:
             and bool(np.isfinite(value)))
 
 
-def _checked_laps(laps) -> tuple[list, list[str]]:
-    """The well-formed lap entries of a manifest, and one problem per entry left out.
+def _checked_laps(laps) -> tuple[list, list[str], list]:
+    """The well-formed lap entries of a manifest, one problem per entry left out, and the
+    entries left out as they were.
 
     A hand-edited or foreign manifest with ``"laps": "x"``, a lap without ``t_start`` or a
     segment mark without a time made analyze, export and tune end in an internal error
-    (exit 1); the entries that cannot be used are left out with a problem instead.
+    (exit 1); the entries that cannot be used are left out with a problem instead. They are
+    kept (``laps_left_out``) so that a later save (a relabel in the app) does not delete
+    what someone may still repair by hand.
     """
     if not isinstance(laps, list):
         return [], [f"{MANIFEST}: 'laps' is not a list ({type(laps).__name__}); no laps are "
-                    "used (restore manifest.json from a backup)"]
-    good, problems = [], []
+                    "used (restore manifest.json from a backup)"], [laps]
+    good, problems, left_out = [], [], []
     for entry in laps:
         ok = (isinstance(entry, dict) and isinstance(entry.get("id"), int)
               and not isinstance(entry.get("id"), bool) and _is_time(entry.get("t_start"))
@@ -205,10 +208,11 @@ def _checked_laps(laps) -> tuple[list, list[str]]:
             entry.setdefault("run", 0)
             good.append(entry)
         else:
+            left_out.append(entry)
             problems.append(f"{MANIFEST}: lap entry {str(entry)[:60]} is malformed (id, "
                             "speed_kmh, t_start, t_end and segment times must be numbers) and "
-                            "is left out")
-    return good, problems
+                            "is left out (kept in laps_left_out)")
+    return good, problems, left_out
 
 
 def _unlink_quietly(path: Path) -> None:
@@ -356,6 +360,8 @@ class Session:
         #: Problems met while opening or reading (also emitted as :class:`SessionWarning`).
         self.problems: list[str] = list(problems or [])
         self.closed = False
+        #: An unreadable manifest.json this session's first save would replace (see _save).
+        self._replaces: Path | None = None
         #: Decoder statistics of the last :meth:`redecode`.
         self.last_decoder_stats: dict[str, int] = {}
 
@@ -475,6 +481,7 @@ class Session:
         problems: list[str] = []
         manifest_path = path / MANIFEST
         manifest = None
+        replaces = None
         if manifest_path.is_file():
             try:
                 manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
@@ -485,6 +492,8 @@ class Session:
                 problems.append(f"{MANIFEST} is damaged ({type(exc).__name__}); laps and labels "
                                 "are lost, samples are read")
                 manifest = None
+            if manifest is None:
+                replaces = manifest_path
         else:
             problems.append(f"{MANIFEST} is missing; laps and labels unknown, samples are read")
         has_data = any((path / f).is_file() for f in _data_files(SAMPLES) + _data_files(RAW))
@@ -501,11 +510,15 @@ class Session:
         else:
             for key, default in (("laps", []), ("gaps", []), ("device", {}), ("notes", "")):
                 manifest.setdefault(key, default)
-            manifest["laps"], bad = _checked_laps(manifest["laps"])
+            manifest["laps"], bad, left_out = _checked_laps(manifest["laps"])
             problems.extend(bad)
+            if left_out:
+                kept = manifest.get("laps_left_out")
+                manifest["laps_left_out"] = (kept if isinstance(kept, list) else []) + left_out
             if not has_data:
                 problems.append("no samples.csv or raw.bin: the recording holds no data")
         session = cls(path, manifest, problems=problems)
+        session._replaces = replaces
         for p in problems:
             warnings.warn(f"{path.name}: {p}", SessionWarning, stacklevel=2)
         return session
@@ -534,6 +547,13 @@ class Session:
 
     def _save(self) -> None:
         with self._lock:
+            if self._replaces is not None:
+                # The first save of a session opened with an unreadable manifest would
+                # overwrite it: its bytes are kept beside it for a repair by hand.
+                keep = self.path / f"{MANIFEST}.damaged"
+                if self._replaces.is_file() and not keep.exists():
+                    os.replace(self._replaces, keep)
+                self._replaces = None
             _atomic_write_json(self.path / MANIFEST, self._manifest)
 
     def update(self, **fields: Any) -> None:
