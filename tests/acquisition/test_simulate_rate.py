@@ -97,3 +97,14 @@ def test_an_achievable_rate_is_streamed_exactly_at_that_rate(tmp_path, rate, div
     assert np.all(np.diff(samples) == 1_000_000 // rate)
     assert configs and all(c.rate_hz == rate and c.smplrt_div == div for c in configs)
     assert any(f"rate {rate} Hz" in t for t in texts)
+
+
+def test_a_whole_rate_written_with_a_decimal_point_is_that_rate(tmp_path):
+    """``--rate 125.0`` is 125 Hz (it was refused as 'invalid int value'); ``125.5`` is not a
+    rate the sensor makes and gets the usual one line."""
+    proc = _simulate(tmp_path, "--rate", "125.0", "--seed", "2")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stderr.strip().splitlines()[-1])["sent"] == 250
+    bad = _simulate(tmp_path, "--rate", "125.5")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr
+    assert "--rate 125.5 Hz" in bad.stderr and "125 Hz (SMPLRT_DIV=7)" in bad.stderr, bad.stderr

@@ -30,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--road", default="C", metavar="CLASS",
                         help="ISO 8608 road class A..H (default C)")
     parser.add_argument("--seed", type=int, default=0, help="seed of road, sensors, noise")
-    parser.add_argument("--rate", type=int, default=250, metavar="HZ",
+    parser.add_argument("--rate", type=float, default=250, metavar="HZ",
                         help="sample rate, one the MPU-6050 makes (1 kHz/(1+SMPLRT_DIV)) and "
                              "the 115200-baud line carries: "
                              f"{', '.join(map(str, _achievable_rates()))} "
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
 
     # Checked for both branches; NaN and inf pass a plain "< 0" test. The rate first, so that
     # --firmware refuses an impossible rate with the same line as the virtual tuk-tuk.
-    check_rate(args.rate)
+    args.rate = check_rate(args.rate)  # 250.0 is 250; 250.5 is refused
     if not (math.isfinite(args.speed) and args.speed >= 0):
         raise InputError("--speed must be 0 or positive (km/h)")
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
