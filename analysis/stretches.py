@@ -173,7 +173,8 @@ class SegmentPlan:
     def describe(self) -> str:
         """One sentence for a report: segments, length, resolution, pieces, what was left out."""
         what = "stretch" if len(self.used) == 1 else "stretches"
-        text = (f"{self.n_segments} Welch segments of {self.nperseg} samples "
+        segs = "segment" if self.n_segments == 1 else "segments"
+        text = (f"{self.n_segments} Welch {segs} of {self.nperseg} samples "
                 f"({self.nperseg / self.fs:.3g} s, resolution {self.resolution_hz:.3g} Hz) within "
                 f"{len(self.used)} gap-free {what} ("
                 + ", ".join(f"{p.label}: {p.n_segments}" for p in self.used) + ")")

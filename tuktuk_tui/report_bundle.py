@@ -1168,8 +1168,9 @@ def load_recording(path: Path | str):
     order = np.argsort(t, kind="stable")
     keep = np.concatenate([[True], np.diff(t[order]) > 0])
     if not np.all(order == np.arange(t.size)) or not np.all(keep):
-        problems.append(f"{int(np.count_nonzero(~keep))} samples with repeated times dropped, "
-                        "samples sorted by time")
+        dropped = int(np.count_nonzero(~keep))
+        problems.append("samples sorted by time" + (
+            f", {dropped} with repeated times dropped" if dropped else ""))
         order = order[keep]
         t, seat, diff, seq, flags = t[order], seat[order], diff[order], seq[order], flags[order]
     # A sensor whose ok flag (protocol bit0 seat, bit1 diff) is never set was not there.

@@ -307,7 +307,8 @@ def _segments(plan) -> str:
     if plan is None:
         return "-"
     n = len(plan.used)
-    text = f"{plan.n_segments} segments in {n} gap-free stretch{'es' if n != 1 else ''}"
+    segs = "segment" if plan.n_segments == 1 else "segments"
+    text = f"{plan.n_segments} {segs} in {n} gap-free stretch{'es' if n != 1 else ''}"
     if plan.skipped:
         text += f", {len(plan.skipped)} too short left out"
     return text
@@ -324,7 +325,8 @@ def _lap_spectra_notes(rows: list[dict]) -> list[str]:
         fs = nper * res_hz
         out.append(f"  peaks: Welch segments of {nper} samples ({nper / fs:.3g} s, Δf "
                    f"{res_hz:.3g} Hz) inside each gap-free stretch of the lap; "
-                   + ", ".join(f"lap {r['id']} {r['psd_segments']} segments in "
+                   + ", ".join(f"lap {r['id']} {r['psd_segments']} segment"
+                               f"{'' if r['psd_segments'] == 1 else 's'} in "
                                f"{r['psd_stretches']} stretch"
                                + ("es" if r["psd_stretches"] != 1 else "") for r in laps))
     for r in done:
