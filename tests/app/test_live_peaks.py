@@ -99,5 +99,8 @@ async def test_caption_shows_the_broad_wheel_hop_with_its_range(options, wait):
         plot = live.query_one(SpectrumPlot)
         await wait(pilot, lambda: "unsprung" in plot.caption, 10, "a spectrum caption")
         view = feed.spectrum()
-        assert f"unsprung {view.unsprung_hz:.1f}±{view.unsprung_pm_hz:.1f} Hz" in plot.caption
+        lo, hi = view.unsprung_range_hz
+        assert f"unsprung {lo:.1f}–{hi:.1f} Hz" in plot.caption
+        # the range is the search band's or narrower; a centroid ± half of it reached outside
+        assert 5.0 <= lo < view.unsprung_hz < hi <= 20.0
         assert len(plot.caption) <= plot.size.width  # fits the 50 columns at 80x24

@@ -3,7 +3,7 @@
 plotext centres a plot's title on the canvas (right of the y tick labels) and silently drops
 one that would cross the right edge. At 80x24 the spectrum is 50 columns wide: a resolved
 sprung peak beside a broad unsprung one ("spectrum z  sprung 1.15 Hz  unsprung 8.8±1.9 Hz",
-47 characters) passed the old ``len(caption) <= width`` check and the readout row was blank
+47 characters; the range "6.9–10.7" is written now) passed the old ``len(caption) <= width`` check and the readout row was blank
 for minutes on the virtual tuk-tuk (seen in tmux at 80x24); so was a 43-character caption
 beside the 8-character ticks of a small PSD (a vehicle at rest).
 """
@@ -26,12 +26,12 @@ def _psd(scale: float) -> tuple[np.ndarray, np.ndarray]:
     return seat, diff
 
 
-@pytest.mark.parametrize("scale, sprung_pm, unsprung_pm", [
-    (1.0, None, 1.9),        # resolved body peak, broad wheel hop: 47 characters
-    (1e-4, 0.25, 2.8),       # a seat at rest: y ticks like 0.000327 push the title right
+@pytest.mark.parametrize("scale, sprung_range, unsprung_range", [
+    (1.0, None, (6.9, 10.7)),          # resolved body peak, broad wheel hop: 48 characters
+    (1e-4, (0.9, 1.4), (6.0, 11.6)),  # a seat at rest: y ticks like 0.000327 push the title right
 ])
-async def test_peak_readout_is_drawn_at_80x24(options, replay_feed, wait, scale, sprung_pm,
-                                              unsprung_pm):
+async def test_peak_readout_is_drawn_at_80x24(options, replay_feed, wait, scale, sprung_range,
+                                              unsprung_range):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:
@@ -44,17 +44,19 @@ async def test_peak_readout_is_drawn_at_80x24(options, replay_feed, wait, scale,
         seat, diff = _psd(scale)
         size = (plot.size.width, plot.size.height)
         args = (F, seat, diff, 1.15, 8.8)
-        kwargs = dict(sprung_pm_hz=sprung_pm, unsprung_pm_hz=unsprung_pm)
+        sprung = "sprung 1.15" if sprung_range is None else (
+            f"sprung {sprung_range[0]:.2f}–{sprung_range[1]:.2f}")
+        kwargs = dict(sprung_range_hz=sprung_range, unsprung_range_hz=unsprung_range)
         # the worker's path: a picture made in advance
         picture = plot.prepare(*args, **kwargs, size=size, theme=plot.plotext_theme())
         plot.show(*args, **kwargs, picture=picture)
         await pilot.pause()
         top = plot.render().plain.partition("\n")[0]
-        assert "unsprung 8.8±" in top and "1.15" in top, repr(top)
+        assert f"unsprung {unsprung_range[0]:.1f}–{unsprung_range[1]:.1f}" in top and sprung in top, repr(top)
         assert plot.caption and plot.caption in top
         # the event loop's path: no picture (or one of another size)
         plot.show(*args, **kwargs)
         await pilot.pause()
         top = plot.render().plain.partition("\n")[0]
-        assert "unsprung 8.8±" in top and "1.15" in top, repr(top)
+        assert f"unsprung {unsprung_range[0]:.1f}–{unsprung_range[1]:.1f}" in top and sprung in top, repr(top)
         assert plot.caption in top

@@ -158,7 +158,8 @@ class LiveScreen(Screen[None]):
             return
         s = spectrum
         picture = plot.prepare(s.frequency_hz, s.seat, s.diff, s.sprung_hz, s.unsprung_hz,
-                               sprung_pm_hz=s.sprung_pm_hz, unsprung_pm_hz=s.unsprung_pm_hz,
+                               sprung_range_hz=s.sprung_range_hz,
+                               unsprung_range_hz=s.unsprung_range_hz,
                                size=size, theme=theme)
         self.post_message(self.SpectrumComputed(spectrum, picture))
 
@@ -186,8 +187,9 @@ class LiveScreen(Screen[None]):
             self._spectrum_shown = s = spectrum
             self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
                                               s.sprung_hz, s.unsprung_hz,
-                                              sprung_pm_hz=s.sprung_pm_hz,
-                                              unsprung_pm_hz=s.unsprung_pm_hz, picture=picture)
+                                              sprung_range_hz=s.sprung_range_hz,
+                                              unsprung_range_hz=s.unsprung_range_hz,
+                                              picture=picture)
 
     def on_unmount(self) -> None:
         """Close the port and the session."""

@@ -54,7 +54,8 @@ class SpectrumView:
     """A live spectrum: PSD of seat z and differential z, and the two peaks (Hz).
 
     ``sprung``/``unsprung`` are the full peaks (``range_hz``: where each may lie);
-    ``sprung_pm_hz``/``unsprung_pm_hz`` are their ± when broader than a bin, else ``None``.
+    ``sprung_pm_hz``/``unsprung_pm_hz`` are their ± when broader than a bin, else ``None``;
+    ``sprung_range_hz``/``unsprung_range_hz`` the range itself, which the caption writes.
     """
 
     frequency_hz: np.ndarray
@@ -76,6 +77,16 @@ class SpectrumView:
     def unsprung_pm_hz(self) -> float | None:
         """± of the unsprung peak when it is broader than one bin."""
         return _pm(self.unsprung)
+
+    @property
+    def sprung_range_hz(self) -> tuple[float, float] | None:
+        """Where the sprung peak may lie when it is broader than one bin (the caption)."""
+        return None if _pm(self.sprung) is None else self.sprung.range_hz
+
+    @property
+    def unsprung_range_hz(self) -> tuple[float, float] | None:
+        """Where the unsprung peak may lie when it is broader than one bin (the caption)."""
+        return None if _pm(self.unsprung) is None else self.unsprung.range_hz
 
 
 def _gap_line(data: dict) -> str:

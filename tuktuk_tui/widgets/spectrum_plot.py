@@ -22,14 +22,21 @@ __all__ = ["SpectrumPlot", "SpectrumPicture", "COMFORT_BAND_HZ", "peak_label"]
 COMFORT_BAND_HZ = (4.0, 8.0)
 
 
-def peak_label(peak_hz: float | None, uncertainty_hz: float | None, decimals: int) -> str:
-    """A peak frequency as the caption writes it: ``–`` when none, ``9.3±1.8`` when the peak
-    is broader than its bin (the readout is only that precise), else the value alone."""
+def peak_label(peak_hz: float | None, range_hz: tuple[float, float] | None,
+               decimals: int) -> str:
+    """A peak frequency as the caption writes it: ``–`` when none, ``7.4–11.3`` (where the
+    peak may lie) when it is broader than its bin, else the value alone.
+
+    A broad peak's value is the power centroid of the bins as high as the maximum (see
+    :func:`analysis.spectra.find_peak`), which need not sit in the middle of that range: a
+    "centroid ± half the range" readout reached outside the band searched ("11.0±6.6" for a
+    5–20 Hz band), so the range itself is written; the plot's line marks the centroid.
+    """
     if peak_hz is None:
         return "–"
-    if uncertainty_hz is None:
+    if range_hz is None:
         return f"{peak_hz:.{decimals}f}"
-    return f"{peak_hz:.{decimals}f}±{uncertainty_hz:.{decimals}f}"
+    return f"{range_hz[0]:.{decimals}f}–{range_hz[1]:.{decimals}f}"
 
 
 @dataclass(frozen=True)
@@ -54,23 +61,25 @@ class SpectrumPlot(PlotextPlot):
 
     def show(self, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
              sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
-             sprung_pm_hz: float | None = None, unsprung_pm_hz: float | None = None,
+             sprung_range_hz: tuple[float, float] | None = None,
+             unsprung_range_hz: tuple[float, float] | None = None,
              picture: SpectrumPicture | None = None) -> None:
         """Redraw: spectra (same length as ``frequency_hz``) and the two peak frequencies.
 
-        ``sprung_pm_hz``/``unsprung_pm_hz``: the ± of a broad peak (``None``: resolved to its
-        bin, nothing added). ``picture``: the same drawing made by :meth:`prepare` (used by
+        ``sprung_range_hz``/``unsprung_range_hz``: where a broad peak may lie (``None``:
+        resolved to its bin, the value alone is written). ``picture``: the same drawing made by :meth:`prepare` (used by
         :meth:`render` if the size and theme are still the ones it was made for).
         """
         self._captions = _draw(self.plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz,
-                               f_max, sprung_pm_hz, unsprung_pm_hz, self.size.width)
+                               f_max, sprung_range_hz, unsprung_range_hz, self.size.width)
         self.caption = picture.caption if picture is not None else self._captions[0]
         self._picture = picture
         self.refresh()
 
     def prepare(self, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
                 sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
-                sprung_pm_hz: float | None = None, unsprung_pm_hz: float | None = None,
+                sprung_range_hz: tuple[float, float] | None = None,
+                unsprung_range_hz: tuple[float, float] | None = None,
                 size: tuple[int, int], theme: str) -> SpectrumPicture:
         """Build the picture :meth:`show` would draw, at ``size`` in plotext theme ``theme``.
 
@@ -81,7 +90,7 @@ class SpectrumPlot(PlotextPlot):
             self._worker_plot = Plot()
         plt = self._worker_plot
         captions = _draw(plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
-                         sprung_pm_hz, unsprung_pm_hz, size[0])
+                         sprung_range_hz, unsprung_range_hz, size[0])
         # The same steps as PlotextPlot.render, on the private figure.
         plt.plotsize(*size)
         plt._set_size(*size)
@@ -111,13 +120,14 @@ class SpectrumPlot(PlotextPlot):
 
 def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
           sprung_hz: float | None, unsprung_hz: float | None, f_max: float,
-          sprung_pm_hz: float | None, unsprung_pm_hz: float | None,
+          sprung_range_hz: tuple[float, float] | None,
+          unsprung_range_hz: tuple[float, float] | None,
           width: int) -> tuple[str, ...]:
     """Put the spectra on ``plt`` (no build); returns the captions, longest first, that
     :func:`_build` tries in turn."""
     plt.clear_data()
-    sprung = peak_label(sprung_hz, sprung_pm_hz, 2)
-    unsprung = peak_label(unsprung_hz, unsprung_pm_hz, 1)
+    sprung = peak_label(sprung_hz, sprung_range_hz, 2)
+    unsprung = peak_label(unsprung_hz, unsprung_range_hz, 1)
     captions = (f"spectrum z  sprung {sprung} Hz  unsprung {unsprung} Hz",
                 f"z  sprung {sprung} Hz  unsprung {unsprung} Hz",  # 80 columns: 50 wide
                 f"sprung {sprung}  unsprung {unsprung} Hz")
