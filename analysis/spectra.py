@@ -292,7 +292,9 @@ def spectrum_peaks(psd: PowerSpectrum, *, sprung_band_hz=SPRUNG_BAND_HZ,
 
 
 def _peaks(psd: PowerSpectrum, sprung_band_hz, unsprung_band_hz, dof: float | None,
-           confidence: float) -> NaturalFrequencies:
+           confidence: float, *, too_short: str = "record too short") -> NaturalFrequencies:
+    """The two band peaks of ``psd`` with their warnings (also used by
+    :func:`analysis.stretches.natural_frequency_peaks`, whose ``too_short`` names stretches)."""
     fs = psd.fs
     warnings = []
     peaks = []
@@ -304,7 +306,7 @@ def _peaks(psd: PowerSpectrum, sprung_band_hz, unsprung_band_hz, dof: float | No
                        resolution_hz=psd.resolution_hz, dof=dof, confidence=confidence)
         if pk is None:
             warnings.append(f"{name} band {band[0]:g}-{band[1]:g} Hz has fewer than 3 bins at "
-                            f"{psd.resolution_hz:.3g} Hz resolution; record too short")
+                            f"{psd.resolution_hz:.3g} Hz resolution; {too_short}")
         elif pk.at_band_edge:
             warnings.append(f"{name} maximum at the band edge ({pk.frequency_hz:.2f} Hz): "
                             f"a slope, not a resonance peak")

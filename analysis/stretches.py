@@ -292,21 +292,9 @@ def natural_frequency_peaks(x, fs: float, pieces, *, resolution_hz: float = 0.1,
     """
     sp = welch_psd(x, fs, pieces, resolution_hz=resolution_hz)
     psd = sp.spectrum
-    warnings, peaks = [], []
-    for name, band in (("sprung", sprung_band_hz), ("unsprung", unsprung_band_hz)):
-        if band[1] > fs / 2:
-            warnings.append(f"{name} band {band[0]:g}-{band[1]:g} Hz reaches above Nyquist "
-                            f"({fs / 2:g} Hz); searched only up to Nyquist")
-        pk = spectra.find_peak(psd.frequency_hz, psd.psd, (band[0], min(band[1], fs / 2)),
-                               resolution_hz=psd.resolution_hz)
-        if pk is None:
-            warnings.append(f"{name} band {band[0]:g}-{band[1]:g} Hz has fewer than 3 bins at "
-                            f"{psd.resolution_hz:.3g} Hz resolution; stretches too short")
-        elif pk.at_band_edge:
-            warnings.append(f"{name} maximum at the band edge ({pk.frequency_hz:.2f} Hz): "
-                            f"a slope, not a resonance peak")
-        peaks.append(pk)
-    return spectra.NaturalFrequencies(peaks[0], peaks[1], psd, tuple(warnings)), sp.plan
+    nf = spectra._peaks(psd, sprung_band_hz, unsprung_band_hz, None, 0.9,
+                        too_short="stretches too short")
+    return nf, sp.plan
 
 
 @dataclass(frozen=True)
