@@ -15,18 +15,12 @@ import pytest
 FS = 250.0
 
 
-def _damaged(root):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
-
+def _damaged(new_session, root):
     n = int(10 * FS)
     t = np.arange(n) / FS
     rng = np.random.default_rng(2)
     acc = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n), 9.81 + rng.normal(0, .3, n)])
-    s = Session.create(root, "qa-damaged", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, acc, acc.copy(),
-                                np.full(n, 0x03, np.uint8)))
+    s = new_session(root, "qa-damaged", t, acc)
     s.start_lap(20, 1, t=1.0)
     s.end_lap(9.0)
     s.close()
@@ -35,8 +29,8 @@ def _damaged(root):
 
 
 @pytest.mark.parametrize("argv", [["analyze"], ["export", "--out", "-"]])
-def test_lap_of_a_damaged_manifest_names_the_manifest(tmp_path, argv):
-    rec = _damaged(tmp_path)
+def test_lap_of_a_damaged_manifest_names_the_manifest(tmp_path, argv, new_session):
+    rec = _damaged(new_session, tmp_path)
     before = {p.name: p.read_bytes() for p in rec.iterdir()}
     res = subprocess.run([sys.executable, "-m", "tuktuk_tui", argv[0], str(rec), "--lap", "1",
                           *argv[1:]], capture_output=True, text=True, timeout=120)
@@ -66,19 +60,13 @@ def test_export_of_an_empty_recording_is_refused(tmp_path):
     assert {p.name: p.read_bytes() for p in s.path.iterdir()} == before
 
 
-def test_export_of_a_lap_inside_a_gap_is_refused(tmp_path):
+def test_export_of_a_lap_inside_a_gap_is_refused(tmp_path, new_session):
     """Seen: a lap marked inside a 3.4 s link loss exported as '0 samples written', exit 0."""
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
-
     n = int(20 * FS)
     t = np.arange(n) / FS
     keep = (t < 5.0) | (t >= 9.0)
     acc = np.column_stack([np.zeros(n), np.zeros(n), np.full(n, 9.81)])
-    s = Session.create(tmp_path / "rec", "qa-gap-lap", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64)[keep], t[keep], acc[keep],
-                                acc[keep], np.full(int(keep.sum()), 0x03, np.uint8)))
+    s = new_session(tmp_path / "rec", "qa-gap-lap", t, acc, keep=keep)
     s.add_gap(5.0, 9.0, int((~keep).sum()), "link lost")
     s.start_lap(20, 1, t=6.0)
     s.end_lap(8.0)
@@ -97,12 +85,12 @@ def test_export_of_a_lap_inside_a_gap_is_refused(tmp_path):
                                   [{"id": 1, "speed_kmh": "abc", "t_start": 1, "t_end": 2}]])
 @pytest.mark.parametrize("argv", [["analyze", "--lap", "1"], ["export", "--list"],
                                   ["export", "--out", "OUT"]])
-def test_malformed_lap_entries_are_one_line_not_an_internal_error(tmp_path, laps, argv):
+def test_malformed_lap_entries_are_one_line_not_an_internal_error(tmp_path, laps, argv, new_session):
     """Seen: valid JSON with "laps": "x", a lap whose t_start is null or a lap without
     segments gave 'internal error: TypeError/KeyError' (exit 1) in analyze, export and tune."""
     import json
 
-    rec = _damaged(tmp_path)
+    rec = _damaged(new_session, tmp_path)
     (rec / "manifest.json").write_text(json.dumps({
         "format": "tuktuk-session", "version": 1, "name": "qa", "laps": laps, "gaps": [],
         "device": {"rate_hz": 250, "range_g": 4}}), encoding="utf-8")

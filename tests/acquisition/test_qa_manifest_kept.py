@@ -14,28 +14,24 @@ import warnings
 
 import numpy as np
 
-from tuktuk_tui.decoder import SampleBlock
 from tuktuk_tui.session import Session, SessionWarning
 
 FS = 250.0
 
 
-def _recording(root):
+def _recording(new_session, root):
     n = int(10 * FS)
     t = np.arange(n) / FS
     acc = np.column_stack([np.zeros(n), np.zeros(n), np.full(n, 9.81)])
-    s = Session.create(root, "qa-kept", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, acc, acc.copy(),
-                                np.full(n, 0x03, np.uint8)))
+    s = new_session(root, "qa-kept", t, acc)
     s.start_lap(20, 1, t=1.0)
     s.end_lap(t=8.0)
     s.close()
     return s.path
 
 
-def test_a_relabel_keeps_malformed_lap_entries(tmp_path):
-    folder = _recording(tmp_path)
+def test_a_relabel_keeps_malformed_lap_entries(tmp_path, new_session):
+    folder = _recording(new_session, tmp_path)
     manifest = json.loads((folder / "manifest.json").read_text())
     bad = {"id": 2, "speed_kmh": "abc", "t_start": None}
     manifest["laps"].append(bad)
@@ -56,8 +52,8 @@ def test_a_relabel_keeps_malformed_lap_entries(tmp_path):
     assert json.loads((folder / "manifest.json").read_text())["laps_left_out"] == [bad]
 
 
-def test_the_first_save_keeps_an_unreadable_manifest(tmp_path):
-    folder = _recording(tmp_path)
+def test_the_first_save_keeps_an_unreadable_manifest(tmp_path, new_session):
+    folder = _recording(new_session, tmp_path)
     garbage = b'{"format": "tuktuk-session", "laps": [{"id": 1, "speed_kmh": 2'  # cut off
     (folder / "manifest.json").write_bytes(garbage)
     with warnings.catch_warnings():

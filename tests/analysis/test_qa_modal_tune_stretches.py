@@ -18,13 +18,10 @@ FS = 250.0
 G0 = 9.80665
 
 
-def _gap_session(root):
+def _gap_session(new_session, root):
     """A 250 Hz session, one lap 1-45 s, a 2 s gap at 21 s; the sensors' bias steps at the gap
     (as after a device restart), so a segment straddling the junction sees a step."""
     from scipy import signal as sg
-
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
 
     rng = np.random.default_rng(11)
     n = int(46 * FS)
@@ -38,10 +35,7 @@ def _gap_session(root):
                             G0 + seat_z + step])
     diff = np.column_stack([0.1 * rng.normal(size=n), 0.1 * rng.normal(size=n),
                             G0 + diff_z + step])
-    s = Session.create(root, "qa-gap", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64)[keep], t[keep], seat[keep],
-                                diff[keep], np.full(int(keep.sum()), 0x03, np.uint8)))
+    s = new_session(root, "qa-gap", t, seat, diff, keep=keep)
     s.add_gap(21.0, 23.0, int((~keep).sum()), "link lost")
     s.start_lap(20, 1, t=1.0)
     s.end_lap(45.0)
@@ -58,8 +52,8 @@ def _run(*argv):
                           text=True, timeout=300)
 
 
-def test_modal_measured_peaks_per_gap_free_stretch(tmp_path):
-    rec = _gap_session(tmp_path)
+def test_modal_measured_peaks_per_gap_free_stretch(tmp_path, new_session):
+    rec = _gap_session(new_session, tmp_path)
     before = _files(rec)
     out = _run("modal", "field", "--measured", str(rec), "--lap", "1", "--json")
     assert out.returncode == 0, out.stderr
@@ -71,8 +65,8 @@ def test_modal_measured_peaks_per_gap_free_stretch(tmp_path):
     assert _files(rec) == before
 
 
-def test_tune_recording_drives_the_model_on_one_gap_free_stretch(tmp_path):
-    rec = _gap_session(tmp_path)
+def test_tune_recording_drives_the_model_on_one_gap_free_stretch(tmp_path, new_session):
+    rec = _gap_session(new_session, tmp_path)
     before = _files(rec)
     out = _run("tune", "field", "--recording", str(rec), "--lap", "1")
     assert out.returncode == 0, out.stderr
@@ -82,10 +76,10 @@ def test_tune_recording_drives_the_model_on_one_gap_free_stretch(tmp_path):
     assert _files(rec) == before
 
 
-def test_tune_on_a_short_lap_says_what_length_it_needs(tmp_path):
+def test_tune_on_a_short_lap_says_what_length_it_needs(tmp_path, new_session):
     """Seen: a 7.7 s lap gave "input is 7.7 s; need at least 10.7688 s (the first 0.7688 s
     settle)" -- a limit that moves with the input (10 % of it settles), never reachable so."""
-    rec = _gap_session(tmp_path)
+    rec = _gap_session(new_session, tmp_path)
     from tuktuk_tui.session import Session
 
     s = Session.open(rec)

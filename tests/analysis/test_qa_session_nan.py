@@ -14,18 +14,12 @@ import numpy as np
 FS = 250.0
 
 
-def test_nan_in_session_samples_is_reported_as_nan(tmp_path):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
-
+def test_nan_in_session_samples_is_reported_as_nan(tmp_path, new_session):
     n = int(5 * FS)
     t = np.arange(n) / FS
     rng = np.random.default_rng(6)
     acc = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n), 9.81 + rng.normal(0, .3, n)])
-    s = Session.create(tmp_path, "qa-nan", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, acc, acc.copy(),
-                                np.full(n, 0x03, np.uint8)))
+    s = new_session(tmp_path, "qa-nan", t, acc)
     s.close()
     csv = s.path / "samples.csv"
     lines = csv.read_text(encoding="utf-8").splitlines()

@@ -16,19 +16,13 @@ import numpy as np
 FS = 250.0
 
 
-def _session(root):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
-
+def _session(new_session, root):
     n = int(60 * FS)
     t = np.arange(n) / FS
     rng = np.random.default_rng(8)
     seat = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n),
                             9.81 + 0.4 * np.sin(2 * np.pi * 1.1 * t) + rng.normal(0, .2, n)])
-    s = Session.create(root, "qa-trim", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, seat, seat.copy(),
-                                np.full(n, 0x03, np.uint8)))
+    s = new_session(root, "qa-trim", t, seat)
     for run, (a, b) in enumerate([(2.0, 28.0), (30.0, 58.0)], start=1):
         s.start_lap(20, run, t=a)
         s.end_lap(b)
@@ -36,8 +30,8 @@ def _session(root):
     return s.path
 
 
-def test_laps_cut_by_the_trim_are_not_evaluated(tmp_path):
-    rec = _session(tmp_path)
+def test_laps_cut_by_the_trim_are_not_evaluated(tmp_path, new_session):
+    rec = _session(new_session, tmp_path)
     res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "analyze", str(rec), "--start",
                           "0", "--end", "40", "--json"], capture_output=True, text=True,
                          timeout=120)

@@ -16,10 +16,7 @@ FS = 250.0
 G0 = 9.80665
 
 
-def _session(root):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
-
+def _session(new_session, root):
     n = int(40 * FS)
     t = np.arange(n) / FS
     rng = np.random.default_rng(3)
@@ -27,18 +24,15 @@ def _session(root):
                             G0 + 0.4 * np.sin(2 * np.pi * 1.1 * t) + rng.normal(0, .2, n)])
     diff = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n),
                             G0 + 2.0 * np.sin(2 * np.pi * 9.5 * t) + rng.normal(0, .5, n)])
-    s = Session.create(root, "qa-caption", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t + 1.0, seat, diff,
-                                np.full(n, 0x03, np.uint8)))
+    s = new_session(root, "qa-caption", t + 1.0, seat, diff)
     s.start_lap(20, 1, t=2.0)
     s.end_lap(38.0)
     s.close()
     return s.path
 
 
-def test_comfort_caption_says_gravity_is_projected_once(tmp_path):
-    rec = _session(tmp_path / "rec")
+def test_comfort_caption_says_gravity_is_projected_once(tmp_path, new_session):
+    rec = _session(new_session, tmp_path / "rec")
     out = tmp_path / "rep"
     res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
                           str(out), "--format", "md"], capture_output=True, text=True, timeout=300)

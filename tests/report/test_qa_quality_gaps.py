@@ -17,10 +17,7 @@ FS = 250.0
 G0 = 9.80665
 
 
-def _session(root, seconds=40.0, gap=(20.0, 23.4), lap=(2.0, 38.0)):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
-
+def _session(new_session, root, seconds=40.0, gap=(20.0, 23.4), lap=(2.0, 38.0)):
     rng = np.random.default_rng(4)
     n = int(seconds * FS)
     t = np.arange(n) / FS
@@ -29,10 +26,7 @@ def _session(root, seconds=40.0, gap=(20.0, 23.4), lap=(2.0, 38.0)):
                             G0 + 0.4 * np.sin(2 * np.pi * 1.1 * t) + rng.normal(0, .2, n)])
     diff = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n),
                             G0 + 2.0 * np.sin(2 * np.pi * 9.5 * t) + rng.normal(0, .5, n)])
-    s = Session.create(root, "qa-quality", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64)[keep], t[keep] + 1.0, seat[keep],
-                                diff[keep], np.full(int(keep.sum()), 0x03, np.uint8)))
+    s = new_session(root, "qa-quality", t + 1.0, seat, diff, keep=keep)
     s.add_gap(gap[0] + 1.0, gap[1] + 1.0, int((~keep).sum()), "link lost")
     s.start_lap(20, 1, t=lap[0])
     s.end_lap(lap[1])
@@ -48,17 +42,17 @@ def _report_json(rec, out):
     return json.loads((out / "report.json").read_text(encoding="utf-8"))["report"]
 
 
-def test_a_gap_is_not_reported_as_irregular_sampling(tmp_path):
-    rep = _report_json(_session(tmp_path / "rec"), tmp_path / "rep")
+def test_a_gap_is_not_reported_as_irregular_sampling(tmp_path, new_session):
+    rep = _report_json(_session(new_session, tmp_path / "rec"), tmp_path / "rep")
     warnings = rep["warnings"]
     assert any("frames lost" in w for w in warnings), warnings  # the gap is reported ...
     assert not any("irregular sampling" in w for w in warnings), warnings  # ... not as jitter
     assert rep["data_quality"]["jitter_rms_s"] < 1e-9  # the clock itself is exact
 
 
-def test_identification_is_not_valid_when_the_fit_did_not_run(tmp_path):
+def test_identification_is_not_valid_when_the_fit_did_not_run(tmp_path, new_session):
     # 80 s recorded (more than the 60 s the fit needs), but the one lap holds only 36 s.
-    rep = _report_json(_session(tmp_path / "rec", seconds=80.0, lap=(2.0, 38.0)), tmp_path / "rep")
+    rep = _report_json(_session(new_session, tmp_path / "rec", seconds=80.0, lap=(2.0, 38.0)), tmp_path / "rep")
     assert any(w.startswith("identification not possible") for w in rep["warnings"])
     row = next(v for v in rep["data_quality"]["validity"]
                if v["metric"] == "identification (k_s, C_s, k_t)")
@@ -66,10 +60,10 @@ def test_identification_is_not_valid_when_the_fit_did_not_run(tmp_path):
     assert "not possible" in row["reason"]
 
 
-def test_a_gap_across_a_laps_start_is_counted_for_the_lap(tmp_path):
+def test_a_gap_across_a_laps_start_is_counted_for_the_lap(tmp_path, new_session):
     """Seen: a lap 42.0-43.5 s starting inside a 1 s dropout (41.87-42.87 s) read 0 lost frames,
     0 gaps in the data-quality table, though 0.87 s of its 1.5 s were missing."""
-    rep = _report_json(_session(tmp_path / "rec", seconds=40.0, gap=(20.0, 23.4),
+    rep = _report_json(_session(new_session, tmp_path / "rec", seconds=40.0, gap=(20.0, 23.4),
                                 lap=(22.0, 30.0)), tmp_path / "rep")
     lap = next(r for r in rep["data_quality"]["laps"] if r["lap_id"] == 1)
     # Device times are t + 1 s: the gap is 21.0-24.4 s, the lap 22-30 s: 2.4 s of it inside.

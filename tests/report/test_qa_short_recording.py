@@ -14,23 +14,17 @@ import numpy as np
 FS = 250.0
 
 
-def _short(root, n):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
-
+def _short(new_session, root, n):
     t = np.arange(n) / FS
     rng = np.random.default_rng(1)
     acc = np.column_stack([rng.normal(0, .1, n), rng.normal(0, .1, n), 9.81 + rng.normal(0, .3, n)])
-    s = Session.create(root, "qa-short", created="2026-01-05T10:00:00Z",
-                       device={"rate_hz": 250, "range_g": 4})
-    s.write_samples(SampleBlock(np.arange(n, dtype=np.int64), t, acc, acc.copy(),
-                                np.full(n, 0x03, np.uint8)))
+    s = new_session(root, "qa-short", t, acc)
     s.close()
     return s.path
 
 
-def test_report_of_a_fraction_of_a_second_is_refused(tmp_path):
-    rec = _short(tmp_path / "rec", 100)  # 0.4 s
+def test_report_of_a_fraction_of_a_second_is_refused(tmp_path, new_session):
+    rec = _short(new_session, tmp_path / "rec", 100)  # 0.4 s
     before = {p.name: p.read_bytes() for p in rec.iterdir()}
     out = tmp_path / "rep"
     res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
@@ -42,17 +36,17 @@ def test_report_of_a_fraction_of_a_second_is_refused(tmp_path):
     assert {p.name: p.read_bytes() for p in rec.iterdir()} == before
 
 
-def test_report_of_two_seconds_still_works(tmp_path):
-    rec = _short(tmp_path / "rec", 500)
+def test_report_of_two_seconds_still_works(tmp_path, new_session):
+    rec = _short(new_session, tmp_path / "rec", 500)
     res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
                           str(tmp_path / "rep"), "--format", "json"], capture_output=True,
                          text=True, timeout=300)
     assert res.returncode == 0, res.stderr
 
 
-def test_report_of_rows_out_of_order_is_not_taken_for_short(tmp_path):
+def test_report_of_rows_out_of_order_is_not_taken_for_short(tmp_path, new_session):
     """The 1 s check looks at the time span, not at the first and last row of the file."""
-    rec = _short(tmp_path / "rec", 500)
+    rec = _short(new_session, tmp_path / "rec", 500)
     csv = rec / "samples.csv"
     head, *rows = csv.read_text(encoding="utf-8").splitlines()
     csv.write_text("\n".join([head] + rows[250:] + rows[:250]) + "\n", encoding="utf-8")
