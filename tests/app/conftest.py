@@ -128,6 +128,37 @@ def wait():
     return wait_for
 
 
+def screen_lines(app) -> list[str]:
+    """The text of every row of the terminal as the compositor draws it."""
+    return ["".join(segment.text for segment in strip)
+            for strip in app.screen._compositor.render_strips()]
+
+
+@pytest.fixture
+def screen_rows():
+    """:func:`screen_lines` as a fixture: what a user sees, row by row."""
+    return screen_lines
+
+
+async def live_on_port(app, pilot, port: str):
+    """Open the live screen on ``port`` and wait for a second of samples in its ring;
+    returns the screen (its ``feed`` is the real acquisition chain)."""
+    from tuktuk_tui.screens.live import LiveScreen
+
+    app.push_screen(LiveScreen(port))
+    await pilot.pause()
+    live = app.screen
+    await wait_for(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 15,
+                   "a second of samples through the pty")
+    return live
+
+
+@pytest.fixture
+def live_streaming():
+    """:func:`live_on_port` as a fixture."""
+    return live_on_port
+
+
 class PtyTukTuk:
     """A pseudo-terminal with a writer thread that plays :func:`road_bytes` in real time,
     as ``tuktuk simulate`` does; ``pause()``/``resume()`` make the link fall silent (a Bluetooth

@@ -17,17 +17,11 @@ from tuktuk_tui.screens.reports import ReportsScreen
 from tuktuk_tui.widgets.key_footer import KeyFooter
 
 
-def _screen_lines(app) -> list[str]:
-    """The text of every row of the terminal as the compositor draws it."""
-    return ["".join(segment.text for segment in strip)
-            for strip in app.screen._compositor.render_strips()]
-
-
 def _footer_keys(screen) -> list[str]:
     return [k.description for k in screen.query_one(KeyFooter).children if k.display]
 
 
-async def test_live_side_panels_keep_every_line_while_recording(options, replay_feed):
+async def test_live_side_panels_keep_every_line_while_recording(options, replay_feed, screen_rows):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:
@@ -38,7 +32,7 @@ async def test_live_side_panels_keep_every_line_while_recording(options, replay_
         await pilot.pause()
         live.redraw()
         await pilot.pause()
-        lines = _screen_lines(app)
+        lines = screen_rows(app)
         text = "\n".join(lines)
         assert feed.session.path.name in text
         # the recording panel's last line (it was pushed out by the wrapped session name)

@@ -11,16 +11,13 @@ from tuktuk_tui.screens.live import LiveScreen
 from tuktuk_tui.widgets.link_health import LinkHealth
 
 
-async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_tuktuk, wait):
+async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_tuktuk, wait,
+                                                                   live_streaming):
     sim = pty_tuktuk()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
-        app.push_screen(LiveScreen(sim.port))
-        await pilot.pause()
-        live = app.screen
+        live = await live_streaming(app, pilot, sim.port)
         feed = live.feed
-        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 10,
-                   "a second of samples through the pty")
         await wait(pilot, lambda: live.query_one(LinkHealth).has_class("-bad") is False and
                    feed.view().link.state == "streaming", 5, "link streaming")
         before_lap = feed.ring.total

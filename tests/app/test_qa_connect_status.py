@@ -9,13 +9,7 @@ from tuktuk_tui.screens.connect import ConnectScreen
 from tuktuk_tui.screens.live import LiveScreen
 
 
-def _screen_text(app) -> str:
-    """Every row of the terminal as the compositor draws it, joined."""
-    return "\n".join("".join(segment.text for segment in strip)
-                     for strip in app.screen._compositor.render_strips())
-
-
-async def test_disconnect_status_is_not_cut_at_80_columns(options, wait):
+async def test_disconnect_status_is_not_cut_at_80_columns(options, wait, screen_rows):
     options.list_ports = lambda: []
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
@@ -28,7 +22,7 @@ async def test_disconnect_status_is_not_cut_at_80_columns(options, wait):
         await pilot.press("d")
         await wait(pilot, lambda: isinstance(app.screen, ConnectScreen), 10, "connect screen")
         await pilot.pause()
-        text = _screen_text(app)
+        text = "\n".join(screen_rows(app))
         assert "the virtual tuk-tuk stopped" in text, text
         # the end of the line, which the 80th column cut off
         assert "starts the virtual one" in text, text

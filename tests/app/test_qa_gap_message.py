@@ -9,25 +9,14 @@ where the number is unknown. The pty plays a drop that loses frames (real acquis
 from __future__ import annotations
 
 from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
 
 
-def _screen_text(app) -> str:
-    """Every row of the terminal as the compositor draws it, joined."""
-    return "\n".join("".join(segment.text for segment in strip)
-                     for strip in app.screen._compositor.render_strips())
-
-
-async def test_gap_message_fits_one_line(options, pty_tuktuk, wait):
+async def test_gap_message_fits_one_line(options, pty_tuktuk, wait, screen_rows, live_streaming):
     sim = pty_tuktuk()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
-        app.push_screen(LiveScreen(sim.port))
-        await pilot.pause()
-        live = app.screen
+        live = await live_streaming(app, pilot, sim.port)
         feed = live.feed
-        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 15,
-                   "a second of samples through the pty")
         sim.pause()
         await wait(pilot, lambda: feed.view().link.state in ("reconnecting", "silent")
                    or "reconnecting" in live.message, 10, "the drop to be noticed")
@@ -39,4 +28,4 @@ async def test_gap_message_fits_one_line(options, pty_tuktuk, wait):
         assert len(message) <= 80, message
         assert "frames lost" in message and "link dropped" in message, message
         await pilot.pause()
-        assert message in _screen_text(app)
+        assert message in "\n".join(screen_rows(app))

@@ -11,13 +11,7 @@ from tuktuk_tui.dialogs.prompt import PromptDialog
 from tuktuk_tui.screens.live import LiveScreen
 
 
-def _screen_text(app) -> str:
-    """Every row of the terminal as the compositor draws it, joined."""
-    return "\n".join("".join(segment.text for segment in strip)
-                     for strip in app.screen._compositor.render_strips())
-
-
-async def test_plan_entry_error_is_read_to_its_end(options, replay_feed, wait):
+async def test_plan_entry_error_is_read_to_its_end(options, replay_feed, wait, screen_rows):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:
@@ -30,6 +24,6 @@ async def test_plan_entry_error_is_read_to_its_end(options, replay_feed, wait):
         await pilot.pause()
         error = str(app.screen.query_one("#prompt-error").content)
         assert error.startswith("cannot read 'abc'") and error.endswith("'20 30 40 x2 700m'")
-        text = _screen_text(app)
+        text = "\n".join(screen_rows(app))
         assert "cannot read 'abc'" in text
         assert "'20 30 40 x2 700m'" in text, text

@@ -12,25 +12,15 @@ The pty falls silent as a Bluetooth drop does (real acquisition thread).
 from __future__ import annotations
 
 from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
 
 
-def _screen_text(app) -> str:
-    """Every row of the terminal as the compositor draws it, joined."""
-    return "\n".join("".join(segment.text for segment in strip)
-                     for strip in app.screen._compositor.render_strips())
-
-
-async def test_reconnecting_is_said_through_the_drop_in_one_line(options, pty_tuktuk, wait):
+async def test_reconnecting_is_said_through_the_drop_in_one_line(options, pty_tuktuk, wait,
+                                                                 screen_rows, live_streaming):
     sim = pty_tuktuk()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
-        app.push_screen(LiveScreen(sim.port))
-        await pilot.pause()
-        live = app.screen
+        live = await live_streaming(app, pilot, sim.port)
         feed = live.feed
-        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 15,
-                   "a second of samples through the pty")
         sim.pause()
         acquisition = feed.acquisition
         await wait(pilot, lambda: acquisition.reconnects >= 2, 15,
@@ -39,14 +29,15 @@ async def test_reconnecting_is_said_through_the_drop_in_one_line(options, pty_tu
         message = live.message
         assert message.startswith("link lost: reconnecting"), message
         assert len(message) <= 80, message
-        assert message in _screen_text(app)
+        assert message in "\n".join(screen_rows(app))
         total = feed.ring.total
         sim.resume()
         await wait(pilot, lambda: feed.ring.total > total, 15, "data after the drop")
         await wait(pilot, lambda: live.message.startswith("link gap"), 10, "the gap message")
 
 
-async def test_a_vanished_port_still_says_reconnecting(options, pty_tuktuk, wait):
+async def test_a_vanished_port_still_says_reconnecting(options, pty_tuktuk, wait, screen_rows,
+                                                       live_streaming):
     # A port that disappears (an rfcomm device, the simulator's --link-loss removing its
     # link, a closed pty) fails to reopen: "open_failed" made the line "link connecting
     # cannot open /tmp/ttyQA: [Errno 2] could not open port /tmp/ttyQA: [Errno 2] No such fi"
@@ -54,16 +45,12 @@ async def test_a_vanished_port_still_says_reconnecting(options, pty_tuktuk, wait
     sim = pty_tuktuk()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
-        app.push_screen(LiveScreen(sim.port))
-        await pilot.pause()
-        live = app.screen
+        live = await live_streaming(app, pilot, sim.port)
         feed = live.feed
-        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 15,
-                   "a second of samples through the pty")
         sim.stop()  # both ends closed: the pty device is gone
         await wait(pilot, lambda: feed.view().link.state == "reconnecting"
                    and "cannot" in feed.link_detail.lower(), 15, "a failed reopen")
         await pilot.pause()
         message = live.message
         assert message.startswith("link lost: reconnecting"), message
-        assert message in _screen_text(app)
+        assert message in "\n".join(screen_rows(app))

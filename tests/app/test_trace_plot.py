@@ -170,12 +170,7 @@ def test_nice_limits_are_round_and_hold_the_data():
             assert len(f"{round(value, 6):g}") <= 5, value
 
 
-def _screen_lines(app) -> list[str]:
-    return ["".join(segment.text for segment in strip)
-            for strip in app.screen._compositor.render_strips()]
-
-
-async def test_live_screen_at_80x24_axis_key_and_freeze(options, replay_feed):
+async def test_live_screen_at_80x24_axis_key_and_freeze(options, replay_feed, screen_rows):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:
@@ -191,7 +186,7 @@ async def test_live_screen_at_80x24_axis_key_and_freeze(options, replay_feed):
         # replay: seat ±0.08 g body motion, differential ±0.15 g wheel hop (conftest.road_bytes)
         assert _extent(panels["seat"]) >= 0.5, text
         assert _ticks(panels["seat"])[0] < _ticks(panels["diff"])[0]
-        screen = "\n".join(_screen_lines(app))
+        screen = "\n".join(screen_rows(app))
         assert " seat│" in screen and " diff│" in screen  # on the screen, not cut by the layout
 
         await pilot.press("a")  # z → x: another signal, a scale of its own at once
