@@ -1,9 +1,9 @@
 """Report objects: the pure, frozen result of evaluating one recording (issue 6).
 
 The same objects feed every view of a report: the app's reports view renders them, and
-``tuktuk_tui.report_bundle`` writes them as Markdown, HTML, JSON, CSV and PNG. Nothing here
+``tuktuk_tui.bundle.writer`` writes them as Markdown, HTML, JSON, CSV and PNG. Nothing here
 does I/O; :class:`RecordingData` is the container of arrays that the app package fills from
-a session folder (``tuktuk_tui.session.Session``) and :func:`build_report` turns it into a
+a session folder (``tuktuk_tui.recording.session.Session``) and :func:`build_report` turns it into a
 :class:`Report`.
 
 Traceability (DESIGN.md, quality bars): every number in a report is a :class:`Value`, which

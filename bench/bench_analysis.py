@@ -1,7 +1,7 @@
 """Benchmark of the offline evaluation: 1,200 s, 250 Hz, two-sensor triaxial record.
 
 Writes the record to a temporary CSV (the tuktuk samples.csv columns), then times
-  load     - tuktuk_tui.importer.load of that CSV (the reference: "merely loading the data"),
+  load     - tuktuk_tui.recording.importer.load of that CSV (the reference: "merely loading the data"),
   prepare  - analysis.preprocess.prepare (held samples, jitter, clipping, gravity projection),
   evaluate - analysis.evaluation.evaluate_record: ISO 2631-1 for both sensors (a_w, running r.m.s.
              linear + exponential, MTVV, VDV, CF, totals, comfort, health, A(8), MSDV), Welch PSD
@@ -24,7 +24,7 @@ from scipy import signal
 from analysis.evaluation import evaluate_record
 from analysis.preprocess import G0, prepare
 from analysis.weighting import digital_error_table, weight
-from tuktuk_tui.importer import load
+from tuktuk_tui.recording.importer import load
 
 FS = 250.0
 SECONDS = 1200.0

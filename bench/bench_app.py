@@ -131,8 +131,8 @@ class _Timings:
         setattr(owner, name, timed)
 
     def install(self, live) -> None:
-        from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
-        from tuktuk_tui.widgets.trace_plot import TracePlot
+        from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
+        from tuktuk_tui.ui.widgets.trace_plot import TracePlot
 
         traces, spectrum = live.query_one(TracePlot), live.query_one(SpectrumPlot)
         feed = live.feed
@@ -221,9 +221,9 @@ async def _stall_ticker(stop: asyncio.Event, lateness: list[float],
 async def _run_app(port: str, seconds: float, recordings: Path, *, probe: _Probe | None,
                    rss: list[tuple[float, float]] | None = None,
                    timings: _Timings | None = None) -> dict:
-    from tuktuk_tui.app import AppOptions, TuktukApp
-    from tuktuk_tui.screens.live import LiveScreen
-    from tuktuk_tui.widgets.trace_plot import TracePlot
+    from tuktuk_tui.ui.app import AppOptions, TuktukApp
+    from tuktuk_tui.ui.screens.live import LiveScreen
+    from tuktuk_tui.ui.widgets.trace_plot import TracePlot
 
     app = TuktukApp(AppOptions(recordings_dir=recordings))
     lateness: list[float] = []
@@ -347,10 +347,10 @@ def phase_peaks(seconds: float = 60.0) -> None:
     average is full: the firmware's bytes through the real decoder, ring and feed (no real
     time), beside the former readout (highest bin of a 20 s Welch) on the same samples."""
     from analysis.spectra import natural_frequency_peaks
-    from tuktuk_tui.decoder import FrameDecoder
-    from tuktuk_tui.ringbuffer import RingBuffer
-    from tuktuk_tui.screens.live_feed import SPECTRUM_S, LiveFeed
-    from tuktuk_tui.virtual import FirmwareStream, VirtualTukTuk
+    from tuktuk_tui.device.decoder import FrameDecoder
+    from tuktuk_tui.acquire.ring import RingBuffer
+    from tuktuk_tui.fieldtest.live_feed import SPECTRUM_S, LiveFeed
+    from tuktuk_tui.sim.virtual import FirmwareStream, VirtualTukTuk
 
     class Replay:
         def __init__(self, ring, stream) -> None:

@@ -18,8 +18,8 @@ import time
 
 import numpy as np
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import _SMALL_MAX, FrameDecoder
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import _SMALL_MAX, FrameDecoder
 
 LINE_BPS = P.LINE_RATE_BPS  # 11,520 B/s
 

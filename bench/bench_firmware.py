@@ -25,8 +25,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from tuktuk_tui.decoder import FrameDecoder  # noqa: E402
-from tuktuk_tui.firmware_sim import ensure_built, parse_log  # noqa: E402
+from tuktuk_tui.device.decoder import FrameDecoder  # noqa: E402
+from tuktuk_tui.sim.firmware import ensure_built, parse_log  # noqa: E402
 
 F_CPU = 16e6
 LINE_BPS_NOMINAL = 115200 / 10          # 11 520 B/s: 480 frames/s of 24 B

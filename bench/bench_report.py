@@ -19,7 +19,7 @@ sys.path.insert(0, str(REPO / "tests" / "report"))
 from synth_report_data import write_session  # noqa: E402
 
 from analysis.report import build_report  # noqa: E402
-from tuktuk_tui.report_bundle import (load_recording, recording_files,  # noqa: E402
+from tuktuk_tui.bundle.writer import (load_recording, recording_files,  # noqa: E402
                                       write_bundle)
 
 

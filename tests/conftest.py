@@ -47,8 +47,8 @@ def session_with_samples(root, name: str, t, seat, diff=None, *, keep=None, rate
     others are lost: their sequence numbers are skipped, as on the radio). The session is
     returned open: the test adds laps, gaps or closes it.
     """
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
+    from tuktuk_tui.device.decoder import SampleBlock
+    from tuktuk_tui.recording.session import Session
 
     t = np.asarray(t, dtype=float)
     seat = np.asarray(seat, dtype=float)

@@ -2,7 +2,7 @@
 
 The inputs are edge cases (wrapping counters, extreme counts, zero bytes that COBS must
 encode, every flag) plus seeded random cases; the expected wire bytes come from the Python
-encoders of ``tuktuk_tui.protocol`` (the acquisition owner's implementation), so the C code is
+encoders of ``tuktuk_tui.device.protocol`` (the acquisition owner's implementation), so the C code is
 checked against an independent implementation. ``tests/firmware/test_firmware_protocol.py``
 checks the C host build, the Python encoders and the decoder against this file.
 
@@ -15,7 +15,7 @@ import json
 import random
 from pathlib import Path
 
-from tuktuk_tui import protocol as P
+from tuktuk_tui.device import protocol as P
 
 __all__ = ["build_vectors", "main"]
 
@@ -65,7 +65,7 @@ def build_vectors(seed: int = 20261212) -> dict:
         (b"\x11\x00\x00\x00", b"\x02\x11\x01\x01\x01"),
     ]
     out: dict = {
-        "about": "tuktuk wire-protocol vectors; expected bytes from tuktuk_tui.protocol "
+        "about": "tuktuk wire-protocol vectors; expected bytes from tuktuk_tui.device.protocol "
         "(make_vectors.py). CRC-16/MCRF4XX check('123456789') = 0x6F91.",
         "crc": [{"data": d.hex(), "crc": f"{P.crc16_mcrf4xx(d):04x}"} for d in crc_inputs],
         "cobs": [{"data": d.hex(), "encoded": e.hex()} for d, e in cobs_cases],

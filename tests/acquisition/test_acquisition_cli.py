@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from tuktuk_tui.cli import main
-from tuktuk_tui.decoder import decode_bytes
-from tuktuk_tui.session import Session
+from tuktuk_tui.device.decoder import decode_bytes
+from tuktuk_tui.recording.session import Session
 
 DEMO = Path(__file__).resolve().parents[2] / "recordings" / "demo-paper-plan"
 
@@ -127,7 +127,7 @@ def test_record_keeps_every_frame_from_the_moment_the_port_opens(tmp_path):
     import threading
     import tty
 
-    from tuktuk_tui import protocol as P
+    from tuktuk_tui.device import protocol as P
 
     master, slave = os.openpty()
     tty.setraw(slave)

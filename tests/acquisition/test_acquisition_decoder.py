@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import FrameDecoder, SampleBlock, decode_bytes
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock, decode_bytes
 
 
 def _stream(n, seed=0, start_seq=0, start_t=0, period_us=4000, range_g=2):
@@ -230,8 +230,8 @@ def test_duplicates_and_restart():
     assert np.all(np.diff(block.t) > 0) and np.all(np.diff(block.seq) == 1)
 
 
-@pytest.mark.parametrize("module", ["protocol", "decoder", "textdecoder", "ringbuffer", "session",
-                                    "link", "acquisition", "virtual"])
+@pytest.mark.parametrize("module", ["device.protocol", "device.decoder", "device.text_decoder", "acquire.ring", "recording.session",
+                                    "device.link", "acquire.reader", "sim.virtual"])
 def test_docstring_examples_run(module):
     import doctest
     import importlib

@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tuktuk_tui.acquisition import Acquisition
-from tuktuk_tui.link import Backoff
-from tuktuk_tui.session import Session, SessionWarning, list_sessions
-from tuktuk_tui.virtual import FirmwareStream, VirtualTukTuk, parse_faults
+from tuktuk_tui.acquire.reader import Acquisition
+from tuktuk_tui.device.link import Backoff
+from tuktuk_tui.recording.session import Session, SessionWarning, list_sessions
+from tuktuk_tui.sim.virtual import FirmwareStream, VirtualTukTuk, parse_faults
 
 PY = sys.executable
 
@@ -73,7 +73,7 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path, wait):
     assert acq.stats()["crc_errors"] == 0
     # The samples are the simulator's, value for value (same seed, same model).
     stream = FirmwareStream(VirtualTukTuk(40, "C", 11), dropouts=parse_faults(["0.4@2.5", "0.2@4.4"], "d"))
-    from tuktuk_tui.decoder import decode_bytes
+    from tuktuk_tui.device.decoder import decode_bytes
 
     ref, _ = decode_bytes(stream.next_bytes(summary["generated"]))
     idx = np.searchsorted(ref.seq, block.seq)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tuktuk_tui.decoder import SampleBlock
-from tuktuk_tui.session import Session
+from tuktuk_tui.device.decoder import SampleBlock
+from tuktuk_tui.recording.session import Session
 
 
 @pytest.mark.parametrize("how", [{}, {"lap": 1}, {"segment": "curve, north\nside"}])

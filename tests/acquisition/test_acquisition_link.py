@@ -10,13 +10,13 @@ import tty
 import numpy as np
 import pytest
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.acquisition import Acquisition
-from tuktuk_tui.decoder import SampleBlock
-from tuktuk_tui.link import Backoff, LinkError, LinkLost, SerialLink, is_bluetooth, list_ports
-from tuktuk_tui.ringbuffer import RingBuffer
-from tuktuk_tui.session import Session
-from tuktuk_tui.textdecoder import AutoDecoder, TextLineDecoder
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.acquire.reader import Acquisition
+from tuktuk_tui.device.decoder import SampleBlock
+from tuktuk_tui.device.link import Backoff, LinkError, LinkLost, SerialLink, is_bluetooth, list_ports
+from tuktuk_tui.acquire.ring import RingBuffer
+from tuktuk_tui.recording.session import Session
+from tuktuk_tui.device.text_decoder import AutoDecoder, TextLineDecoder
 
 
 @pytest.mark.parametrize("device,desc,hwid,expected", [
@@ -241,7 +241,7 @@ def test_clone_whoami_is_a_warning_not_a_refusal(wait):
 
 
 def test_rank_ports_macos_twins_and_windows_incoming():
-    from tuktuk_tui.link import rank_ports
+    from tuktuk_tui.device.link import rank_ports
 
     ports = rank_ports([
         ("/dev/ttyS0", "n/a", "n/a", None),

@@ -7,11 +7,11 @@ import time
 import numpy as np
 import pytest
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.acquisition import Acquisition
-from tuktuk_tui.decoder import RESTART_REASON, FrameDecoder
-from tuktuk_tui.link import Backoff, SerialLink
-from tuktuk_tui.session import Session
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.acquire.reader import Acquisition
+from tuktuk_tui.device.decoder import RESTART_REASON, FrameDecoder
+from tuktuk_tui.device.link import Backoff, SerialLink
+from tuktuk_tui.recording.session import Session
 
 
 def _frames(seq0: int, t0_us: int, n: int) -> bytes:

@@ -10,10 +10,10 @@ import warnings
 import numpy as np
 import pytest
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import FrameDecoder, SampleBlock
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.session import (CSV_HEADER, DiskFullError, Session, SessionWarning,
+from tuktuk_tui.recording.session import (CSV_HEADER, DiskFullError, Session, SessionWarning,
                                 list_sessions, read_samples_csv)
 
 
@@ -218,8 +218,8 @@ def test_disk_full_is_clear_and_keeps_earlier_data(tmp_path):
 
 
 def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
-    from tuktuk_tui.acquisition import Acquisition
-    from tuktuk_tui.link import SerialLink
+    from tuktuk_tui.acquire.reader import Acquisition
+    from tuktuk_tui.device.link import SerialLink
 
     mnt = _tmpfs(tmp_path / f"small-{uuid.uuid4().hex[:6]}", size="120k")
     try:

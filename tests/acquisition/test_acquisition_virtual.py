@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import decode_bytes
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import decode_bytes
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.session import Session
-from tuktuk_tui.virtual import (DEMO_PLAN, FirmwareStream, VirtualTukTuk, campus_route,
+from tuktuk_tui.recording.session import Session
+from tuktuk_tui.sim.virtual import (DEMO_PLAN, FirmwareStream, VirtualTukTuk, campus_route,
                                 make_demo, parse_faults, raw_counts)
 
 DEMO = Path(__file__).resolve().parents[2] / "recordings" / "demo-paper-plan"
@@ -120,7 +120,7 @@ def test_bad_fault_specs(spec):
 
 
 def test_shipped_demo_recording():
-    assert DEMO.is_dir(), "recordings/demo-paper-plan is missing: python -m tuktuk_tui.virtual --make-demo"
+    assert DEMO.is_dir(), "recordings/demo-paper-plan is missing: python -m tuktuk_tui.sim.virtual --make-demo"
     size = sum(p.stat().st_size for p in DEMO.iterdir())
     assert size <= 5_000_000
     s = Session.open(DEMO)

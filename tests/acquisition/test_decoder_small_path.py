@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import FrameDecoder, SampleBlock
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 
 
 class _CountingDecoder(FrameDecoder):

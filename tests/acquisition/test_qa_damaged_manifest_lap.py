@@ -44,7 +44,7 @@ def test_lap_of_a_damaged_manifest_names_the_manifest(tmp_path, argv, new_sessio
 
 def test_export_of_an_empty_recording_is_refused(tmp_path):
     """Seen: an empty samples.csv exported as '0 samples written', exit 0, a header-only CSV."""
-    from tuktuk_tui.session import Session
+    from tuktuk_tui.recording.session import Session
 
     s = Session.create(tmp_path / "rec", "qa-empty", created="2026-01-05T10:00:00Z",
                        device={"rate_hz": 250, "range_g": 4})

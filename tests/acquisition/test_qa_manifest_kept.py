@@ -14,7 +14,7 @@ import warnings
 
 import numpy as np
 
-from tuktuk_tui.session import Session, SessionWarning
+from tuktuk_tui.recording.session import Session, SessionWarning
 
 FS = 250.0
 

@@ -15,9 +15,9 @@ import sys
 import numpy as np
 import pytest
 
-from tuktuk_tui import protocol as P
+from tuktuk_tui.device import protocol as P
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.screens.simulator import Simulator
+from tuktuk_tui.ui.screens.simulator import Simulator
 
 
 def _simulate(tmp_path, *args: str) -> subprocess.CompletedProcess:

@@ -16,7 +16,7 @@ from analysis.evaluation import evaluate_record
 from analysis.preprocess import G0, prepare
 from tuktuk_tui.cli import main
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.importer import load
+from tuktuk_tui.recording.importer import load
 
 FS = 100.0
 SECONDS = 40.0
@@ -126,8 +126,8 @@ def test_table_output_is_readable(tmp_path, capsys):
 
 
 def _make_session(root: Path, seconds=60.0, fs=250.0):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
+    from tuktuk_tui.device.decoder import SampleBlock
+    from tuktuk_tui.recording.session import Session
 
     n = int(seconds * fs)
     t = np.arange(n) / fs

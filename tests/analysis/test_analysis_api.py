@@ -10,7 +10,7 @@ import inspect
 import pytest
 
 MODULES = ["analysis.weighting", "analysis.iso2631", "analysis.spectra", "analysis.preprocess",
-           "analysis.evaluation", "tuktuk_tui.importer", "tuktuk_tui.commands.analyze"]
+           "analysis.evaluation", "tuktuk_tui.recording.importer", "tuktuk_tui.cli.analyze"]
 
 
 @pytest.mark.parametrize("name", MODULES)

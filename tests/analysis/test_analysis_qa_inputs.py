@@ -107,8 +107,8 @@ def test_a_file_of_a_session_folder_means_the_session(repo_dir, capsys, name):
 
 
 def _session_with_flags(root, flags):
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
+    from tuktuk_tui.device.decoder import SampleBlock
+    from tuktuk_tui.recording.session import Session
 
     n = 5000
     t = np.arange(n) / 250.0

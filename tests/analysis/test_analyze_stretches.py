@@ -24,7 +24,7 @@ from scipy import signal
 from analysis import spectra
 from analysis.preprocess import G0
 from tuktuk_tui.cli import main
-from tuktuk_tui.commands.analyze import add_arguments, analyze_path
+from tuktuk_tui.cli.analyze import add_arguments, analyze_path
 
 FS = 100.0
 NPERSEG = 1000  # 0.1 Hz at 100 Hz: 10 s segments
@@ -141,8 +141,8 @@ def _gap_session(root: Path) -> Path:
     Each stretch has its own slow swell on the seat (a different road grade) and the wheel
     sensor its own bias, as after a stop: joined, the segments at the junction see steps.
     """
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
+    from tuktuk_tui.device.decoder import SampleBlock
+    from tuktuk_tui.recording.session import Session
 
     fs = 250.0
     rng = np.random.default_rng(5)

@@ -80,7 +80,7 @@ def test_tune_on_a_short_lap_says_what_length_it_needs(tmp_path, new_session):
     """Seen: a 7.7 s lap gave "input is 7.7 s; need at least 10.7688 s (the first 0.7688 s
     settle)" -- a limit that moves with the input (10 % of it settles), never reachable so."""
     rec = _gap_session(new_session, tmp_path)
-    from tuktuk_tui.session import Session
+    from tuktuk_tui.recording.session import Session
 
     s = Session.open(rec)
     s.start_lap(30, 1, t=30.0)

@@ -1,8 +1,8 @@
 """Fixtures of the app tests: a deterministic replay of recorded bytes and app factories.
 
 The replay feeds wire bytes (encoded exactly as the firmware frames them) through the real
-:class:`~tuktuk_tui.decoder.FrameDecoder` into the real ring buffer and, when recording, into a
-real :class:`~tuktuk_tui.session.Session` on disk; only the port is replaced, and only in the
+:class:`~tuktuk_tui.device.decoder.FrameDecoder` into the real ring buffer and, when recording, into a
+real :class:`~tuktuk_tui.recording.session.Session` on disk; only the port is replaced, and only in the
 tests that need a fixed picture (snapshots) or full control of time (lap timer). The pty tests
 use the real acquisition thread and ``tuktuk simulate``.
 """
@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tuktuk_tui.decoder import FrameDecoder
-from tuktuk_tui.protocol import encode_config_frame, encode_sample_frames
+from tuktuk_tui.device.decoder import FrameDecoder
+from tuktuk_tui.device.protocol import encode_config_frame, encode_sample_frames
 
 FS = 250
 
@@ -41,7 +41,7 @@ def road_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1) -> bytes:
 
 
 class ReplayAcquisition:
-    """Stands where :class:`tuktuk_tui.acquisition.Acquisition` stands, without a thread:
+    """Stands where :class:`tuktuk_tui.acquire.reader.Acquisition` stands, without a thread:
     :meth:`advance` decodes the next seconds of recorded bytes into the ring and the session."""
 
     def __init__(self, ring, *, seed: int = 1, initial_s: float = 20.0) -> None:
@@ -93,7 +93,7 @@ def recordings(tmp_path) -> Path:
 @pytest.fixture
 def options(recordings):
     """App options with a fixed free-disk figure (no machine-dependent text)."""
-    from tuktuk_tui.app import AppOptions
+    from tuktuk_tui.ui.app import AppOptions
 
     return AppOptions(recordings_dir=recordings, disk_free=lambda _p: 12_345_678_901)
 
@@ -101,8 +101,8 @@ def options(recordings):
 @pytest.fixture
 def replay_feed(options):
     """A factory of LiveFeeds over a replay (``feed.acquisition.advance(s)`` moves time)."""
-    from tuktuk_tui.ringbuffer import RingBuffer
-    from tuktuk_tui.screens.live_feed import LiveFeed
+    from tuktuk_tui.acquire.ring import RingBuffer
+    from tuktuk_tui.fieldtest.live_feed import LiveFeed
 
     def make(**kwargs) -> LiveFeed:
         ring = RingBuffer(30.0, 1000.0)
@@ -143,7 +143,7 @@ def screen_rows():
 async def live_on_port(app, pilot, port: str):
     """Open the live screen on ``port`` and wait for a second of samples in its ring;
     returns the screen (its ``feed`` is the real acquisition chain)."""
-    from tuktuk_tui.screens.live import LiveScreen
+    from tuktuk_tui.ui.screens.live import LiveScreen
 
     app.push_screen(LiveScreen(port))
     await pilot.pause()

@@ -39,7 +39,7 @@ def test_bad_options_are_one_line_and_exit_2(tmp_path):
 
 def test_options_become_app_options(tmp_path):
     from tuktuk_tui.cli import build_parser
-    from tuktuk_tui.commands.app import options_from_args
+    from tuktuk_tui.cli.app import options_from_args
 
     args = build_parser(None).parse_args(
         ["--port", "socket://localhost:7000", "--baud", "38400", "--recordings", str(tmp_path),

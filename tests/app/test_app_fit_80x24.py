@@ -8,13 +8,13 @@ import json
 
 from textual.content import Content
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.connect import ConnectScreen
-from tuktuk_tui.screens.help import HelpScreen
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.screens.recordings import RecordingsScreen
-from tuktuk_tui.screens.reports import ReportsScreen
-from tuktuk_tui.widgets.key_footer import KeyFooter
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.connect import ConnectScreen
+from tuktuk_tui.ui.screens.help import HelpScreen
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.ui.screens.recordings import RecordingsScreen
+from tuktuk_tui.ui.screens.reports import ReportsScreen
+from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
 
 def _footer_keys(screen) -> list[str]:
@@ -138,7 +138,7 @@ async def test_relabel_and_delete_of_the_recording_in_progress(options, replay_f
 async def test_traces_draw_both_envelopes_without_plotext(options):
     import numpy as np
 
-    from tuktuk_tui.widgets.trace_plot import TracePlot
+    from tuktuk_tui.ui.widgets.trace_plot import TracePlot
 
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:

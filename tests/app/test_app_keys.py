@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import random
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.live import LiveScreen
 
 KEYS = list("abcdefghijklmnopqrstuvwxyzEDR0123456789[]/?") + [
     "space", "enter", "escape", "tab", "backspace", "delete", "up", "down", "left", "right",

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import json
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.testplan import TestPlan
-from tuktuk_tui.widgets.lap_panel import LapPanel
-from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
-from tuktuk_tui.widgets.trace_plot import TracePlot
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.fieldtest.plan import TestPlan
+from tuktuk_tui.ui.widgets.lap_panel import LapPanel
+from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
+from tuktuk_tui.ui.widgets.trace_plot import TracePlot
 
 
 def _manifest(feed) -> dict:

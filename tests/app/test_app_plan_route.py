@@ -6,8 +6,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.route import CAMPUS_LOOP, RouteTemplate
-from tuktuk_tui.testplan import TestPlan, lap_timing
+from tuktuk_tui.fieldtest.route import CAMPUS_LOOP, RouteTemplate
+from tuktuk_tui.fieldtest.plan import TestPlan, lap_timing
 
 
 def test_default_plan_is_the_papers_matrix():

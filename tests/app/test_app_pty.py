@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import json
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.widgets.link_health import LinkHealth
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.ui.widgets.link_health import LinkHealth
 
 
 async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_tuktuk, wait,
@@ -56,7 +56,7 @@ async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_
 
 
 async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait):
-    from tuktuk_tui.screens.connect import ConnectScreen
+    from tuktuk_tui.ui.screens.connect import ConnectScreen
 
     options.list_ports = lambda: []
     app = TuktukApp(options)
@@ -149,8 +149,8 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
     stops the child and says so."""
     import numpy as np
 
-    from tuktuk_tui.screens.connect import ConnectScreen
-    from tuktuk_tui.testplan import TestPlan
+    from tuktuk_tui.ui.screens.connect import ConnectScreen
+    from tuktuk_tui.fieldtest.plan import TestPlan
 
     options.list_ports = lambda: []
     options.plan = TestPlan.parse("20 40 x1 700m")

@@ -7,9 +7,9 @@ import json
 
 from textual.widgets import TabbedContent
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.recordings import RecordingsScreen
-from tuktuk_tui.screens.reports import ReportsScreen
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.recordings import RecordingsScreen
+from tuktuk_tui.ui.screens.reports import ReportsScreen
 
 
 async def test_recordings_relabel_rename_export_delete(options, recorded, wait):

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import json
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.link import PortInfo
-from tuktuk_tui.screens.connect import ConnectScreen, port_rows
-from tuktuk_tui.screens.help import HelpScreen
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.screens.plan import PlanScreen
-from tuktuk_tui.screens.route import RouteScreen
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.device.link import PortInfo
+from tuktuk_tui.ui.screens.connect import ConnectScreen, port_rows
+from tuktuk_tui.ui.screens.help import HelpScreen
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.ui.screens.plan import PlanScreen
+from tuktuk_tui.ui.screens.route import RouteScreen
 
 
 def test_port_rows_mark_hc05_and_bluetooth_first():
@@ -153,7 +153,7 @@ async def test_help_palette_and_high_contrast(options, replay_feed):
 
 
 async def test_every_screen_fits_80x24_with_all_keys_visible(options, replay_feed):
-    from tuktuk_tui.widgets.key_footer import KeyFooter
+    from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
     app = TuktukApp(options)
     feed = replay_feed()

@@ -8,9 +8,9 @@ header, and focus on tables (no blinking text cursor). Update after a deliberate
 
 from __future__ import annotations
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.link import PortInfo
-from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.device.link import PortInfo
+from tuktuk_tui.ui.screens.live import LiveScreen
 
 PORTS = [
     PortInfo("/dev/rfcomm0", "HC-05", "n/a", "bluetooth", True),

@@ -16,13 +16,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.decoder import FrameDecoder
-from tuktuk_tui.ringbuffer import RingBuffer
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.screens.live_feed import LiveFeed
-from tuktuk_tui.virtual import FirmwareStream, VirtualTukTuk
-from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.device.decoder import FrameDecoder
+from tuktuk_tui.acquire.ring import RingBuffer
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.fieldtest.live_feed import LiveFeed
+from tuktuk_tui.sim.virtual import FirmwareStream, VirtualTukTuk
+from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
 
 
 class VirtualReplay:

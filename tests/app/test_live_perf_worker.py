@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import threading
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
 
 
 def _note_thread(owner, name: str, log: list[bool]) -> None:
@@ -55,7 +55,7 @@ async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuk
                                                                  monkeypatch):
     # scipy's import (≈ 1 s) and the Wk design (≈ 50 ms) ran on the event loop at the first
     # samples; now a worker does them, and comfort waits for it without losing samples.
-    from tuktuk_tui.screens.live_feed import LiveFeed
+    from tuktuk_tui.fieldtest.live_feed import LiveFeed
 
     warmed: list[bool] = []
     original = LiveFeed.warm_up

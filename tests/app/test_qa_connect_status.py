@@ -4,9 +4,9 @@ the virtual tuk-tuk stopped. enter connects, v s" (seen in tmux); it wraps now."
 
 from __future__ import annotations
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.connect import ConnectScreen
-from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.connect import ConnectScreen
+from tuktuk_tui.ui.screens.live import LiveScreen
 
 
 async def test_disconnect_status_is_not_cut_at_80_columns(options, wait, screen_rows):

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from textual import events
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.connect import ConnectScreen
-from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.connect import ConnectScreen
+from tuktuk_tui.ui.screens.live import LiveScreen
 
 
 async def test_enter_right_after_typing_connects_the_typed_path(options, pty_tuktuk, wait):

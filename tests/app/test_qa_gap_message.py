@@ -8,7 +8,7 @@ where the number is unknown. The pty plays a drop that loses frames (real acquis
 
 from __future__ import annotations
 
-from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.ui.app import TuktukApp
 
 
 async def test_gap_message_fits_one_line(options, pty_tuktuk, wait, screen_rows, live_streaming):

@@ -6,9 +6,9 @@ DISTAN" was all of it on screen (tmux), the example the line ends with was cut o
 
 from __future__ import annotations
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.dialogs.prompt import PromptDialog
-from tuktuk_tui.screens.live import LiveScreen
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.dialogs.prompt import PromptDialog
+from tuktuk_tui.ui.screens.live import LiveScreen
 
 
 async def test_plan_entry_error_is_read_to_its_end(options, replay_feed, wait, screen_rows):

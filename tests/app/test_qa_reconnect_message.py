@@ -11,7 +11,7 @@ The pty falls silent as a Bluetooth drop does (real acquisition thread).
 
 from __future__ import annotations
 
-from tuktuk_tui.app import TuktukApp
+from tuktuk_tui.ui.app import TuktukApp
 
 
 async def test_reconnecting_is_said_through_the_drop_in_one_line(options, pty_tuktuk, wait,

@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.widgets.spectrum_plot import SpectrumPlot
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
 
 F = np.arange(0, 125.25, 0.25)
 

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from textual.app import App, ComposeResult
 
-from tuktuk_tui.app import TuktukApp
-from tuktuk_tui.screens.live import LiveScreen
-from tuktuk_tui.widgets.trace_plot import TracePlot, nice_limits
+from tuktuk_tui.ui.app import TuktukApp
+from tuktuk_tui.ui.screens.live import LiveScreen
+from tuktuk_tui.ui.widgets.trace_plot import TracePlot, nice_limits
 
 G0 = 9.80665
 FS = 250
@@ -138,7 +138,7 @@ async def test_scale_grows_at_once_and_shrinks_slowly():
 
 
 async def test_scale_holds_still_over_a_virtual_ride():
-    from tuktuk_tui.virtual import VirtualTukTuk
+    from tuktuk_tui.sim.virtual import VirtualTukTuk
 
     seat, diff = VirtualTukTuk(speed_kmh=30, seed=1).accelerations(70 * FS)
     t = np.arange(seat.shape[0]) / FS

@@ -2,8 +2,8 @@
 
 ``firmware/build/tuktuk_vectors`` is ``firmware/protocol/tuktuk_protocol.c`` compiled with gcc,
 the same source the sketch links. Its frames must equal ``firmware/protocol/vectors.json``
-(expected bytes from ``tuktuk_tui.protocol``), the Python encoders must still produce those
-bytes, and ``tuktuk_tui.decoder`` must decode the C frames back to their inputs.
+(expected bytes from ``tuktuk_tui.device.protocol``), the Python encoders must still produce those
+bytes, and ``tuktuk_tui.device.decoder`` must decode the C frames back to their inputs.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import FrameDecoder
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import FrameDecoder
 
 
 def _run(tool, lines: list[str]) -> list[str]:

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 import serial
 
-from tuktuk_tui import protocol as P
-from tuktuk_tui.decoder import FrameDecoder, SampleBlock
-from tuktuk_tui.firmware_sim import FirmwareSim, SimLog, parse_log
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
+from tuktuk_tui.sim.firmware import FirmwareSim, SimLog, parse_log
 
 F_CPU = 16_000_000
 RATE = 250
@@ -272,7 +272,7 @@ def test_uart_on_a_pty_reads_like_the_hc05(simavr, tmp_path):
 def test_launcher_feeds_the_virtual_tuktuk_model_in_real_time(simavr, tmp_path):
     """``FirmwareSim`` with its default feed (the virtual tuk-tuk) paced to the wall clock: the
     firmware's frames carry exactly the model's counts, at 250 frames per wall second."""
-    from tuktuk_tui.virtual import VirtualTukTuk
+    from tuktuk_tui.sim.virtual import VirtualTukTuk
 
     uart = tmp_path / "uart.bin"
     sim = FirmwareSim(seconds=1.5, realtime=True, pty=False, uart_out=uart, seed=11,
@@ -296,7 +296,7 @@ def test_module_entry_prints_the_pty_and_rejects_a_bad_fault(simavr, repo_dir):
     import sys
 
     ok = subprocess.run(
-        [sys.executable, "-m", "tuktuk_tui.firmware_sim", "--duration", "0.5",
+        [sys.executable, "-m", "tuktuk_tui.sim.firmware", "--duration", "0.5",
          "--fault", "nack:0x69:0.2:inf"],
         capture_output=True, text=True, timeout=60, cwd=repo_dir,
     )
@@ -305,7 +305,7 @@ def test_module_entry_prints_the_pty_and_rejects_a_bad_fault(simavr, repo_dir):
     assert ok.stdout.splitlines()[0].startswith("/dev/pts/")
     assert "tuktuk.elf in simavr" in ok.stderr
     bad = subprocess.run(
-        [sys.executable, "-m", "tuktuk_tui.firmware_sim", "--fault", "nack:0x70:1:2"],
+        [sys.executable, "-m", "tuktuk_tui.sim.firmware", "--fault", "nack:0x70:1:2"],
         capture_output=True, text=True, timeout=60, cwd=repo_dir,
     )
     assert bad.returncode == 2
@@ -335,7 +335,7 @@ def test_module_entry_out_writes_the_firmware_bytes(simavr, repo_dir, tmp_path):
 
     out = tmp_path / "fw.bin"
     proc = subprocess.run(
-        [sys.executable, "-m", "tuktuk_tui.firmware_sim", "--duration", "1.0", "--out", str(out),
+        [sys.executable, "-m", "tuktuk_tui.sim.firmware", "--duration", "1.0", "--out", str(out),
          "--fault", "nack:0x68:0.5:inf"],
         capture_output=True, text=True, timeout=60, cwd=repo_dir,
     )

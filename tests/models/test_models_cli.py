@@ -14,8 +14,8 @@ from analysis.parameters import quarter_car_preset
 from analysis.quarter_car import G0, simulate
 from analysis.road import iso8608_profile
 from tuktuk_tui.cli import main
-from tuktuk_tui.decoder import SampleBlock
-from tuktuk_tui.session import Session
+from tuktuk_tui.device.decoder import SampleBlock
+from tuktuk_tui.recording.session import Session
 
 
 def run_cli(capsys, *argv):

@@ -19,7 +19,7 @@ from analysis.errors import AnalysisInputError  # noqa: E402
 from analysis.parameters import quarter_car_preset  # noqa: E402
 from analysis.quarter_car import undamped_natural_frequencies  # noqa: E402
 from analysis.report import G0, RecordingData, build_report  # noqa: E402
-from tuktuk_tui.report_bundle import report_to_dict  # noqa: E402
+from tuktuk_tui.bundle.writer import report_to_dict  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -121,7 +121,7 @@ def test_help_is_the_module_docstring(capsys):
 
 
 def test_a_sensor_never_flagged_ok_is_not_recorded(tmp_path):
-    from tuktuk_tui.report_bundle import make_report
+    from tuktuk_tui.bundle.writer import make_report
 
     folder = write_session(tmp_path / "seat-only", lap_s=22.0, speeds=(20,), runs=(1,))
     lines = (folder / "samples.csv").read_text("utf-8").splitlines()

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from tuktuk_tui.cli import main
-from tuktuk_tui.report_bundle import make_report
+from tuktuk_tui.bundle.writer import make_report
 
 G0 = 9.80665
 FS = 250.0
@@ -25,8 +25,8 @@ DEMO = Path(__file__).resolve().parents[2] / "recordings" / "demo-paper-plan"
 def _tilted_session(root: Path) -> Path:
     from scipy import signal as sg
 
-    from tuktuk_tui.decoder import SampleBlock
-    from tuktuk_tui.session import Session
+    from tuktuk_tui.device.decoder import SampleBlock
+    from tuktuk_tui.recording.session import Session
 
     n = int(70 * FS)
     t = np.arange(n) / FS
@@ -97,7 +97,7 @@ def test_lap_a_w_z_of_analyze_equals_the_report_demo(capsys, demo_report):
 
 
 def test_transmissibility_figure_leaves_out_incoherent_bins(demo_report):
-    from tuktuk_tui.report_bundle import coherent_transmissibility
+    from tuktuk_tui.bundle.writer import coherent_transmissibility
 
     speed = next(s for s in demo_report.spectra.speeds if s.speed_kmh == 20.0)
     f = np.asarray(speed.transmissibility_frequency_hz)

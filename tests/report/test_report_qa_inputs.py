@@ -13,7 +13,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from synth_report_data import write_session  # noqa: E402
 
 from tuktuk_tui.cli import main  # noqa: E402
-from tuktuk_tui.report_bundle import make_report  # noqa: E402
+from tuktuk_tui.bundle.writer import make_report  # noqa: E402
 
 
 @pytest.fixture

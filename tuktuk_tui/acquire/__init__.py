@@ -1,0 +1,1 @@
+"""Acquisition: the reader thread that owns the port, the ring buffer, the events it reports."""

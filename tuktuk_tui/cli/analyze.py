@@ -1,0 +1,451 @@
+"""ISO 2631-1 evaluation of a recording or an accelerometer file.
+
+PATH is a tuktuk session folder (manifest.json + samples.csv) or a text file from another tool
+(comma, semicolon, tab or space separated; header or not; decimal commas; time in s, ms, clock
+HH:MM:SS:mmm or a dt column; or give --fs). Gravity is removed by projecting on the measured
+vertical; irregular or held samples are resampled to a uniform grid (with a warning). The
+weightings run once per continuous stretch of the whole recording (never across a gap); --lap N
+and the per-lap table take their numbers over the lap's slice of it, as `tuktuk report` does.
+Spectra (natural-frequency peaks, transmissibility) are Welch averages over segments inside each
+gap-free stretch (the pieces between cut gaps), never across a gap; the notes give the segments
+per stretch and the stretches left out as shorter than one segment.
+
+Prints a table: a_w, MTVV, VDV, peak, crest factor per axis (Wd, Wd, Wk), the total value and
+Annex C comfort reaction (with the overlapping bands), the health caution zone, A(8) and the
+daily driving time to the EU action/limit values, MSDV, the sprung/unsprung natural-frequency
+peaks, the 4-8 Hz band r.m.s., and for two-sensor recordings the seat/differential
+transmissibility. --json prints every number and the settings instead.
+
+examples:
+  tuktuk analyze recordings/demo-paper-plan
+  tuktuk analyze bus.csv --start 10
+  tuktuk analyze log.txt --fs 100 --units g --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+
+__all__ = ["add_arguments", "run", "analyze_path", "to_jsonable"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``tuktuk analyze``."""
+    parser.add_argument("path", metavar="PATH", help="session folder or accelerometer text file")
+    parser.add_argument("--fs", type=float, default=None, metavar="HZ",
+                        help="sample rate, for files without a time column (or to resample to)")
+    parser.add_argument("--units", choices=("m/s^2", "g", "counts"), default=None,
+                        help="units of the file (default: detected from gravity, always checked)")
+    parser.add_argument("--range-g", type=float, default=None, metavar="G",
+                        help="sensor range in g: scales counts, detects clipping at the rail")
+    parser.add_argument("--start", type=float, default=None, metavar="S",
+                        help="analyse from S seconds after the first sample")
+    parser.add_argument("--end", type=float, default=None, metavar="S",
+                        help="analyse up to S seconds after the first sample")
+    parser.add_argument("--lap", type=int, default=None, help="only this lap of a session")
+    parser.add_argument("--filter", dest="filter_method", default="fft",
+                        choices=("fft", "fitted", "matched", "bilinear"),
+                        help="realisation of the weightings (default fft: exact analog H)")
+    parser.add_argument("--running", default="linear", choices=("linear", "exponential"),
+                        help="running r.m.s. that defines MTVV (both are reported)")
+    parser.add_argument("--daily-hours", type=float, default=8.0, metavar="H",
+                        help="hours of such riding per day, for health and A(8) (default 8)")
+    parser.add_argument("--resolution", type=float, default=0.1, metavar="HZ",
+                        help="PSD frequency resolution for the peaks (default 0.1 Hz)")
+    parser.add_argument("--keep-held", action="store_true",
+                        help="keep rows that repeat the previous one (default: treat as held)")
+    parser.add_argument("--json", action="store_true", help="print JSON with every number")
+
+
+def analyze_path(args) -> dict:
+    """Load, prepare and evaluate; return ``{"recording", "prepared", "evaluation"}``."""
+    from analysis.evaluation import evaluate_record, spectrum_pieces
+    from analysis.preprocess import continuous_breaks, prepare
+    from tuktuk_tui.errors import InputError
+    from tuktuk_tui.recording.importer import load
+
+    if args.daily_hours <= 0 or not math.isfinite(args.daily_hours):
+        raise InputError("--daily-hours must be a positive number of hours")
+    if not (math.isfinite(args.resolution) and args.resolution > 0):
+        raise InputError("--resolution must be a positive frequency in Hz")
+    if args.range_g is not None and not (math.isfinite(args.range_g) and args.range_g > 0):
+        raise InputError(f"--range-g {args.range_g:g} is not a sensor range; give the range in g, "
+                         "e.g. --range-g 2")
+    for flag, value in (("--start", args.start), ("--end", args.end)):
+        if value is not None and not (math.isfinite(value) and value >= 0):
+            raise InputError(f"{flag} {value:g} is not a time in the record; give seconds after "
+                             "the first sample (0 or more)")
+    if args.start is not None and args.end is not None and args.end <= args.start:
+        raise InputError(f"--end {args.end:g} is not after --start {args.start:g}")
+    rec = load(args.path, fs=args.fs, units=args.units, range_g=args.range_g, lap=args.lap,
+               whole=True)
+    whole_lap = rec.selection is not None
+    # --lap: the whole recording is prepared (one gravity projection, the mount is fixed) and
+    # weighted once per continuous stretch; the lap is a slice of it, as in the report.
+    prep = prepare(rec.channels, t=rec.t, fs=args.fs,
+                   start_s=None if whole_lap else args.start,
+                   end_s=None if whole_lap else args.end,
+                   drop_held=not args.keep_held, full_scale=rec.full_scale)
+    breaks = continuous_breaks(prep.t, prep.fs)
+    select = _lap_slice(rec, prep, args) if whole_lap else None
+    # Spectra per gap-free stretch: the pieces between cut gaps (the resampled time axis jumps
+    # over them), never joined end to end.
+    pieces = spectrum_pieces(prep.t.size, select=select, breaks=breaks, t=prep.t,
+                             label=f"lap {args.lap}" if whole_lap else "the record")
+    ev = evaluate_record(prep.channels, prep.fs, filter_method=args.filter_method,
+                         running_method=args.running, daily_exposure_h=args.daily_hours,
+                         resolution_hz=args.resolution, select=select, breaks=breaks,
+                         pieces=pieces)
+    laps = _lap_table(rec, prep, args, breaks) if rec.laps and args.lap is None else []
+    return {"recording": rec, "prepared": prep, "evaluation": ev, "laps": laps,
+            "select": select, "breaks": breaks}
+
+
+def _lap_slice(rec, prep, args) -> slice:
+    """Rows of lap ``args.lap`` in the prepared whole recording (``--start/--end`` from its start)."""
+    import numpy as np
+
+    from tuktuk_tui.errors import InputError
+
+    t_lap = rec.t[rec.selection]
+    t0, t1 = float(t_lap[0]), float(t_lap[-1])
+    lo = t0 + (args.start or 0.0)
+    hi = t1 if args.end is None else min(t1, t0 + args.end)
+    i0 = int(np.searchsorted(prep.t, lo - 1e-9, side="left"))
+    i1 = int(np.searchsorted(prep.t, hi + 1e-9, side="right"))
+    if i1 - i0 < 3:
+        raise InputError(f"lap {args.lap}: only {max(0, i1 - i0)} samples between t = {lo:g} s "
+                         f"and {hi:g} s; check --start/--end or the lap's times")
+    return slice(i0, i1)
+
+
+def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
+    """Per-lap seat evaluation of a session: slices of the whole recording, weighted once.
+
+    The whole recording is projected on its measured vertical and weighted once per continuous
+    stretch; each lap's numbers are taken over its rows, exactly as ``--lap N`` does, so a row
+    equals ``tuktuk analyze --lap N`` and the report's lap row (same samples, same projection,
+    same weighting, same slice).
+    """
+    import numpy as np
+
+    from analysis.errors import AnalysisInputError
+    from analysis.evaluation import spectrum_pieces, stretch_peaks
+    from analysis.iso2631 import evaluate_triaxial, weight_continuous
+
+    seat = prep.channels.get("seat")
+    if seat is None or rec.t is None:
+        return []
+    weighted = tuple(weight_continuous(seat[:, i], prep.fs, w, breaks=breaks,
+                                       filter_method=args.filter_method)
+                     for i, w in enumerate(("Wd", "Wd", "Wk")))
+    rows = []
+    for lap in rec.laps:
+        t0 = lap.get("t_start")
+        t1 = lap.get("t_end") if lap.get("t_end") is not None else float("inf")
+        if t0 is None:
+            continue
+        i0 = int(np.searchsorted(prep.t, t0, side="left"))
+        i1 = int(np.searchsorted(prep.t, t1, side="left"))
+        sl = slice(i0, i1)
+        row = {"id": lap.get("id"), "speed_kmh": lap.get("speed_kmh"), "run": lap.get("run"),
+               "t_start": t0, "t_end": lap.get("t_end"), "n_samples": max(0, i1 - i0)}
+        trimmed = args.start is not None or args.end is not None
+        if trimmed and (t0 < prep.t[0] - 1.0 / prep.fs or t1 > prep.t[-1] + 1.0 / prep.fs):
+            # A lap cut by the trim is not the lap (it differed from --lap N, and a lap left
+            # out read "check the lap's times in the manifest").
+            row["error"] = (f"not wholly inside --start/--end (t = {prep.t[0]:.1f}-"
+                            f"{prep.t[-1]:.1f} s); use --lap {lap.get('id')} for the whole lap")
+            rows.append(row)
+            continue
+        if row["n_samples"] < 2:
+            row["error"] = (f"no samples between t = {t0:g} s and {lap.get('t_end')} s: the "
+                            "lap lies in a gap of the recording, or its times in the manifest "
+                            "are off")
+            rows.append(row)
+            continue
+        try:
+            iso = evaluate_triaxial(seat, prep.fs, filter_method=args.filter_method,
+                                    running_method=args.running,
+                                    daily_exposure_h=args.daily_hours, select=sl,
+                                    weighted=weighted)
+            # The lap's gap-free stretches: no Welch segment crosses a cut gap inside it.
+            pk, plan = stretch_peaks(seat[:, 2], prep.fs,
+                                     spectrum_pieces(prep.t.size, select=sl, breaks=breaks,
+                                                     t=prep.t, label=f"lap {lap.get('id')}"),
+                                     resolution_hz=args.resolution)
+        except AnalysisInputError as exc:
+            row["error"] = str(exc)
+            rows.append(row)
+            continue
+        z = iso.axis("z")
+        row.update(duration_s=z.duration_s, a_w_z=z.weighted_rms, mtvv_z=z.mtvv, vdv_z=z.vdv,
+                   peak_z=z.peak, crest_factor_z=z.crest_factor, a_v=iso.comfort.value,
+                   comfort=iso.comfort.label, comfort_bands=list(iso.comfort.bands),
+                   a8_per_hour=iso.exposure.a8_per_hour,
+                   sprung_hz=pk.sprung.frequency_hz if pk.sprung else None,
+                   unsprung_hz=pk.unsprung.frequency_hz if pk.unsprung else None,
+                   resolution_hz=pk.spectrum.resolution_hz,
+                   psd_segments=plan.n_segments, psd_nperseg=plan.nperseg,
+                   psd_stretches=len(plan.used),
+                   psd_skipped=[{"label": p.label, "n_samples": p.n_samples}
+                                for p in plan.skipped],
+                   spectrum=plan.describe(),
+                   method="weighted over the whole recording's continuous stretches, sliced "
+                          "to the lap")
+        rows.append(row)
+    return rows
+
+
+def to_jsonable(obj, _depth: int = 0):
+    """Dataclasses → dicts of plain numbers; arrays longer than 16 are left out (use export)."""
+    import numpy as np
+
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        out = {}
+        for f in dataclasses.fields(obj):
+            v = getattr(obj, f.name)
+            if isinstance(v, np.ndarray) and v.size > 16:
+                continue
+            out[f.name] = to_jsonable(v, _depth + 1)
+        return out
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v, _depth + 1) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v, _depth + 1) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    return obj
+
+
+def _json_report(res: dict, args) -> dict:
+    rec, prep, ev = res["recording"], res["prepared"], res["evaluation"]
+    return {
+        "tool": "tuktuk analyze",
+        "path": rec.path,
+        "input": {
+            "format": rec.source_format, "separator": rec.separator, "decimal": rec.decimal,
+            "header": rec.header, "units": rec.units, "units_source": rec.units_source,
+            "time_source": rec.time_source, "columns": rec.columns,
+            "full_scale_m_s2": to_jsonable(rec.full_scale), "notes": list(rec.notes),
+        },
+        "preprocessing": {
+            "fs_hz": prep.fs, "n_samples": int(ev.n_samples),
+            "n_samples_recording": int(prep.t.size), "resampled": prep.resampled,
+            "weighting_stretches": 1 + len(res["breaks"]),
+            "method": _method(res),
+            "trimmed_s": to_jsonable(prep.trimmed_s),
+            "held": to_jsonable(prep.held), "jitter": to_jsonable(prep.jitter),
+            "clipping": to_jsonable(prep.clipping),
+            "gravity": {k: to_jsonable(g) for k, g in prep.gravity.items()},
+            "notes": list(prep.notes),
+        },
+        "settings": dict(to_jsonable(ev.settings), start_s=args.start, end_s=args.end,
+                         lap=args.lap, keep_held=args.keep_held,
+                         fs_given=args.fs, units_given=args.units, range_g=args.range_g),
+        "evaluation_sensor": ev.evaluation_sensor,
+        "sensors": {s.name: dict(to_jsonable(s), spectrum_plan=_plan_json(s.spectrum_plan))
+                    for s in ev.sensors},
+        "transmissibility": (None if ev.transmissibility is None else
+                             dict(to_jsonable(ev.transmissibility),
+                                  plan=_plan_json(ev.transmissibility.plan))),
+        "spectra": {"method": ev.settings["spectra_method"], "notes": list(ev.notes),
+                    "stretches": [{"label": p.label, "start": p.start, "stop": p.stop,
+                                   "n_samples": p.n_samples} for p in ev.pieces]},
+        "laps": to_jsonable(res["laps"]),
+        "warnings": list(prep.warnings) + list(ev.warnings),
+    }
+
+
+def _plan_json(plan) -> dict | None:
+    """A spectrum's Welch segments per gap-free stretch, and the stretches left out, for JSON."""
+    if plan is None:
+        return None
+
+    def piece(p):
+        return {"label": p.label, "start": p.start, "stop": p.stop, "n_samples": p.n_samples,
+                "n_segments": p.n_segments}
+
+    return {"nperseg": plan.nperseg, "noverlap": plan.noverlap,
+            "segment_s": plan.nperseg / plan.fs, "resolution_hz": plan.resolution_hz,
+            "n_segments": plan.n_segments, "n_stretches": len(plan.used),
+            "n_samples_used": plan.n_samples_used, "n_samples_skipped": plan.n_samples_skipped,
+            "used": [piece(p) for p in plan.used], "skipped": [piece(p) for p in plan.skipped],
+            "text": plan.describe()}
+
+
+def _method(res: dict) -> str:
+    """How the ISO 2631-1 numbers were computed, in words (also in the table's header)."""
+    prep, sel = res["prepared"], res["select"]
+    n = 1 + len(res["breaks"])
+    where = ("the whole record" if sel is None else
+             f"the lap (t = {prep.t[sel.start]:.1f}-{prep.t[sel.stop - 1]:.1f} s)")
+    return (f"gravity projected once on the recording's vertical; weighted once per continuous "
+            f"stretch ({n} stretch{'es' if n != 1 else ''}, never across a gap), sliced to "
+            f"{where}")
+
+
+def _fmt(v, digits=3) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return f"{v:.{digits}g}" if abs(v) >= 1000 else f"{v:.{digits}f}"
+
+
+def _segments(plan) -> str:
+    """"109 segments in 1 stretch" (and how many stretches were left out as too short)."""
+    if plan is None:
+        return "-"
+    n = len(plan.used)
+    segs = "segment" if plan.n_segments == 1 else "segments"
+    text = f"{plan.n_segments} {segs} in {n} gap-free stretch{'es' if n != 1 else ''}"
+    if plan.skipped:
+        text += f", {len(plan.skipped)} too short left out"
+    return text
+
+
+def _lap_spectra_notes(rows: list[dict]) -> list[str]:
+    """The lap table's spectra: segment length once, then segments per stretch of each lap."""
+    done = [r for r in rows if "error" not in r]
+    if not done:
+        return []
+    out = []
+    for nper, res_hz in dict.fromkeys((r["psd_nperseg"], r["resolution_hz"]) for r in done):
+        laps = [r for r in done if (r["psd_nperseg"], r["resolution_hz"]) == (nper, res_hz)]
+        fs = nper * res_hz
+        out.append(f"  peaks: Welch segments of {nper} samples ({nper / fs:.3g} s, Δf "
+                   f"{res_hz:.3g} Hz) inside each gap-free stretch of the lap; "
+                   + ", ".join(f"lap {r['id']} {r['psd_segments']} segment"
+                               f"{'' if r['psd_segments'] == 1 else 's'} in "
+                               f"{r['psd_stretches']} stretch"
+                               + ("es" if r["psd_stretches"] != 1 else "") for r in laps))
+    for r in done:
+        if r["psd_skipped"]:
+            out.append(f"  peaks of lap {r['id']}: left out as shorter than one segment: "
+                       + ", ".join(f"{p['label']} ({p['n_samples']} samples)"
+                                   for p in r["psd_skipped"]))
+    return out
+
+
+def _hours(h: float) -> str:
+    if not math.isfinite(h):
+        return "never"
+    if h < 1.0:
+        return f"{60 * h:.0f} min" if h >= 1 / 60 else f"{3600 * h:.0f} s"
+    return f"{h:.1f} h" if h < 100 else f"{h:.0f} h"
+
+
+def _table(res: dict, args) -> str:
+    rec, prep, ev = res["recording"], res["prepared"], res["evaluation"]
+    out = []
+    src = (f"{rec.source_format}" + (f", {rec.separator}-separated, decimal '{rec.decimal}', "
+                                     f"{'header' if rec.header else 'no header'}"
+                                     if rec.source_format == "text" else ""))
+    out.append(f"tuktuk analyze {rec.path}")
+    out.append(f"  input: {src}; units {rec.units} ({rec.units_source}); time: {rec.time_source}")
+    out.append(f"  record: {ev.duration_s:.1f} s at {prep.fs:g} Hz"
+               f"{' (resampled)' if prep.resampled else ''}, {ev.n_samples} samples; weighting "
+               f"realised by {ev.settings['filter_method']}")
+    for n in list(rec.notes) + list(prep.notes) + [_method(res)]:
+        out.append(f"  note: {n}")
+    out.append(f"  note: spectra: {ev.settings['spectra_method']}")
+    for n in ev.notes:
+        out.append(f"  note: {n}")
+    for w in list(prep.warnings) + list(ev.warnings):
+        out.append(f"  WARNING: {w}")
+    for s in ev.sensors:
+        iso = s.iso
+        role = ("for comparison, not a seat" if s.name == "diff"
+                else "evaluation position" if s.name == ev.evaluation_sensor else "for comparison")
+        out.append("")
+        out.append(f"ISO 2631-1 {s.name} ({role})")
+        rows = [
+            ("weighting", [a.weighting for a in iso.axes], None),
+            ("a_w (m/s²)", [a.weighted_rms for a in iso.axes], 3),
+            (f"MTVV (m/s², {args.running} 1 s)", [a.mtvv for a in iso.axes], 3),
+            ("VDV (m/s^1.75)", [a.vdv for a in iso.axes], 3),
+            ("peak |a_w| (m/s²)", [a.peak for a in iso.axes], 3),
+            ("crest factor", [a.crest_factor for a in iso.axes], 2),
+            ("MTVV/a_w (>1.5)", [a.mtvv_ratio for a in iso.axes], 2),
+            ("VDV/(a_w T^¼) (>1.75)", [a.vdv_ratio for a in iso.axes], 2),
+            ("additional methods", ["yes" if a.additional_methods_needed else "no"
+                                    for a in iso.axes], None),
+        ]
+        out.append(f"  {'':<26}{'x':>9}{'y':>9}{'z':>9}")
+        for label, vals, d in rows:
+            cells = "".join(f"{(v if d is None else _fmt(v, d)):>9}" for v in vals)
+            out.append(f"  {label:<26}{cells}")
+        c = iso.comfort
+        also = [b for b in c.bands if b != c.label]
+        out.append(f"  a_v comfort (k 1,1,1): {c.value:.3f} m/s² → {c.label}"
+                   + (f" (overlaps: {', '.join(also)})" if also else ""))
+        out.append(f"  a_v health  (k 1.4,1.4,1): {iso.health_total.value:.3f} m/s²; "
+                   f"VDV total {iso.vdv_total.value:.2f} m/s^1.75")
+        out.append(f"  health ({iso.health.daily_exposure_h:g} h/day): {iso.health.text}")
+        e = iso.exposure
+        out.append(f"  A(8) ({e.daily_exposure_h:g} h/day): {e.a8:.3f} m/s² ({e.dominant_axis}); "
+                   f"per hour of driving {e.a8_per_hour:.3f} m/s²")
+        out.append(f"  EU 2002/44/EC: action 0.5 m/s² after {_hours(e.hours_to_action)}/day, "
+                   f"limit 1.15 after {_hours(e.hours_to_limit)}/day; VDV action 9.1 after "
+                   f"{_hours(e.hours_to_vdv_action)}, limit 21 after {_hours(e.hours_to_vdv_limit)}")
+        out.append(f"  MSDV (Wf, z): {iso.msdv.msdv:.3f} m/s^1.5")
+        pk = s.peaks
+        res_hz = pk.spectrum.resolution_hz
+
+        def _peak(p):
+            return "-" if p is None else f"{p.frequency_hz:.2f} Hz (±{res_hz / 2:.2f})"
+
+        plan = s.spectrum_plan
+        out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz, {_segments(plan)}): "
+                   f"sprung {_peak(pk.sprung)}, unsprung {_peak(pk.unsprung)}")
+        n_pc = len(ev.pieces)
+        each = f", each of {n_pc} gap-free stretches its own FFT" if n_pc > 1 else ""
+        out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted"
+                   f"{each}): "
+                   f"{s.band.rms:.3f} m/s² ({100 * s.band.fraction_of_power:.0f} % of the power)")
+    t = ev.transmissibility
+    if t is not None:
+        out.append("")
+        out.append(f"transmissibility seat z / diff z (H1, Δf {t.spectrum.resolution_hz:.3g} Hz, "
+                   f"{t.spectrum.n_averages} averages, {_segments(t.plan)})")
+        for a in (t.at_sprung, t.at_unsprung, t.max_in_band):
+            if a is not None:
+                out.append(f"  {a.label:<9} {a.frequency_hz:6.2f} Hz  |H| {a.magnitude:.3f}  "
+                           f"coherence {a.coherence:.2f}")
+        out.append(f"  mean coherence {t.band_hz[0]:g}-{t.band_hz[1]:g} Hz: {t.mean_coherence:.2f}")
+    if res["laps"]:
+        out.append("")
+        out.append("laps (seat; a_w, MTVV m/s², VDV m/s^1.75, a_v m/s², peaks Hz)")
+        out.append(f"  {'lap':>3} {'km/h':>5} {'run':>3} {'T s':>6} {'a_w z':>7} {'MTVV z':>7} "
+                   f"{'VDV z':>6} {'a_v':>6} {'sprung':>6} {'unsprung':>8}  comfort")
+        for r in res["laps"]:
+            head = f"  {r['id']!s:>3} {r['speed_kmh']!s:>5} {r['run']!s:>3}"
+            if "error" in r:
+                out.append(f"{head}  not evaluated: {r['error']}")
+                continue
+            out.append(f"{head} {r['duration_s']:6.1f} {r['a_w_z']:7.3f} {r['mtvv_z']:7.3f} "
+                       f"{r['vdv_z']:6.2f} {r['a_v']:6.3f} {_fmt(r['sprung_hz'], 2):>6} "
+                       f"{_fmt(r['unsprung_hz'], 2):>8}  {r['comfort']}")
+        out.extend(_lap_spectra_notes(res["laps"]))
+    return "\n".join(out)
+
+
+def run(args) -> int:
+    """Run ``tuktuk analyze``."""
+    res = analyze_path(args)
+    if args.json:
+        json.dump(_json_report(res, args), sys.stdout, indent=1, ensure_ascii=False)
+        sys.stdout.write("\n")
+    else:
+        print(_table(res, args))
+    return 0

@@ -1,0 +1,74 @@
+"""Export a recording's samples as CSV: all, one lap, or one segment (in every lap or one).
+
+Columns: seq,t_s,seat_x,seat_y,seat_z,diff_x,diff_y,diff_z,flags (m/s², device seconds),
+then lap,segment. --list shows the laps and segment marks instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``tuktuk export``."""
+    parser.add_argument("recording", metavar="RECORDING", help="a session folder")
+    parser.add_argument("--lap", type=int, metavar="N", help="only lap N")
+    parser.add_argument("--segment", metavar="NAME", help="only segment NAME")
+    parser.add_argument("--out", metavar="FILE",
+                        help="output CSV (default <recording>[-lapN][-segment].csv here)")
+    parser.add_argument("--list", action="store_true", help="list laps and segments only")
+    parser.add_argument("--json", action="store_true", help="machine-readable result on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the CSV (or list the laps)."""
+    import json
+    import re
+    import sys
+    import warnings
+    from pathlib import Path
+
+    from tuktuk_tui.recording.session import Session, SessionWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", SessionWarning)
+        session = Session.open(args.recording)
+        if args.list:
+            laps = session.laps
+            if args.json:
+                print(json.dumps({"recording": str(session.path), "laps": laps,
+                                  "gaps": session.gaps}, indent=1))
+            else:
+                for lap in laps:
+                    print(f"lap {lap['id']}: {lap['speed_kmh']:g} km/h run {lap['run']}, "
+                          f"{lap['t_start']:.2f}–{lap['t_end'] if lap['t_end'] is None else round(lap['t_end'], 2)} s, "
+                          f"{len(lap['segments'])} segments")
+                    for name, t0, t1 in session.segment_ranges(lap["id"]):
+                        print(f"    {t0:9.2f}–{t1:9.2f} s  {name}")
+                if not laps:
+                    print("no laps marked")
+            # "no laps marked" alone hid a damaged manifest or malformed lap entries.
+            for w in caught:
+                print(f"tuktuk export: warning: {w.message}", file=sys.stderr)
+            return 0
+        if args.out:
+            out = Path(args.out)
+        else:
+            parts = [session.path.name]
+            if args.lap is not None:
+                parts.append(f"lap{args.lap}")
+            if args.segment:
+                parts.append(re.sub(r"[^A-Za-z0-9]+", "-", args.segment).strip("-"))
+            out = Path("-".join(parts) + ".csv")
+        rows = session.export_csv(out, lap=args.lap, segment=args.segment)
+    import sys
+
+    for w in caught:
+        print(f"tuktuk export: warning: {w.message}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"out": str(out), "rows": rows, "recording": str(session.path)}))
+    else:
+        print(f"{rows} samples written to {out}")
+    return 0

@@ -1,0 +1,1 @@
+"""The field test: test plan, route segments and the live feed that the screens call."""

@@ -1,0 +1,491 @@
+"""The live screen's data side: owns the acquisition, the session and the live evaluation.
+
+Not a widget: the producer thread (:class:`tuktuk_tui.acquire.reader.Acquisition`) fills a ring
+buffer and reports rare events through a callback, which this class turns into Textual messages
+with ``post_message`` (thread-safe, never blocks the reader; STYLE.md forbids
+``call_from_thread`` in the hot loop). The screen's timer calls :meth:`LiveFeed.view`, which
+takes a snapshot and asks ``analysis`` for the numbers: the streaming Wk evaluator
+(:class:`analysis.iso2631.LiveEvaluator`) on the samples that arrived since the last tick.
+The sprung/unsprung peaks come at most once a second from :meth:`LiveFeed.spectrum`, which the
+live screen calls in a thread worker (thread-safe: a lock guards the spectrum state): a
+running Welch average (:class:`analysis.spectra.RunningWelch`) over the last
+:data:`SPECTRUM_S` seconds, each 4 s segment transformed once when it is complete, and the
+peaks with the range they may lie in (:func:`analysis.spectra.spectrum_peaks`).
+
+Why 60 s and a range (issue 5): the virtual tuk-tuk's wheel hop is heavily damped (ζ ≈ 0.4),
+so the differential's PSD has a flat top from ≈ 7.5 to 11 Hz; over 20 s (9 averages, ±33 %
+per bin) its highest bin wandered from 6.5 to 13.5 Hz from one second to the next. Over 60 s
+(29 averages) with the peak placed at the centroid of the bins compatible with the maximum,
+it stays within ≈ 8.6–9.8 Hz (bench/bench_app.py --only peaks), and the caption shows the ±
+of a broad peak instead of a precision it does not have.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from textual.message import Message
+
+from tuktuk_tui.errors import InputError
+from tuktuk_tui.ui.widgets.comfort_gauge import ComfortReading
+from tuktuk_tui.ui.widgets.link_health import LinkReading
+from tuktuk_tui.ui.widgets.recording_status import RecordingReading
+
+__all__ = ["LiveFeed", "LiveView", "SpectrumView", "BUFFER_S", "SPECTRUM_S"]
+
+#: Seconds kept in the ring buffer (the traces show ``window_s`` of it).
+BUFFER_S = 30.0
+#: Seconds of data averaged in the live spectrum (segments kept by the running Welch, not the
+#: ring) and how often it is recomputed.
+SPECTRUM_S = 60.0
+SPECTRUM_EVERY_S = 0.9  # the 1 Hz timer fires a little early at times
+#: Bin spacing of the live spectrum (4 s segments at any rate).
+SPECTRUM_RESOLUTION_HZ = 0.25
+_DEFAULT_FS = 250.0
+
+
+@dataclass(frozen=True)
+class SpectrumView:
+    """A live spectrum: PSD of seat z and differential z, and the two peaks (Hz).
+
+    ``sprung``/``unsprung`` are the full peaks (``range_hz``: where each may lie);
+    ``sprung_pm_hz``/``unsprung_pm_hz`` are their ± when broader than a bin, else ``None``;
+    ``sprung_range_hz``/``unsprung_range_hz`` the range itself, which the caption writes.
+    """
+
+    frequency_hz: np.ndarray
+    seat: np.ndarray
+    diff: np.ndarray
+    sprung_hz: float | None
+    unsprung_hz: float | None
+    sprung: object | None = None
+    unsprung: object | None = None
+    n_averages: int = 0
+    resolution_hz: float | None = None
+
+    @property
+    def sprung_pm_hz(self) -> float | None:
+        """± of the sprung peak when it is broader than one bin."""
+        return _pm(self.sprung)
+
+    @property
+    def unsprung_pm_hz(self) -> float | None:
+        """± of the unsprung peak when it is broader than one bin."""
+        return _pm(self.unsprung)
+
+    @property
+    def sprung_range_hz(self) -> tuple[float, float] | None:
+        """Where the sprung peak may lie when it is broader than one bin (the caption)."""
+        return None if _pm(self.sprung) is None else self.sprung.range_hz
+
+    @property
+    def unsprung_range_hz(self) -> tuple[float, float] | None:
+        """Where the unsprung peak may lie when it is broader than one bin (the caption)."""
+        return None if _pm(self.unsprung) is None else self.unsprung.range_hz
+
+
+def _gap_line(data: dict) -> str:
+    """A gap in few words for the live screen's one message line of 80 columns ("link gap "
+    and this); the full reason (the port's error text) goes to the manifest. The full text
+    ("855 frames lost between 70.593 s and 74.017 s (link lost: /tmp/ttyQA: device reports
+    …") was cut at the 80th column, and a restart read "0 frames lost" (unknown, in fact)."""
+    try:
+        t0, t1 = float(data["t_start"]), float(data["t_end"])
+        lost = int(data.get("lost_frames") or 0)
+    except (KeyError, TypeError, ValueError):
+        return ""
+    reason = str(data.get("reason", ""))
+    if "device restarted" in reason:
+        what = "device restarted, frames lost unknown"
+    elif reason.startswith("link lost"):
+        what = f"{lost} frames lost, link dropped"
+    else:
+        what = f"{lost} frames missing"
+    return f"{t0:.1f}–{t1:.1f} s ({t1 - t0:.1f} s): {what}"
+
+
+def _pm(peak) -> float | None:
+    if peak is None or peak.range_hz is None or peak.resolved:
+        return None
+    return peak.uncertainty_hz
+
+
+@dataclass(frozen=True)
+class LiveView:
+    """Everything one redraw needs."""
+
+    t: np.ndarray
+    seat: np.ndarray
+    diff: np.ndarray
+    spectrum: SpectrumView | None
+    comfort: ComfortReading
+    link: LinkReading
+    recording: RecordingReading
+
+
+class LiveFeed:
+    """One connection: acquisition + (optional) recording session + live evaluation."""
+
+    class LinkChanged(Message):
+        """The link opened, was lost, reconnected or went silent (posted from the reader)."""
+
+        def __init__(self, state: str, detail: str = "") -> None:
+            super().__init__()
+            self.state = state
+            self.detail = detail
+
+    class RecordingStopped(Message):
+        """Recording stopped by itself (disk full, write error); the live view goes on."""
+
+        def __init__(self, reason: str) -> None:
+            super().__init__()
+            self.reason = reason
+
+    def __init__(self, port: str, *, baud: int = 115200, target=None,
+                 recordings_dir: Path = Path("recordings"), vehicle: str = "tuktuk",
+                 window_s: float = 10.0, disk_free: Callable[[Path], int] | None = None,
+                 acquisition=None, ring=None, session_name: str = "field",
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.port = port
+        self.clock = clock
+        """Host clock for silence and rate limits (tests inject a fixed one)."""
+        self.baud = baud
+        self.target = target
+        self.recordings_dir = Path(recordings_dir)
+        self.vehicle = vehicle
+        self.window_s = window_s
+        self.disk_free = disk_free
+        self.session_name = session_name
+        self.session_folder: str | None = None
+        """Exact folder name for the next recording (default ``<date>_<vehicle>_<name>``)."""
+        self.acquisition = acquisition
+        self.ring = ring if ring is not None else getattr(acquisition, "ring", None)
+        self.session = None
+        self._laps: list[dict] | None = None
+        """The session's laps as last read; laps change only through this feed (UI thread) or a
+        relabel that calls :meth:`laps_changed`, so a redraw tick need not take the session's
+        lock (held by the reader thread while it saves the manifest with an fsync)."""
+        self.link_state = "connecting"
+        self.link_detail = ""
+        self.stopped_reason = ""
+        self._evaluator = None
+        self._fs = _DEFAULT_FS
+        self._consumed = 0
+        self._comfort = ComfortReading(None, None, "", (), 0)
+        self._spectrum: SpectrumView | None = None
+        self._spectrum_at = -1e9
+        self._spectrum_lock = threading.Lock()
+        """Guards the running spectrum: the screen computes it in a worker thread."""
+        self._welch = None
+        self._welch_seq: int | None = None
+        self._analysis_ready = threading.Event()
+        """Clear while :meth:`warm_up` imports ``analysis`` in a worker: the comfort evaluation
+        waits meanwhile (its samples stay in the ring for it) instead of blocking the event
+        loop on the import lock."""
+        self._analysis_ready.set()
+        self._free_at = -1e9
+        self._free: int | None = None
+        self._recording_failed = ""
+        self._arrived_total = 0
+        self._arrived_at = clock()
+
+    # -- lifecycle ---------------------------------------------------------------------------
+    def start(self) -> None:
+        """Open the port in the producer thread (errors arrive as events, not exceptions)."""
+        if self.acquisition is None:
+            from tuktuk_tui.acquire.reader import Acquisition
+
+            self.acquisition = Acquisition(self.port, baudrate=self.baud, on_event=self._on_event,
+                                           ring_seconds=BUFFER_S)
+            self.ring = self.acquisition.ring
+        self.acquisition.start()
+
+    def begin_warm_up(self) -> None:
+        """Announce a :meth:`warm_up` about to run in a worker (call on the UI thread first)."""
+        self._analysis_ready.clear()
+
+    def warm_up(self, fs: float = _DEFAULT_FS) -> None:
+        """Import ``analysis`` (scipy, ≈ 1 s) and design the Wk filter at ``fs`` (≈ 50 ms,
+        cached by ``analysis.weighting``) in the calling thread, then let comfort run."""
+        try:
+            from analysis.iso2631 import LiveEvaluator
+            from analysis.spectra import spectrum_peaks  # noqa: F401  (scipy.signal, special)
+            from scipy.special import fdtri  # noqa: F401
+
+            LiveEvaluator(fs)
+        finally:
+            self._analysis_ready.set()
+
+    def stop(self) -> None:
+        """End a running lap, close the session, stop the producer thread."""
+        try:
+            if self.open_lap() is not None:
+                self.end_lap()
+        except InputError:
+            pass  # nothing to end any more; the lap keeps its last mark
+        try:
+            if self.session is not None:
+                self.stop_recording()
+        finally:
+            if self.acquisition is not None:
+                self.acquisition.stop()
+
+    # -- events from the producer thread -------------------------------------------------------
+    def _post(self, message: Message) -> None:
+        if self.target is not None:
+            self.target.post_message(message)
+
+    def _on_event(self, event) -> None:
+        """Acquisition callback (runs in the reader thread): only cheap work and post_message.
+
+        ``stats`` (once a second) is ignored here: the redraw timer pulls statistics itself.
+        """
+        kind, detail = event.kind, event.detail
+        if kind in ("opened", "reconnected"):
+            self.link_state, self.link_detail = "streaming", ""
+            self._post(self.LinkChanged("streaming", f"{kind}: {detail}"))
+        elif kind == "lost":
+            self.link_state, self.link_detail = "reconnecting", detail
+            self._post(self.LinkChanged("reconnecting", detail))
+        elif kind == "open_failed":
+            self.link_state, self.link_detail = "connecting", detail
+            self._post(self.LinkChanged("connecting", detail))
+        elif kind == "gap":
+            self._post(self.LinkChanged("gap", _gap_line(event.data) or detail))
+        elif kind in ("disk_full", "record_error"):
+            # The acquisition has already closed the session; the UI thread forgets it.
+            self._recording_failed = detail or kind.replace("_", " ")
+            self._post(self.RecordingStopped(self._recording_failed))
+
+    # -- time and laps -------------------------------------------------------------------------
+    def latest_t(self) -> float:
+        """Device time (s) of the newest sample; InputError before the first one."""
+        t = self.ring.latest_t() if self.ring is not None else None
+        if t is None:
+            raise InputError("no data from the sensor yet; wait for the link (see link panel)")
+        return t
+
+    def _check_recording(self) -> None:
+        """Forget a session the acquisition closed after a write failure (UI thread)."""
+        if self._recording_failed and self.session is not None:
+            self.stopped_reason = self._recording_failed
+            self._stopped_session = self.session
+            self.session = None
+            self._laps = None
+
+    def laps(self) -> list[dict]:
+        """The session's laps (empty when not recording)."""
+        self._check_recording()
+        if self.session is None:
+            return []
+        if self._laps is None:
+            self._laps = self.session.laps
+        return self._laps
+
+    def open_lap(self) -> dict | None:
+        """The lap in progress."""
+        laps = self.laps()
+        return next((lap for lap in reversed(laps) if lap.get("t_end") is None), None)
+
+    def laps_changed(self) -> None:
+        """Read the laps from the session again at the next look (after a relabel)."""
+        self._laps = None
+
+    def start_lap(self, speed_kmh: float, run: int, distance_m: float) -> int:
+        """Start a lap now (recording starts first if needed); a_w restarts."""
+        t = self.latest_t()
+        if self.session is None:
+            self.start_recording()
+        self._laps = None
+        lap_id = self.session.start_lap(speed_kmh, run, t, distance_m=distance_m)
+        if self._evaluator is not None:
+            self._evaluator.reset()
+        return lap_id
+
+    def end_lap(self) -> dict:
+        """End the lap now."""
+        if self.session is None:
+            raise InputError("no lap is running")
+        t_start = float(self.open_lap()["t_start"])
+        self._laps = None
+        return self.session.end_lap(max(self.latest_t(), t_start))
+
+    def mark_segment(self, name: str) -> None:
+        """The open lap enters ``name`` now (saved at once by the session)."""
+        self._laps = None
+        self.session.mark_segment(name, self.latest_t())
+
+    def undo_last_mark(self) -> None:
+        """Remove the last mark of the open lap."""
+        self._laps = None
+        self.session.undo_last_mark()
+
+    # -- recording -----------------------------------------------------------------------------
+    @property
+    def recording(self) -> bool:
+        """Whether samples are being written to a session folder."""
+        return self.session is not None
+
+    def start_recording(self) -> str:
+        """Create a session folder and hand it to the producer thread; returns its name."""
+        from tuktuk_tui.recording.session import Session
+
+        free = self._disk_free()
+        if free is not None and free < 1 << 20:
+            raise InputError(f"less than 1 MB free under {self.recordings_dir}; free space first")
+        self._laps = None
+        self.session = Session.create(self.recordings_dir, self.session_name,
+                                      vehicle=self.vehicle, port=self.port,
+                                      folder=self.session_folder)
+        self.stopped_reason = self._recording_failed = ""
+        self.acquisition.start_recording(self.session)
+        return self.session.path.name
+
+    def stop_recording(self) -> None:
+        """Stop writing and close the session."""
+        session, self.session = self.session, None
+        self._laps = None
+        if session is None:
+            return
+        if self.acquisition is not None:
+            self.acquisition.stop_recording()  # closes the session (flush, fsync, manifest)
+        session.close()  # idempotent; closes it when no acquisition did
+
+    def _disk_free(self) -> int | None:
+        if self.disk_free is None:
+            return None
+        now = self.clock()
+        if now - self._free_at > 2.0:  # statvfs is cheap, but not per redraw
+            self._free_at = now
+            try:
+                self._free = int(self.disk_free(self.recordings_dir))
+            except OSError:
+                self._free = None
+        return self._free
+
+    # -- the redraw's view ---------------------------------------------------------------------
+    def view(self, axis: int = 2, *, spectrum: bool = True) -> LiveView:
+        """Snapshot the ring, update comfort (new samples only) and, once a second, the spectrum."""
+        self._check_recording()
+        if self.ring is None:
+            from tuktuk_tui.device.decoder import SampleBlock
+
+            block = SampleBlock.empty()
+        else:
+            block = self.ring.snapshot()
+        if self.ring is not None and self.ring.total != self._arrived_total:
+            self._arrived_total, self._arrived_at = self.ring.total, self.clock()
+        self._update_comfort(block)
+        if spectrum:
+            self._update_spectrum(block)
+        window = block.t >= (block.t[-1] - self.window_s) if len(block) else slice(0, 0)
+        return LiveView(block.t[window], block.seat[window], block.diff[window],
+                        self._spectrum, self._comfort, self._link_reading(),
+                        self._recording_reading())
+
+    def spectrum(self) -> SpectrumView | None:
+        """The live spectrum, recomputed when the last one is a second old.
+
+        Thread-safe (the live screen calls it in a worker, tests on the event loop): the ring
+        snapshot is locked by the ring, the running average by the feed.
+        """
+        if self.ring is not None:
+            self._update_spectrum(self.ring.snapshot())
+        return self._spectrum
+
+    def _update_comfort(self, block) -> None:
+        if not self._analysis_ready.is_set():
+            return  # warming up in a worker: these samples are evaluated at the next tick
+        total = self.ring.total
+        new = min(total - self._consumed, len(block))
+        self._consumed = total
+        if new <= 0:
+            return
+        # Imported at the first samples, not at the first tick: by then the screen's warm-up
+        # worker has imported scipy (≈ 1 s) off the event loop.
+        from analysis.iso2631 import COMFORT_BANDS, LiveEvaluator, comfort_reaction
+
+        if self._evaluator is None:
+            self._fs = self._rate()
+            self._evaluator = LiveEvaluator(self._fs)
+        state = self._evaluator.update(block.seat[-new:, 2])
+        in_lap = self.open_lap() is not None
+        value = state.weighted_rms if in_lap else state.running_rms
+        reaction = comfort_reaction(value)
+        names = [band[0] for band in COMFORT_BANDS]
+        self._comfort = ComfortReading(
+            state.running_rms, state.weighted_rms if in_lap else None, reaction.label,
+            reaction.bands, names.index(reaction.label) if reaction.label in names else 0)
+
+    def _update_spectrum(self, block) -> None:
+        with self._spectrum_lock:
+            now = self.clock()
+            if now - self._spectrum_at < SPECTRUM_EVERY_S or not len(block):
+                return
+            self._feed_welch(block)
+            welch = self._welch
+            if welch is None or welch.n_averages == 0:
+                return  # less than one 4 s segment so far
+            from analysis.spectra import spectrum_peaks
+
+            self._spectrum_at = now
+            seat_psd, diff_psd = welch.spectrum(0), welch.spectrum(1)
+            seat, diff = spectrum_peaks(seat_psd), spectrum_peaks(diff_psd)
+            self._spectrum = SpectrumView(
+                seat_psd.frequency_hz, seat_psd.psd, diff_psd.psd,
+                seat.sprung.frequency_hz if seat.sprung else None,
+                diff.unsprung.frequency_hz if diff.unsprung else None,
+                seat.sprung, diff.unsprung, seat_psd.n_averages, seat_psd.resolution_hz)
+
+    def _feed_welch(self, block) -> None:
+        """Hand the samples not seen yet (by sequence number) to the running Welch."""
+        from analysis.spectra import RunningWelch
+
+        fs = self._rate()
+        if self._welch is None or self._welch.fs != fs:
+            self._welch = RunningWelch(fs, resolution_hz=SPECTRUM_RESOLUTION_HZ,
+                                       seconds=SPECTRUM_S, channels=2)
+            self._welch_seq = None
+        seq = block.seq
+        if self._welch_seq is not None and seq[-1] < self._welch_seq:
+            self._welch_seq = None  # the device restarted: its numbering begins again
+        new = slice(None) if self._welch_seq is None else seq > self._welch_seq
+        seq = seq[new]
+        if seq.size:
+            self._welch.update(seq, np.column_stack([block.seat[new, 2], block.diff[new, 2]]))
+            self._welch_seq = int(seq[-1])
+
+    def _rate(self) -> float:
+        stats = self._stats()
+        rate = (stats.get("device") or {}).get("rate_hz") or stats.get("rate_hz")
+        return float(rate) if rate else _DEFAULT_FS
+
+    def _stats(self) -> dict:
+        if self.acquisition is None:
+            return {}
+        stats = self.acquisition.stats()
+        return stats if isinstance(stats, dict) else dict(vars(stats))
+
+    def _link_reading(self) -> LinkReading:
+        s = self._stats()
+        frames = float(s.get("frames", 0) or 0)
+        lost = float(s.get("lost_frames", 0) or 0)
+        return LinkReading(
+            state="silent" if self.clock() - self._arrived_at > 1.0 and
+            s.get("state", self.link_state) == "streaming" else str(s.get("state", self.link_state)),
+            frames_per_s=float(s.get("frames_per_s", 0.0) or 0.0),
+            lost_percent=100.0 * lost / (frames + lost) if frames + lost else 0.0,
+            crc_errors=int(s.get("crc_errors", 0) or 0),
+            reconnects=int(s.get("reconnects", 0) or 0),
+            silence_s=self.clock() - self._arrived_at,
+            port=self.port, detail=self.link_detail, gaps=int(s.get("gaps", 0) or 0))
+
+    def _recording_reading(self) -> RecordingReading:
+        return RecordingReading(self.session is not None,
+                                self.session.path.name if self.session is not None else "",
+                                self._disk_free(), self.stopped_reason)

@@ -1,0 +1,1 @@
+"""Recordings on disk: session folders, their manifest, the one loader, other tools' files, export."""

@@ -1,0 +1,1 @@
+"""The Textual application: the app, its screens, widgets, dialogs and styles."""

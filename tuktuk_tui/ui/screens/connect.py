@@ -1,0 +1,268 @@
+"""The connect screen: pick a detected port, type a path or URL, start the virtual tuk-tuk, or
+open a recording.
+
+Ports come from :func:`tuktuk_tui.device.link.list_ports` in a thread worker (listing Bluetooth ports
+takes ≈2.5 s each on Windows, acquisition.md), Bluetooth/HC-05 ports marked. The virtual tuk-tuk
+is ``tuktuk simulate`` in a subprocess writing to a pseudo-terminal, so the app then connects to
+that pty through the very same link, decoder and recorder as to the HC-05 (DESIGN.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.message import Message
+from textual.widgets import DataTable, Header, Input, Label
+
+from tuktuk_tui.errors import InputError
+from tuktuk_tui.ui.screens.base import WorkerScreen
+from tuktuk_tui.ui.widgets.key_footer import KeyFooter
+
+__all__ = ["BAUD_RATES", "ConnectScreen", "PortRow", "port_rows"]
+
+#: HC-05 data-mode rates worth offering (acquisition.md: 115200 is the design rate; 9600 and
+#: 38400 are factory defaults of different batches).
+BAUD_RATES = (115200, 9600, 38400, 57600, 230400)
+
+
+@dataclass(frozen=True)
+class PortRow:
+    """One detected port as the table shows it."""
+
+    device: str
+    description: str
+    bluetooth: bool
+    hc05: bool
+
+    @property
+    def kind(self) -> str:
+        """``HC-05`` / ``Bluetooth`` / ``serial``: what the engineer looks for."""
+        return "HC-05" if self.hc05 else "Bluetooth" if self.bluetooth else "serial"
+
+
+def port_rows(ports) -> list[PortRow]:
+    """Convert the link module's port records into table rows, HC-05 and Bluetooth first."""
+    rows = []
+    for port in ports:
+        device = str(getattr(port, "device", port))
+        description = str(getattr(port, "description", "") or "")
+        bluetooth = bool(getattr(port, "bluetooth", getattr(port, "is_bluetooth", False)))
+        # acquisition.md: macOS names it /dev/cu.HC-05*, Linux describes it "HC-05" after pairing
+        hc05 = any(tag in f"{device} {description}".lower() for tag in ("hc-05", "hc05"))
+        rows.append(PortRow(device, description, bluetooth or hc05, hc05))
+    return sorted(rows, key=lambda r: (not r.hc05, not r.bluetooth, r.device))
+
+
+class ConnectScreen(WorkerScreen):
+    """Where the app starts (``tuktuk``)."""
+
+    TITLE = "Connect"
+    BINDINGS = [
+        # priority: the ports table (focused) takes enter itself, and the footer would then
+        # not show the screen's main key; the typed path connects the same way
+        Binding("enter", "connect", "Connect", priority=True),
+        Binding("v", "virtual", "Virtual"),
+        Binding("o", "recordings", "Recordings"),
+        Binding("r", "refresh", "Rescan"),
+        Binding("slash", "edit_path", "Path/URL"),
+        Binding("b", "cycle_baud", "Baud"),
+        Binding("escape", "focus_ports", "Ports", show=False),
+    ]
+    """One key per action; ``/`` moves into the path field, ``escape`` back to the list."""
+
+    class PortsListed(Message):
+        """The port scan finished."""
+
+        def __init__(self, rows: list[PortRow]) -> None:
+            super().__init__()
+            self.rows = rows
+
+    class SimulatorStarted(Message):
+        """``tuktuk simulate`` is running and writes to ``port``."""
+
+        def __init__(self, port: str) -> None:
+            super().__init__()
+            self.port = port
+
+    def __init__(self, *, name: str | None = None, id: str | None = None,
+                 classes: str | None = None) -> None:
+        super().__init__(name=name, id=id, classes=classes)
+        self.baud = 115200
+        self.rows: list[PortRow] = []
+        self._live: tuple[str, bool] | None = None  # (port, virtual) of the live screen above
+
+    def compose(self) -> ComposeResult:
+        """Ports table, path field, baud and the hints."""
+        yield Header(icon="")
+        with Vertical(id="connect-body"):
+            yield Label("Detected ports (HC-05 / Bluetooth first):", classes="section-title")
+            yield DataTable(id="ports", cursor_type="row", zebra_stripes=True)
+            with Horizontal(id="connect-manual"):
+                yield Label("Path or URL ", classes="field-label")
+                yield Input(placeholder="/dev/rfcomm0, COM5, socket://host:port, loop://",
+                            id="path")
+                yield Label(f" baud {self.baud}", id="baud")
+            yield Label(
+                "enter connects the highlighted port (or the typed path). "
+                "v starts the virtual tuk-tuk; o opens a recording.",
+                id="connect-hint",
+            )
+            yield Label("", id="connect-status")
+        yield KeyFooter(compact=True)
+
+    def on_mount(self) -> None:
+        """Columns, then scan."""
+        table = self.query_one("#ports", DataTable)
+        table.add_columns("device", "kind", "description")
+        table.focus()
+        self.action_refresh()
+        opts = self.app.options
+        if opts.port:
+            self.query_one("#path", Input).value = opts.port
+        if opts.baud:
+            self.baud = opts.baud
+            self.query_one("#baud", Label).update(f" baud {self.baud}")
+        if opts.open_recording is None and (opts.virtual or opts.port):
+            # --virtual / --port: connect once, after this screen has been drawn
+            self.set_timer(0.05, self.action_virtual if opts.virtual else self.action_connect)
+
+    # -- ports ---------------------------------------------------------------------------------
+    def action_refresh(self) -> None:
+        """Scan the serial ports again."""
+        self.status("scanning ports…")
+        self._scan_ports()
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="ports")
+    def _scan_ports(self) -> None:
+        from tuktuk_tui.device.link import list_ports
+
+        lister = self.app.options.list_ports or list_ports
+        self.post_message(self.PortsListed(port_rows(lister())))
+
+    def on_connect_screen_ports_listed(self, message: PortsListed) -> None:
+        """Fill the table."""
+        self.rows = message.rows
+        table = self.query_one("#ports", DataTable)
+        table.clear()
+        for row in message.rows:
+            table.add_row(row.device, row.kind, row.description[:40])
+        self.status(f"{len(message.rows)} port(s) found" if message.rows else
+                    "no serial port found: pair the HC-05, type a path, or press v")
+
+    def status(self, text: str) -> None:
+        """One status line under the form."""
+        self.query_one("#connect-status", Label).update(text)
+
+    # -- actions -------------------------------------------------------------------------------
+    def action_focus_ports(self) -> None:
+        """Back to the ports list from the path field."""
+        self.set_focus(self.query_one("#ports", DataTable))
+
+    def action_edit_path(self) -> None:
+        """Type a path or URL.
+
+        Focus is set at once (``Widget.focus`` defers it), so keys typed right after ``/``
+        (a pasted path, tmux send-keys) land in the field, not on the screen's bindings.
+        """
+        self.set_focus(self.query_one("#path", Input))
+
+    def action_cycle_baud(self) -> None:
+        """Next baud rate."""
+        i = BAUD_RATES.index(self.baud) if self.baud in BAUD_RATES else -1
+        self.baud = BAUD_RATES[(i + 1) % len(BAUD_RATES)]
+        self.query_one("#baud", Label).update(f" baud {self.baud}")
+
+    def chosen_port(self) -> str:
+        """The typed path if any, else the highlighted port; InputError when neither."""
+        typed = self.query_one("#path", Input).value.strip()
+        if typed:
+            return typed
+        table = self.query_one("#ports", DataTable)
+        if self.rows and 0 <= table.cursor_row < len(self.rows):
+            return self.rows[table.cursor_row].device
+        raise InputError("no port chosen: highlight a port, type a path after '/', or press v")
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        """Enter in the path field connects."""
+        event.stop()
+        self.action_connect()
+
+    def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
+        """Enter on a row connects (DataTable consumes enter itself)."""
+        event.stop()
+        self.action_connect()
+
+    def action_connect(self) -> None:
+        """Open the live screen on the chosen port."""
+        path = self.query_one("#path", Input)
+        if path.has_focus:
+            # enter is a priority binding: it runs before the field has taken the keys
+            # queued for it just before (a paste then enter, a fast burst), which read as an
+            # empty field and connected the highlighted port; read it after them
+            path.call_later(self._connect)
+            return
+        self._connect()
+
+    def _connect(self) -> None:
+        try:
+            port = self.chosen_port()
+        except InputError as exc:
+            self.status(str(exc))
+            return
+        self.open_live(port, virtual=False)
+
+    def open_live(self, port: str, *, virtual: bool) -> None:
+        """Push the live screen for ``port``."""
+        from tuktuk_tui.ui.screens.live import LiveScreen
+
+        self.status(f"connecting to {port} at {self.baud} baud…")
+        self._live = (port, virtual)
+        self.app.push_screen(LiveScreen(port, baud=self.baud, virtual=virtual))
+
+    def on_screen_resume(self) -> None:
+        """Back from the live screen (d): say so, and stop the virtual tuk-tuk it drove.
+
+        Otherwise the status still read "connecting to …", and each v left one more
+        ``tuktuk simulate`` running until the app quit.
+        """
+        if self._live is None:
+            return
+        (port, virtual), self._live = self._live, None
+        note = ""
+        simulator = getattr(self.app, "simulator", None)
+        if virtual and simulator is not None:
+            simulator.stop()
+            self.app.simulator = None
+            note = "; the virtual tuk-tuk stopped"
+        self.status(f"disconnected from {port}{note}. enter connects, v starts the virtual one")
+
+    def action_virtual(self) -> None:
+        """Start ``tuktuk simulate`` on a pty and connect to it."""
+        self.status("starting the virtual tuk-tuk…")
+        self._start_simulator()
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="simulator")
+    def _start_simulator(self) -> None:
+        from tuktuk_tui.ui.screens.simulator import Simulator
+
+        simulator = Simulator.start(extra_args=self.app.options.simulate_args)
+        self.app.simulator = simulator
+        self.post_message(self.SimulatorStarted(simulator.port))
+
+    def on_connect_screen_simulator_started(self, message: SimulatorStarted) -> None:
+        """The pty exists: connect like to any port."""
+        self.open_live(message.port, virtual=True)
+
+    def worker_failed(self, worker, error: BaseException) -> None:
+        """Shown on the status line too (the app already notified)."""
+        self.status(f"{worker.group}: {error}")
+
+    def action_recordings(self) -> None:
+        """Browse recordings."""
+        from tuktuk_tui.ui.screens.recordings import RecordingsScreen
+
+        self.app.push_screen(RecordingsScreen())

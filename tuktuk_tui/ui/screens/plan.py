@@ -1,0 +1,127 @@
+"""The test-plan screen: the planned laps, which are done, and the keys to drive the next one.
+
+The paper's matrix is the default (20/30/40 km/h × 2 runs × 700 m); ``E`` edits it as one line.
+Done/pending comes from the session's manifest (the feed), so it survives a restart.
+"""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.screen import Screen
+from textual.widgets import DataTable, Header, Label
+
+from tuktuk_tui.fieldtest.plan import TestPlan
+from tuktuk_tui.ui.widgets.key_footer import KeyFooter
+
+__all__ = ["PlanScreen"]
+
+
+class PlanScreen(Screen[None]):
+    """Table of planned laps with their state and timing verdict."""
+
+    TITLE = "Test plan"
+    BINDINGS = [
+        Binding("l", "start_lap", "Lap start"),
+        Binding("e", "end_lap", "Lap end"),
+        Binding("E", "edit_plan", "Edit plan"),
+        Binding("escape,p", "back", "Back"),
+    ]
+    """``l``/``e`` work here as on the live screen; ``E`` (shift+e) edits the plan."""
+
+    def __init__(self, feed=None, *, name: str | None = None, id: str | None = None,
+                 classes: str | None = None) -> None:
+        super().__init__(name=name, id=id, classes=classes)
+        self.feed = feed
+
+    def compose(self) -> ComposeResult:
+        """Plan line, table, message."""
+        yield Header(icon="")
+        yield Label("", id="plan-line", classes="section-title")
+        yield DataTable(id="plan", cursor_type="row", zebra_stripes=True)
+        yield Label("", id="plan-message")
+        yield KeyFooter(compact=True)
+
+    def on_mount(self) -> None:
+        """Columns and rows; refreshed every second while a lap runs (the timer)."""
+        table = self.query_one(DataTable)
+        table.add_columns("#", "lap", "expected", "state", "duration", "timing")
+        self.fill()
+        self.set_interval(1.0, self.fill)
+
+    def fill(self) -> None:
+        """Rebuild the rows from the plan and the session's laps."""
+        plan: TestPlan = self.app.plan
+        laps = self.feed.laps() if self.feed else []
+        open_lap = self.feed.open_lap() if self.feed else None
+        self.query_one("#plan-line", Label).update(f"plan: {plan.describe()}")
+        table = self.query_one(DataTable)
+        cursor = table.cursor_row
+        table.clear()
+        next_pending = plan.next_pending(laps)
+        for i, state in enumerate(plan.states(laps), start=1):
+            if state.done:
+                status = "done"
+            elif open_lap is not None and state.lap_id == open_lap.get("id"):
+                status = "DRIVING"
+            elif state.planned == next_pending:
+                status = "next"
+            else:
+                status = "pending"
+            timing = state.timing
+            verdict = ""
+            if timing is not None:
+                verdict = f"{timing.deviation:+.0%}" + (" OFF >10 %" if timing.off else " ok")
+            table.add_row(
+                str(i), state.planned.label, f"{state.planned.expected_s:.0f} s", status,
+                "" if state.duration_s is None else f"{state.duration_s:.1f} s", verdict,
+            )
+        if table.row_count:
+            table.move_cursor(row=min(cursor, table.row_count - 1))
+
+    def _live(self):
+        from tuktuk_tui.ui.screens.live import LiveScreen
+
+        for screen in reversed(self.app.screen_stack):
+            if isinstance(screen, LiveScreen):
+                return screen
+        return None
+
+    def action_start_lap(self) -> None:
+        """Start the next pending lap (same as ``l`` on the live screen)."""
+        self._on_live("start_lap")
+
+    def action_end_lap(self) -> None:
+        """End the running lap."""
+        self._on_live("end_lap")
+
+    def _on_live(self, action: str) -> None:
+        live = self._live()
+        if live is None:
+            self.query_one("#plan-message", Label).update(
+                "not connected: laps are driven from the live screen (connect first)")
+            return
+        getattr(live, f"action_{action}")()
+        self.query_one("#plan-message", Label).update(live.message)
+        self.fill()
+
+    def action_edit_plan(self) -> None:
+        """Edit the plan as one line, e.g. ``20 30 40 x2 700m``."""
+        from tuktuk_tui.ui.dialogs.prompt import PromptDialog
+
+        def done(text: str | None) -> None:
+            if text:
+                self.app.plan = TestPlan.parse(text)
+                self.query_one("#plan-message", Label).update("plan changed")
+                self.fill()
+
+        self.app.push_screen(
+            PromptDialog("Test plan: speeds (km/h), xRUNS, DISTANCEm", self.app.plan.describe(),
+                         hint="e.g. 20 30 40 x2 700m   enter: accept   escape: cancel",
+                         validate=TestPlan.parse),
+            done,
+        )
+
+    def action_back(self) -> None:
+        """Back to the previous screen."""
+        self.dismiss(None)

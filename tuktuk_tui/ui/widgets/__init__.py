@@ -1,0 +1,1 @@
+"""Widgets of the field-test app: one widget per module, styles in ``tuktuk_tui/ui/tuktuk.tcss``."""

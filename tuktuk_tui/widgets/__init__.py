@@ -1,1 +1,0 @@
-"""Widgets of the field-test app: one widget per module, styles in ``tuktuk_tui/tuktuk.tcss``."""
