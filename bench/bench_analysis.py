@@ -6,7 +6,7 @@ Writes the record to a temporary CSV (the tuktuk samples.csv columns), then time
   evaluate - analysis.evaluation.evaluate_record: ISO 2631-1 for both sensors (a_w, running r.m.s.
              linear + exponential, MTVV, VDV, CF, totals, comfort, health, A(8), MSDV), Welch PSD
              peaks, 4-8 Hz band r.m.s., H1 transmissibility with coherence,
-and prints each time and its ratio to the load time. Target (DESIGN.md): evaluation <= 2 s.
+and prints each time and its ratio to the load time. Target: evaluation <= 2 s.
 Also prints the digital-filter error table (matched IIR vs bilinear) at 100/250/500/1000 Hz.
 
 Run: .venv/bin/python bench/bench_analysis.py

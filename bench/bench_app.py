@@ -12,7 +12,7 @@ Phase 3, no real time: the live peak readout's spread on the virtual tuk-tuk (``
 ``--load N`` runs phase 1 beside N CPU-bound processes (the shared machine at its busiest); the
 longest stalls are listed with the timed steps they overlapped.
 
-Targets (issue 5): CPU ≤ 30 % of one core, stalls ≤ 100 ms, latency ≤ 300 ms, flat memory.
+Targets: CPU ≤ 30 % of one core, stalls ≤ 100 ms, latency ≤ 300 ms, flat memory.
 Run: ``.venv/bin/python bench/bench_app.py`` (about 2.5 min; ``--quick`` for a 15 s / 5 min run).
 """
 

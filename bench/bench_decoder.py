@@ -1,6 +1,6 @@
 """Decoder throughput: MB/s and frames/s, against the 115200-baud line and a per-frame loop.
 
-DESIGN.md quality bar: the decoder runs at >= 1000x the 115200-baud line rate (11,520 B/s)
+Quality bar: the decoder runs at >= 1000x the 115200-baud line rate (11,520 B/s)
 on one core, also on the live case: the HC-05 delivers ~230-byte bursts every ~20 ms, so one
 feed call must take <= 20 µs. Feeds up to ``decoder._SMALL_MAX`` bytes take the scalar small
 path (bytes primitives, ``binascii.crc_hqx``); larger ones the vectorised numpy path; the

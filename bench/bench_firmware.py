@@ -1,4 +1,4 @@
-"""Firmware timing budget per sample and the highest sustainable sample rate (issue 7).
+"""Firmware timing budget per sample and the highest sustainable sample rate.
 
 Runs the profiling build of the real firmware (``tuktuk_profile.elf``: GPIOR0 marks around
 each stage, one cycle each) in the simavr harness, which timestamps the marks and every

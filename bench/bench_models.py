@@ -1,4 +1,4 @@
-"""Benchmark of the vehicle models (issue 4): prints figures and ratios against the targets.
+"""Benchmark of the vehicle models: prints figures and ratios against the targets.
 
     .venv/bin/python bench/bench_models.py
 

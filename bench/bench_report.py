@@ -1,4 +1,4 @@
-"""Benchmark of ``tuktuk report`` (issue 6): load + build + write the whole bundle.
+"""Benchmark of ``tuktuk report``: load + build + write the whole bundle.
 
 Targets: the demo recording's report in <= 10 s; a 1,200 s, 250 Hz, two-sensor recording's in
 <= 20 s. Prints the time of each stage and the ratio to the target. Not a timed test.
@@ -14,9 +14,9 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "tests" / "report"))
+sys.path.insert(0, str(REPO))
 
-from synth_report_data import write_session  # noqa: E402
+from tests.support.synth_report import write_session  # noqa: E402
 
 from analysis.report import build_report  # noqa: E402
 from tuktuk_tui.bundle.writer import (load_recording, recording_files,  # noqa: E402
@@ -33,7 +33,7 @@ def _time_report(folder: Path, out: Path) -> dict[str, float]:
     written = write_bundle(report, out, ("md", "html", "json"))
     t3 = time.perf_counter()
     from analysis.report import ReportSettings
-    from analysis.report_build import _comfort  # the comfort section alone (DESIGN.md bar: 2 s)
+    from analysis.report_build import _comfort  # the comfort section alone (target: 2 s)
 
     _comfort(data, ReportSettings())
     t4 = time.perf_counter()

@@ -13,6 +13,8 @@ from tuktuk_tui.device.decoder import RESTART_REASON, FrameDecoder
 from tuktuk_tui.device.link import Backoff, SerialLink
 from tuktuk_tui.recording.session import Session
 
+from tests.support import wait_until
+
 
 def _frames(seq0: int, t0_us: int, n: int) -> bytes:
     seq = np.arange(seq0, seq0 + n)
@@ -43,23 +45,23 @@ def test_restart_without_an_outage_estimate_is_still_flagged():
     assert after.gaps[0].t_after - after.gaps[0].t_before == pytest.approx(0.004)
 
 
-def test_restart_during_a_link_loss_is_recorded_and_redecoded_alike(tmp_path, wait):
+def test_restart_during_a_link_loss_is_recorded_and_redecoded_alike(tmp_path):
     link = SerialLink("loop://", silence_s=0.3)
     events = []
     acq = Acquisition("loop://", link=link, on_event=events.append, backoff=Backoff(0.05, 0.1))
     session = Session.create(tmp_path, "restart")
     acq.start_recording(session)
     acq.start()
-    assert wait(lambda: link.is_open, timeout=15.0)
+    assert wait_until(lambda: link.is_open, timeout=15.0)
     link.write(P.encode_config_frame(1000, 9_000_000) + _frames(1000, 9_000_000, 100))
-    assert wait(lambda: acq.ring.total == 100, timeout=15.0)
+    assert wait_until(lambda: acq.ring.total == 100, timeout=15.0)
     sent_last = time.monotonic()
     # silence → lost → reopen
-    assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=15.0)
+    assert wait_until(lambda: any(e.kind == "reconnected" for e in events), timeout=15.0)
     # The UNO rebooted meanwhile: seq from 0, micros from 0.2 s.
     link.write(P.encode_config_frame(0, 200_000) + _frames(0, 200_000, 100))
     outage_floor = time.monotonic() - sent_last
-    assert wait(lambda: acq.ring.total == 200, timeout=15.0)
+    assert wait_until(lambda: acq.ring.total == 200, timeout=15.0)
     acq.stop()
     acq.stop_recording()
     r = Session.open(session.path)
@@ -75,7 +77,7 @@ def test_restart_during_a_link_loss_is_recorded_and_redecoded_alike(tmp_path, wa
     np.testing.assert_allclose(again.t, live.t, atol=2e-6)
 
 
-def test_the_port_is_reopened_within_a_second_of_its_return(tmp_path, wait):
+def test_the_port_is_reopened_within_a_second_of_its_return(tmp_path):
     """A 3.2 s Bluetooth drop: the default back-off must not sleep through the return."""
     import os
     import tty
@@ -95,19 +97,19 @@ def test_the_port_is_reopened_within_a_second_of_its_return(tmp_path, wait):
     acq = Acquisition(str(link_path), on_event=events.append, silence_s=5.0)  # default back-off
     acq.start()
     try:
-        assert wait(lambda: any(e.kind == "opened" for e in events), timeout=15.0)
+        assert wait_until(lambda: any(e.kind == "opened" for e in events), timeout=15.0)
         os.write(master, P.encode_config_frame(0, 0) + _frames(0, 0, 10))
-        assert wait(lambda: acq.ring.total == 10, timeout=15.0)
+        assert wait_until(lambda: acq.ring.total == 10, timeout=15.0)
         os.close(master)
         os.close(slave)
         link_path.unlink()
-        assert wait(lambda: any(e.kind == "lost" for e in events), timeout=15.0)
+        assert wait_until(lambda: any(e.kind == "lost" for e in events), timeout=15.0)
         gone = time.monotonic()
         while time.monotonic() - gone < 3.2:  # the outage itself, not a synchronisation wait
             time.sleep(0.05)
         master, slave = new_pty()
         back = time.time()
-        assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=15.0)
+        assert wait_until(lambda: any(e.kind == "reconnected" for e in events), timeout=15.0)
         reopened = next(e.host_time for e in events if e.kind == "reconnected")
         # At most one back-off ceiling (1 s) plus scheduling slack on a loaded machine.
         assert reopened - back < 1.5, f"reopened {reopened - back:.2f} s after the port returned"

@@ -23,6 +23,8 @@ from tuktuk_tui.device.link import Backoff
 from tuktuk_tui.recording.session import Session, SessionWarning, list_sessions
 from tuktuk_tui.sim.virtual import FirmwareStream, VirtualTukTuk, parse_faults
 
+from tests.support import wait_until
+
 PY = sys.executable
 
 
@@ -43,7 +45,7 @@ def _summary(proc):
     return json.loads(err.strip().splitlines()[-1])
 
 
-def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path, wait):
+def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path):
     args = ["--duration", "6", "--seed", "11", "--speed", "40", "--dropout", "0.4@2.5",
             "--dropout", "0.2@4.4"]
     proc, link = _simulate(tmp_path, *args)
@@ -54,7 +56,7 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path, wait):
     acq.start()
     summary = _summary(proc)
     # The simulator closed its pty.
-    assert wait(lambda: any(e.kind == "lost" for e in events), timeout=20.0)
+    assert wait_until(lambda: any(e.kind == "lost" for e in events), timeout=20.0)
     acq.stop()
     acq.stop_recording()
     block = Session.open(session.path).samples()
@@ -87,7 +89,7 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path, wait):
     assert [g["lost_frames"] for g in gaps] == [100, 50]
 
 
-def test_link_loss_and_return_same_session_gap_recorded(tmp_path, wait):
+def test_link_loss_and_return_same_session_gap_recorded(tmp_path):
     proc, link = _simulate(tmp_path, "--duration", "6", "--seed", "3", "--link-loss", "1@2")
     events = []
     acq = Acquisition(str(link), on_event=events.append, backoff=Backoff(0.05, 0.2))
@@ -95,7 +97,7 @@ def test_link_loss_and_return_same_session_gap_recorded(tmp_path, wait):
     acq.start_recording(session)
     acq.start()
     summary = _summary(proc)
-    assert wait(lambda: sum(e.kind == "lost" for e in events) >= 2, timeout=20.0)
+    assert wait_until(lambda: sum(e.kind == "lost" for e in events) >= 2, timeout=20.0)
     acq.stop()
     acq.stop_recording()
     kinds = [e.kind for e in events]
@@ -131,15 +133,13 @@ def test_kill_9_while_recording_loses_at_most_a_second(tmp_path):
                 [PY, "-m", "tuktuk_tui", "record", "--port", str(link), "--root", str(root),
                  "--session", f"kill{k}"],
                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-            folder = None
-            deadline = time.monotonic() + 20
-            while folder is None and time.monotonic() < deadline:
-                # The folder exists before the port opens: wait for the first rows.
-                found = [p for p in root.glob(f"*_kill{k}") if (p / "samples.csv").exists()
-                         and (p / "samples.csv").stat().st_size > 200]
-                folder = found[0] if found else None
-                time.sleep(0.02)
-            assert folder is not None, rec.stderr.read() if rec.poll() is not None else "no folder"
+            # The folder exists before the port opens: wait for the first rows.
+            found = wait_until(
+                lambda: [p for p in root.glob(f"*_kill{k}") if (p / "samples.csv").exists()
+                         and (p / "samples.csv").stat().st_size > 200],
+                timeout=20.0, what="the first rows in samples.csv",
+                shows=lambda: rec.stderr.read() if rec.poll() is not None else "no folder")
+            folder = found[0]
             t_created = time.monotonic()
             time.sleep(rng.uniform(0.3, 2.5))
             t_kill = time.monotonic()

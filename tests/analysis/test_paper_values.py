@@ -1,7 +1,7 @@
-"""Every correct value of spec/paper.md sections 1-2, with the paper's printed value beside it.
+"""Every corrected value of the paper's sections 1-2, with the paper's printed value beside it.
 
 Each case keeps (correct, printed) as data; the test asserts the correct one to the digits that
-paper.md gives (tolerance = half a unit of the last digit shown).
+the corrected value is known to (tolerance = half a unit of the last digit shown).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def bp():
     return modal_analysis(bounce_pitch_preset("table1"))
 
 
-# (quantity, correct as printed in paper.md, value printed in the paper)
+# (quantity, correct value, value printed in the paper)
 BOUNCE_PITCH_CASES = [
     ("a", "49025.55", "49024.5"),
     ("b", "-280462.6", "-280506"),

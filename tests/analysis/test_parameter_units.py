@@ -1,4 +1,4 @@
-"""QA: parameter units as engineers write them, and error messages that spell them that way."""
+"""Parameter units as engineers write them, and error messages that spell them that way."""
 
 from __future__ import annotations
 

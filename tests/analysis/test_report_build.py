@@ -4,15 +4,12 @@ from __future__ import annotations
 
 import json
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synth_report_data import synth_arrays, synth_recording  # noqa: E402
+from tests.support.synth_report import synth_arrays, synth_recording
 
 from analysis import iso2631  # noqa: E402
 from analysis.errors import AnalysisInputError  # noqa: E402

@@ -1,4 +1,4 @@
-"""QA: laps and segments are slices of the recording weighted once per continuous stretch.
+"""Laps and segments are slices of the recording weighted once per continuous stretch.
 
 A 2-16 s segment weighted on its own differs from the same samples weighted inside the
 continuous recording (start-up of the 0.4 Hz high-pass, FFT padding at the edges) by 10-50 %,
@@ -9,14 +9,11 @@ evaluates every lap and segment over its slice of the weighted signal.
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synth_report_data import synth_recording  # noqa: E402
+from tests.support.synth_report import synth_recording
 
 from analysis import iso2631  # noqa: E402
 from analysis.parameters import quarter_car_preset  # noqa: E402

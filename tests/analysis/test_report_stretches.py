@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,8 +17,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import signal
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synth_report_data import synth_arrays  # noqa: E402
+from tests.support.synth_report import synth_arrays
 
 from analysis import spectra  # noqa: E402
 from analysis.report import G0, Lap, RecordingData, build_report  # noqa: E402

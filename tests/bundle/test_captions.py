@@ -1,8 +1,7 @@
-"""QA: the comfort table's caption agrees with its method text and the README.
+"""The comfort table's caption agrees with its method text and the README.
 
-Seen in report.md: the method says gravity "is projected out once for the whole recording"
-while the comfort table's caption said "projecting each stretch on its own measured vertical"
-(the pipeline before 523950a); a reviewer cannot tell which one the numbers used.
+Both say how gravity was removed (projected out once for the whole recording), so a reviewer
+can tell which pipeline the numbers came from.
 """
 
 from __future__ import annotations

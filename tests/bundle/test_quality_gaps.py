@@ -1,8 +1,8 @@
-"""QA: the data-quality section of a recording with gaps agrees with itself.
+"""The data-quality section of a recording with gaps agrees with itself.
 
-Seen on a simulated 250 Hz recording with a 3.4 s link loss: "sample interval jitter r.m.s.
-0.0 µs" above "irregular sampling: interval std 18656 µs (466.4 % of the interval)" -- the
-second counted the gap itself (already reported as lost frames) as clock jitter.
+A 3.4 s link loss is reported as lost frames, not as clock jitter: the jitter r.m.s. and the
+irregular-sampling check both leave the gap out (a gap counted as jitter gives an interval
+std of 18656 µs, 466 % of the interval, beside a jitter of 0.0 µs).
 """
 
 from __future__ import annotations

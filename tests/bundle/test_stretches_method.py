@@ -13,14 +13,12 @@ from __future__ import annotations
 import html
 import json
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synth_report_data import synth_arrays  # noqa: E402
+from tests.support.synth_report import synth_arrays
 
 from analysis.report import Lap  # noqa: E402
 from tuktuk_tui.bundle.writer import make_report, spectra_notes, write_bundle  # noqa: E402

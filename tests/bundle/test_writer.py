@@ -15,8 +15,7 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synth_report_data import write_session  # noqa: E402
+from tests.support.synth_report import write_session
 
 from tuktuk_tui.errors import InputError  # noqa: E402
 from tuktuk_tui.bundle.writer import make_report, report_tables, write_bundle  # noqa: E402

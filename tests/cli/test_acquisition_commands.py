@@ -14,6 +14,8 @@ from tuktuk_tui.cli import main
 from tuktuk_tui.device.decoder import decode_bytes
 from tuktuk_tui.recording.session import Session
 
+from tests.support import wait_until
+
 DEMO = Path(__file__).resolve().parents[2] / "recordings" / "demo-paper-plan"
 
 
@@ -190,16 +192,13 @@ def test_simulate_never_overwrites_a_file_at_the_link_path(tmp_path, capsys):
 
 def test_ctrl_c_while_waiting_for_the_port_leaves_no_folder(tmp_path):
     import signal
-    import time
 
     root = tmp_path / "rec"
     rec = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "record", "--port",
                             str(tmp_path / "ttyLATER"), "--open-timeout", "60", "--root",
                             str(root)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 30
-    while not any(root.glob("*/manifest.json")) and time.monotonic() < deadline:
-        time.sleep(0.02)
-    assert any(root.glob("*/manifest.json")), "the session folder should exist while waiting"
+    wait_until(lambda: any(root.glob("*/manifest.json")), timeout=30.0,
+               what="the session folder, which exists while the port is awaited")
     rec.send_signal(signal.SIGINT)
     out, err = rec.communicate(timeout=30)
     assert rec.returncode == 130

@@ -1,4 +1,4 @@
-"""QA: option values that are not numbers a user could mean give one line and exit 2, and the
+"""Option values that are not numbers a user could mean give one line and exit 2, and the
 spectra refuse a resolution that is not a positive number (AnalysisInputError, not ValueError)."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
-"""QA: ``--lap N`` on a recording whose manifest is damaged says so, in one line, exit 2.
+"""``--lap N`` on a recording whose manifest is damaged says so, in one line, exit 2.
 
-Seen: ``tuktuk analyze REC --lap 1`` with a garbage manifest.json answered "no lap 1 in REC;
-laps: none", as if the recording never had laps, hiding that the manifest is the problem.
+"no lap 1 in REC; laps: none" would hide that the manifest is the problem: the line names the
+damaged manifest.
 """
 
 from __future__ import annotations

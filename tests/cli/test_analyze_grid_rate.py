@@ -1,8 +1,7 @@
-"""QA: a sample clock with a few lost frames keeps its own rate in ``tuktuk analyze``.
+"""A sample clock with a few lost frames keeps its own rate in ``tuktuk analyze``.
 
-Seen on a 250 Hz recording with a link loss, a dropout and CRC errors: ~80 single lost frames
-(8 ms intervals) pulled the mean interval up and analyze resampled the whole recording to
-249 Hz (``record: 145.6 s at 249 Hz (resampled)``), so its laps no longer matched the report's.
+About 80 single lost frames (8 ms intervals) in a 250 Hz recording pull the mean interval up;
+the record stays at 250 Hz (not "resampled to 249 Hz"), so its laps match the report's.
 """
 
 from __future__ import annotations

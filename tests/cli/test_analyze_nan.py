@@ -1,7 +1,7 @@
-"""QA: a NaN in a session's samples.csv is named as such by ``tuktuk analyze``.
+"""A NaN in a session's samples.csv is named as such by ``tuktuk analyze``.
 
-Seen: one "nan" cell in samples.csv gave "units m/s^2 ... give a mean acceleration of nan m/s²
-= nan g, not about 1 g; check --units/--range-g" -- the wrong thing to check.
+The line says which value is not a number, rather than a mean acceleration of "nan g" that
+sends the user to check --units/--range-g.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
-"""QA: ``tuktuk analyze SESSION --start/--end`` never shows a trimmed lap as the lap.
+"""``tuktuk analyze SESSION --start/--end`` never shows a trimmed lap as the lap.
 
-Seen: with --start 10 --end 50 the lap table gave lap 1 (5-60 s) as "lap 1, 35.6 s" -- numbers
-of the part inside the window, unlike ``--lap 1`` -- and the laps outside it "no samples ...;
-check the lap's times in the manifest", though the manifest was right.
+A lap that is only partly inside the window is not given the numbers of its part inside (they
+differ from ``--lap N``), and the laps outside it are said to be outside the window, not
+blamed on the manifest's times.
 """
 
 from __future__ import annotations

@@ -1,9 +1,8 @@
-"""QA: ``tuktuk modal --measured`` and ``tuktuk tune --recording`` never run across a gap.
+"""``tuktuk modal --measured`` and ``tuktuk tune --recording`` never run across a gap.
 
-Seen on a recording with a 3.4 s link loss and a 1 s dropout inside lap 1: modal took one Welch
-estimate over the joined rows (measured 1.070 / 8.710 Hz, FAIL; per gap-free stretch 1.043 /
-11.0 Hz, PASS) and tune drove the quarter car with the joined differential signal, straight
-across the junctions, while analyze and report work per gap-free stretch.
+On a recording with a 3.4 s link loss and a 1 s dropout inside lap 1, one Welch estimate over
+the joined rows gives 1.070 / 8.710 Hz (FAIL) where per gap-free stretch gives 1.043 / 11.0 Hz
+(PASS); tune drives the quarter car per stretch too, as analyze and report do.
 """
 
 from __future__ import annotations

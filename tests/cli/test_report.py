@@ -5,12 +5,10 @@ from __future__ import annotations
 import json
 import shutil
 import sys
-from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synth_report_data import write_session  # noqa: E402
+from tests.support.synth_report import write_session
 
 from tuktuk_tui.cli import main  # noqa: E402
 

@@ -1,4 +1,4 @@
-"""QA: damaged manifest entries that a report can live with give a warning that says where,
+"""Damaged manifest entries that a report can live with give a warning that says where,
 never an internal error; and ``tuktuk analyze``'s lap table says why an empty lap is empty."""
 
 from __future__ import annotations
@@ -9,8 +9,7 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from synth_report_data import write_session  # noqa: E402
+from tests.support.synth_report import write_session
 
 from tuktuk_tui.cli import main  # noqa: E402
 from tuktuk_tui.bundle.writer import make_report  # noqa: E402

@@ -15,7 +15,7 @@ DEMO = Path(__file__).resolve().parents[2] / "recordings" / "demo-paper-plan"
 
 @pytest.fixture(scope="module")
 def demo_bundle(tmp_path_factory):
-    # The demo is part of the repository (acquisition owner, issue 1): its absence is a failure.
+    # The demo is part of the repository: its absence is a failure.
     assert (DEMO / "manifest.json").is_file(), "recordings/demo-paper-plan is missing"
     out = tmp_path_factory.mktemp("demo-report")
     assert main(["report", str(DEMO), "--out", str(out)]) == 0

@@ -1,4 +1,4 @@
-"""QA: the report and ``tuktuk analyze`` give the same a_w for the same lap.
+"""The report and ``tuktuk analyze`` give the same a_w for the same lap.
 
 Same samples, same gravity projection (the stretch's measured vertical), same weighting: the
 seat a_w of a lap in the report bundle equals ``tuktuk analyze --lap N --json`` and the lap row

@@ -1,7 +1,7 @@
-"""QA: ``tuktuk report`` of a recording shorter than 1 s is refused in one line, exit 2.
+"""``tuktuk report`` of a recording shorter than 1 s is refused in one line, exit 2.
 
-Seen: a samples.csv cut to 3 rows (a truncated file) gave exit 0 and a 20-file bundle in which
-every table said "not evaluated: record is 0.012 s long"; an empty one was refused (exit 2).
+A samples.csv cut to 3 rows (a truncated file) is refused like an empty one, rather than giving
+a bundle in which every table says "not evaluated: record is 0.012 s long".
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """``tuktuk simulate --rate`` takes only rates the real device produces (a real subprocess).
 
-The MPU-6050 samples at 1 kHz/(1 + SMPLRT_DIV) with the DLPF on (acquisition.md, RM 4.2) and
+The MPU-6050 samples at 1 kHz/(1 + SMPLRT_DIV) with the DLPF on (register map 4.2) and
 the 115200-baud line carries at most 480 frames of 24 bytes a second, so the whole-Hz rates
 are 4, 5, 8, 10, 20, 25, 40, 50, 100, 125, 200 and 250 Hz. Any other rate is refused in one
 line that names the nearest achievable rates, with exit code 2; it is never rounded.

@@ -2,7 +2,7 @@
 
 :meth:`FrameDecoder._feed_small` decodes feeds of up to a few kB with bytes primitives
 (split, translate, ``binascii.crc_hqx``) instead of numpy, because numpy's per-call overhead
-dominates a 230-byte burst (issue 3). Its results must be identical to the vectorised path's
+dominates a 230-byte burst. Its results must be identical to the vectorised path's
 for any stream and any chunking: these tests feed the same random, damaged streams, cut the
 same random way, to a decoder with the small path and to one without it (``_small_max = 0``),
 and compare every block, every counter and the latest config; and they compare both to one

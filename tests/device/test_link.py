@@ -18,6 +18,8 @@ from tuktuk_tui.acquire.ring import RingBuffer
 from tuktuk_tui.recording.session import Session
 from tuktuk_tui.device.text_decoder import AutoDecoder, TextLineDecoder
 
+from tests.support import wait_until
+
 
 @pytest.mark.parametrize("device,desc,hwid,expected", [
     ("/dev/rfcomm0", "", "n/a", True),
@@ -135,21 +137,21 @@ def test_auto_decoder_picks_binary_or_text():
     assert auto.mode == "text" and auto.format == "i2cdevlib-raw" and len(block) == 5
 
 
-def test_acquisition_records_and_fills_ring_from_loop(tmp_path, wait):
+def test_acquisition_records_and_fills_ring_from_loop(tmp_path):
     link = SerialLink("loop://", silence_s=5)
     events = []
     acq = Acquisition("loop://", link=link, on_event=events.append, stats_every_s=0.2)
     session = Session.create(tmp_path, "loop")
     acq.start_recording(session)
     acq.start()
-    assert wait(lambda: link.is_open, timeout=10.0)
+    assert wait_until(lambda: link.is_open, timeout=10.0)
     seq = np.arange(1000)
     data = P.encode_config_frame(0, 0) + P.encode_sample_frames(
         seq, 10_000 + seq * 4000, np.zeros((1000, 6)), 3)
     for i in range(0, len(data), 2048):  # loop:// holds 4 KB
         link.write(data[i : i + 2048])
-    assert wait(lambda: acq.ring.total == 1000, timeout=10.0)
-    assert wait(lambda: any(e.kind == "stats" and e.data["frames"] == 1000 for e in events),
+    assert wait_until(lambda: acq.ring.total == 1000, timeout=10.0)
+    assert wait_until(lambda: any(e.kind == "stats" and e.data["frames"] == 1000 for e in events),
                 timeout=10.0)
     acq.stop()
     acq.stop_recording()
@@ -161,7 +163,7 @@ def test_acquisition_records_and_fills_ring_from_loop(tmp_path, wait):
     assert not acq.running
 
 
-def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path, wait):
+def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path):
     """A port path (symlink, like /dev/rfcomm0) whose pty is closed and recreated."""
     link_path = tmp_path / "rfcomm0"
 
@@ -180,21 +182,21 @@ def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path, wait):
     session = Session.create(tmp_path, "vanish")
     acq.start_recording(session)
     acq.start()
-    assert wait(lambda: any(e.kind == "opened" for e in events), timeout=10.0)
+    assert wait_until(lambda: any(e.kind == "opened" for e in events), timeout=10.0)
     counts = np.zeros((600, 6), np.int16)
     seq = np.arange(600)
     frames = P.encode_sample_frames(seq, seq * 4000, counts, 3)
     os.write(master, P.encode_config_frame(0, 0) + frames[: 200 * 24])
-    assert wait(lambda: acq.ring.total == 200, timeout=10.0)
+    assert wait_until(lambda: acq.ring.total == 200, timeout=10.0)
     os.close(master)
     os.close(slave)
     link_path.unlink()
-    assert wait(lambda: any(e.kind == "lost" for e in events), timeout=10.0)
+    assert wait_until(lambda: any(e.kind == "lost" for e in events), timeout=10.0)
     master, slave = new_pty()
-    assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=10.0)
+    assert wait_until(lambda: any(e.kind == "reconnected" for e in events), timeout=10.0)
     # The device kept counting while away: frames 200..399 were lost on the way.
     os.write(master, P.encode_config_frame(400, 1_600_000) + frames[400 * 24 :])
-    assert wait(lambda: acq.ring.total == 400, timeout=10.0)
+    assert wait_until(lambda: acq.ring.total == 400, timeout=10.0)
     acq.stop()
     acq.stop_recording()
     os.close(master)
@@ -225,15 +227,15 @@ def test_text_and_auto_decoders_never_raise(pieces):
             assert block.seat.shape == (len(block), 3) and block.diff.shape == (len(block), 3)
 
 
-def test_clone_whoami_is_a_warning_not_a_refusal(wait):
+def test_clone_whoami_is_a_warning_not_a_refusal():
     link = SerialLink("loop://", silence_s=5)
     events = []
     acq = Acquisition("loop://", link=link, on_event=events.append)
     acq.start()
-    assert wait(lambda: link.is_open, timeout=10.0)
+    assert wait_until(lambda: link.is_open, timeout=10.0)
     link.write(P.encode_config_frame(0, 0, whoami_diff=0x98)
                + P.encode_sample_frames([0, 1], [0, 4000], np.zeros((2, 6)), 3))
-    assert wait(lambda: acq.ring.total == 2, timeout=10.0)
+    assert wait_until(lambda: acq.ring.total == 2, timeout=10.0)
     acq.stop()
     warnings_ = [e.detail for e in events if e.kind == "sensor_warning"]
     assert warnings_ == ["differential sensor WHO_AM_I 0x98 (not 0x68: a clone or no sensor); "
@@ -257,22 +259,22 @@ def test_rank_ports_macos_twins_and_windows_incoming():
     assert "incoming" in ports[2].description and ports[3].kind == "usb"
 
 
-def test_silence_without_lost_frames_is_still_a_gap(tmp_path, wait):
+def test_silence_without_lost_frames_is_still_a_gap(tmp_path):
     link = SerialLink("loop://", silence_s=0.3)
     events = []
     acq = Acquisition("loop://", link=link, on_event=events.append, backoff=Backoff(0.05, 0.1))
     session = Session.create(tmp_path, "quiet")
     acq.start_recording(session)
     acq.start()
-    assert wait(lambda: link.is_open, timeout=10.0)
+    assert wait_until(lambda: link.is_open, timeout=10.0)
     seq = np.arange(200)
     frames = P.encode_sample_frames(seq, seq * 4000, np.zeros((200, 6)), 3)
     link.write(P.encode_config_frame(0, 0) + frames[: 100 * 24])
-    assert wait(lambda: acq.ring.total == 100, timeout=10.0)
+    assert wait_until(lambda: acq.ring.total == 100, timeout=10.0)
     # silence → lost → reopen
-    assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=10.0)
+    assert wait_until(lambda: any(e.kind == "reconnected" for e in events), timeout=10.0)
     link.write(frames[100 * 24 :])  # the device only paused: no sequence gap
-    assert wait(lambda: acq.ring.total == 200, timeout=10.0)
+    assert wait_until(lambda: acq.ring.total == 200, timeout=10.0)
     acq.stop()
     acq.stop_recording()
     gaps = Session.open(session.path).gaps
@@ -280,14 +282,14 @@ def test_silence_without_lost_frames_is_still_a_gap(tmp_path, wait):
     assert gaps[0]["reason"].startswith("link lost") and "silent" in gaps[0]["reason"]
 
 
-def test_start_and_stop_recording_while_streaming(tmp_path, wait):
+def test_start_and_stop_recording_while_streaming(tmp_path):
     """Recordings toggled from another thread while the producer writes: never a write to a
     closed file, never a dead reader; each session holds a contiguous run of samples."""
     link = SerialLink("loop://", silence_s=5)
     events = []
     acq = Acquisition("loop://", link=link, on_event=events.append)
     acq.start()
-    assert wait(lambda: link.is_open, timeout=10.0)
+    assert wait_until(lambda: link.is_open, timeout=10.0)
     stop = threading.Event()
 
     def device():
@@ -319,7 +321,7 @@ def test_start_and_stop_recording_while_streaming(tmp_path, wait):
         assert np.all(np.diff(block.seq) == 1)
 
 
-def test_text_sketch_through_a_pty_is_recorded(tmp_path, wait):
+def test_text_sketch_through_a_pty_is_recorded(tmp_path):
     master, slave = os.openpty()
     tty.setraw(slave)
     events = []
@@ -328,10 +330,10 @@ def test_text_sketch_through_a_pty_is_recorded(tmp_path, wait):
     acq.start_recording(session)
     acq.start()
     try:
-        assert wait(lambda: any(e.kind == "opened" for e in events), timeout=10.0)
+        assert wait_until(lambda: any(e.kind == "opened" for e in events), timeout=10.0)
         for k in range(60):
             os.write(master, f"a/g:\t{k}\t-3\t16384\t1\t2\t3\r\n".encode())
-        assert wait(lambda: acq.ring.total == 60, timeout=10.0)
+        assert wait_until(lambda: acq.ring.total == 60, timeout=10.0)
     finally:
         acq.stop()
         acq.stop_recording()

@@ -1,10 +1,8 @@
-"""QA: a save never deletes what a damaged manifest still held.
+"""A save never deletes what a damaged manifest still held.
 
-Seen: opening a recording whose manifest had a malformed lap entry left the entry out (right:
-analyze must not crash on it), but the next save (a relabel in the app) wrote the manifest
-without it, so the entry was gone for good; and a session opened with an unreadable
-manifest.json overwrote it at its first save. Both are kept now: the entries in
-``laps_left_out``, the unreadable file as ``manifest.json.damaged``.
+A malformed lap entry is left out when the recording is read (analyze must not crash on it)
+but kept in ``laps_left_out``, so the next save (a relabel in the app) writes it back; an
+unreadable manifest.json is kept as ``manifest.json.damaged`` before the first save.
 """
 
 from __future__ import annotations

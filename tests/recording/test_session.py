@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import subprocess
-import time
 import uuid
 import warnings
 
@@ -15,6 +14,8 @@ from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.recording.session import (CSV_HEADER, DiskFullError, Session, SessionWarning,
                                 list_sessions, read_samples_csv)
+
+from tests.support import wait_until
 
 
 def _bytes(n, start=0, seed=0):
@@ -229,25 +230,24 @@ def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
         session = Session.create(mnt, "full")
         acq.start_recording(session)
         acq.start()
-        t0 = time.monotonic()
-        while not link.is_open and time.monotonic() - t0 < 5:
-            time.sleep(0.01)
+        wait_until(lambda: link.is_open, timeout=15.0, what="the loop link to open")
         link.write(P.encode_config_frame(0, 0))
         k = 0
         while not any(e.kind == "disk_full" for e in events) and k < 200:
             data, _ = _bytes(80, start=k * 80, seed=k)
             link.write(data)
             k += 1
-            time.sleep(0.005)
+            # the reader takes each block before the next is written, as a device paces them
+            wait_until(lambda: acq.ring.total >= k * 80
+                       or any(e.kind == "disk_full" for e in events), timeout=15.0,
+                       what=f"block {k} in the ring")
         assert any(e.kind == "disk_full" for e in events), [e.kind for e in events]
         assert acq.session is None  # recording stopped by itself
         before = acq.ring.total
         data, _ = _bytes(80, start=k * 80, seed=k)
         link.write(data)
-        t0 = time.monotonic()
-        while acq.ring.total < before + 80 and time.monotonic() - t0 < 5:
-            time.sleep(0.01)
-        assert acq.ring.total >= before + 80  # the live view goes on
+        # the live view goes on
+        wait_until(lambda: acq.ring.total >= before + 80, timeout=15.0, what="80 more samples")
         acq.stop()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", SessionWarning)

@@ -27,12 +27,12 @@ def test_counts_shape_gravity_and_noise():
     lsb = 8192  # ±4 g, the firmware's default
     z = counts[:, 2] / lsb
     assert abs(z.mean() - 1.0) < 0.03  # bias within a third of the 80 mg tolerance
-    # 400 µg/√Hz over 94 Hz ≈ 3.9 mg r.m.s. (acquisition.md)
+    # MPU-6050 noise density 400 µg/√Hz over the 94 Hz DLPF bandwidth ≈ 3.9 mg r.m.s.
     assert z.std() == pytest.approx(400e-6 * np.sqrt(94), rel=0.1)
 
 
 def test_spectral_peaks_are_the_measured_ones():
-    # field-soft preset: undamped 1.058 Hz body, 9.428 Hz wheel (spec/paper.md section 2).
+    # field-soft preset: undamped 1.058 Hz body, 9.428 Hz wheel (the paper's road FFT peaks).
     counts, _ = raw_counts(250 * 240, speed_kmh=30, seed=1)
     f, seat = welch(counts[:, 2].astype(float), fs=250, nperseg=8192)
     _, diff = welch(counts[:, 5].astype(float), fs=250, nperseg=8192)

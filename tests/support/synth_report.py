@@ -1,6 +1,6 @@
 """Synthetic recordings for the report tests and benchmark: a quarter car on ISO 8608 roads.
 
-Not a test module (no ``test_`` prefix): imported by the tests and by bench/bench_report.py.
+Imported by the tests (``tests.support.synth_report``) and by bench/bench_report.py.
 """
 
 from __future__ import annotations

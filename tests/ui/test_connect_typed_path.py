@@ -1,10 +1,9 @@
 """A path typed into the connect screen and enter, arriving in one burst (a fast typist, a
-paste followed by enter, ``tmux send-keys '/tmp/ttyQA' Enter``), connects to that path.
+paste followed by enter, ``tmux send-keys '/tmp/ttyX' Enter``), connects to that path.
 
-The screen's enter binding (priority) ran before the path field had taken the keys queued
-for it, so the field still read empty: the app connected to the highlighted port instead
-(in tmux it opened /dev/ttyS0 rather than /tmp/ttyQA), or, with no port listed, said "no
-port chosen". The keys are sent as the terminal driver sends them, without waiting between.
+The screen's enter binding has priority: it must not run before the path field has taken the
+keys queued for it, or the app would connect to the highlighted port (or say "no port
+chosen") instead. The keys are sent as the terminal driver sends them, without waiting between.
 """
 
 from __future__ import annotations
@@ -15,8 +14,10 @@ from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.connect import ConnectScreen
 from tuktuk_tui.ui.screens.live import LiveScreen
 
+from tests.support import wait_for
 
-async def test_enter_right_after_typing_connects_the_typed_path(options, pty_tuktuk, wait):
+
+async def test_enter_right_after_typing_connects_the_typed_path(options, pty_tuktuk):
     sim = pty_tuktuk()
     options.list_ports = lambda: []
     app = TuktukApp(options)
@@ -31,7 +32,7 @@ async def test_enter_right_after_typing_connects_the_typed_path(options, pty_tuk
         enter = events.Key("enter", "\r")
         enter.set_sender(app)
         driver.send_message(enter)
-        await wait(pilot, lambda: isinstance(app.screen, LiveScreen), 10,
-                   f"the live screen (status: {app.screen.query_one('#connect-status').content})"
-                   if isinstance(app.screen, ConnectScreen) else "the live screen")
+        await wait_for(pilot, lambda: isinstance(app.screen, LiveScreen), 10,
+                       f"the live screen (status: {app.screen.query_one('#connect-status').content})"
+                       if isinstance(app.screen, ConnectScreen) else "the live screen")
         assert app.screen.port == sim.port

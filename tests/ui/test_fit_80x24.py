@@ -1,6 +1,6 @@
-"""What a new user met at 80×24 in a real terminal (QA pass): panels that lost their last line,
-keys the footer did not show, help and palette entries, tables cut mid-cell, and a relabel of
-the recording in progress that the live session silently undid."""
+"""The app at 80×24: panels keep their last line, the footer shows the main keys, help and
+palette list them, tables are not cut mid-cell, and a relabel of the recording in progress is
+kept by the live session."""
 
 from __future__ import annotations
 
@@ -16,12 +16,15 @@ from tuktuk_tui.ui.screens.recordings import RecordingsScreen
 from tuktuk_tui.ui.screens.reports import ReportsScreen
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
+from tests.support import wait_for
+from tests.support.screen import screen_lines
+
 
 def _footer_keys(screen) -> list[str]:
     return [k.description for k in screen.query_one(KeyFooter).children if k.display]
 
 
-async def test_live_side_panels_keep_every_line_while_recording(options, replay_feed, screen_rows):
+async def test_live_side_panels_keep_every_line_while_recording(options, replay_feed):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:
@@ -32,7 +35,7 @@ async def test_live_side_panels_keep_every_line_while_recording(options, replay_
         await pilot.pause()
         live.redraw()
         await pilot.pause()
-        lines = screen_rows(app)
+        lines = screen_lines(app)
         text = "\n".join(lines)
         assert feed.session.path.name in text
         # the recording panel's last line (it was pushed out by the wrapped session name)
@@ -46,7 +49,7 @@ async def test_live_side_panels_keep_every_line_while_recording(options, replay_
         assert len(live.message) <= 80  # the lap-end line, warning included, is not cut
 
 
-async def test_main_keys_are_in_the_footer_and_first_in_the_help(options, recorded, wait):
+async def test_main_keys_are_in_the_footer_and_first_in_the_help(options, recorded):
     recorded()
     options.list_ports = lambda: []
     app = TuktukApp(options)
@@ -56,7 +59,7 @@ async def test_main_keys_are_in_the_footer_and_first_in_the_help(options, record
         await pilot.press("o")
         screen = app.screen
         assert isinstance(screen, RecordingsScreen)
-        await wait(pilot, lambda: screen.query_one("#sessions").row_count == 1, 5, "the list")
+        await wait_for(pilot, lambda: screen.query_one("#sessions").row_count == 1, 5, "the list")
         keys = {k.description: k.key_display for k in screen.query_one(KeyFooter).children}
         assert "Open report" in keys and keys["Delete"] == "D"
         await pilot.press("question_mark")
@@ -67,7 +70,7 @@ async def test_main_keys_are_in_the_footer_and_first_in_the_help(options, record
         assert actions.index("Delete") < actions.index("Cursor up")  # screen keys before the table's
         await pilot.press("escape")
         await pilot.press("enter")  # enter on the focused sessions table opens the reports
-        await wait(pilot, lambda: isinstance(app.screen, ReportsScreen), 5, "the reports view")
+        await wait_for(pilot, lambda: isinstance(app.screen, ReportsScreen), 5, "the reports view")
 
 
 async def test_palette_titles_show_their_key(options, replay_feed):
@@ -81,13 +84,13 @@ async def test_palette_titles_show_their_key(options, replay_feed):
             assert Content.from_markup(title).plain == title, title
 
 
-async def test_report_tables_fit_80_columns(options, recorded, wait):
+async def test_report_tables_fit_80_columns(options, recorded):
     folder = recorded()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
         app.push_screen(ReportsScreen(folder))
         screen = app.screen
-        await wait(pilot, lambda: screen.report is not None, 60, "the report")
+        await wait_for(pilot, lambda: screen.report is not None, 60, "the report")
         await pilot.pause()
         comfort = screen.query_one("#comfort-table")
         assert comfort.get_row_at(0)[0] == "all"  # the whole recording's row says so
@@ -106,7 +109,7 @@ async def test_report_tables_fit_80_columns(options, recorded, wait):
         assert "a_w rec" in [str(c.label) for c in screen.query_one("#tuning-table").columns.values()]
 
 
-async def test_relabel_and_delete_of_the_recording_in_progress(options, replay_feed, wait):
+async def test_relabel_and_delete_of_the_recording_in_progress(options, replay_feed):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:
@@ -118,7 +121,7 @@ async def test_relabel_and_delete_of_the_recording_in_progress(options, replay_f
         folder = feed.session.path
         await pilot.press("o")
         screen = app.screen
-        await wait(pilot, lambda: screen.query_one("#sessions").row_count == 1, 5, "the list")
+        await wait_for(pilot, lambda: screen.query_one("#sessions").row_count == 1, 5, "the list")
         await pilot.press("tab", "n")
         await pilot.press("ctrl+a", "ctrl+k", *"40 2", "enter")
         await pilot.pause()
@@ -168,13 +171,13 @@ async def test_traces_draw_both_envelopes_without_plotext(options):
         assert traces.last_t == t[-1]
 
 
-async def test_tuning_method_is_shown_whole_at_120x40(options, recorded, wait):
+async def test_tuning_method_is_shown_whole_at_120x40(options, recorded):
     folder = recorded()
     app = TuktukApp(options)
     async with app.run_test(size=(120, 40)) as pilot:
         app.push_screen(ReportsScreen(folder))
         screen = app.screen
-        await wait(pilot, lambda: screen.report is not None, 60, "the report")
+        await wait_for(pilot, lambda: screen.report is not None, 60, "the report")
         await pilot.press("t")
         await pilot.pause()
         method = screen.query_one("#tuning-text")

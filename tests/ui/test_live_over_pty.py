@@ -10,30 +10,32 @@ from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.live import LiveScreen
 from tuktuk_tui.ui.widgets.link_health import LinkHealth
 
+from tests.support import wait_for
+from tests.support.screen import live_on_port
 
-async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_tuktuk, wait,
-                                                                   live_streaming):
+
+async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_tuktuk):
     sim = pty_tuktuk()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
-        live = await live_streaming(app, pilot, sim.port)
+        live = await live_on_port(app, pilot, sim.port)
         feed = live.feed
-        await wait(pilot, lambda: live.query_one(LinkHealth).has_class("-bad") is False and
-                   feed.view().link.state == "streaming", 5, "link streaming")
+        await wait_for(pilot, lambda: live.query_one(LinkHealth).has_class("-bad") is False and
+                       feed.view().link.state == "streaming", 5, "link streaming")
         before_lap = feed.ring.total
         await pilot.press("l")
         await pilot.press("space")
         folder = feed.session.path
         sim.pause()
-        await wait(pilot, lambda: "reconnecting" in live.message or feed.view().link.state
-                   in ("reconnecting", "silent"), 10, "the drop to be noticed")
+        await wait_for(pilot, lambda: "reconnecting" in live.message or feed.view().link.state
+                       in ("reconnecting", "silent"), 10, "the drop to be noticed")
         assert feed.open_lap() is not None  # the lap goes on
         total = feed.ring.total
         sim.resume()
-        await wait(pilot, lambda: feed.ring.total > total + 125, 15, "data after the drop")
+        await wait_for(pilot, lambda: feed.ring.total > total + 125, 15, "data after the drop")
         after_drop = feed.ring.total - total
-        await wait(pilot, lambda: json.loads((folder / "manifest.json").read_text())["gaps"],
-                   10, "the gap in the manifest")
+        await wait_for(pilot, lambda: json.loads((folder / "manifest.json").read_text())["gaps"],
+                       10, "the gap in the manifest")
         await pilot.press("space")
         await pilot.press("e")
         manifest = json.loads((folder / "manifest.json").read_text())
@@ -55,7 +57,7 @@ async def test_live_over_a_pty_records_a_lap_and_marks_a_link_drop(options, pty_
     assert (folder / "samples.csv").read_text().count("\n") == final["frames"] + 1
 
 
-async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait):
+async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options):
     from tuktuk_tui.ui.screens.connect import ConnectScreen
 
     options.list_ports = lambda: []
@@ -63,30 +65,30 @@ async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait)
     async with app.run_test(size=(80, 24)) as pilot:
         assert isinstance(app.screen, ConnectScreen)
         await pilot.press("v")
-        await wait(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 20,
-                   "the live screen")
+        await wait_for(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 20,
+                       "the live screen")
         live = app.screen
         assert live.virtual and live.port.startswith("/dev/pts/")
         simulator = app.simulator
         assert simulator.running and simulator.port == live.port
-        await wait(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 15,
-                   "a second of the virtual tuk-tuk's samples")
+        await wait_for(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 15,
+                       "a second of the virtual tuk-tuk's samples")
         assert live.feed.view().link.crc_errors == 0
         # From the very first samples seat z reads about +1 g: the acquisition holds samples
         # until the firmware's first config frame (every 2 s) says ±4 g. (They were once
         # scaled at the decoder's default ±2 g and read 0.5 g for up to 2 s.)
         first = live.feed.ring.snapshot().seat[:125, 2]
         assert 8.8 < float(first.mean()) < 10.8, float(first.mean())
-        await wait(pilot, lambda: (live.feed._stats().get("device") or {}).get("range_g") == 4,
-                   10, "the config frame")
+        await wait_for(pilot, lambda: (live.feed._stats().get("device") or {}).get("range_g") == 4,
+                       10, "the config frame")
         total = live.feed.ring.total
-        await wait(pilot, lambda: live.feed.ring.total > total + 250, 10, "a second more")
+        await wait_for(pilot, lambda: live.feed.ring.total > total + 250, 10, "a second more")
         z = live.feed.ring.snapshot().seat[-125:, 2]
         assert 8.8 < float(z.mean()) < 10.8
     assert not simulator.running  # stopped with the app
 
 
-async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_tuktuk, wait,
+async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_tuktuk,
                                                                 tmp_path):
     import subprocess
     import uuid
@@ -108,16 +110,16 @@ async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_
             await pilot.pause()
             live = app.screen
             feed = live.feed
-            await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 100, 10, "data")
+            await wait_for(pilot, lambda: feed.ring is not None and feed.ring.total > 100, 10, "data")
             await pilot.press("l")
             assert feed.recording or "RECORDING STOPPED" in live.message, live.message
-            await wait(pilot, lambda: "RECORDING STOPPED" in live.message, 20, "the disk to fill")
+            await wait_for(pilot, lambda: "RECORDING STOPPED" in live.message, 20, "the disk to fill")
             assert "disk full" in live.message
-            await wait(pilot, lambda: not feed.recording, 5, "recording off")
+            await wait_for(pilot, lambda: not feed.recording, 5, "recording off")
             live.redraw()
             assert live.query_one("#recording").has_class("-alert")
             total = feed.ring.total
-            await wait(pilot, lambda: feed.ring.total > total + 500, 10, "the live view going on")
+            await wait_for(pilot, lambda: feed.ring.total > total + 500, 10, "the live view going on")
             await pilot.press("e")
             assert "recording had stopped" in live.message
             await pilot.press("l")  # a new recording on the full disk: refused, clearly
@@ -131,19 +133,19 @@ async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_
         subprocess.run(["umount", str(small)], capture_output=True)
 
 
-async def test_port_option_connects_at_start(options, pty_tuktuk, wait):
+async def test_port_option_connects_at_start(options, pty_tuktuk):
     sim = pty_tuktuk()
     options.port = sim.port
     options.list_ports = lambda: []
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
-        await wait(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed and
-                   app.screen.feed.ring is not None and app.screen.feed.ring.total > 0, 10,
-                   "the live screen streaming")
+        await wait_for(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed and
+                       app.screen.feed.ring is not None and app.screen.feed.ring.total > 0, 10,
+                       "the live screen streaming")
         assert app.screen.port == sim.port
 
 
-async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
+async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options):
     """l tells the virtual tuk-tuk the lap's speed, e the idle speed between laps; the wheel's
     vibration follows (a class C road is rougher in time at 40 km/h than at 20 km/h), and d
     stops the child and says so."""
@@ -157,12 +159,12 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("v")
-        await wait(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 20,
-                   "the live screen")
+        await wait_for(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 20,
+                       "the live screen")
         live, simulator = app.screen, app.simulator
         feed = live.feed
-        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 15,
-                   "samples")
+        await wait_for(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 15,
+                       "samples")
 
         def wheel_rms_after(total: int) -> float:
             block = feed.ring.snapshot()
@@ -171,13 +173,13 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
 
         async def lap(speed: str) -> float:
             await pilot.press("l")
-            await wait(pilot, lambda: f"speed {speed} km/h" in simulator.output, 5,
-                       f"the simulator to drive at {speed} km/h")
+            await wait_for(pilot, lambda: f"speed {speed} km/h" in simulator.output, 5,
+                           f"the simulator to drive at {speed} km/h")
             start = feed.ring.total + 125  # half a second of pty backlog at the old speed
-            await wait(pilot, lambda: feed.ring.total > start + 1000, 15, "4 s of the lap")
+            await wait_for(pilot, lambda: feed.ring.total > start + 1000, 15, "4 s of the lap")
             rms = wheel_rms_after(start)
             await pilot.press("e")
-            await wait(pilot, lambda: simulator.output[-1] == "speed 30 km/h", 5, "idle speed")
+            await wait_for(pilot, lambda: simulator.output[-1] == "speed 30 km/h", 5, "idle speed")
             return rms
 
         slow = await lap("20")
@@ -185,6 +187,6 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
         assert [lap["speed_kmh"] for lap in feed.laps()] == [20.0, 40.0]
         assert fast > 1.3 * slow, (slow, fast)
         await pilot.press("d")
-        await wait(pilot, lambda: isinstance(app.screen, ConnectScreen), 5, "the connect screen")
+        await wait_for(pilot, lambda: isinstance(app.screen, ConnectScreen), 5, "the connect screen")
         assert not simulator.running and app.simulator is None
         assert "virtual tuk-tuk stopped" in str(app.screen.query_one("#connect-status").render())

@@ -1,11 +1,11 @@
 """The live sprung/unsprung readout on the virtual tuk-tuk is steady and says how precise it is.
 
 The virtual tuk-tuk's wheel hop is heavily damped (ζ ≈ 0.4 at 9.4 Hz undamped): the
-differential's PSD is flat within 20 % from ≈ 7.5 to 11 Hz. Issue 5: the live readout, the
-highest bin of a 20 s Welch (9 averages), wandered between 6.5 and 13.5 Hz from one second to
-the next. Reference figures for seeds 5 and 1 at 30/40 km/h over 60 s once the 60 s average
-is full: the unsprung readout stays within 8.8–10.0 Hz (spread ≤ 0.9 Hz; it was 3.5–5 Hz) and
-carries a ± of about 2 Hz; the sprung one within 1.05–1.3 Hz.
+differential's PSD is flat within 20 % from ≈ 7.5 to 11 Hz, so the highest bin of a 20 s
+Welch (9 averages) wanders between 6.5 and 13.5 Hz from one second to the next. Reference
+figures for seeds 5 and 1 at 30/40 km/h over 60 s once the 60 s average is full: the unsprung
+readout stays within 8.8–10.0 Hz (spread ≤ 0.9 Hz) and carries a ± of about 2 Hz; the sprung
+one within 1.05–1.3 Hz.
 
 The bytes are the firmware's (``FirmwareStream``), decoded by the real decoder into the real
 ring buffer; only the port is replaced, to run 2 minutes of driving in a few seconds.
@@ -23,6 +23,8 @@ from tuktuk_tui.ui.screens.live import LiveScreen
 from tuktuk_tui.fieldtest.live_feed import LiveFeed
 from tuktuk_tui.sim.virtual import FirmwareStream, VirtualTukTuk
 from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
+
+from tests.support import wait_for
 
 
 class VirtualReplay:
@@ -84,7 +86,7 @@ def test_unsprung_peak_is_steady_over_a_minute(speed_kmh, seed, recordings):
     assert view.n_averages == 29 and view.resolution_hz == 0.25  # 60 s of 4 s segments
 
 
-async def test_caption_shows_the_broad_wheel_hop_with_its_range(options, wait):
+async def test_caption_shows_the_broad_wheel_hop_with_its_range(options):
     now = [0.0]
     feed = _feed(30, 5, now, options.recordings_dir)
     for _ in range(30):  # a full minute averaged before the screen opens
@@ -97,7 +99,7 @@ async def test_caption_shows_the_broad_wheel_hop_with_its_range(options, wait):
         await pilot.pause()
         live = app.screen
         plot = live.query_one(SpectrumPlot)
-        await wait(pilot, lambda: "unsprung" in plot.caption, 10, "a spectrum caption")
+        await wait_for(pilot, lambda: "unsprung" in plot.caption, 10, "a spectrum caption")
         view = feed.spectrum()
         lo, hi = view.unsprung_range_hz
         assert f"unsprung {lo:.1f}–{hi:.1f} Hz" in plot.caption

@@ -11,8 +11,10 @@ from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.recordings import RecordingsScreen
 from tuktuk_tui.ui.screens.reports import ReportsScreen
 
+from tests.support import wait_for
 
-async def test_recordings_relabel_rename_export_delete(options, recorded, wait):
+
+async def test_recordings_relabel_rename_export_delete(options, recorded):
     folder = recorded()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
@@ -20,7 +22,7 @@ async def test_recordings_relabel_rename_export_delete(options, recorded, wait):
         screen = app.screen
         assert isinstance(screen, RecordingsScreen)
         sessions = screen.query_one("#sessions")
-        await wait(pilot, lambda: sessions.row_count == 1, 5, "the session list")
+        await wait_for(pilot, lambda: sessions.row_count == 1, 5, "the session list")
         laps = screen.query_one("#laps")
         assert laps.row_count == 4  # the lap and its three segments
         assert laps.get_row_at(2)[3] == "left curve 1"
@@ -41,7 +43,7 @@ async def test_recordings_relabel_rename_export_delete(options, recorded, wait):
 
         await pilot.press("x")
         out = options.recordings_dir / "exports" / f"{folder.name}.csv"
-        await wait(pilot, out.exists, 10, "the CSV export")
+        await wait_for(pilot, out.exists, 10, "the CSV export")
         lines = out.read_text().splitlines()
         assert lines[0].endswith(",lap,segment") and len(lines) == 1 + 3 * 3333  # recorded from the lap start: 3 × 13.33 s
         assert any(line.endswith(",1,left curve A") for line in lines[:200] + lines[5000:6000])
@@ -53,21 +55,21 @@ async def test_recordings_relabel_rename_export_delete(options, recorded, wait):
         await pilot.press("y")
         await pilot.pause()
         assert not folder.exists()
-        await wait(pilot, lambda: sessions.row_count == 0, 5, "the emptied list")
+        await wait_for(pilot, lambda: sessions.row_count == 0, 5, "the emptied list")
         await pilot.press("n")  # nothing highlighted: a message, no crash
         assert app.screen is screen
 
 
-async def test_reports_view_renders_the_report_objects(options, recorded, wait):
+async def test_reports_view_renders_the_report_objects(options, recorded):
     folder = recorded(seconds=45.0)
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("o")
-        await wait(pilot, lambda: app.screen.query_one("#sessions").row_count == 1, 5, "list")
+        await wait_for(pilot, lambda: app.screen.query_one("#sessions").row_count == 1, 5, "list")
         await pilot.press("enter")
         reports = app.screen
         assert isinstance(reports, ReportsScreen) and reports.path == folder
-        await wait(pilot, lambda: reports.report is not None, 60, "the report worker")
+        await wait_for(pilot, lambda: reports.report is not None, 60, "the report worker")
         comfort = reports.query_one("#comfort-table")
         columns = [str(c.label) for c in comfort.columns.values()]
         assert columns[:4] == ["lap", "km/h", "run", "segment"] and "label" in columns
@@ -89,7 +91,7 @@ async def test_reports_view_renders_the_report_objects(options, recorded, wait):
         assert isinstance(app.screen, RecordingsScreen)
 
 
-async def test_reports_view_of_a_broken_folder_says_why(options, tmp_path, wait):
+async def test_reports_view_of_a_broken_folder_says_why(options, tmp_path):
     broken = tmp_path / "not-a-recording"
     broken.mkdir()
     app = TuktukApp(options)
@@ -97,19 +99,19 @@ async def test_reports_view_of_a_broken_folder_says_why(options, tmp_path, wait)
         app.push_screen(ReportsScreen(broken))
         await pilot.pause()
         screen = app.screen
-        await wait(pilot, lambda: "could not build" in str(screen.query_one("#report-message").render()),
-                   20, "the failure message")
+        await wait_for(pilot, lambda: "could not build" in str(screen.query_one("#report-message").render()),
+                       20, "the failure message")
         await pilot.press("s", "w", "n")  # keys on an empty report: messages, no crash
         assert app.screen is screen
 
 
-async def test_open_option_starts_on_the_reports_view(options, recorded, wait):
+async def test_open_option_starts_on_the_reports_view(options, recorded):
     folder = recorded(seconds=15.0)
     options.open_recording = folder
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.pause()
         assert isinstance(app.screen, ReportsScreen) and app.screen.path == folder
-        await wait(pilot, lambda: app.screen.report is not None, 60, "the report")
+        await wait_for(pilot, lambda: app.screen.report is not None, 60, "the report")
         await pilot.press("escape")
         assert type(app.screen).__name__ == "ConnectScreen"

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from textual.command import CommandList, CommandPalette
+
 from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.device.link import PortInfo
 from tuktuk_tui.ui.screens.connect import ConnectScreen, port_rows
@@ -11,6 +13,8 @@ from tuktuk_tui.ui.screens.help import HelpScreen
 from tuktuk_tui.ui.screens.live import LiveScreen
 from tuktuk_tui.ui.screens.plan import PlanScreen
 from tuktuk_tui.ui.screens.route import RouteScreen
+
+from tests.support import wait_for
 
 
 def test_port_rows_mark_hc05_and_bluetooth_first():
@@ -24,14 +28,14 @@ def test_port_rows_mark_hc05_and_bluetooth_first():
     assert rows[0].device == "/dev/cu.HC-05-DevB"
 
 
-async def test_connect_screen_keys(options, pty_tuktuk, wait):
+async def test_connect_screen_keys(options, pty_tuktuk):
     sim = pty_tuktuk()
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:
         screen = app.screen
         assert isinstance(screen, ConnectScreen)
-        await wait(pilot, lambda: "port" in str(screen.query_one("#connect-status").render()),
-                   10, "the port scan")
+        await wait_for(pilot, lambda: "port" in str(screen.query_one("#connect-status").render()),
+                       10, "the port scan")
         await pilot.press("b")
         assert screen.baud == 9600
         for _ in range(4):
@@ -51,8 +55,8 @@ async def test_connect_screen_keys(options, pty_tuktuk, wait):
         await pilot.pause()
         assert isinstance(app.screen, LiveScreen) and app.screen.port == sim.port
         live = app.screen
-        await wait(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 50, 10,
-                   "samples from the typed port")
+        await wait_for(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 50, 10,
+                       "samples from the typed port")
         await pilot.press("d")
         await pilot.pause()
         assert app.screen is screen
@@ -140,10 +144,18 @@ async def test_help_palette_and_high_contrast(options, replay_feed):
         # the palette runs a key's action: start a lap from it
         await pilot.press("ctrl+p")
         await pilot.press(*"lap start")
-        await pilot.pause(0.3)
+
+        def lap_start_offered() -> bool:
+            palette = app.screen
+            if not isinstance(palette, CommandPalette):
+                return False
+            found = palette.query_one(CommandList)
+            return found.highlighted is not None and str(
+                found.get_option_at_index(found.highlighted).prompt).startswith("Lap start")
+
+        await wait_for(pilot, lap_start_offered, what="the palette to offer Lap start")
         await pilot.press("enter")
-        await pilot.pause(0.2)
-        assert feed.open_lap() is not None
+        await wait_for(pilot, lambda: feed.open_lap() is not None, what="a lap from the palette")
 
         assert app.theme == "tuktuk-dark"
         await pilot.press("f2")

@@ -3,7 +3,7 @@
 Deterministic by construction: a seeded replay of wire bytes, a fixed host clock for the
 feed (no silence counter moving), a fixed free-disk figure, a fixed port list, no clock in the
 header, and focus on tables (no blinking text cursor). Update after a deliberate change with
-``pytest tests/app/test_app_snapshots.py --snapshot-update`` and look at the SVGs.
+``pytest tests/ui/test_snapshots.py --snapshot-update`` and look at the SVGs.
 """
 
 from __future__ import annotations
@@ -11,6 +11,8 @@ from __future__ import annotations
 from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.device.link import PortInfo
 from tuktuk_tui.ui.screens.live import LiveScreen
+
+from tests.support import wait_for
 
 PORTS = [
     PortInfo("/dev/rfcomm0", "HC-05", "n/a", "bluetooth", True),
@@ -39,8 +41,8 @@ def test_snapshot_connect(snap_compare, options):
 
     async def run_before(pilot) -> None:
         screen = app.screen
-        while screen.query_one("#ports").row_count < 2:
-            await pilot.pause(0.05)
+        await wait_for(pilot, lambda: screen.query_one("#ports").row_count >= 2,
+                           what="both ports in the table")
 
     assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
 

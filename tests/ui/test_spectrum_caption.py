@@ -2,10 +2,9 @@
 
 plotext centres a plot's title on the canvas (right of the y tick labels) and silently drops
 one that would cross the right edge. At 80x24 the spectrum is 50 columns wide: a resolved
-sprung peak beside a broad unsprung one ("spectrum z  sprung 1.15 Hz  unsprung 8.8±1.9 Hz",
-47 characters; the range "6.9–10.7" is written now) passed the old ``len(caption) <= width`` check and the readout row was blank
-for minutes on the virtual tuk-tuk (seen in tmux at 80x24); so was a 43-character caption
-beside the 8-character ticks of a small PSD (a vehicle at rest).
+sprung peak beside a broad unsprung one ("spectrum z  sprung 1.15 Hz  unsprung 6.9–10.7 Hz")
+must still be drawn, and so must a 43-character caption beside the 8-character ticks of a small
+PSD (a vehicle at rest).
 """
 
 from __future__ import annotations
@@ -30,7 +29,7 @@ def _psd(scale: float) -> tuple[np.ndarray, np.ndarray]:
     (1.0, None, (6.9, 10.7)),          # resolved body peak, broad wheel hop: 48 characters
     (1e-4, (0.9, 1.4), (6.0, 11.6)),  # a seat at rest: y ticks like 0.000327 push the title right
 ])
-async def test_peak_readout_is_drawn_at_80x24(options, replay_feed, wait, scale, sprung_range,
+async def test_peak_readout_is_drawn_at_80x24(options, replay_feed, scale, sprung_range,
                                               unsprung_range):
     app = TuktukApp(options)
     feed = replay_feed()

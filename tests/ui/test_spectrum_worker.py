@@ -1,5 +1,5 @@
 """The live spectrum's numerics and its plotext build run in a thread worker, not on the event
-loop (issue 5: the loop never blocked > 100 ms; the figures are bench/bench_app.py's).
+loop (so the loop never blocks for more than 100 ms; bench/bench_app.py measures it).
 
 A replay of recorded bytes (real decoder and ring); the feed's and the plot's methods are
 wrapped only to note which thread ran them.
@@ -13,6 +13,8 @@ from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.live import LiveScreen
 from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
 
+from tests.support import wait_for
+
 
 def _note_thread(owner, name: str, log: list[bool]) -> None:
     original = getattr(owner, name)
@@ -24,7 +26,7 @@ def _note_thread(owner, name: str, log: list[bool]) -> None:
     setattr(owner, name, noted)
 
 
-async def test_spectrum_is_computed_and_built_in_a_worker(options, replay_feed, wait):
+async def test_spectrum_is_computed_and_built_in_a_worker(options, replay_feed):
     app = TuktukApp(options)
     feed = replay_feed()
     computed: list[bool] = []
@@ -39,7 +41,7 @@ async def test_spectrum_is_computed_and_built_in_a_worker(options, replay_feed, 
         first = live._spectrum_shown
         assert first is not None and computed == [True]  # the replay's first, before a frame
         feed.acquisition.advance(3)
-        await wait(pilot, lambda: live._spectrum_shown is not first, 15, "a new spectrum")
+        await wait_for(pilot, lambda: live._spectrum_shown is not first, 15, "a new spectrum")
         assert len(computed) >= 2 and not any(computed[1:])  # all later ones in the worker
         assert prepared and not any(prepared)
         # the frame shows the worker's picture: no plotext build on the event loop
@@ -51,7 +53,7 @@ async def test_spectrum_is_computed_and_built_in_a_worker(options, replay_feed, 
         assert plot.render() is not picture.text
 
 
-async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuktuk, wait,
+async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuktuk,
                                                                  monkeypatch):
     # scipy's import (≈ 1 s) and the Wk design (≈ 50 ms) ran on the event loop at the first
     # samples; now a worker does them, and comfort waits for it without losing samples.
@@ -71,10 +73,10 @@ async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuk
         app.push_screen(LiveScreen(sim.port))
         await pilot.pause()
         feed = app.screen.feed
-        await wait(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 10,
-                   "a second of samples through the pty")
-        await wait(pilot, lambda: feed.view().comfort.running_rms is not None, 15,
-                   "a comfort reading")
+        await wait_for(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 10,
+                       "a second of samples through the pty")
+        await wait_for(pilot, lambda: feed.view().comfort.running_rms is not None, 15,
+                       "a comfort reading")
         assert warmed == [False]
         # the samples that arrived while warming up were evaluated once it was done
         assert feed._evaluator is not None and feed._consumed == feed.ring.total

@@ -7,39 +7,15 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
-import pytest
-
-IN_CI = os.environ.get("CI", "").lower() in {"1", "true", "yes"}
-
-
-def _require_tmux() -> None:
-    # tests/conftest.py's require_tool, copied (importlib mode): skip locally, fail in CI.
-    if shutil.which("tmux") is None:
-        if IN_CI:
-            pytest.fail("missing tool: tmux")
-        pytest.skip("missing tool: tmux")
-
-
-def _poll(condition, timeout: float, what: str, screen=None):
-    deadline = time.monotonic() + timeout
-    while True:
-        value = condition()
-        if value:
-            return value
-        if time.monotonic() > deadline:
-            shown = f"; the terminal shows:\n{screen()}" if screen else ""
-            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}{shown}")
-        time.sleep(0.1)
+from tests.support import require_tool, wait_until
 
 
 def test_tmux_records_a_lap_with_segments(tmp_path):
-    _require_tmux()
+    require_tool("tmux")
     tuktuk = Path(sys.executable).with_name("tuktuk")
     recordings = tmp_path / "recordings"
     session = f"tuktuk-test-{os.getpid()}"
@@ -61,33 +37,44 @@ def test_tmux_records_a_lap_with_segments(tmp_path):
         def keys(*k: str) -> None:
             subprocess.run(tmux + ["send-keys", "-t", session, *k], check=True)
 
-        _poll(lambda: "Detected ports" in screen(), 20, "the connect screen", screen)
+        wait_until(lambda: "Detected ports" in screen(), timeout=20,
+                   what="the connect screen", shows=screen, poll_s=0.1)
         keys("/")
         # the path field has focus when the footer no longer offers the screen's letter keys
-        _poll(lambda: "v Virtual" not in screen(), 10, "the path field to take focus", screen)
+        wait_until(lambda: "v Virtual" not in screen(), timeout=10,
+                   what="the path field to take focus", shows=screen, poll_s=0.1)
         keys("-l", port)
-        _poll(lambda: port in screen(), 10, "the typed port", screen)
+        wait_until(lambda: port in screen(), timeout=10,
+                   what="the typed port", shows=screen, poll_s=0.1)
         keys("Enter")
-        _poll(lambda: "link streaming" in screen() and re.search(r"\b2\d\d fr/s", screen()), 20,
-              "the live screen streaming at about 250 frames/s", screen)
+        wait_until(lambda: "link streaming" in screen() and re.search(r"\b2\d\d fr/s", screen()),
+                   timeout=20, what="the live screen streaming at about 250 frames/s",
+                   shows=screen, poll_s=0.1)
         keys("l")
-        _poll(lambda: "LAP 20 km/h run 1" in screen(), 10, "the lap to start", screen)
+        wait_until(lambda: "LAP 20 km/h run 1" in screen(), timeout=10,
+                   what="the lap to start", shows=screen, poll_s=0.1)
         for expected in ("1. straight 1", "2. left curve 1", "3. straight 2"):
             keys("Space")
-            _poll(lambda: expected in screen(), 10, f"segment {expected}", screen)
+            wait_until(lambda: expected in screen(), timeout=10,
+                       what=f"segment {expected}", shows=screen, poll_s=0.1)
         keys("u")
-        _poll(lambda: "mark straight 2 removed" in screen(), 10, "undo", screen)
+        wait_until(lambda: "mark straight 2 removed" in screen(), timeout=10,
+                   what="undo", shows=screen, poll_s=0.1)
         keys("4")
-        _poll(lambda: "4. uphill turn 1" in screen(), 10, "digit jump", screen)
+        wait_until(lambda: "4. uphill turn 1" in screen(), timeout=10,
+                   what="digit jump", shows=screen, poll_s=0.1)
         keys("e")
-        _poll(lambda: "ended:" in screen(), 10, "the lap to end", screen)
+        wait_until(lambda: "ended:" in screen(), timeout=10,
+                   what="the lap to end", shows=screen, poll_s=0.1)
         text = screen()
         assert all(len(line) <= 80 for line in text.splitlines())
         keys("d")
-        _poll(lambda: "Detected ports" in screen(), 10, "back on the connect screen", screen)
+        wait_until(lambda: "Detected ports" in screen(), timeout=10,
+                   what="back on the connect screen", shows=screen, poll_s=0.1)
         keys("C-q")
-        _poll(lambda: subprocess.run(tmux + ["has-session", "-t", session],
-                                     capture_output=True).returncode != 0, 10, "tuktuk to quit")
+        wait_until(lambda: subprocess.run(tmux + ["has-session", "-t", session],
+                                          capture_output=True).returncode != 0,
+                   timeout=10, what="tuktuk to quit", poll_s=0.1)
     finally:
         subprocess.run(tmux + ["kill-server"], capture_output=True)
         sim.terminate()

@@ -17,6 +17,8 @@ from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.live import LiveScreen
 from tuktuk_tui.ui.widgets.trace_plot import TracePlot, nice_limits
 
+from tests.support.screen import screen_lines
+
 G0 = 9.80665
 FS = 250
 
@@ -170,7 +172,7 @@ def test_nice_limits_are_round_and_hold_the_data():
             assert len(f"{round(value, 6):g}") <= 5, value
 
 
-async def test_live_screen_at_80x24_axis_key_and_freeze(options, replay_feed, screen_rows):
+async def test_live_screen_at_80x24_axis_key_and_freeze(options, replay_feed):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:
@@ -186,7 +188,7 @@ async def test_live_screen_at_80x24_axis_key_and_freeze(options, replay_feed, sc
         # replay: seat ±0.08 g body motion, differential ±0.15 g wheel hop (conftest.road_bytes)
         assert _extent(panels["seat"]) >= 0.5, text
         assert _ticks(panels["seat"])[0] < _ticks(panels["diff"])[0]
-        screen = "\n".join(screen_rows(app))
+        screen = "\n".join(screen_lines(app))
         assert " seat│" in screen and " diff│" in screen  # on the screen, not cut by the layout
 
         await pilot.press("a")  # z → x: another signal, a scale of its own at once
