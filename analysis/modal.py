@@ -72,7 +72,7 @@ class PaperComparison:
 
 
 # Printed values of the paper (Table I inputs) and the reason each differs; the correct values
-# are computed, never copied (spec/paper.md section 1 lists them).
+# are computed, never copied (docs/method.md lists the paper's errata).
 #: key -> (equation, quantity, printed, unit, reason)
 PAPER_PRINTED: dict[str, tuple[str, str, float | str | None, str, str]] = {
     "K12": ("eq. 49", "K off-diagonal −k1d1 + k2d2", "−(479.92+509.6)(0.64) = −633.29", "N",

@@ -16,7 +16,7 @@ Presets
 ``field``, ``field-soft``, ``field-hard``
     *Field-consistent*: stiffnesses chosen so that the undamped natural frequencies equal the
     FFT peaks the paper measured on the road (body 1.058-1.181 Hz, wheel 9.428-10.517 Hz;
-    spec/paper.md section 2). Table II predicts 0.17-0.19 Hz and 1.5-1.7 Hz, so its stiffnesses
+    the paper's section 2). Table II predicts 0.17-0.19 Hz and 1.5-1.7 Hz, so its stiffnesses
     cannot drive a realistic virtual tuk-tuk. ``field`` sits in the middle of the measured
     ranges (1.12 Hz, 9.97 Hz), ``field-soft`` and ``field-hard`` at the ends. The damping is
     not measured anywhere credible; it is set to a sprung damping ratio ξs = 0.35 (an assumed,

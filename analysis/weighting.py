@@ -58,7 +58,7 @@ __all__ = [
     "MIN_FS_HZ",
 ]
 
-#: The lowest sample rate a digital weighting is designed for (issue 2).
+#: The lowest sample rate a digital weighting is designed for (lower rates are refused).
 MIN_FS_HZ = 50.0
 _SQRT2 = math.sqrt(2.0)
 

@@ -1,16 +1,22 @@
-"""The ISO owner's modules keep their promises: __all__, a docstring on every public name, frozen
-result dataclasses, no UI imports."""
+"""The analysis modules keep their promises: __all__, a docstring on every public name, frozen
+result dataclasses, no UI or I/O, and Examples that run."""
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import doctest
 import importlib
 import inspect
+import pkgutil
 
 import pytest
 
-MODULES = ["analysis.weighting", "analysis.iso2631", "analysis.spectra", "analysis.preprocess",
-           "analysis.evaluation", "tuktuk_tui.recording.importer", "tuktuk_tui.cli.analyze"]
+import analysis
+
+ANALYSIS = sorted(m.name for m in pkgutil.walk_packages(analysis.__path__, "analysis."))
+MODULES = ANALYSIS + ["tuktuk_tui.recording.importer", "tuktuk_tui.cli.analyze"]
+UI_OR_IO = {"textual", "serial", "tuktuk_tui", "matplotlib", "plotext", "textual_plotext"}
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -26,17 +32,21 @@ def test_public_names_are_documented(name):
             assert obj.__dataclass_params__.frozen, f"{name}.{public} is not frozen"
 
 
-def test_analysis_modules_stay_pure():
-    for name in MODULES[:5]:
-        src = inspect.getsource(importlib.import_module(name))
-        for bad in ("import textual", "import serial", "tuktuk_tui", "matplotlib", "plotext",
-                    "open("):
-            assert bad not in src, (name, bad)
+@pytest.mark.parametrize("name", ANALYSIS)
+def test_analysis_modules_stay_pure(name):
+    tree = ast.parse(inspect.getsource(importlib.import_module(name)))
+    imported = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import)
+                for a in n.names}
+    imported |= {n.module.split(".")[0] for n in ast.walk(tree)
+                 if isinstance(n, ast.ImportFrom) and n.module}
+    assert not imported & UI_OR_IO, (name, imported & UI_OR_IO)
+    calls = {n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call)
+             and isinstance(n.func, ast.Name)}
+    assert "open" not in calls, f"{name} opens a file: analysis takes arrays, not paths"
 
 
-@pytest.mark.parametrize("name", MODULES[:5])
+@pytest.mark.parametrize("name", [m for m in ANALYSIS
+                                  if m not in {"analysis.errors", "analysis.report_build"}])
 def test_docstring_examples_hold(name):
-    import doctest
-
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0

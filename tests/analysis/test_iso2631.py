@@ -11,6 +11,7 @@ from numpy.testing import assert_allclose
 
 from analysis.errors import AnalysisInputError
 from analysis.iso2631 import (
+    COMFORT_BANDS,
     LiveEvaluator,
     combine_vdv,
     comfort_reaction,
@@ -104,6 +105,18 @@ def test_vdv_combination():
         (1.1, "uncomfortable", ("uncomfortable",)),
         (2.2, "very uncomfortable", ("very uncomfortable", "extremely uncomfortable")),
         (3.0, "extremely uncomfortable", ("extremely uncomfortable",)),
+        # The exact edges as Annex C writes them: "less than 0.315", "0.315 to 0.63",
+        # "0.5 to 1", "0.8 to 1.6", "1.25 to 2.5", "greater than 2".
+        (0.0, "not uncomfortable", ("not uncomfortable",)),
+        (0.3149, "not uncomfortable", ("not uncomfortable",)),
+        (0.315, "a little uncomfortable", ("a little uncomfortable",)),
+        (0.5, "a little uncomfortable", ("a little uncomfortable", "fairly uncomfortable")),
+        (0.63, "a little uncomfortable", ("a little uncomfortable", "fairly uncomfortable")),
+        (1.0, "fairly uncomfortable", ("fairly uncomfortable", "uncomfortable")),
+        (1.6, "uncomfortable", ("uncomfortable", "very uncomfortable")),
+        (2.0, "very uncomfortable", ("very uncomfortable",)),
+        (2.0001, "very uncomfortable", ("very uncomfortable", "extremely uncomfortable")),
+        (2.5, "very uncomfortable", ("very uncomfortable", "extremely uncomfortable")),
     ],
 )
 def test_comfort_reaction_annex_c(value, label, bands):
@@ -208,3 +221,12 @@ def test_bad_input(signal, fs, message):
         evaluate_axis(signal, fs)
     with pytest.raises(AnalysisInputError):
         evaluate_triaxial(np.ones((500, 2)), FS)
+
+
+def test_annex_c_is_one_table_of_contiguous_bands():
+    # Each band starts where the one before it starts overlapping, and every value has a band.
+    assert [b.label for b in COMFORT_BANDS][0] == "not uncomfortable"
+    assert all(a.upper is not None and b.lower is not None and b.lower <= a.upper
+               for a, b in zip(COMFORT_BANDS, COMFORT_BANDS[1:]))
+    for value in np.linspace(0.0, 4.0, 4001):
+        assert comfort_reaction(float(value)).bands

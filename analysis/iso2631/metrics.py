@@ -1,8 +1,5 @@
-"""ISO 2631-1:1997 whole-body vibration evaluation: a_w, running r.m.s., MTVV, VDV, crest factor,
-total value, comfort (Annex C), health (Annex B), daily exposure A(8) (Directive 2002/44/EC), MSDV.
-
-Every result is a frozen dataclass that names the weighting, the realisation of the filter, the
-clause or equation, and the settings it was computed with, so a number in a report can be traced.
+"""ISO 2631-1:1997 clause 6 metrics of one axis: a_w, running r.m.s., MTVV, VDV, crest factor,
+the total value, and the motion sickness dose value (clause 9).
 
 Layers:
 
@@ -12,12 +9,7 @@ Layers:
   across one) with its running r.m.s., so laps and segments are evaluated as slices of it;
 * :func:`evaluate_weighted` - the clause 6 quantities of an already weighted signal (or a slice
   of one, with the running r.m.s. of its whole stretch);
-* :func:`evaluate_axis` - weight one axis and compute everything clause 6 asks for;
-* :func:`evaluate_triaxial` - x, y (Wd) and z (Wk) on the seat surface: total values with the
-  comfort and health k factors, the Annex C comfort reaction with its overlap, the health guidance
-  caution zone verdict and the daily exposure A(8) with the driving time to the EU values;
-* :class:`LiveEvaluator` - the streaming Wk running r.m.s. (1 s) and a_w since lap start for the
-  live view, fed chunk by chunk.
+* :func:`evaluate_axis` - weight one axis and compute everything clause 6 asks for.
 
 Examples
 --------
@@ -28,8 +20,6 @@ Examples
 >>> r = evaluate_axis(z, fs, axis="z")
 >>> round(r.weighted_rms, 2)    # |Wk(6.3 Hz)| = 1.054
 1.05
->>> comfort_reaction(0.985).label
-'fairly uncomfortable'
 """
 
 from __future__ import annotations
@@ -40,12 +30,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from analysis.errors import AnalysisInputError
-from analysis.weighting import WEIGHTINGS, WeightingFilter, band_coverage, weight
+from analysis.weighting import WEIGHTINGS, band_coverage, weight
 
 __all__ = [
     "TAU_S",
-    "COMFORT_BANDS",
-    "K_FACTORS",
     "weighted_rms",
     "running_rms",
     "vibration_dose_value",
@@ -58,47 +46,16 @@ __all__ = [
     "evaluate_axis",
     "TotalValue",
     "total_value",
-    "ComfortReaction",
-    "comfort_reaction",
-    "HealthVerdict",
-    "health_verdict",
-    "DailyExposure",
-    "daily_exposure",
     "MotionSicknessDose",
     "motion_sickness_dose",
-    "TriaxialEvaluation",
-    "evaluate_triaxial",
-    "LiveState",
-    "LiveEvaluator",
 ]
 
 #: Integration time of the running r.m.s., s (ISO 2631-1 6.3.1, "1 s recommended").
 TAU_S = 1.0
 
-#: Annex C (public transport) comfort reactions: (label, lower, upper) in m/s²; they overlap.
-COMFORT_BANDS: tuple[tuple[str, float | None, float | None], ...] = (
-    ("not uncomfortable", None, 0.315),
-    ("a little uncomfortable", 0.315, 0.63),
-    ("fairly uncomfortable", 0.5, 1.0),
-    ("uncomfortable", 0.8, 1.6),
-    ("very uncomfortable", 1.25, 2.5),
-    ("extremely uncomfortable", 2.0, None),
-)
-
-#: Multiplying factors k and weightings by purpose and axis (ISO 2631-1 7.2.3 health, 8.2.2 comfort).
-K_FACTORS: dict[str, dict[str, tuple[float, str]]] = {
-    "comfort_seat": {"x": (1.0, "Wd"), "y": (1.0, "Wd"), "z": (1.0, "Wk")},
-    "health_seated": {"x": (1.4, "Wd"), "y": (1.4, "Wd"), "z": (1.0, "Wk")},
-}
-
 _MTVV_RATIO = 1.5  # ISO 2631-1 6.3.3 Eq. (6)
 _VDV_RATIO = 1.75  # ISO 2631-1 6.3.3 Eq. (7)
 _CREST_LIMIT = 9.0  # ISO 2631-1 6.2.1: the basic method is normally sufficient for CF <= 9
-_HGCZ_VDV = (8.5, 17.0)  # Annex B.3.1, m/s^1.75
-_HGCZ_RMS_8H = (0.43, 0.87)  # Annex B Figure B.1 read at 8 h (Eq. B.1 boundaries), m/s²
-_EU_A8 = {"action": 0.5, "limit": 1.15}  # Directive 2002/44/EC Art. 3(2), m/s²
-_EU_VDV = {"action": 9.1, "limit": 21.0}  # Directive 2002/44/EC Art. 3(2), m/s^1.75
-_EIGHT_HOURS_S = 8 * 3600.0
 
 
 def _as_signal(x, fs: float, *, min_duration_s: float = 0.0) -> np.ndarray:
@@ -488,150 +445,6 @@ def total_value(values, k, *, axes=("x", "y", "z"), weightings=("Wd", "Wd", "Wk"
                       tuple(axes), tuple(weightings), tuple(float(i) for i in v))
 
 
-@dataclass(frozen=True)
-class ComfortReaction:
-    """Annex C comfort reaction of a total value.
-
-    ``label`` is the first band whose upper edge is not below the value (the paper's reading:
-    0.985 → fairly uncomfortable, 0.537 → a little uncomfortable); ``bands`` lists every band the
-    value lies in, because the Annex C ranges overlap by design.
-    """
-
-    value: float
-    label: str
-    bands: tuple[str, ...]
-    clause: str = "ISO 2631-1:1997 Annex C (public transport)"
-
-
-def comfort_reaction(a_v: float) -> ComfortReaction:
-    """Annex C reaction for a total value a_v in m/s², with the overlapping bands."""
-    if not np.isfinite(a_v) or a_v < 0:
-        raise AnalysisInputError(f"comfort needs a finite, non-negative a_v, got {a_v!r}")
-    label = COMFORT_BANDS[-1][0]
-    for name, _lo, hi in COMFORT_BANDS:
-        if hi is not None and a_v <= hi:
-            label = name
-            break
-    bands = tuple(name for name, lo, hi in COMFORT_BANDS
-                  if (lo is None or a_v >= lo) and (hi is None or a_v <= hi))
-    return ComfortReaction(float(a_v), label, bands)
-
-
-def _zone(value: float, lo: float, hi: float) -> str:
-    if value < lo:
-        return "below"
-    return "within" if value <= hi else "above"
-
-
-_ZONE_TEXT = {
-    "below": "below the caution zone: health effects not clearly documented",
-    "within": "in the caution zone: potential health risk",
-    "above": "above the caution zone: health risks likely",
-}
-
-
-@dataclass(frozen=True)
-class HealthVerdict:
-    """Annex B health guidance caution zone for a daily exposure of ``daily_exposure_h``.
-
-    rms_8h : the highest k-weighted axis r.m.s. scaled to 8 h by Eq. B.1 (a·√(T/8 h)).
-    vdv_daily : the highest k-weighted axis VDV scaled to the daily time by Eq. B.2
-        (VDV·(T_day/T_meas)^¼).
-    rms_zone / vdv_zone : ``"below"``, ``"within"`` or ``"above"`` the zone.
-    """
-
-    daily_exposure_h: float
-    dominant_axis: str
-    rms_8h: float
-    rms_zone: str
-    vdv_daily: float
-    vdv_zone: str
-    zone_rms_8h: tuple[float, float]
-    zone_vdv: tuple[float, float]
-    text: str
-    clause: str = "ISO 2631-1:1997 Annex B (B.1, B.2, Figure B.1); k = 1.4, 1.4, 1 (7.2.3)"
-
-
-def _check_exposure_times(daily_exposure_h: float, measured_s: float) -> None:
-    if daily_exposure_h <= 0 or measured_s <= 0:
-        raise AnalysisInputError("daily exposure time and measured duration must be positive")
-
-
-def _dominant_health_axis(per_axis: dict[str, float]) -> tuple[str, float]:
-    """The axis with the highest k·value (seated health k = 1.4, 1.4, 1; 7.2.3) and that k·value.
-
-    Annex B and Directive 2002/44/EC take the highest weighted axis, not the vector sum.
-    """
-    k = K_FACTORS["health_seated"]
-    weighted = {ax: k[ax][0] * v for ax, v in per_axis.items()}
-    dom = max(weighted, key=weighted.get)
-    return dom, weighted[dom]
-
-
-def health_verdict(a_w: dict[str, float], vdv: dict[str, float], measured_s: float, *,
-                   daily_exposure_h: float = 8.0) -> HealthVerdict:
-    """Caution-zone verdict from per-axis a_w and VDV (seated, health k factors)."""
-    _check_exposure_times(daily_exposure_h, measured_s)
-    dom, k_aw = _dominant_health_axis(a_w)
-    rms_8h = k_aw * math.sqrt(daily_exposure_h / 8.0)
-    _, k_vdv = _dominant_health_axis(vdv)
-    vdv_day = k_vdv * (daily_exposure_h * 3600.0 / measured_s) ** 0.25
-    rz, vz = _zone(rms_8h, *_HGCZ_RMS_8H), _zone(vdv_day, *_HGCZ_VDV)
-    text = (f"r.m.s. {rms_8h:.2f} m/s² (8 h equivalent) {_ZONE_TEXT[rz]}; "
-            f"VDV {vdv_day:.1f} m/s^1.75 over {daily_exposure_h:g} h {_ZONE_TEXT[vz]}")
-    return HealthVerdict(daily_exposure_h, dom, rms_8h, rz, vdv_day, vz, _HGCZ_RMS_8H,
-                         _HGCZ_VDV, text)
-
-
-@dataclass(frozen=True)
-class DailyExposure:
-    """Directive 2002/44/EC daily exposure of a driver.
-
-    a8 : A(8) = max(1.4 a_wx, 1.4 a_wy, a_wz)·√(T/8 h) for ``daily_exposure_h`` of driving.
-    a8_per_hour : A(8) of one hour of driving.
-    hours_to_action / hours_to_limit : driving hours per day at which A(8) reaches 0.5 / 1.15 m/s².
-    vdv_daily : highest k·VDV scaled to the daily time ((T_day/T_meas)^¼).
-    hours_to_vdv_action / hours_to_vdv_limit : hours per day at which VDV reaches 9.1 / 21.
-    """
-
-    daily_exposure_h: float
-    dominant_axis: str
-    k_aw: float
-    a8: float
-    a8_per_hour: float
-    hours_to_action: float
-    hours_to_limit: float
-    exceeds_action: bool
-    exceeds_limit: bool
-    vdv_dominant_axis: str
-    vdv_daily: float
-    hours_to_vdv_action: float
-    hours_to_vdv_limit: float
-    action_a8: float = _EU_A8["action"]
-    limit_a8: float = _EU_A8["limit"]
-    action_vdv: float = _EU_VDV["action"]
-    limit_vdv: float = _EU_VDV["limit"]
-    clause: str = "Directive 2002/44/EC Art. 3 and Annex B (highest of 1.4a_wx, 1.4a_wy, a_wz)"
-
-
-def daily_exposure(a_w: dict[str, float], vdv: dict[str, float], measured_s: float, *,
-                   daily_exposure_h: float = 8.0) -> DailyExposure:
-    """A(8), A(8) per hour of driving and the driving time that reaches the EU values."""
-    _check_exposure_times(daily_exposure_h, measured_s)
-    dom, ka = _dominant_health_axis(a_w)
-    a8 = ka * math.sqrt(daily_exposure_h / 8.0)
-    inf = float("inf")
-    h_act = 8.0 * (_EU_A8["action"] / ka) ** 2 if ka > 0 else inf
-    h_lim = 8.0 * (_EU_A8["limit"] / ka) ** 2 if ka > 0 else inf
-    dv, kv = _dominant_health_axis(vdv)
-    vdv_day = kv * (daily_exposure_h * 3600.0 / measured_s) ** 0.25
-    # VDV grows as T^(1/4): T = T_meas·(VDV_target / VDV_meas)^4.
-    hv_act = measured_s * (_EU_VDV["action"] / kv) ** 4 / 3600.0 if kv > 0 else inf
-    hv_lim = measured_s * (_EU_VDV["limit"] / kv) ** 4 / 3600.0 if kv > 0 else inf
-    return DailyExposure(daily_exposure_h, dom, ka, a8, ka * math.sqrt(1.0 / 8.0), h_act, h_lim,
-                         a8 >= _EU_A8["action"], a8 >= _EU_A8["limit"], dv, vdv_day, hv_act,
-                         hv_lim)
-
 
 @dataclass(frozen=True)
 class MotionSicknessDose:
@@ -663,227 +476,3 @@ def motion_sickness_dose(z, fs: float, *, filter_method: str = "fft",
                         f"of record to mean much")
     return MotionSicknessDose(float(np.sqrt(np.sum(aw * aw) / fs)), weighted_rms(aw),
                               len(a) / fs, "Wf", filter_method, tuple(warnings))
-
-
-@dataclass(frozen=True)
-class TriaxialEvaluation:
-    """Seat-surface evaluation of a triaxial sensor (x, y: Wd; z: Wk)."""
-
-    axes: tuple[AxisEvaluation, ...]
-    comfort_total: TotalValue
-    health_total: TotalValue
-    vdv_total: TotalValue
-    comfort: ComfortReaction
-    comfort_z: ComfortReaction
-    health: HealthVerdict
-    exposure: DailyExposure
-    msdv: MotionSicknessDose
-    warnings: tuple[str, ...]
-    settings: dict = field(default_factory=dict)
-
-    def axis(self, name: str) -> AxisEvaluation:
-        """The :class:`AxisEvaluation` of axis ``name``."""
-        for a in self.axes:
-            if a.axis == name:
-                return a
-        raise KeyError(name)
-
-
-def evaluate_triaxial(acc, fs: float, *, filter_method: str = "fft",
-                      running_method: str = "linear", daily_exposure_h: float = 8.0,
-                      tau_s: float = TAU_S, select: slice | None = None, breaks=(),
-                      weighted=None) -> TriaxialEvaluation:
-    """Evaluate a seated person's triaxial seat-surface acceleration.
-
-    Parameters
-    ----------
-    acc : array_like, shape (n, 3)
-        x, y (horizontal) and z (vertical) acceleration in m/s²; gravity may be present.
-    fs : float
-        Sample rate in Hz.
-    filter_method, running_method, tau_s
-        See :func:`evaluate_axis`.
-    daily_exposure_h : float
-        Hours of such riding per day, for the health verdict and A(8).
-    select : slice, optional
-        Evaluate only these rows (a lap), as slices of the whole record weighted once per
-        continuous stretch (:func:`weight_continuous`); default: every row.
-    breaks : sequence of int
-        Row indices where a new continuous stretch starts (gaps); the weighting never crosses one.
-    weighted : tuple of 3 WeightedSignal, optional
-        x, y, z already weighted by :func:`weight_continuous` (reused across laps).
-
-    Returns
-    -------
-    TriaxialEvaluation
-    """
-    a = np.asarray(acc, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise AnalysisInputError(f"expected (n, 3) acceleration x, y, z; got shape {a.shape}")
-    sl = slice(0, a.shape[0]) if select is None else slice(*select.indices(a.shape[0])[:2])
-    for i in range(3):
-        _as_signal(a[:, i], fs, min_duration_s=0.0)
-        _as_signal(a[sl, i], fs, min_duration_s=tau_s)
-    if weighted is None:
-        # Once per continuous stretch of the whole record; a lap is a slice of it.
-        weighted = tuple(weight_continuous(a[:, i], fs, w, breaks=breaks,
-                                           filter_method=filter_method, tau_s=tau_s)
-                         for i, w in enumerate(("Wd", "Wd", "Wk")))
-    axes = tuple(
-        evaluate_weighted(w.weighted[sl], fs, axis=ax, weighting=w.weighting,
-                          running=w.running(sl), unweighted=a[sl, i],
-                          filter_method=filter_method, running_method=running_method, tau_s=tau_s)
-        for i, (ax, w) in enumerate(zip("xyz", weighted))
-    )
-    rms = {e.axis: e.weighted_rms for e in axes}
-    vdv = {e.axis: e.vdv for e in axes}
-    kc = [K_FACTORS["comfort_seat"][ax][0] for ax in "xyz"]
-    kh = [K_FACTORS["health_seated"][ax][0] for ax in "xyz"]
-    comfort_total = total_value([rms[a_] for a_ in "xyz"], kc, purpose="comfort_seat")
-    health_total = total_value([rms[a_] for a_ in "xyz"], kh, purpose="health_seated")
-    vdv_total = total_value([vdv[a_] for a_ in "xyz"], kc, purpose="comfort_seat_vdv")
-    duration = axes[0].duration_s
-    warnings = []
-    # One line for the same band warning of Wd and Wk (they share the 0.5-80 Hz band).
-    merged: dict[str, list[str]] = {}
-    for e in axes:
-        for w in e.warnings:
-            names = merged.setdefault(w.replace(f" {e.weighting} ", " {W} "), [])
-            if e.weighting not in names:
-                names.append(e.weighting)
-    for key, names in merged.items():
-        warnings.append(key.replace("{W}", "/".join(names)))
-    for e in axes:
-        if e.additional_methods_needed:
-            warnings.append(f"{e.axis}: additional methods needed: " + "; ".join(e.reasons))
-    return TriaxialEvaluation(
-        axes=axes,
-        comfort_total=comfort_total,
-        health_total=health_total,
-        vdv_total=vdv_total,
-        comfort=comfort_reaction(comfort_total.value),
-        comfort_z=comfort_reaction(rms["z"]),
-        health=health_verdict(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
-        exposure=daily_exposure(rms, vdv, duration, daily_exposure_h=daily_exposure_h),
-        msdv=motion_sickness_dose(a[sl, 2], fs, filter_method=filter_method, weighted=(
-            None if select is None and not len(breaks) else
-            weight_continuous(a[:, 2], fs, "Wf", breaks=breaks, filter_method=filter_method,
-                              tau_s=tau_s).weighted[sl])),
-        warnings=tuple(warnings),
-        settings={"fs_hz": float(fs), "filter_method": filter_method,
-                  "running_method": running_method, "tau_s": tau_s,
-                  "daily_exposure_h": daily_exposure_h,
-                  "k_comfort": dict(zip("xyz", kc)), "k_health": dict(zip("xyz", kh)),
-                  "weightings": {"x": "Wd", "y": "Wd", "z": "Wk"}},
-    )
-
-
-@dataclass(frozen=True)
-class LiveState:
-    """What the live view shows after a chunk (all in m/s²).
-
-    running_rms : the linear 1 s running r.m.s. of the last weighted sample (Eq. 2); during the
-        first second since the start it integrates what exists (reads low).
-    weighted_rms : a_w since the lap start (or the last :meth:`LiveEvaluator.reset`).
-    mtvv : max running r.m.s. since the start (full 1 s windows only; 0 before).
-    peak : max |a_w| since the start.
-    duration_s, n_samples : since the start.
-    comfort : Annex C label of ``weighted_rms``.
-    """
-
-    running_rms: float
-    weighted_rms: float
-    mtvv: float
-    peak: float
-    duration_s: float
-    n_samples: int
-    comfort: str
-    weighting: str
-
-
-class LiveEvaluator:
-    """Streaming Wk evaluation for the live view: feed chunks of raw vertical acceleration.
-
-    Uses the causal IIR weighting (:class:`analysis.weighting.WeightingFilter`, ``"fitted"``), a
-    ring of the last τ·fs squared samples for the linear running r.m.s., and running sums for a_w
-    since the start. Cost per chunk is O(chunk), memory O(τ·fs).
-
-    Parameters
-    ----------
-    fs : float
-        Sample rate in Hz (>= 50).
-    weighting : str
-        ``"Wk"`` by default (vertical seat).
-    tau_s : float
-        Running r.m.s. integration time.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> live = LiveEvaluator(250.0)
-    >>> s = live.update(9.81 + np.zeros(250))
-    >>> round(s.weighted_rms, 9)  # gravity alone: no vibration
-    0.0
-    """
-
-    def __init__(self, fs: float, *, weighting: str = "Wk", tau_s: float = TAU_S,
-                 method: str = "fitted"):
-        self.fs = float(fs)
-        self.weighting = weighting
-        self.tau_s = tau_s
-        self._filter = WeightingFilter(weighting, fs, method=method)
-        #: The digital weighting in use and its measured accuracy at this rate.
-        self.design = self._filter.design
-        #: None, or the sentence to show when this rate cannot represent the weighting's band.
-        self.warning = self.design.warning
-        self._n_win = max(1, int(round(tau_s * fs)))
-        self.reset(keep_filter_state=False)
-
-    def reset(self, *, keep_filter_state: bool = True) -> None:
-        """Start a new lap: a_w, MTVV and peak restart; the weighting filter keeps its state
-        (so the lap does not begin with a filter transient) unless ``keep_filter_state=False``."""
-        if not keep_filter_state:
-            self._filter.reset()
-        self._ring = np.zeros(self._n_win)
-        self._win_sum = 0.0
-        self._sum_sq = 0.0
-        self._n = 0
-        self._mtvv = 0.0
-        self._peak = 0.0
-
-    def update(self, chunk) -> LiveState:
-        """Feed raw samples (m/s², gravity allowed), return the state after the last sample."""
-        x = np.asarray(chunk, dtype=float).ravel()
-        if x.size:
-            if not np.all(np.isfinite(x)):
-                raise AnalysisInputError("live chunk contains NaN/inf samples")
-            aw = self._filter.process(x)
-            sq = aw * aw
-            self._sum_sq += float(np.sum(sq))
-            self._peak = max(self._peak, float(np.max(np.abs(aw))))
-            # Window sums at every sample of this chunk (for MTVV), from the ring + the chunk.
-            nw = self._n_win
-            hist = np.concatenate([self._ring, sq])  # the ring holds the last nw squares
-            c = np.concatenate([[0.0], np.cumsum(hist)])
-            idx = np.arange(nw + 1, len(hist) + 1)
-            win = c[idx] - c[idx - nw]
-            n_before = self._n
-            self._n += x.size
-            full = np.arange(n_before + 1, self._n + 1) >= nw
-            if np.any(full):
-                self._mtvv = max(self._mtvv, float(np.sqrt(max(np.max(win[full]), 0.0) / nw)))
-            self._win_sum = float(max(win[-1], 0.0))
-            tail = hist[-nw:]
-            self._ring = tail.copy()
-        n = self._n
-        a_w = math.sqrt(self._sum_sq / n) if n else 0.0
-        return LiveState(
-            running_rms=math.sqrt(self._win_sum / self._n_win),
-            weighted_rms=a_w,
-            mtvv=self._mtvv,
-            peak=self._peak,
-            duration_s=n / self.fs,
-            n_samples=n,
-            comfort=comfort_reaction(a_w).label,
-            weighting=self.weighting,
-        )
