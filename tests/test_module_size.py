@@ -26,7 +26,6 @@ LONG_MODULES = {
     "analysis/parameters.py",
     "analysis/quarter_car.py",
     "analysis/tuning.py",
-    "analysis/weighting.py",
 }
 LONG_FUNCTIONS = {
     "tuktuk_tui/bundle/writer.py::_blocks",

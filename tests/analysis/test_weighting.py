@@ -9,9 +9,11 @@ from numpy.testing import assert_allclose
 
 from analysis.errors import AnalysisInputError
 from analysis.weighting import (
+    PHASE_TOLERANCE_DEG,
     WEIGHTINGS,
     WeightingFilter,
     analog_magnitude,
+    analog_response,
     band_coverage,
     design_digital,
     weight,
@@ -192,3 +194,36 @@ def test_any_chunking_equals_one_shot(cuts, name, fs):
     filt = WeightingFilter(name, fs)
     parts = [filt.process(c) for c in np.split(x, sorted(cuts))]
     assert_allclose(np.concatenate(parts), weight(x, fs, name, method="fitted"), rtol=0, atol=1e-12)
+
+
+def test_the_validity_statement_covers_phase_as_well_as_magnitude():
+    # At 200 Hz the fitted Wk is within 0.1 dB over the whole 0.5-80 Hz band, but its phase is
+    # 7.7° off: not within tolerance, and the warning says why it matters.
+    d = design_digital("Wk", 200.0)
+    assert d.valid_band_hz[0] <= 0.5 and d.valid_band_hz[1] >= 80.0
+    assert d.max_phase_error_deg > PHASE_TOLERANCE_DEG
+    assert not d.covers_nominal_band
+    assert "phase" in d.warning and "crest factor" in d.warning
+    low = design_digital("Wk", 100.0)
+    assert "phase" in low.warning and "Nyquist" in low.warning
+    ok = design_digital("Wk", 250.0)
+    assert ok.max_phase_error_deg <= PHASE_TOLERANCE_DEG and ok.warning is None
+
+
+@pytest.mark.parametrize("fs", [100.0, 200.0, 250.0])
+def test_the_offline_default_is_exact_in_phase_at_the_record_rate(fs):
+    # Two tones whose peak depends on their relative phase: the default weighting (FFT, the
+    # analog H at every bin) gives the analog peak; the causal IIR at a rate where it is out of
+    # tolerance would not.
+    t = np.arange(int(60 * fs)) / fs
+    x = np.sin(2 * np.pi * 4.0 * t) + np.sin(2 * np.pi * 12.0 * t)
+    h4, h12 = analog_response("Wk", np.array([4.0, 12.0]))
+    truth = (abs(h4) * np.sin(2 * np.pi * 4.0 * t + np.angle(h4))
+             + abs(h12) * np.sin(2 * np.pi * 12.0 * t + np.angle(h12)))
+    inner = slice(int(10 * fs), int(50 * fs))  # away from the 0.4 Hz high-pass's start-up
+    y = weight(x, fs, "Wk")
+    assert np.max(np.abs(y[inner] - truth[inner])) < 2e-3 * np.max(np.abs(truth))
+    assert band_coverage("Wk", fs, "fft")[1] is None or fs / 2 < 80.0
+    if not design_digital("Wk", fs).covers_nominal_band:
+        iir = weight(x, fs, "Wk", method="fitted")
+        assert np.max(np.abs(iir[inner] - truth[inner])) > 1e-2 * np.max(np.abs(truth))

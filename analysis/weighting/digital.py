@@ -1,34 +1,17 @@
-"""Frequency weightings of ISO 2631-1 Annex A (identical in ISO 8041-1): Wk, Wd, Wf, Wc, We, Wj, Wb.
+"""Digital IIR realisations of the weightings at one sample rate, with their measured accuracy,
+and the streaming filter the live view uses.
 
-Three realisations of the same definition:
-
-* :func:`analog_response` - the Annex A transfer function H(p) = K·Hh·Hl·Ht·Hs at any frequency
-  (the reference; within 0.01 dB of ISO 8041-1 Annex B by construction).
-* :func:`design_digital` - a digital IIR filter (second-order sections) for any fs >= 50 Hz, with the
-  band it is valid in at that rate (magnitude within ``tolerance_db`` of the analog H) measured on a
-  dense grid and stored in the result. ``method="matched"`` maps the analog poles exactly
-  (z = e^(pT)) and fits each section's numerator to the analog magnitude by linear least squares;
-  ``method="fitted"`` (default) then fits the cascade jointly (nonlinear least squares on the
-  complex log response, magnitude and phase), which at 250 Hz brings Wk within 0.003 dB and
-  1.2° of the analog H over 0.5-80 Hz;
-  ``method="bilinear"`` is the textbook bilinear transform, kept for comparison (it warps the
-  100 Hz band limit and the 12.5 Hz transition: 7.8 dB off at 80 Hz when fs = 250 Hz).
-* :func:`weight` with ``method="fft"`` - offline frequency-domain weighting: the analog H applied
-  exactly at every FFT bin (the record extended by odd reflection and padded, so the circular
-  convolution is linear and the edges do not ring). Exact magnitude and phase
-  up to Nyquist; used for whole-record evaluation. Streaming uses :class:`WeightingFilter`.
-
-A rate that cannot represent the weighting's frequency range (0.5-80 Hz for Wk/Wd/..., ISO 2631-1
-clause 1) is not an error, but the result says so: :attr:`DigitalWeighting.warning`.
+:func:`design_digital` designs second-order sections for any fs >= 50 Hz and states the band
+in which they are within tolerance of the analog H, in magnitude and in phase (a phase error
+moves the weighted signal's peaks, so crest factor, MTVV and peak change with it).
 
 Examples
 --------
->>> from analysis.weighting import analog_magnitude, design_digital
->>> round(float(analog_magnitude("Wk", 6.3)), 3)
-1.054
 >>> d = design_digital("Wk", 250.0)
->>> d.valid_band_hz[1] > 80.0
+>>> d.valid_band_hz[1] > 80.0 and d.covers_nominal_band
 True
+>>> design_digital("Wk", 100.0).covers_nominal_band   # 100 Hz band limit above Nyquist
+False
 """
 
 from __future__ import annotations
@@ -36,153 +19,23 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import numpy as np
 from scipy import signal
 
 from analysis.errors import AnalysisInputError
+from analysis.weighting.analog import (MIN_FS_HZ, _definition, analog_magnitude, analog_response,
+                                       analog_sections)
 
-__all__ = [
-    "WeightingDefinition",
-    "WEIGHTINGS",
-    "DigitalWeighting",
-    "WeightingFilter",
-    "analog_response",
-    "analog_magnitude",
-    "analog_sections",
-    "design_digital",
-    "weight",
-    "digital_error_table",
-    "band_coverage",
-    "MIN_FS_HZ",
-]
+__all__ = ["PHASE_TOLERANCE_DEG", "DigitalWeighting", "design_digital", "WeightingFilter",
+           "digital_error_table"]
 
-#: The lowest sample rate a digital weighting is designed for (lower rates are refused).
-MIN_FS_HZ = 50.0
-_SQRT2 = math.sqrt(2.0)
-
-
-@dataclass(frozen=True)
-class WeightingDefinition:
-    """Parameters of one weighting (ISO 2631-1 Annex A Table A.1; ISO 8041-1 Table 3).
-
-    ``None`` means an infinite corner frequency: that stage is omitted (unity).
-    ``band_hz`` is the frequency range the weighting is used over (ISO 2631-1 clause 1:
-    0.5-80 Hz health/comfort/perception, 0.1-0.5 Hz motion sickness).
-    """
-
-    name: str
-    f1: float
-    f2: float
-    f3: float | None
-    f4: float | None
-    q4: float | None
-    f5: float | None
-    q5: float | None
-    f6: float | None
-    q6: float | None
-    gain: float
-    band_hz: tuple[float, float]
-    use: str
-    source: str = "ISO 2631-1:1997 Annex A; ISO 8041-1:2017 Table 3"
-
-
-#: The seven weightings, keyed by name.
-WEIGHTINGS: Mapping[str, WeightingDefinition] = {
-    w.name: w
-    for w in (
-        WeightingDefinition("Wk", 0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91, 1.0,
-                            (0.5, 80.0), "vertical (z) seat surface: health, comfort, perception"),
-        WeightingDefinition("Wd", 0.4, 100.0, 2.0, 2.0, 0.63, None, None, None, None, 1.0,
-                            (0.5, 80.0), "horizontal (x, y) seat surface: health, comfort"),
-        WeightingDefinition("Wf", 0.08, 0.63, None, 0.25, 0.86, 0.0625, 0.80, 0.10, 0.80, 1.0,
-                            (0.1, 0.5), "vertical (z) motion sickness"),
-        WeightingDefinition("Wc", 0.4, 100.0, 8.0, 8.0, 0.63, None, None, None, None, 1.0,
-                            (0.5, 80.0), "seat-back x"),
-        WeightingDefinition("We", 0.4, 100.0, 1.0, 1.0, 0.63, None, None, None, None, 1.0,
-                            (0.5, 80.0), "rotational (rx, ry, rz) seat surface"),
-        WeightingDefinition("Wj", 0.4, 100.0, None, None, None, 3.75, 0.91, 5.32, 0.91, 1.0,
-                            (0.5, 80.0), "recumbent, vertical under the head"),
-        WeightingDefinition("Wb", 0.4, 100.0, 16.0, 16.0, 0.55, 2.5, 0.90, 4.0, 0.95, 1.024,
-                            (0.5, 80.0), "BS 6841 / ISO 2631-4 vertical (not ISO 2631-1)",
-                            "ISO 8041-1:2017 Table 3 (K = 1.024)"),
-    )
-}
-
-
-def _definition(name: str) -> WeightingDefinition:
-    try:
-        return WEIGHTINGS[name]
-    except KeyError:
-        raise AnalysisInputError(
-            f"unknown weighting {name!r}; use one of {', '.join(WEIGHTINGS)}"
-        ) from None
-
-
-def analog_sections(name: str) -> list[tuple[np.ndarray, np.ndarray, str]]:
-    """The analog stages of a weighting as polynomials in s (highest power first).
-
-    Returns a list of ``(b, a, stage)`` with ``stage`` one of ``"Hh"``, ``"Hl"``, ``"Ht"``,
-    ``"Hs"``; the overall gain K is folded into the first stage. The product of the stages is
-    H(s) of ISO 2631-1 Annex A (ISO 8041-1 Formula (5)).
-    """
-    d = _definition(name)
-    w1, w2 = 2 * math.pi * d.f1, 2 * math.pi * d.f2
-    stages: list[tuple[np.ndarray, np.ndarray, str]] = [
-        # A.2 band limiting: 2nd-order Butterworth high-pass at f1 and low-pass at f2 (Q = 1/sqrt 2).
-        (np.array([d.gain, 0.0, 0.0]), np.array([1.0, _SQRT2 * w1, w1 * w1]), "Hh"),
-        (np.array([w2 * w2]), np.array([1.0, _SQRT2 * w2, w2 * w2]), "Hl"),
-    ]
-    if d.f4 is not None:
-        # A.3 acceleration-velocity transition; numerator 1 when f3 is infinite (Wf).
-        w4 = 2 * math.pi * d.f4
-        num = np.array([1.0]) if d.f3 is None else np.array([1.0 / (2 * math.pi * d.f3), 1.0])
-        stages.append((num, np.array([1.0 / w4**2, 1.0 / (d.q4 * w4), 1.0]), "Ht"))
-    if d.f5 is not None:
-        # A.4 upward step, with the (w5/w6)^2 factor of ISO 2631-1 (high-frequency gain 1).
-        w5, w6 = 2 * math.pi * d.f5, 2 * math.pi * d.f6
-        stages.append(
-            (np.array([1.0, w5 / d.q5, w5 * w5]), np.array([1.0, w6 / d.q6, w6 * w6]), "Hs")
-        )
-    return stages
-
-
-def analog_response(name: str, f_hz) -> np.ndarray:
-    """Complex analog response H(j2πf) of weighting ``name`` (ISO 2631-1 Annex A).
-
-    Parameters
-    ----------
-    name : str
-        ``"Wk"``, ``"Wd"``, ``"Wf"``, ``"Wc"``, ``"We"``, ``"Wj"`` or ``"Wb"``.
-    f_hz : array_like
-        Frequencies in Hz.
-
-    Returns
-    -------
-    numpy.ndarray of complex
-    """
-    w = 2 * math.pi * np.asarray(f_hz, dtype=float)
-    w2 = w * w
-    h = np.ones(w.shape, dtype=complex)
-    for b, a, _ in analog_sections(name):
-        # Polynomials of degree <= 2 at s = jw: c0·s² + c1·s + c2 = (c2 - c0·w²) + j·c1·w, in real
-        # arithmetic (4x faster than polyval on complex arrays of a million FFT bins).
-        h *= _poly_jw(b, w, w2) / _poly_jw(a, w, w2)
-    return h
-
-
-def _poly_jw(c: np.ndarray, w: np.ndarray, w2: np.ndarray) -> np.ndarray:
-    c = np.pad(np.asarray(c, dtype=float), (3 - len(c), 0))
-    out = np.empty(w.shape, dtype=complex)
-    out.real = c[2] - c[0] * w2
-    out.imag = c[1] * w
-    return out
-
-
-def analog_magnitude(name: str, f_hz) -> np.ndarray:
-    """|H(j2πf)|, the weighting factor (ISO 2631-1 Tables 3/4 as a factor, not ×1000)."""
-    return np.abs(analog_response(name, f_hz))
+#: Largest phase error against the analog H (over the nominal band below 0.45·fs) for which a
+#: digital weighting counts as within tolerance. A phase error θ moves each weighted component by
+#: up to 2·sin(θ/2) of its amplitude: 2° keeps that under 3.5 %, so peaks, crest factor and MTVV
+#: stay those of the analog weighting to a few per cent (ISO 8041-1 states magnitude tolerances
+#: only; the time-domain values of ISO 2631-1 6.3 need the phase as well).
+PHASE_TOLERANCE_DEG = 2.0
 
 
 @dataclass(frozen=True)
@@ -199,8 +52,10 @@ class DigitalWeighting:
     nominal_band_hz : the weighting's frequency range (ISO 2631-1 clause 1).
     max_error_db : the largest |error| over the nominal band below Nyquist.
     max_phase_error_deg : the largest |arg(H_d/H_a)| over the nominal band below 0.45·fs.
-    covers_nominal_band : whether the valid band contains the nominal band.
-    warning : ``None`` or one sentence a user should read (rate cannot represent the band).
+    covers_nominal_band : whether the valid band contains the nominal band and the phase is
+        within :data:`PHASE_TOLERANCE_DEG` there: only then is the realisation within tolerance.
+    warning : ``None`` or one sentence a user should read (the rate cannot represent the band,
+        or the phase is off so that peaks, crest factor and MTVV are not the standard's).
     """
 
     name: str
@@ -500,20 +355,28 @@ def _design(name: str, fs: float, *, method: str = "fitted",
                 sos, valid, max_err = refined, v2, e2
                 break
     nominal = _definition(name).band_hz
-    covers = bool(np.isfinite(valid[0]) and valid[0] <= nominal[0] * 1.0001
-                  and valid[1] >= nominal[1] * 0.9999)
-    warning = None
-    if not covers:
+    phase_err = _phase_error_deg(name, sos, fs)
+    magnitude_ok = bool(np.isfinite(valid[0]) and valid[0] <= nominal[0] * 1.0001
+                        and valid[1] >= nominal[1] * 0.9999)
+    phase_ok = phase_err <= PHASE_TOLERANCE_DEG
+    covers = magnitude_ok and phase_ok
+    problems = []
+    if not magnitude_ok:
         hi = min(valid[1], fs / 2) if np.isfinite(valid[1]) else float("nan")
-        warning = (
-            f"at fs = {fs:g} Hz the {method} {name} filter is within {tolerance_db:g} dB of "
-            f"ISO 2631-1 only over {valid[0]:.2f}-{hi:.1f} Hz, not the whole "
-            f"{nominal[0]:g}-{nominal[1]:g} Hz band"
+        problems.append(
+            f"is within {tolerance_db:g} dB of ISO 2631-1 only over {valid[0]:.2f}-{hi:.1f} Hz, "
+            f"not the whole {nominal[0]:g}-{nominal[1]:g} Hz band"
             + (f" (Nyquist is {fs / 2:g} Hz: content above it is not in the data)"
-               if fs / 2 < nominal[1] else "")
-        )
+               if fs / 2 < nominal[1] else ""))
+    if not phase_ok:
+        problems.append(
+            f"has a phase up to {phase_err:.1f}° off the analog weighting (tolerance "
+            f"{PHASE_TOLERANCE_DEG:g}°), which moves peaks: crest factor, MTVV and peak values are "
+            f"not those of ISO 2631-1 (the FFT weighting is exact in phase)")
+    warning = (f"at fs = {fs:g} Hz the {method} {name} filter " + "; and ".join(problems)
+               if problems else None)
     return DigitalWeighting(name, float(fs), method, sos, tolerance_db, valid, nominal,
-                            max_err, covers, warning, _phase_error_deg(name, sos, fs))
+                            max_err, covers, warning, phase_err)
 
 
 class WeightingFilter:
@@ -568,132 +431,6 @@ class WeightingFilter:
         return y.reshape(x.shape)
 
 
-def _odd_extension(x: np.ndarray, length: int) -> np.ndarray:
-    """``length`` samples continuing ``x`` past its end by odd reflection, then held constant."""
-    m = min(length, x.shape[0] - 1)
-    refl = 2 * x[-1:] - x[-2:-2 - m:-1] if m > 0 else x[-1:][:0]
-    last = refl[-1:] if m > 0 else x[-1:]
-    return np.concatenate([refl, np.repeat(last, length - m, axis=0)])
-
-
-@functools.lru_cache(maxsize=16)
-def _fft_response(name: str, fs: float, nfft: int) -> np.ndarray:
-    """H at the rfft bins of an nfft-point transform (memoised: every axis of a record shares it)."""
-    h = analog_response(name, np.fft.rfftfreq(nfft, 1.0 / fs))
-    if nfft % 2 == 0:
-        h[-1] = abs(h[-1])  # the Nyquist bin of a real signal must stay real
-    h.flags.writeable = False
-    return h
-
-
-def _fft_weight(x: np.ndarray, fs: float, name: str) -> np.ndarray:
-    """Frequency-domain weighting along axis 0 with edge-value padding (linear, not circular)."""
-    n = x.shape[0]
-    d = _definition(name)
-    # Pad long enough for the slowest stage's impulse response to decay (>= 40 time constants of
-    # the f1 high-pass and at least 8 s), with edge values so that no step is made at the ends.
-    pad = int(math.ceil(fs * max(8.0, 40.0 / (2 * math.pi * min(d.f1, d.f6 or d.f1) / _SQRT2))))
-    nfft = 1 << int(math.ceil(math.log2(n + pad)))
-    after = (nfft - n) // 2
-    before = nfft - n - after
-    # Odd reflection about the end points continues value and slope, so the record's edges do not
-    # ring the filter (a plain cut would add a start transient to the peak and crest factor); the
-    # circular wrap then falls in the middle of the padding, where it decays before reaching data.
-    h = _fft_response(name, fs, nfft)
-    shape = (-1,) + (1,) * (x.ndim - 1)
-
-    def _filtered(ext: np.ndarray) -> np.ndarray:
-        return np.fft.irfft(np.fft.rfft(ext, axis=0) * h.reshape(shape), n=nfft, axis=0)[:n]
-
-    odd = _filtered(np.concatenate([x, _odd_extension(x, after),
-                                    _odd_extension(x[::-1], before)[::-1]]))
-    # Odd reflection suits smooth records (a sine continues exactly), but on broadband road
-    # vibration it reflects about one noisy end sample: the padding then sits 2·(x_end − mean)
-    # off the record's level and that step rings the 0.4 Hz high-pass into the first and last
-    # second (measured on the demo laps: MTVV of x +29 %, peak +38 % against the same samples
-    # weighted inside the whole recording). Padding with the edge's local mean has no such
-    # offset. Each column blends the two by how much their first and last second differ from
-    # the rest of the record (power ratio edge/interior, |log|): an edge artefact is what makes
-    # the edges differ from the interior. The blend is continuous in the data (no switch that a
-    # last-bit change could flip).
-    e = max(1, int(round(fs)))
-    if n < 4 * e:
-        return odd
-    mean = _filtered(np.concatenate([x, _mean_extension(x, after, fs),
-                                     _mean_extension(x[::-1], before, fs)[::-1]]))
-    m_odd, m_mean = _edge_mismatch(odd, e), _edge_mismatch(mean, e)
-    w_mean = m_odd / np.maximum(m_odd + m_mean, np.finfo(float).tiny)
-    return odd + (mean - odd) * w_mean
-
-
-def _edge_mismatch(y: np.ndarray, e: int) -> np.ndarray:
-    """Per column, |log| of the power ratio of the first and last ``e`` samples to the interior."""
-    tiny = np.finfo(float).tiny
-    interior = np.mean(y[e:-e] ** 2, axis=0) + tiny
-    return (np.abs(np.log((np.mean(y[:e] ** 2, axis=0) + tiny) / interior))
-            + np.abs(np.log((np.mean(y[-e:] ** 2, axis=0) + tiny) / interior)))
-
-
-def _mean_extension(x: np.ndarray, length: int, fs: float) -> np.ndarray:
-    """``length`` samples of the mean of ``x``'s last second (its local level, without noise)."""
-    level = x[-max(1, min(x.shape[0], int(round(fs)))):].mean(axis=0, keepdims=True)
-    return np.repeat(level, length, axis=0)
-
-
-def weight(x, fs: float, name: str, *, method: str = "fft", axis: int = 0) -> np.ndarray:
-    """Frequency-weight a whole record.
-
-    Parameters
-    ----------
-    x : array_like
-        Acceleration in m/s², 1-D or N-D (time along ``axis``).
-    fs : float
-        Sample rate in Hz.
-    name : str
-        Weighting name.
-    method : {"fft", "fitted", "matched", "bilinear"}
-        ``"fft"``: the analog H applied exactly at every frequency bin (offline; exact to
-        Nyquist). ``"fitted"``/``"matched"``/``"bilinear"``: the causal IIR of
-        :func:`design_digital`, the same numbers as :class:`WeightingFilter` fed the record in any
-        chunking.
-
-    Returns
-    -------
-    numpy.ndarray, same shape as ``x``.
-    """
-    arr = np.moveaxis(np.asarray(x, dtype=float), axis, 0)
-    if arr.shape[0] == 0:
-        raise AnalysisInputError("empty signal: nothing to weight")
-    if method == "fft":
-        if not np.isfinite(fs) or fs <= 0:
-            raise AnalysisInputError(f"sample rate {fs!r} is not a positive number")
-        _definition(name)
-        y = _fft_weight(arr, float(fs), name)
-    else:
-        filt = WeightingFilter(name, fs, channels=int(np.prod(arr.shape[1:], dtype=int)),
-                               method=method)
-        y = filt.process(arr)
-    return np.moveaxis(y, 0, axis)
-
-
-def band_coverage(name: str, fs: float, method: str = "fft") -> tuple[tuple[float, float], str | None]:
-    """The band a realisation is valid in at ``fs`` and the warning to show, if any.
-
-    For ``method="fft"`` the weighting is exact up to Nyquist, so the only limit is the data:
-    a warning when fs/2 is below the weighting's upper band edge. For the IIR methods this is
-    :func:`design_digital`'s measured ``valid_band_hz`` and ``warning``.
-    """
-    d = _definition(name)
-    if method != "fft":
-        dw = design_digital(name, fs, method=method)
-        return dw.valid_band_hz, dw.warning
-    if fs / 2 >= d.band_hz[1]:
-        return (0.0, fs / 2), None
-    return (0.0, fs / 2), (
-        f"at fs = {fs:g} Hz the data cannot represent the {name} band {d.band_hz[0]:g}-"
-        f"{d.band_hz[1]:g} Hz: everything above Nyquist ({fs / 2:g} Hz) is missing, so the "
-        f"weighted values can be too low"
-    )
 
 
 def digital_error_table(names=("Wk", "Wd", "Wf", "Wc", "We", "Wj", "Wb"),
