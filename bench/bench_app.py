@@ -359,8 +359,14 @@ def phase_peaks(seconds: float = 60.0) -> None:
         def advance(self, s: float) -> None:
             self.ring.append(self.decoder.feed(self.stream.next_bytes(int(s * 250))))
 
-        def stats(self) -> dict:
-            return {"state": "streaming", "rate_hz": 250}
+        def stats(self):
+            from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
+
+            return AcquisitionStats(
+                state=LinkState.STREAMING, port="virtual", format="tuktuk-binary",
+                bytes_per_s=6000.0, frames_per_s=250.0, reconnects=0, losses=0, gaps=0,
+                recording=False, latest_t=self.ring.latest_t(), decoder={},
+                device={"rate_hz": 250})
 
     print(f"peaks: virtual tuk-tuk (field-soft, wheel hop 9.43 Hz undamped, zeta ~0.4), "
           f"{seconds:.0f} s after the {SPECTRUM_S:.0f} s average filled, one readout a second")

@@ -188,18 +188,16 @@ def test_simulate_never_overwrites_a_file_at_the_link_path(tmp_path, capsys):
     assert precious.read_text() == "field notes\n" and not precious.is_symlink()
 
 
-def test_ctrl_c_while_waiting_for_the_port_leaves_no_folder(tmp_path):
+def test_ctrl_c_while_waiting_for_the_port_leaves_no_folder(tmp_path, wait):
     import signal
-    import time
 
     root = tmp_path / "rec"
     rec = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "record", "--port",
                             str(tmp_path / "ttyLATER"), "--open-timeout", "60", "--root",
                             str(root)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 30
-    while not any(root.glob("*/manifest.json")) and time.monotonic() < deadline:
-        time.sleep(0.02)
-    assert any(root.glob("*/manifest.json")), "the session folder should exist while waiting"
+    # The handlers are installed before the folder is made: once it exists, Ctrl-C is handled.
+    assert wait(lambda: any(root.glob("*/manifest.json")), timeout=60.0), \
+        "the session folder should exist while waiting"
     rec.send_signal(signal.SIGINT)
     out, err = rec.communicate(timeout=30)
     assert rec.returncode == 130

@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pytest
 
+from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.acquire.reader import Acquisition
 from tuktuk_tui.device.link import Backoff, SerialLink
@@ -50,7 +51,7 @@ def test_a_lost_link_fsyncs_at_once(tmp_path, wait):
         link.write(_frames(50))
         assert wait(lambda: acq.ring.total == 50, timeout=15.0)
         stored = time.monotonic()
-        assert wait(lambda: any(e.kind == "lost" for e in events), timeout=15.0)
+        assert wait(lambda: any(isinstance(e, ev.LinkLost) for e in events), timeout=15.0)
         assert session.last_sync > stored
     finally:
         acq.stop()
@@ -80,8 +81,8 @@ def test_a_vanished_folder_is_a_record_error_and_the_reader_goes_on(tmp_path, wa
         seq = np.arange(50, 100)
         link.write(P.encode_config_frame(50, 200_000, rate_hz=500) + P.encode_sample_frames(
             seq, seq * 2000, np.zeros((50, 6)), 3))
-        assert wait(lambda: any(e.kind == "record_error" for e in events), timeout=15.0)
+        assert wait(lambda: any(isinstance(e, ev.RecordingFailed) for e in events), timeout=15.0)
         assert wait(lambda: acq.ring.total == 100, timeout=15.0)  # the live view keeps streaming
-        assert acq.running and not any(e.kind == "error" for e in events)
+        assert acq.running and not any(isinstance(e, ev.ReaderFailed) for e in events)
     finally:
         acq.stop()

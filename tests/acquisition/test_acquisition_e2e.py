@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.acquire.reader import Acquisition
 from tuktuk_tui.device.link import Backoff
 from tuktuk_tui.recording.session import Session, SessionWarning, list_sessions
@@ -54,7 +55,7 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path, wait):
     acq.start()
     summary = _summary(proc)
     # The simulator closed its pty.
-    assert wait(lambda: any(e.kind == "lost" for e in events), timeout=20.0)
+    assert wait(lambda: any(isinstance(e, ev.LinkLost) for e in events), timeout=20.0)
     acq.stop()
     acq.stop_recording()
     block = Session.open(session.path).samples()
@@ -68,9 +69,9 @@ def test_every_frame_sent_is_recorded_minus_the_dropped_ones(tmp_path, wait):
     assert block.seq.tolist() == expected
     deliberate = sum(b - a + 1 for a, b, cause in summary["dropped_ranges"] if cause == "dropout")
     assert deliberate == 150  # 0.4 s + 0.2 s at 250 Hz
-    assert acq.stats()["lost_frames"] == sum(1 for s in dropped if first <= s <= last)
+    assert acq.stats().lost_frames == sum(1 for s in dropped if first <= s <= last)
     assert last == summary["last_seq"]  # nothing lost at the end either
-    assert acq.stats()["crc_errors"] == 0
+    assert acq.stats().crc_errors == 0
     # The samples are the simulator's, value for value (same seed, same model).
     stream = FirmwareStream(VirtualTukTuk(40, "C", 11), dropouts=parse_faults(["0.4@2.5", "0.2@4.4"], "d"))
     from tuktuk_tui.device.decoder import decode_bytes
@@ -95,11 +96,11 @@ def test_link_loss_and_return_same_session_gap_recorded(tmp_path, wait):
     acq.start_recording(session)
     acq.start()
     summary = _summary(proc)
-    assert wait(lambda: sum(e.kind == "lost" for e in events) >= 2, timeout=20.0)
+    assert wait(lambda: sum(isinstance(e, ev.LinkLost) for e in events) >= 2, timeout=20.0)
     acq.stop()
     acq.stop_recording()
-    kinds = [e.kind for e in events]
-    assert "reconnected" in kinds
+    kinds = [type(e).__name__ for e in events]
+    assert "LinkReconnected" in kinds
     r = Session.open(session.path)
     block = r.samples()
     link_gaps = [g for g in r.gaps if g["reason"].startswith("link lost")]

@@ -10,6 +10,7 @@ import tty
 import numpy as np
 import pytest
 
+from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.acquire.reader import Acquisition
 from tuktuk_tui.device.decoder import SampleBlock
@@ -149,12 +150,12 @@ def test_acquisition_records_and_fills_ring_from_loop(tmp_path, wait):
     for i in range(0, len(data), 2048):  # loop:// holds 4 KB
         link.write(data[i : i + 2048])
     assert wait(lambda: acq.ring.total == 1000, timeout=10.0)
-    assert wait(lambda: any(e.kind == "stats" and e.data["frames"] == 1000 for e in events),
+    assert wait(lambda: any(isinstance(e, ev.StatsUpdated) and e.stats.frames == 1000 for e in events),
                 timeout=10.0)
     acq.stop()
     acq.stop_recording()
-    kinds = [e.kind for e in events]
-    assert kinds[0] == "opened" and kinds[-1] == "stopped" and "config" in kinds
+    kinds = [type(e).__name__ for e in events]
+    assert kinds[0] == "LinkOpened" and kinds[-1] == "Stopped" and "ConfigReceived" in kinds
     # Rare events only: nowhere near one per sample.
     assert len(events) < 40
     assert len(Session.open(session.path).samples()) == 1000
@@ -180,7 +181,7 @@ def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path, wait):
     session = Session.create(tmp_path, "vanish")
     acq.start_recording(session)
     acq.start()
-    assert wait(lambda: any(e.kind == "opened" for e in events), timeout=10.0)
+    assert wait(lambda: any(isinstance(e, ev.LinkOpened) for e in events), timeout=10.0)
     counts = np.zeros((600, 6), np.int16)
     seq = np.arange(600)
     frames = P.encode_sample_frames(seq, seq * 4000, counts, 3)
@@ -189,9 +190,9 @@ def test_reader_survives_a_pty_that_vanishes_and_returns(tmp_path, wait):
     os.close(master)
     os.close(slave)
     link_path.unlink()
-    assert wait(lambda: any(e.kind == "lost" for e in events), timeout=10.0)
+    assert wait(lambda: any(isinstance(e, ev.LinkLost) for e in events), timeout=10.0)
     master, slave = new_pty()
-    assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=10.0)
+    assert wait(lambda: any(isinstance(e, ev.LinkReconnected) for e in events), timeout=10.0)
     # The device kept counting while away: frames 200..399 were lost on the way.
     os.write(master, P.encode_config_frame(400, 1_600_000) + frames[400 * 24 :])
     assert wait(lambda: acq.ring.total == 400, timeout=10.0)
@@ -235,7 +236,7 @@ def test_clone_whoami_is_a_warning_not_a_refusal(wait):
                + P.encode_sample_frames([0, 1], [0, 4000], np.zeros((2, 6)), 3))
     assert wait(lambda: acq.ring.total == 2, timeout=10.0)
     acq.stop()
-    warnings_ = [e.detail for e in events if e.kind == "sensor_warning"]
+    warnings_ = [e.detail for e in events if isinstance(e, ev.SensorWarned)]
     assert warnings_ == ["differential sensor WHO_AM_I 0x98 (not 0x68: a clone or no sensor); "
                          "data kept"]
 
@@ -270,7 +271,7 @@ def test_silence_without_lost_frames_is_still_a_gap(tmp_path, wait):
     link.write(P.encode_config_frame(0, 0) + frames[: 100 * 24])
     assert wait(lambda: acq.ring.total == 100, timeout=10.0)
     # silence → lost → reopen
-    assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=10.0)
+    assert wait(lambda: any(isinstance(e, ev.LinkReconnected) for e in events), timeout=10.0)
     link.write(frames[100 * 24 :])  # the device only paused: no sequence gap
     assert wait(lambda: acq.ring.total == 200, timeout=10.0)
     acq.stop()
@@ -313,7 +314,7 @@ def test_start_and_stop_recording_while_streaming(tmp_path, wait):
         stop.set()
         th.join()
     acq.stop()
-    assert not [e for e in events if e.kind in ("error", "record_error")]
+    assert not [e for e in events if isinstance(e, (ev.ReaderFailed, ev.RecordingFailed))]
     for s in sessions:
         block = Session.open(s.path).samples()
         assert np.all(np.diff(block.seq) == 1)
@@ -328,7 +329,7 @@ def test_text_sketch_through_a_pty_is_recorded(tmp_path, wait):
     acq.start_recording(session)
     acq.start()
     try:
-        assert wait(lambda: any(e.kind == "opened" for e in events), timeout=10.0)
+        assert wait(lambda: any(isinstance(e, ev.LinkOpened) for e in events), timeout=10.0)
         for k in range(60):
             os.write(master, f"a/g:\t{k}\t-3\t16384\t1\t2\t3\r\n".encode())
         assert wait(lambda: acq.ring.total == 60, timeout=10.0)
@@ -337,8 +338,8 @@ def test_text_sketch_through_a_pty_is_recorded(tmp_path, wait):
         acq.stop_recording()
         os.close(master)
         os.close(slave)
-    assert [e.detail for e in events if e.kind == "format"] == ["i2cdevlib-raw"]
-    assert acq.stats()["format"] == "i2cdevlib-raw"
+    assert [e.detail for e in events if isinstance(e, ev.FormatDetected)] == ["i2cdevlib-raw"]
+    assert acq.stats().format == "i2cdevlib-raw"
     block = Session.open(session.path).samples()
     assert len(block) == 60 and block.seat[:, 2] == pytest.approx(P.G0)
     assert np.isnan(block.diff).all()  # a one-sensor sketch

@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pytest
 
+from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.acquire.reader import Acquisition
 from tuktuk_tui.device.decoder import RESTART_REASON, FrameDecoder
@@ -55,7 +56,7 @@ def test_restart_during_a_link_loss_is_recorded_and_redecoded_alike(tmp_path, wa
     assert wait(lambda: acq.ring.total == 100, timeout=15.0)
     sent_last = time.monotonic()
     # silence → lost → reopen
-    assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=15.0)
+    assert wait(lambda: any(isinstance(e, ev.LinkReconnected) for e in events), timeout=15.0)
     # The UNO rebooted meanwhile: seq from 0, micros from 0.2 s.
     link.write(P.encode_config_frame(0, 200_000) + _frames(0, 200_000, 100))
     outage_floor = time.monotonic() - sent_last
@@ -95,20 +96,20 @@ def test_the_port_is_reopened_within_a_second_of_its_return(tmp_path, wait):
     acq = Acquisition(str(link_path), on_event=events.append, silence_s=5.0)  # default back-off
     acq.start()
     try:
-        assert wait(lambda: any(e.kind == "opened" for e in events), timeout=15.0)
+        assert wait(lambda: any(isinstance(e, ev.LinkOpened) for e in events), timeout=15.0)
         os.write(master, P.encode_config_frame(0, 0) + _frames(0, 0, 10))
         assert wait(lambda: acq.ring.total == 10, timeout=15.0)
         os.close(master)
         os.close(slave)
         link_path.unlink()
-        assert wait(lambda: any(e.kind == "lost" for e in events), timeout=15.0)
+        assert wait(lambda: any(isinstance(e, ev.LinkLost) for e in events), timeout=15.0)
         gone = time.monotonic()
         while time.monotonic() - gone < 3.2:  # the outage itself, not a synchronisation wait
             time.sleep(0.05)
         master, slave = new_pty()
         back = time.time()
-        assert wait(lambda: any(e.kind == "reconnected" for e in events), timeout=15.0)
-        reopened = next(e.host_time for e in events if e.kind == "reconnected")
+        assert wait(lambda: any(isinstance(e, ev.LinkReconnected) for e in events), timeout=15.0)
+        reopened = next(e.host_time for e in events if isinstance(e, ev.LinkReconnected))
         # At most one back-off ceiling (1 s) plus scheduling slack on a loaded machine.
         assert reopened - back < 1.5, f"reopened {reopened - back:.2f} s after the port returned"
     finally:

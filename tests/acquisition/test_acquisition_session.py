@@ -10,6 +10,7 @@ import warnings
 import numpy as np
 import pytest
 
+from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 from tuktuk_tui.errors import InputError
@@ -234,12 +235,12 @@ def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
             time.sleep(0.01)
         link.write(P.encode_config_frame(0, 0))
         k = 0
-        while not any(e.kind == "disk_full" for e in events) and k < 200:
+        while not any(isinstance(e, ev.DiskFull) for e in events) and k < 200:
             data, _ = _bytes(80, start=k * 80, seed=k)
             link.write(data)
             k += 1
             time.sleep(0.005)
-        assert any(e.kind == "disk_full" for e in events), [e.kind for e in events]
+        assert any(isinstance(e, ev.DiskFull) for e in events), [type(e).__name__ for e in events]
         assert acq.session is None  # recording stopped by itself
         before = acq.ring.total
         data, _ = _bytes(80, start=k * 80, seed=k)

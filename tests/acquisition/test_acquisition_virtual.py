@@ -120,7 +120,7 @@ def test_bad_fault_specs(spec):
 
 
 def test_shipped_demo_recording():
-    assert DEMO.is_dir(), "recordings/demo-paper-plan is missing: python -m tuktuk_tui.sim.virtual --make-demo"
+    assert DEMO.is_dir(), "recordings/demo-paper-plan is missing: python -m tuktuk_tui.sim.demo --make-demo"
     size = sum(p.stat().st_size for p in DEMO.iterdir())
     assert size <= 5_000_000
     s = Session.open(DEMO)

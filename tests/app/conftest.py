@@ -69,11 +69,14 @@ class ReplayAcquisition:
             self.session.write_samples(block)
         self.ring.append(block)
 
-    def stats(self) -> dict:
-        s = self.decoder.stats.as_dict()
-        return {"state": "streaming", "frames": s.get("frames", 0), "frames_per_s": 250.0,
-                "lost_frames": s.get("lost_frames", 0), "crc_errors": s.get("crc_errors", 0),
-                "reconnects": 0, "silence_s": 0.0, "rate_hz": 250}
+    def stats(self):
+        from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
+
+        return AcquisitionStats(
+            state=LinkState.STREAMING, port="replay", format="tuktuk-binary", bytes_per_s=6000.0,
+            frames_per_s=250.0, reconnects=0, losses=0, gaps=0,
+            recording=self.session is not None, latest_t=self.ring.latest_t(),
+            decoder=self.decoder.stats.as_dict(), device={"rate_hz": 250})
 
     def start_recording(self, session) -> None:
         self.session = session

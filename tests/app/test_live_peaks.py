@@ -44,8 +44,13 @@ class VirtualReplay:
     def advance(self, seconds: float) -> None:
         self.ring.append(self.decoder.feed(self.stream.next_bytes(int(round(seconds * 250)))))
 
-    def stats(self) -> dict:
-        return {"state": "streaming", "rate_hz": 250, "frames_per_s": 250.0}
+    def stats(self):
+        from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
+
+        return AcquisitionStats(
+            state=LinkState.STREAMING, port="virtual", format="tuktuk-binary", bytes_per_s=6000.0,
+            frames_per_s=250.0, reconnects=0, losses=0, gaps=0, recording=False,
+            latest_t=self.ring.latest_t(), decoder={}, device={"rate_hz": 250})
 
     def start_recording(self, session) -> None:
         pass

@@ -3,12 +3,12 @@
 :class:`Acquisition` opens the link, reads with a short timeout (so :meth:`Acquisition.stop`
 is noticed within ≈0.1 s), decodes, appends raw bytes and samples to the session being
 recorded, and fills the :class:`~tuktuk_tui.acquire.ring.RingBuffer` the screen reads on its
-own timer. It reports only *rare* events through a callback — ``opened``, ``lost``,
-``reconnected``, ``gap``, ``stats`` (about once per second), ``format``, ``text``,
-``config``, ``sensor_warning``, ``disk_full``, ``record_error``, ``stopped`` — never one per
-sample (STYLE.md). The
-callback runs on the producer thread: keep it short (Textual: ``post_message``, never
-``call_from_thread``).
+own timer. It reports only *rare* events through a callback, never one per sample: the
+dataclasses of :mod:`tuktuk_tui.acquire.events` (link opened, lost, reconnected, a gap
+recorded, statistics about once a second, format, device text, config, a sensor warning, a
+recording that failed, stopped). The callback runs on the producer thread: keep it short
+(Textual: ``post_message``, never ``call_from_thread``, which blocks the reader until the
+event loop answers).
 
 A lost link (error or silence) is closed and reopened with back-off; the session stays the
 same, and the gap — from the last sample before to the first sample after, with the number
@@ -21,42 +21,28 @@ Examples
 >>> events = []
 >>> acq = Acquisition("loop://", on_event=events.append)
 >>> acq.start(); acq.stop()
->>> [e.kind for e in events][0], events[-1].kind
-('opened', 'stopped')
+>>> type(events[0]).__name__, type(events[-1]).__name__
+('LinkOpened', 'Stopped')
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass, field
 from typing import Callable
 
-from tuktuk_tui.device.decoder import RESTART_REASON, SampleBlock
-from tuktuk_tui.errors import InputError
-from tuktuk_tui.device.link import Backoff, LinkError, LinkLost, SerialLink
-from tuktuk_tui.device.protocol import BAUD_RATE, WHOAMI_MPU6050
+from tuktuk_tui.acquire import events as ev
+from tuktuk_tui.acquire.events import AcquisitionEvent, AcquisitionStats, LinkState
 from tuktuk_tui.acquire.ring import RingBuffer
-from tuktuk_tui.recording.session import DiskFullError, Session
+from tuktuk_tui.device.decoder import RESTART_REASON, SampleBlock
+from tuktuk_tui.device.link import Backoff, LinkError, SerialLink
+from tuktuk_tui.device.link import LinkLost as LinkLostError
+from tuktuk_tui.device.protocol import BAUD_RATE, WHOAMI_MPU6050
 from tuktuk_tui.device.text_decoder import AutoDecoder
+from tuktuk_tui.errors import InputError
+from tuktuk_tui.recording.session import DiskFullError, Session
 
 __all__ = ["AcquisitionEvent", "Acquisition"]
-
-
-@dataclass(frozen=True)
-class AcquisitionEvent:
-    """A rare state change of the acquisition.
-
-    ``kind`` is one of ``opened``, ``lost``, ``reconnected``, ``open_failed``, ``gap``,
-    ``stats``, ``format``, ``config``, ``sensor_warning``, ``text``, ``disk_full``,
-    ``record_error``, ``error`` (the reader itself failed), ``stopped``.
-    ``data`` carries the figures (a stats snapshot, a gap's bounds, ...).
-    """
-
-    kind: str
-    detail: str = ""
-    data: dict = field(default_factory=dict)
-    host_time: float = field(default_factory=time.time)
 
 
 class Acquisition:
@@ -69,7 +55,7 @@ class Acquisition:
     baudrate : int
         115200 for the tuktuk firmware.
     on_event : callable, optional
-        Called with each :class:`AcquisitionEvent` on the producer thread.
+        Called with each event (:mod:`tuktuk_tui.acquire.events`) on the producer thread.
     ring_seconds, ring_rate_hz : float
         Ring buffer window and the highest rate it must hold.
     silence_s : float
@@ -121,10 +107,10 @@ class Acquisition:
         self._last_seq: int | None = None
         self._config_seen = None
         self._text_count = 0
-        self.state = "idle"
+        self.state = LinkState.IDLE
         self.reconnects = 0
         self.losses = 0
-        self.gaps: list[dict] = []
+        self.gaps: list[ev.GapRecorded] = []
         self._rate_window: list[tuple[float, int, int]] = []
         self.error = ""
 
@@ -134,7 +120,7 @@ class Acquisition:
         if self._thread is not None:
             raise RuntimeError("acquisition already started")
         self._stop.clear()
-        self.state = "opening"
+        self.state = LinkState.OPENING
         self._thread = threading.Thread(target=self._run, name=f"acquisition {self.port}",
                                         daemon=True)
         self._thread.start()
@@ -168,7 +154,7 @@ class Acquisition:
         with self._session_lock:
             session, self._session = self._session, None
         if session is not None:
-            session.set_stats(self.stats())
+            session.set_stats(self.stats().as_dict())
             session.close(status)
         return session
 
@@ -181,28 +167,26 @@ class Acquisition:
         """Device time of the newest sample (the time to stamp laps and marks with)."""
         return self._last_t
 
-    def stats(self) -> dict:
+    def stats(self) -> AcquisitionStats:
         """Snapshot: decoder statistics, link state, rates, losses, reconnects."""
-        snap = self.decoder.stats.as_dict()
         window = self._rate_window
+        bytes_per_s = frames_per_s = 0.0
         if len(window) >= 2 and window[-1][0] > window[0][0]:
             span = window[-1][0] - window[0][0]
-            snap["bytes_per_s"] = (window[-1][1] - window[0][1]) / span
-            snap["frames_per_s"] = (window[-1][2] - window[0][2]) / span
-        else:
-            snap["bytes_per_s"] = snap["frames_per_s"] = 0.0
-        snap.update(state=self.state, port=self.port, format=self.decoder.format,
-                    reconnects=self.reconnects, losses=self.losses, gaps=len(self.gaps),
-                    recording=self._session is not None, latest_t=self._last_t)
+            bytes_per_s = (window[-1][1] - window[0][1]) / span
+            frames_per_s = (window[-1][2] - window[0][2]) / span
         cfg = self.decoder.config
-        if cfg is not None:
-            snap["device"] = cfg.as_dict()
-        return snap
+        return AcquisitionStats(
+            state=self.state, port=self.port, format=self.decoder.format,
+            bytes_per_s=bytes_per_s, frames_per_s=frames_per_s, reconnects=self.reconnects,
+            losses=self.losses, gaps=len(self.gaps), recording=self._session is not None,
+            latest_t=self._last_t, decoder=self.decoder.stats.as_dict(),
+            device=cfg.as_dict() if cfg is not None else None)
 
     # -- the producer -------------------------------------------------------------------------
-    def _emit(self, kind: str, detail: str = "", **data) -> None:
+    def _emit(self, event: AcquisitionEvent) -> None:
         if self._on_event is not None:
-            self._on_event(AcquisitionEvent(kind, detail, data))
+            self._on_event(event)
 
     def _run(self) -> None:
         link = self.link
@@ -217,34 +201,34 @@ class Acquisition:
                     except LinkError as exc:
                         if not self._reconnect and not ever_opened:
                             self.error = str(exc)
-                            self._emit("open_failed", str(exc))
+                            self._emit(ev.OpenFailed(str(exc)))
                             break
                         if not failed_reported:
-                            self._emit("open_failed", str(exc))
+                            self._emit(ev.OpenFailed(str(exc)))
                             failed_reported = True
-                        self.state = "reconnecting" if ever_opened else "opening"
+                        self.state = LinkState.RECONNECTING if ever_opened else LinkState.OPENING
                         self._stop.wait(self._backoff.next())
                         continue
                     failed_reported = False
                     self._backoff.reset()
-                    self.state = "streaming"
+                    self.state = LinkState.STREAMING
                     if ever_opened:
                         self.reconnects += 1
-                        self._emit("reconnected", link.url)
+                        self._emit(ev.LinkReconnected(link.url))
                     else:
                         ever_opened = True
-                        self._emit("opened", link.url)
+                        self._emit(ev.LinkOpened(link.url))
                 try:
                     data = link.read()
-                except LinkLost as exc:
+                except LinkLostError as exc:
                     link.close()
                     self._sync_session(force=True)  # what came before the loss is on disk
                     self.losses += 1
                     self._lost_since_sample = True
                     self._outage_noted = False
                     self._lost_reason = str(exc)
-                    self.state = "reconnecting"
-                    self._emit("lost", str(exc), last_t=self._last_t)
+                    self.state = LinkState.RECONNECTING
+                    self._emit(ev.LinkLost(str(exc), self._last_t))
                     if not self._reconnect:
                         break
                     continue
@@ -258,15 +242,15 @@ class Acquisition:
         except Exception as exc:
             # A bug must not vanish with a silent thread: say it, then stop (the UI shows it).
             self.error = f"reader stopped: {type(exc).__name__}: {exc}"
-            self._emit("error", self.error)
+            self._emit(ev.ReaderFailed(self.error))
         finally:
             link.close()
             held = self.decoder.flush()  # samples still waiting for a config frame
             if len(held):
                 with self._session_lock:
                     self._store(held, self._session)
-            self.state = "stopped"
-            self._emit("stopped", self.error)
+            self.state = LinkState.STOPPED
+            self._emit(ev.Stopped(self.error))
 
     def _tick(self, now: float) -> None:
         stats = self.decoder.stats
@@ -276,9 +260,9 @@ class Acquisition:
         snapshot = self.stats()
         session = self._session
         if session is not None:
-            session.set_stats(snapshot)
+            session.set_stats(snapshot.as_dict())
         self._sync_session()
-        self._emit("stats", "", **snapshot)
+        self._emit(ev.StatsUpdated(snapshot))
 
     def _sync_session(self, force: bool = False) -> None:
         """fsync the recording on the reader's clock, not only when samples arrive."""
@@ -310,20 +294,22 @@ class Acquisition:
         mode_before = self.decoder.mode
         block = self.decoder.feed(data)
         if self.decoder.mode != mode_before:
-            self._emit("format", self.decoder.format)
+            self._emit(ev.FormatDetected(self.decoder.format))
         cfg = self.decoder.config
         if cfg is not None and cfg != self._config_seen:
             changed = self._config_seen is None or (
                 (cfg.rate_hz, cfg.range_g) != (self._config_seen.rate_hz, self._config_seen.range_g))
             self._config_seen = cfg
             if changed:
-                self._emit("config", f"{cfg.rate_hz} Hz ±{cfg.range_g} g fw {cfg.firmware}",
-                           **cfg.as_dict())
-                # acquisition.md: clones may answer WHO_AM_I with 0x98 etc.: warn, don't refuse.
+                self._emit(ev.ConfigReceived(cfg.rate_hz, cfg.range_g, str(cfg.firmware),
+                                             cfg.as_dict()))
+                # Clone boards answer WHO_AM_I with 0x98, 0x70 ... and measure all the same:
+                # warn, don't refuse.
                 for where, who in (("seat", cfg.whoami_seat), ("differential", cfg.whoami_diff)):
                     if who != WHOAMI_MPU6050:
-                        self._emit("sensor_warning", f"{where} sensor WHO_AM_I 0x{who:02X} "
-                                   "(not 0x68: a clone or no sensor); data kept")
+                        self._emit(ev.SensorWarned(
+                            f"{where} sensor WHO_AM_I 0x{who:02X} "
+                            "(not 0x68: a clone or no sensor); data kept"))
                 if session is not None:
                     try:
                         session.update(device=cfg.as_dict())
@@ -331,7 +317,7 @@ class Acquisition:
                         self._recording_failed(exc)
                         session = None
         for text in block.texts:
-            self._emit("text", text)
+            self._emit(ev.TextReceived(text))
         if len(block):
             self._store(block, session)
 
@@ -366,10 +352,9 @@ class Acquisition:
                           "link lost: " + self._lost_reason, session)
 
     def _add_gap(self, t0: float, t1: float, lost: int, reason: str, session) -> None:
-        entry = {"t_start": t0, "t_end": t1, "lost_frames": lost, "reason": reason}
-        self.gaps.append(entry)
-        self._emit("gap", f"{lost} frames lost between {t0:.3f} s and {t1:.3f} s ({reason})",
-                   **entry)
+        gap = ev.GapRecorded(t_start=t0, t_end=t1, lost_frames=lost, reason=reason)
+        self.gaps.append(gap)
+        self._emit(gap)
         if session is not None:
             try:
                 session.add_gap(t0, t1, lost, reason)
@@ -379,7 +364,7 @@ class Acquisition:
     def _recording_failed(self, exc: InputError) -> None:
         with self._session_lock:
             session, self._session = self._session, None
-        kind = "disk_full" if isinstance(exc, DiskFullError) else "record_error"
+        event_type = ev.DiskFull if isinstance(exc, DiskFullError) else ev.RecordingFailed
         close_error = ""
         if session is not None:
             try:
@@ -387,5 +372,4 @@ class Acquisition:
             except InputError as again:
                 # The disk is still full: the manifest keeps its last good version.
                 close_error = str(again)
-        self._emit(kind, str(exc), session=str(session.path) if session else "",
-                   close_error=close_error)
+        self._emit(event_type(str(exc), str(session.path) if session else "", close_error))

@@ -25,6 +25,7 @@ import threading
 import numpy as np
 
 from tuktuk_tui.device.decoder import SampleBlock
+from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 
 __all__ = ["RingBuffer"]
 
@@ -40,7 +41,7 @@ class RingBuffer:
         Highest sample rate expected; the capacity is ``ceil(seconds * rate_hz)``.
     """
 
-    def __init__(self, seconds: float = 30.0, rate_hz: float = 250.0):
+    def __init__(self, seconds: float = 30.0, rate_hz: float = DEFAULT_RATE_HZ):
         if not (seconds > 0 and rate_hz > 0):
             raise ValueError("ring buffer needs a positive window and rate")
         self.capacity = int(np.ceil(seconds * rate_hz))

@@ -33,11 +33,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="final summary as JSON on stdout")
 
 
-def _status(stats: dict, elapsed: float, name: str) -> str:
-    return (f"● REC {name}  {elapsed:6.1f} s  {stats.get('frames', 0):>8} frames  "
-            f"{stats.get('frames_per_s', 0):5.0f}/s  lost {stats.get('lost_frames', 0)}  "
-            f"crc {stats.get('crc_errors', 0)}  gaps {stats.get('gaps', 0)}  "
-            f"{stats.get('state', '')}")
+def _status(stats, elapsed: float, name: str) -> str:
+    """The one status line from an :class:`~tuktuk_tui.acquire.events.AcquisitionStats`."""
+    return (f"● REC {name}  {elapsed:6.1f} s  {stats.frames:>8} frames  "
+            f"{stats.frames_per_s:5.0f}/s  lost {stats.lost_frames}  "
+            f"crc {stats.crc_errors}  gaps {stats.gaps}  {stats.state}")
 
 
 def _discard_empty(folder: Path, root: Path | None) -> None:
@@ -53,21 +53,12 @@ def _discard_empty(folder: Path, root: Path | None) -> None:
         root.rmdir()
 
 
-def run(args: argparse.Namespace) -> int:
-    """Record until the duration, Ctrl-C or SIGTERM."""
-    import json
+def _check(args: argparse.Namespace) -> None:
+    """Refuse impossible options in one line each (NaN and inf pass a plain "<= 0" test)."""
     import math
-    import queue
-    import signal
-    import sys
-    import threading
-    import time
 
-    from tuktuk_tui.acquire.reader import Acquisition
     from tuktuk_tui.errors import InputError
-    from tuktuk_tui.recording.session import Session
 
-    # NaN and inf pass a plain "<= 0" test.
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         raise InputError("--duration must be positive (seconds); leave it out to record until "
                          "Ctrl-C")
@@ -76,6 +67,62 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"{option} {value}: give a positive number of seconds")
     if args.baud <= 0:
         raise InputError(f"--baud {args.baud}: give the port's baud rate (115200 for tuktuk)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Record until the duration, Ctrl-C or SIGTERM.
+
+    The signal handlers are installed before anything is created and restored at the end:
+    a Ctrl-C at any moment after that only sets the stop flag, so the session folder is
+    either kept with what it recorded or removed when nothing arrived, never left empty.
+    """
+    import signal
+    import threading
+
+    _check(args)
+    stop = threading.Event()
+
+    def _stop(signum, frame):  # noqa: ARG001 - signal API
+        stop.set()
+
+    previous = {sig: signal.signal(sig, _stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return _record(args, stop)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _wait_open(events, stop, deadline: float) -> tuple[bool, str]:
+    """Wait for the port to open: (opened, the last reason it did not)."""
+    import queue
+    import time
+
+    from tuktuk_tui.acquire import events as ev
+
+    last_error = ""
+    while time.monotonic() < deadline and not stop.is_set():
+        try:
+            event = events.get(timeout=0.1)
+        except queue.Empty:
+            continue
+        if isinstance(event, ev.LinkOpened):
+            return True, last_error
+        if isinstance(event, ev.OpenFailed):
+            last_error = event.reason
+    return False, last_error
+
+
+def _record(args: argparse.Namespace, stop) -> int:
+    """Open the port into a new session, then stream until the end (see :func:`run`)."""
+    import queue
+    import sys
+    import time
+
+    from tuktuk_tui.acquire.reader import Acquisition
+    from tuktuk_tui.errors import InputError
+    from tuktuk_tui.recording.session import Session
+
     events: queue.Queue = queue.Queue()
     acq = Acquisition(args.port, baudrate=args.baud, on_event=events.put,
                       silence_s=args.silence)
@@ -84,60 +131,56 @@ def run(args: argparse.Namespace) -> int:
     root = Path(args.root)
     root_existed = root.exists()
     session = Session.create(root, args.session, vehicle=args.vehicle, port=args.port)
-    acq.start_recording(session)
-    stop = threading.Event()
-
-    def _stop(signum, frame):  # noqa: ARG001 - signal API
-        stop.set()
-
-    # Installed before the port opens: Ctrl-C while waiting must still clean up the folder.
-    signal.signal(signal.SIGTERM, _stop)
-    signal.signal(signal.SIGINT, _stop)
-    deadline = time.monotonic() + args.open_timeout
-    acq.start()
     opened = False
-    last_error = ""
-    while time.monotonic() < deadline and not stop.is_set():
-        try:
-            ev = events.get(timeout=0.1)
-        except queue.Empty:
-            continue
-        if ev.kind == "opened":
-            opened = True
-            break
-        if ev.kind == "open_failed":
-            last_error = ev.detail
+    try:
+        acq.start_recording(session)
+        acq.start()
+        opened, last_error = _wait_open(events, stop, time.monotonic() + args.open_timeout)
+    finally:
+        if not opened:
+            acq.stop()
+            acq.stop_recording("failed")
+            _discard_empty(session.path, root if not root_existed else None)
     if not opened:
-        acq.stop()
-        acq.stop_recording("failed")
-        _discard_empty(session.path, root if not root_existed else None)
         if stop.is_set():
             print(f"tuktuk record: interrupted before {args.port} opened; nothing recorded",
                   file=sys.stderr)
             return 130
         raise InputError(f"{last_error or 'cannot open ' + args.port}; check the path with "
                          "'tuktuk ports' (or start 'tuktuk simulate')")
+    return _stream(args, acq, events, stop, session)
+
+
+def _stream(args: argparse.Namespace, acq, events, stop, session) -> int:
+    """Show events and the status line until the duration, a stop or a recording failure."""
+    import json
+    import queue
+    import sys
+    import time
+
+    from tuktuk_tui.acquire import events as ev
+
     tty = sys.stderr.isatty()
     started = time.monotonic()
     next_status = started
     failure = ""
     messages: list[str] = []
+    shown = (ev.LinkLost, ev.LinkReconnected, ev.GapRecorded, ev.RecordingFailed,
+             ev.FormatDetected, ev.ConfigReceived, ev.TextReceived, ev.SensorWarned)
     while not stop.is_set():
         elapsed = time.monotonic() - started
         if args.duration is not None and elapsed >= args.duration:
             break
         try:
-            ev = events.get(timeout=0.1)
+            event = events.get(timeout=0.1)
         except queue.Empty:
-            ev = None
-        if ev is not None and ev.kind in ("lost", "reconnected", "gap", "disk_full",
-                                          "record_error", "format", "config", "text",
-                                          "sensor_warning"):
-            line = f"{ev.kind}: {ev.detail}"
+            event = None
+        if isinstance(event, shown):
+            line = f"{event.label}: {event.detail}"
             messages.append(line)
             print(("\r\x1b[K" if tty else "") + line, file=sys.stderr, flush=True)
-            if ev.kind in ("disk_full", "record_error"):
-                failure = ev.detail
+            if isinstance(event, ev.RecordingFailed):
+                failure = event.detail
                 break
         now = time.monotonic()
         if now >= next_status:
@@ -151,9 +194,9 @@ def run(args: argparse.Namespace) -> int:
         acq.stop_recording()
     if tty:
         print(file=sys.stderr)
-    summary = {"session": str(session.path), "frames": stats["frames"],
-               "lost_frames": stats["lost_frames"], "crc_errors": stats["crc_errors"],
-               "gaps": len(acq.gaps), "reconnects": acq.reconnects, "format": stats["format"],
+    summary = {"session": str(session.path), "frames": stats.frames,
+               "lost_frames": stats.lost_frames, "crc_errors": stats.crc_errors,
+               "gaps": len(acq.gaps), "reconnects": acq.reconnects, "format": stats.format,
                "error": failure}
     if args.json:
         print(json.dumps(summary))

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 
+from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
+
 __all__ = ["add_arguments", "run"]
 
 
@@ -30,11 +32,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--road", default="C", metavar="CLASS",
                         help="ISO 8608 road class A..H (default C)")
     parser.add_argument("--seed", type=int, default=0, help="seed of road, sensors, noise")
-    parser.add_argument("--rate", type=float, default=250, metavar="HZ",
+    parser.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ",
                         help="sample rate, one the MPU-6050 makes (1 kHz/(1+SMPLRT_DIV)) and "
                              "the 115200-baud line carries: "
                              f"{', '.join(map(str, _achievable_rates()))} "
-                             "(default 250, the firmware's)")
+                             f"(default {DEFAULT_RATE_HZ}, the firmware's)")
     parser.add_argument("--range", type=int, default=4, choices=(2, 4, 8, 16), dest="range_g",
                         metavar="G", help="accelerometer full scale ±G (default 4)")
     parser.add_argument("--preset", default="field-soft",
@@ -65,7 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "stdout as 'speed KMH km/h'")
     parser.add_argument("--firmware", action="store_true",
                         help="run the real UNO firmware in simavr, its two virtual MPU-6050 fed "
-                             "by this model (issue 7; needs gcc-avr, arduino-core-avr, "
+                             "by this model (needs gcc-avr, arduino-core-avr, "
                              "libsimavr-dev); see tuktuk_tui/sim/firmware.py")
     parser.add_argument("--firmware-fault", action="append", default=[], metavar="SPEC",
                         help="with --firmware: nack:0x69:T0:T1, stuck:T0:T1 or oflow:0x68:T0:T1 "
@@ -73,8 +75,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _achievable_rates() -> tuple[int, ...]:
-    """The rates --rate accepts (tuktuk_tui.sim.virtual.mpu_rates up to the line's 480 frames/s)."""
-    from tuktuk_tui.sim.virtual import LINE_MAX_FRAMES_S, mpu_rates
+    """The rates --rate accepts (tuktuk_tui.sim.rates.mpu_rates up to the line's 480 frames/s)."""
+    from tuktuk_tui.sim.rates import LINE_MAX_FRAMES_S, mpu_rates
 
     return mpu_rates(LINE_MAX_FRAMES_S)
 
@@ -87,8 +89,11 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from tuktuk_tui.errors import InputError
-    from tuktuk_tui.sim.virtual import (FirmwareStream, VirtualTukTuk, check_link_path, check_rate,
-                                    parse_faults, run_pty, write_stream)
+    from tuktuk_tui.sim.faults import parse_faults
+    from tuktuk_tui.sim.pty import check_link_path, run_pty
+    from tuktuk_tui.sim.rates import check_rate
+    from tuktuk_tui.sim.stream import FirmwareStream, write_stream
+    from tuktuk_tui.sim.vehicle import VirtualTukTuk
 
     # Checked for both branches; NaN and inf pass a plain "< 0" test. The rate first, so that
     # --firmware refuses an impossible rate with the same line as the virtual tuk-tuk.
@@ -105,14 +110,14 @@ def run(args: argparse.Namespace) -> int:
                          "(0..4294967295)")
     if args.link:
         check_link_path(args.link)
-    if args.firmware:  # the firmware owner's branch: delegate to tuktuk_tui/sim/firmware.py
+    if args.firmware:  # the real firmware on simavr: tuktuk_tui/sim/firmware.py
         from tuktuk_tui.sim.firmware import run_from_args
 
         return run_from_args(args)
 
     model = VirtualTukTuk(args.speed, args.road, args.seed, args.rate, args.range_g, args.preset)
     if args.plan:
-        from tuktuk_tui.sim.virtual import DEMO_PLAN
+        from tuktuk_tui.sim.demo import DEMO_PLAN
 
         model.speed_plan = tuple(speed for speed, _ in DEMO_PLAN)
     kwargs = {}

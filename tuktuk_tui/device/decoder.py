@@ -49,6 +49,7 @@ from tuktuk_tui.device.protocol import (
     FRAME_LEN,
     FRAME_SAMPLE,
     FRAME_TEXT,
+    DEFAULT_RATE_HZ,
     G0,
     PAYLOAD_LEN,
     SAMPLE_DTYPE,
@@ -73,7 +74,6 @@ _TEXT_MIN_ENCODED = 1 + 1 + 2 + 1
 _TEXT_MAX_ENCODED = 1 + TEXT_MAX + 2 + 1
 #: No valid frame is longer than this; a longer run without a delimiter is garbage.
 _MAX_PENDING = 1024
-_DEFAULT_RATE_HZ = 250
 _DEFAULT_RANGE_G = 2
 #: Feeds up to this many bytes (pending tail included) take the scalar small path: below it
 #: numpy's per-call overhead (~100 µs a feed) costs more than a Python loop over the frames.
@@ -280,7 +280,7 @@ class FrameDecoder:
     ``config`` may be read from other threads as snapshots (``stats.as_dict()``).
     """
 
-    def __init__(self, range_g: int = _DEFAULT_RANGE_G, rate_hz: float = _DEFAULT_RATE_HZ,
+    def __init__(self, range_g: int = _DEFAULT_RANGE_G, rate_hz: float = DEFAULT_RATE_HZ,
                  wait_for_config: bool = False, max_wait_s: float = 2.5,
                  restart_outages_s: tuple[float, ...] | list[float] = ()):
         self.stats = DecoderStats()

@@ -61,6 +61,7 @@ __all__ = [
     "ADDRESS_DIFF",
     "BAUD_RATE",
     "LINE_RATE_BPS",
+    "DEFAULT_RATE_HZ",
     "CRC_TABLE",
     "SAMPLE_DTYPE",
     "DeviceConfig",
@@ -112,6 +113,9 @@ ADDRESS_DIFF = 0x69
 BAUD_RATE = 115200
 #: 115200 baud 8N1 = 10 bits per byte.
 LINE_RATE_BPS = BAUD_RATE // 10
+#: The firmware's sample rate when nothing else is known (TT_RATE_HZ in the sketch; SMPLRT_DIV
+#: 3 at the 1 kHz gyro rate). Every default rate on the host side is this one.
+DEFAULT_RATE_HZ = 250
 
 _SAMPLE_STRUCT = struct.Struct("<BHI6hB")
 _CONFIG_STRUCT = struct.Struct("<BHIHBBBBBBBBBH")
@@ -355,7 +359,7 @@ def _cobs_encode_rows(raw: np.ndarray) -> np.ndarray:
 def encode_config_frame(
     seq: int,
     t_us: int,
-    rate_hz: int = 250,
+    rate_hz: int = DEFAULT_RATE_HZ,
     range_g: int = 2,
     dlpf_cfg: int = 2,
     smplrt_div: int = 3,

@@ -36,6 +36,7 @@ from tuktuk_tui.device.decoder import DecoderStats, FrameDecoder, SampleBlock
 from tuktuk_tui.device.protocol import (
     ADDRESS_DIFF,
     ADDRESS_SEAT,
+    DEFAULT_RATE_HZ,
     FLAG_DIFF_OK,
     FLAG_SEAT_OK,
     G0,
@@ -272,7 +273,7 @@ class AutoDecoder:
     into the chosen decoder. :attr:`mode` is ``"detecting"``, ``"binary"`` or ``"text"``.
     """
 
-    def __init__(self, range_g: int = 2, rate_hz: float = 250.0, min_lines: int = 3,
+    def __init__(self, range_g: int = 2, rate_hz: float = DEFAULT_RATE_HZ, min_lines: int = 3,
                  max_probe: int = 8192):
         self._binary = FrameDecoder(range_g=range_g, rate_hz=rate_hz, wait_for_config=True)
         self._text = TextLineDecoder(range_g=range_g, rate_hz=rate_hz)

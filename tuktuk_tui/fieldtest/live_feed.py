@@ -31,6 +31,9 @@ from typing import Callable
 import numpy as np
 from textual.message import Message
 
+from tuktuk_tui.acquire import events as ev
+from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
+from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.ui.widgets.comfort_gauge import ComfortReading
 from tuktuk_tui.ui.widgets.link_health import LinkReading
@@ -46,7 +49,6 @@ SPECTRUM_S = 60.0
 SPECTRUM_EVERY_S = 0.9  # the 1 Hz timer fires a little early at times
 #: Bin spacing of the live spectrum (4 s segments at any rate).
 SPECTRUM_RESOLUTION_HZ = 0.25
-_DEFAULT_FS = 250.0
 
 
 @dataclass(frozen=True)
@@ -89,26 +91,6 @@ class SpectrumView:
         return None if _pm(self.unsprung) is None else self.unsprung.range_hz
 
 
-def _gap_line(data: dict) -> str:
-    """A gap in few words for the live screen's one message line of 80 columns ("link gap "
-    and this); the full reason (the port's error text) goes to the manifest. The full text
-    ("855 frames lost between 70.593 s and 74.017 s (link lost: /tmp/ttyQA: device reports
-    …") was cut at the 80th column, and a restart read "0 frames lost" (unknown, in fact)."""
-    try:
-        t0, t1 = float(data["t_start"]), float(data["t_end"])
-        lost = int(data.get("lost_frames") or 0)
-    except (KeyError, TypeError, ValueError):
-        return ""
-    reason = str(data.get("reason", ""))
-    if "device restarted" in reason:
-        what = "device restarted, frames lost unknown"
-    elif reason.startswith("link lost"):
-        what = f"{lost} frames lost, link dropped"
-    else:
-        what = f"{lost} frames missing"
-    return f"{t0:.1f}–{t1:.1f} s ({t1 - t0:.1f} s): {what}"
-
-
 def _pm(peak) -> float | None:
     if peak is None or peak.range_hz is None or peak.resolved:
         return None
@@ -132,12 +114,15 @@ class LiveFeed:
     """One connection: acquisition + (optional) recording session + live evaluation."""
 
     class LinkChanged(Message):
-        """The link opened, was lost, reconnected or went silent (posted from the reader)."""
+        """The link opened, failed to open, was lost, reconnected, or a gap was recorded.
 
-        def __init__(self, state: str, detail: str = "") -> None:
+        ``event`` is the acquisition's event (:mod:`tuktuk_tui.acquire.events`); receivers
+        dispatch on its class.
+        """
+
+        def __init__(self, event: ev.AcquisitionEvent) -> None:
             super().__init__()
-            self.state = state
-            self.detail = detail
+            self.event = event
 
     class RecordingStopped(Message):
         """Recording stopped by itself (disk full, write error); the live view goes on."""
@@ -170,11 +155,11 @@ class LiveFeed:
         """The session's laps as last read; laps change only through this feed (UI thread) or a
         relabel that calls :meth:`laps_changed`, so a redraw tick need not take the session's
         lock (held by the reader thread while it saves the manifest with an fsync)."""
-        self.link_state = "connecting"
+        self.link_state = LinkState.OPENING
         self.link_detail = ""
         self.stopped_reason = ""
         self._evaluator = None
-        self._fs = _DEFAULT_FS
+        self._fs = float(DEFAULT_RATE_HZ)
         self._consumed = 0
         self._comfort = ComfortReading(None, None, "", (), 0)
         self._spectrum: SpectrumView | None = None
@@ -209,7 +194,7 @@ class LiveFeed:
         """Announce a :meth:`warm_up` about to run in a worker (call on the UI thread first)."""
         self._analysis_ready.clear()
 
-    def warm_up(self, fs: float = _DEFAULT_FS) -> None:
+    def warm_up(self, fs: float = float(DEFAULT_RATE_HZ)) -> None:
         """Import ``analysis`` (scipy, ≈ 1 s) and design the Wk filter at ``fs`` (≈ 50 ms,
         cached by ``analysis.weighting``) in the calling thread, then let comfort run."""
         try:
@@ -240,26 +225,27 @@ class LiveFeed:
         if self.target is not None:
             self.target.post_message(message)
 
-    def _on_event(self, event) -> None:
+    def _on_event(self, event: ev.AcquisitionEvent) -> None:
         """Acquisition callback (runs in the reader thread): only cheap work and post_message.
 
-        ``stats`` (once a second) is ignored here: the redraw timer pulls statistics itself.
+        Statistics (once a second) are ignored here: the redraw timer pulls them itself.
         """
-        kind, detail = event.kind, event.detail
-        if kind in ("opened", "reconnected"):
-            self.link_state, self.link_detail = "streaming", ""
-            self._post(self.LinkChanged("streaming", f"{kind}: {detail}"))
-        elif kind == "lost":
-            self.link_state, self.link_detail = "reconnecting", detail
-            self._post(self.LinkChanged("reconnecting", detail))
-        elif kind == "open_failed":
-            self.link_state, self.link_detail = "connecting", detail
-            self._post(self.LinkChanged("connecting", detail))
-        elif kind == "gap":
-            self._post(self.LinkChanged("gap", _gap_line(event.data) or detail))
-        elif kind in ("disk_full", "record_error"):
+        if isinstance(event, (ev.LinkOpened, ev.LinkReconnected)):
+            self.link_state, self.link_detail = LinkState.STREAMING, ""
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.LinkLost):
+            self.link_state, self.link_detail = LinkState.RECONNECTING, event.reason
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.OpenFailed):
+            if self.link_state != LinkState.RECONNECTING:
+                self.link_state = LinkState.OPENING
+            self.link_detail = event.reason
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.GapRecorded):
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.RecordingFailed):
             # The acquisition has already closed the session; the UI thread forgets it.
-            self._recording_failed = detail or kind.replace("_", " ")
+            self._recording_failed = event.reason or event.label.replace("_", " ")
             self._post(self.RecordingStopped(self._recording_failed))
 
     # -- time and laps -------------------------------------------------------------------------
@@ -462,28 +448,25 @@ class LiveFeed:
 
     def _rate(self) -> float:
         stats = self._stats()
-        rate = (stats.get("device") or {}).get("rate_hz") or stats.get("rate_hz")
-        return float(rate) if rate else _DEFAULT_FS
+        rate = stats.rate_hz if stats is not None else None
+        return rate if rate else float(DEFAULT_RATE_HZ)
 
-    def _stats(self) -> dict:
-        if self.acquisition is None:
-            return {}
-        stats = self.acquisition.stats()
-        return stats if isinstance(stats, dict) else dict(vars(stats))
+    def _stats(self) -> AcquisitionStats | None:
+        return None if self.acquisition is None else self.acquisition.stats()
 
     def _link_reading(self) -> LinkReading:
         s = self._stats()
-        frames = float(s.get("frames", 0) or 0)
-        lost = float(s.get("lost_frames", 0) or 0)
+        silence = self.clock() - self._arrived_at
+        if s is None:
+            return LinkReading(str(self.link_state), 0.0, 0.0, 0, 0, silence, port=self.port,
+                               detail=self.link_detail)
+        frames, lost = s.frames, s.lost_frames
+        state = "silent" if silence > 1.0 and s.state == LinkState.STREAMING else str(s.state)
         return LinkReading(
-            state="silent" if self.clock() - self._arrived_at > 1.0 and
-            s.get("state", self.link_state) == "streaming" else str(s.get("state", self.link_state)),
-            frames_per_s=float(s.get("frames_per_s", 0.0) or 0.0),
+            state=state, frames_per_s=s.frames_per_s,
             lost_percent=100.0 * lost / (frames + lost) if frames + lost else 0.0,
-            crc_errors=int(s.get("crc_errors", 0) or 0),
-            reconnects=int(s.get("reconnects", 0) or 0),
-            silence_s=self.clock() - self._arrived_at,
-            port=self.port, detail=self.link_detail, gaps=int(s.get("gaps", 0) or 0))
+            crc_errors=s.crc_errors, reconnects=s.reconnects, silence_s=silence,
+            port=self.port, detail=self.link_detail, gaps=s.gaps)
 
     def _recording_reading(self) -> RecordingReading:
         return RecordingReading(self.session is not None,

@@ -19,8 +19,9 @@ from textual.screen import Screen
 from textual.theme import Theme
 from textual.worker import Worker, WorkerState
 
-from tuktuk_tui.fieldtest.route import RouteTemplate
+from tuktuk_tui.fieldtest.field_test import FieldTest
 from tuktuk_tui.fieldtest.plan import TestPlan
+from tuktuk_tui.fieldtest.route import RouteTemplate
 
 __all__ = ["AppOptions", "TuktukApp", "THEMES"]
 
@@ -92,13 +93,31 @@ class TuktukApp(App[None]):
     def __init__(self, options: AppOptions | None = None) -> None:
         super().__init__()
         self.options = options or AppOptions()
-        self.plan: TestPlan = self.options.plan
-        self.route: RouteTemplate = self.options.route
+        self.field_test = FieldTest(self.options.plan, self.options.route)
+        """The plan, the route and the lap actions every screen calls."""
         for theme in THEMES.values():
             self.register_theme(theme)
         self.theme = THEMES.get(self.options.theme, THEMES["dark"]).name
         self.simulator = None
         """The virtual tuk-tuk child process, when the connect screen started one."""
+
+    @property
+    def plan(self) -> TestPlan:
+        """The field test's plan."""
+        return self.field_test.plan
+
+    @plan.setter
+    def plan(self, plan: TestPlan) -> None:
+        self.field_test.plan = plan
+
+    @property
+    def route(self) -> RouteTemplate:
+        """The field test's route template."""
+        return self.field_test.route
+
+    @route.setter
+    def route(self, route: RouteTemplate) -> None:
+        self.field_test.route = route
 
     def on_mount(self) -> None:
         """Open the first screen the options ask for."""

@@ -22,6 +22,7 @@ from textual.screen import Screen
 from textual.widgets import Header, Label
 from textual.worker import Worker, WorkerState
 
+from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.fieldtest.live_feed import LiveFeed
 from tuktuk_tui.ui.widgets.comfort_gauge import ComfortGauge
@@ -78,6 +79,8 @@ class LiveScreen(Screen[None]):
         self.frozen = False
         self.axis = 2
         self.message = ""
+        self.link_outage = False
+        """From a link loss until its gap is recorded (samples flow again)."""
         self._spectrum_shown = None
         self._spectrum_worker: Worker | None = None
         self._view = None
@@ -109,6 +112,7 @@ class LiveScreen(Screen[None]):
             self.feed = LiveFeed(self.port, baud=self.baud, target=self,
                                  recordings_dir=opts.recordings_dir, vehicle=opts.vehicle,
                                  window_s=opts.window_s, disk_free=opts.disk_free)
+        self.app.field_test.attach(self.feed, drive=self.drive)
         try:
             self.feed.start()
         except InputError as exc:
@@ -131,8 +135,8 @@ class LiveScreen(Screen[None]):
 
     @work(thread=True, exit_on_error=False, group="warm-up")
     def _warm_up(self, feed: LiveFeed) -> None:
-        """Import ``analysis`` and design the 250 Hz Wk filter off the event loop (the filter
-        designs are cached, so the feed's own evaluator is then built in a moment)."""
+        """Import ``analysis`` and design the Wk filter at the default rate off the event loop
+        (the filter designs are cached, so the feed's own evaluator is then built in a moment)."""
         feed.warm_up()
 
     def redraw_spectrum(self) -> None:
@@ -194,6 +198,7 @@ class LiveScreen(Screen[None]):
     def on_unmount(self) -> None:
         """Close the port and the session."""
         if self.feed is not None:
+            self.app.field_test.detach(self.feed)
             self.feed.stop()
 
     # -- redraw (timer) ---------------------------------------------------------------------
@@ -231,34 +236,25 @@ class LiveScreen(Screen[None]):
         self.query_one(SegmentStrip).show(self.app.route, self.current_segment())
 
     def lap_reading(self) -> LapReading:
-        """The lap panel's figures from the session and the plan."""
-        feed = self.feed
-        plan = self.app.plan
-        laps = feed.laps() if feed else []
+        """The lap panel's figures from the field test (session and plan)."""
+        field = self.app.field_test
+        plan, route = field.plan, field.route
+        laps = field.laps()
         done = sum(1 for s in plan.states(laps) if s.done)
         pending = plan.next_pending(laps)
-        open_lap = feed.open_lap() if feed else None
-        route = self.app.route
-        if open_lap is None:
-            return LapReading("", None, None, None, route.segments[0],
-                              pending.label if pending else "plan complete", done, len(plan.laps))
-        from tuktuk_tui.fieldtest.plan import PlannedLap, lap_timing
-
-        planned = PlannedLap(float(open_lap["speed_kmh"]), int(open_lap["run"]),
-                             float(open_lap.get("distance_m") or 700.0))
-        elapsed = max(0.0, feed.latest_t() - float(open_lap["t_start"]))
-        segment = self.current_segment()
+        next_label = pending.label if pending else "plan complete"
+        progress = field.progress()
+        if progress is None:
+            return LapReading("", None, None, None, route.segments[0], next_label, done,
+                              len(plan.laps))
+        segment = progress.segment
         number = route.index(segment) + 1 if segment else None
-        return LapReading(planned.label, lap_timing(elapsed, planned.expected_s, finished=False),
-                          segment, number, route.next_after(segment),
-                          pending.label if pending else "plan complete", done, len(plan.laps))
+        return LapReading(progress.planned.label, progress.timing, segment, number,
+                          route.next_after(segment), next_label, done, len(plan.laps))
 
     def current_segment(self) -> str | None:
         """Name of the last segment marked in the open lap."""
-        lap = self.feed.open_lap() if self.feed else None
-        if not lap or not lap.get("segments"):
-            return None
-        return lap["segments"][-1]["name"]
+        return self.app.field_test.current_segment()
 
     def drive(self, speed_kmh: float | None) -> None:
         """Tell the virtual tuk-tuk this screen reads to drive at the lap's speed (``None``:
@@ -274,25 +270,30 @@ class LiveScreen(Screen[None]):
 
     # -- feed events (posted by the producer thread) -------------------------------------------
     def on_live_feed_link_changed(self, message: LiveFeed.LinkChanged) -> None:
-        """Link opened / lost / reconnected: say it; the lap goes on."""
-        if message.state == "reconnecting":
+        """Link opened / lost / reconnected, a gap recorded: say it; the lap goes on.
+
+        An outage lasts from the loss until the gap is recorded (samples flow again): the
+        port reopening says nothing of the radio (a silent HC-05 reopens at once, every
+        second of a drop), and a vanished port (rfcomm, a pty) fails to open meanwhile; both
+        would hide "reconnecting" on the one message line.
+        """
+        event = message.event
+        if isinstance(event, ev.LinkLost):
+            self.link_outage = True
             # the port's reason only when it fits the one message line (the link panel
-            # shows it too): "(/dev/rfcomm0: silent for 1.0 s)" made it 90 wide, cut at 80
+            # shows it too)
             said = "link lost: reconnecting… the lap goes on, the gap is marked"
-            full = f"{said} ({message.detail})"
+            full = f"{said} ({event.reason})"
             self.say(full if len(full) <= self.app.size.width else said)
-        elif message.state == "streaming":
-            if not (message.detail.startswith("reconnected")
-                    and self.message.startswith("link lost")):
-                self.say(f"link up {message.detail}")
-            # else: the port reopened, which says nothing of the radio: a silent HC-05
-            # reopens at once, and "link up reconnected" said every second of a drop hid
-            # "reconnecting"; the gap message says when samples flow again
-        elif message.state == "connecting" and self.message.startswith("link lost"):
-            pass  # a vanished port (rfcomm, a pty) cannot reopen yet: still reconnecting; the
-            # line read "link connecting cannot open …" (cut at column 80) mid-drop
-        else:
-            self.say(f"link {message.state} {message.detail}")
+        elif isinstance(event, ev.GapRecorded):
+            self.link_outage = False
+            self.say(f"link gap {event.short}")
+        elif self.link_outage:
+            pass
+        elif isinstance(event, (ev.LinkOpened, ev.LinkReconnected)):
+            self.say(f"link up {event.label}: {event.url}")
+        elif isinstance(event, ev.OpenFailed):
+            self.say(f"link connecting {event.reason}")
         self.redraw()
 
     def on_live_feed_recording_stopped(self, message: LiveFeed.RecordingStopped) -> None:
@@ -309,69 +310,31 @@ class LiveScreen(Screen[None]):
             self.app.bell()
         self.redraw()
 
+    def _field(self, action, *args) -> None:
+        """Run a field-test action; its line goes to the message line."""
+        def run() -> None:
+            self.say(action(*args))
+        self._guarded(run)
+
     def action_start_lap(self) -> None:
         """Start the next pending lap of the plan (recording starts if it was off)."""
-        def start() -> None:
-            laps = self.feed.laps()
-            pending = self.app.plan.next_pending(laps)
-            if self.feed.open_lap() is not None:
-                raise InputError("a lap is already running; e ends it first")
-            if pending is None:
-                raise InputError("the test plan is complete; p edits the plan to add laps")
-            self.feed.start_lap(pending.speed_kmh, pending.run, pending.distance_m)
-            self.drive(pending.speed_kmh)
-            self.say(f"lap {pending.label} started; expected {pending.expected_s:.0f} s; "
-                     "space marks segments")
-        self._guarded(start)
+        self._field(self.app.field_test.start_lap)
 
     def action_end_lap(self) -> None:
         """End the lap in progress."""
-        def end() -> None:
-            lap = self.feed.open_lap()
-            if lap is None and self.feed.stopped_reason:
-                raise InputError("recording had stopped, the lap is kept up to that point; "
-                                 "free disk space, then l starts a new recording")
-            if lap is None:
-                raise InputError("no lap is running; l starts the next one")
-            reading = self.lap_reading()
-            self.feed.end_lap()
-            self.drive(None)
-            timing = reading.timing
-            note = ""
-            if timing is not None:
-                from tuktuk_tui.fieldtest.plan import lap_timing
-
-                final = lap_timing(timing.elapsed_s, timing.expected_s, finished=True)
-                note = f", {final.deviation:+.0%} vs {final.expected_s:.0f} s" + (
-                    " — OFF >10 %: repeat it (p plan)" if final.off else "")
-            # one line of 80 columns: the warning was cut off at the end of a longer one
-            self.say(f"lap {reading.lap} ended: {timing.elapsed_s:.1f} s{note}"
-                     if timing else "lap ended")
-        self._guarded(end)
+        self._field(self.app.field_test.end_lap)
 
     def action_next_segment(self) -> None:
         """The vehicle passes the start of the next segment now."""
-        self._guarded(lambda: self._mark(self.app.route.next_after(self.current_segment())))
+        self._field(self.app.field_test.next_segment)
 
     def action_jump_segment(self, number: int) -> None:
         """Mark segment ``number`` (digits 1–9, 0 = 10) as starting now."""
-        self._guarded(lambda: self._mark(self.app.route.by_number(number)))
-
-    def _mark(self, segment: str) -> None:
-        if self.feed.open_lap() is None:
-            raise InputError("segments are marked inside a lap; l starts the next lap")
-        self.feed.mark_segment(segment)
-        self.say(f"segment {segment} from now (u undoes)")
+        self._field(self.app.field_test.jump_segment, number)
 
     def action_undo_mark(self) -> None:
         """Remove the last segment mark of the open lap."""
-        def undo() -> None:
-            if self.feed.open_lap() is None or self.current_segment() is None:
-                raise InputError("no segment mark to undo in this lap")
-            removed = self.current_segment()
-            self.feed.undo_last_mark()
-            self.say(f"mark {removed} removed")
-        self._guarded(undo)
+        self._field(self.app.field_test.undo_mark)
 
     def action_cycle_axis(self) -> None:
         """z → x → y traces."""
@@ -403,13 +366,13 @@ class LiveScreen(Screen[None]):
         """The test plan (done and pending laps, editable)."""
         from tuktuk_tui.ui.screens.plan import PlanScreen
 
-        self.app.push_screen(PlanScreen(self.feed))
+        self.app.push_screen(PlanScreen())
 
     def action_route(self) -> None:
         """The route template (segment order, editable) and this lap's marks."""
         from tuktuk_tui.ui.screens.route import RouteScreen
 
-        self.app.push_screen(RouteScreen(self.feed))
+        self.app.push_screen(RouteScreen())
 
     def action_recordings(self) -> None:
         """Browse recordings (live keeps streaming underneath)."""

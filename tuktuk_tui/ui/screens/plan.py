@@ -1,7 +1,8 @@
 """The test-plan screen: the planned laps, which are done, and the keys to drive the next one.
 
 The paper's matrix is the default (20/30/40 km/h × 2 runs × 700 m); ``E`` edits it as one line.
-Done/pending comes from the session's manifest (the feed), so it survives a restart.
+Done/pending comes from the session's manifest (through the app's field test), so it survives
+a restart; ``l`` and ``e`` are the field test's actions, as on the live screen.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from textual.binding import Binding
 from textual.screen import Screen
 from textual.widgets import DataTable, Header, Label
 
+from tuktuk_tui.errors import InputError
 from tuktuk_tui.fieldtest.plan import TestPlan
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
@@ -29,11 +31,6 @@ class PlanScreen(Screen[None]):
     ]
     """``l``/``e`` work here as on the live screen; ``E`` (shift+e) edits the plan."""
 
-    def __init__(self, feed=None, *, name: str | None = None, id: str | None = None,
-                 classes: str | None = None) -> None:
-        super().__init__(name=name, id=id, classes=classes)
-        self.feed = feed
-
     def compose(self) -> ComposeResult:
         """Plan line, table, message."""
         yield Header(icon="")
@@ -51,9 +48,10 @@ class PlanScreen(Screen[None]):
 
     def fill(self) -> None:
         """Rebuild the rows from the plan and the session's laps."""
-        plan: TestPlan = self.app.plan
-        laps = self.feed.laps() if self.feed else []
-        open_lap = self.feed.open_lap() if self.feed else None
+        field = self.app.field_test
+        plan: TestPlan = field.plan
+        laps = field.laps()
+        open_lap = field.open_lap()
         self.query_one("#plan-line", Label).update(f"plan: {plan.describe()}")
         table = self.query_one(DataTable)
         cursor = table.cursor_row
@@ -79,30 +77,21 @@ class PlanScreen(Screen[None]):
         if table.row_count:
             table.move_cursor(row=min(cursor, table.row_count - 1))
 
-    def _live(self):
-        from tuktuk_tui.ui.screens.live import LiveScreen
-
-        for screen in reversed(self.app.screen_stack):
-            if isinstance(screen, LiveScreen):
-                return screen
-        return None
-
     def action_start_lap(self) -> None:
         """Start the next pending lap (same as ``l`` on the live screen)."""
-        self._on_live("start_lap")
+        self._run(self.app.field_test.start_lap)
 
     def action_end_lap(self) -> None:
         """End the running lap."""
-        self._on_live("end_lap")
+        self._run(self.app.field_test.end_lap)
 
-    def _on_live(self, action: str) -> None:
-        live = self._live()
-        if live is None:
-            self.query_one("#plan-message", Label).update(
-                "not connected: laps are driven from the live screen (connect first)")
-            return
-        getattr(live, f"action_{action}")()
-        self.query_one("#plan-message", Label).update(live.message)
+    def _run(self, action) -> None:
+        try:
+            said = action()
+        except InputError as exc:
+            said = str(exc)
+            self.app.bell()
+        self.query_one("#plan-message", Label).update(said)
         self.fill()
 
     def action_edit_plan(self) -> None:

@@ -11,6 +11,7 @@ from textual.binding import Binding
 from textual.screen import Screen
 from textual.widgets import DataTable, Header, Label
 
+from tuktuk_tui.errors import InputError
 from tuktuk_tui.fieldtest.route import RouteTemplate
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
@@ -33,11 +34,6 @@ class RouteScreen(Screen[None]):
     ]
     """Marking keys as on the live screen, plus order editing."""
 
-    def __init__(self, feed=None, *, name: str | None = None, id: str | None = None,
-                 classes: str | None = None) -> None:
-        super().__init__(name=name, id=id, classes=classes)
-        self.feed = feed
-
     def compose(self) -> ComposeResult:
         """Route name, table, message."""
         yield Header(icon="")
@@ -54,7 +50,7 @@ class RouteScreen(Screen[None]):
     def fill(self) -> None:
         """Rebuild the rows."""
         route: RouteTemplate = self.app.route
-        lap = self.feed.open_lap() if self.feed else None
+        lap = self.app.field_test.open_lap()
         marks: dict[str, float] = {}
         if lap:
             for mark in lap.get("segments", []):
@@ -74,28 +70,26 @@ class RouteScreen(Screen[None]):
     def _say(self, text: str) -> None:
         self.query_one("#route-message", Label).update(text)
 
-    def _on_live(self, action: str, *args) -> None:
-        from tuktuk_tui.ui.screens.live import LiveScreen
-
-        live = next((s for s in reversed(self.app.screen_stack) if isinstance(s, LiveScreen)), None)
-        if live is None:
-            self._say("not connected: segments are marked during a lap on the live screen")
-            return
-        getattr(live, f"action_{action}")(*args)
-        self._say(live.message)
+    def _run(self, action, *args) -> None:
+        try:
+            said = action(*args)
+        except InputError as exc:
+            said = str(exc)
+            self.app.bell()
+        self._say(said)
         self.fill()
 
     def action_next_segment(self) -> None:
         """Mark the next segment now."""
-        self._on_live("next_segment")
+        self._run(self.app.field_test.next_segment)
 
     def action_jump_segment(self, number: int) -> None:
         """Mark segment ``number`` now."""
-        self._on_live("jump_segment", number)
+        self._run(self.app.field_test.jump_segment, number)
 
     def action_undo_mark(self) -> None:
         """Remove the last mark."""
-        self._on_live("undo_mark")
+        self._run(self.app.field_test.undo_mark)
 
     def action_move(self, offset: int) -> None:
         """Move the highlighted segment earlier (−1) or later (+1) in the route."""
