@@ -2,7 +2,7 @@
 
 DESIGN.md quality bar: the decoder runs at >= 1000x the 115200-baud line rate (11,520 B/s)
 on one core, also on the live case: the HC-05 delivers ~230-byte bursts every ~20 ms, so one
-feed call must take <= 20 µs. Feeds up to ``decoder._SMALL_MAX`` bytes take the scalar small
+feed call must take <= 20 µs. Feeds up to ``small_path.SMALL_MAX`` bytes take the scalar small
 path (bytes primitives, ``binascii.crc_hqx``); larger ones the vectorised numpy path; the
 "vectorised only" rows force the latter (``_small_max = 0``) to show what the small path
 saves. The baseline is what one would write first: split on 0x00, COBS-decode, CRC-check and
@@ -19,7 +19,8 @@ import time
 import numpy as np
 
 from tuktuk_tui.device import protocol as P
-from tuktuk_tui.device.decoder import _SMALL_MAX, FrameDecoder
+from tuktuk_tui.device.decoder import FrameDecoder
+from tuktuk_tui.device.small_path import SMALL_MAX
 
 LINE_BPS = P.LINE_RATE_BPS  # 11,520 B/s
 
@@ -83,7 +84,7 @@ def main() -> None:
     mb = len(data) / 1e6
     print(f"stream: {n} sample frames, {mb:.1f} MB")
 
-    print(f"small path for feeds <= {_SMALL_MAX} B (pending tail included)")
+    print(f"small path for feeds <= {SMALL_MAX} B (pending tail included)")
 
     def whole():
         FrameDecoder().feed(data)

@@ -1,6 +1,6 @@
 """The decoder's scalar small path (live Bluetooth bursts) against its vectorised path.
 
-:meth:`FrameDecoder._feed_small` decodes feeds of up to a few kB with bytes primitives
+:func:`tuktuk_tui.device.small_path.feed_small` decodes feeds of up to a few kB with bytes primitives
 (split, translate, ``binascii.crc_hqx``) instead of numpy, because numpy's per-call overhead
 dominates a 230-byte burst (issue 3). Its results must be identical to the vectorised path's
 for any stream and any chunking: these tests feed the same random, damaged streams, cut the

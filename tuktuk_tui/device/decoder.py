@@ -29,22 +29,13 @@ Examples
 
 from __future__ import annotations
 
-import binascii
-import operator
-from dataclasses import dataclass, field, fields, replace
-from itertools import accumulate, repeat
-from typing import Iterable
+from dataclasses import replace
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from tuktuk_tui.device.protocol import (
     ENCODED_LEN,
-    FLAG_DIFF_FIFO_OVERFLOW,
-    FLAG_DIFF_OK,
-    FLAG_I2C_TIMEOUT,
-    FLAG_SEAT_FIFO_OVERFLOW,
-    FLAG_SEAT_OK,
     FRAME_CONFIG,
     FRAME_LEN,
     FRAME_SAMPLE,
@@ -60,6 +51,8 @@ from tuktuk_tui.device.protocol import (
     crc16_rows,
     parse_config_payload,
 )
+from tuktuk_tui.device.samples import DecoderStats, SampleBlock, SeqGap
+from tuktuk_tui.device.small_path import SMALL_MAX, feed_small
 
 __all__ = ["SampleBlock", "SeqGap", "DecoderStats", "FrameDecoder", "decode_bytes",
            "RESTART_REASON"]
@@ -75,193 +68,6 @@ _TEXT_MAX_ENCODED = 1 + TEXT_MAX + 2 + 1
 #: No valid frame is longer than this; a longer run without a delimiter is garbage.
 _MAX_PENDING = 1024
 _DEFAULT_RANGE_G = 2
-#: Feeds up to this many bytes (pending tail included) take the scalar small path: below it
-#: numpy's per-call overhead (~100 µs a feed) costs more than a Python loop over the frames.
-#: Measured crossover (2-core CI box, 230 B .. 8 kB feeds of the bench stream): about 5-6 kB.
-_SMALL_MAX = 5120
-
-
-def _reverse_bits(byte: int) -> int:
-    return int(f"{byte:08b}"[::-1], 2)
-
-
-#: Byte bit-reversal table for ``bytes.translate``. CRC-16/MCRF4XX is the reflected form of
-#: the CCITT polynomial with init 0xFFFF and no final xor, so over bit-reversed bytes it is
-#: ``binascii.crc_hqx`` (CCITT, not reflected) with its result bit-reversed. Reversal maps
-#: 0x00 to 0x00, so a valid frame's register after payload + CRC is 0 in both forms.
-_BIT_REVERSED = bytes(_reverse_bits(b) for b in range(256))
-
-
-def _crc_hqx_preimage(byte: int, target: int) -> int:
-    """The register ``r`` with ``crc_hqx(bytes([byte]), r) == target``.
-
-    One CRC step with a fixed byte is a bijection of the register: the low byte of the result
-    is the low byte of the table entry ``T[x]`` (``x`` = high byte of ``r`` xor ``byte``), and
-    the high byte is the low byte of ``r`` xor the high byte of ``T[x]``.
-    """
-    for x in range(256):
-        entry = binascii.crc_hqx(bytes([x]), 0)  # T[x]
-        if entry & 0xFF == target & 0xFF:
-            r = ((x ^ byte) << 8) | ((target >> 8) ^ (entry >> 8))
-            if binascii.crc_hqx(bytes([byte]), r) == target:
-                return r
-    raise AssertionError("a CRC step is a bijection")  # pragma: no cover
-
-
-#: A sample frame with no zero byte encodes as ``0x17`` + the 22 frame bytes. Starting
-#: ``crc_hqx`` from this register, the (reversed) 0x17 code byte brings it to 0xFFFF, the
-#: MCRF4XX init: the CRC of the whole encoded segment, without slicing the code byte off,
-#: is 0 exactly when the frame's CRC is right.
-_CRC_INIT_AFTER_CODE = _crc_hqx_preimage(_BIT_REVERSED[ENCODED_LEN], 0xFFFF)
-
-#: The sample payload inside a 23-byte segment whose code byte is 0x17 (or was set to it):
-#: one ``np.frombuffer`` over the joined segments parses them all.
-_ENCODED_SAMPLE_DTYPE = np.dtype({
-    "names": list(SAMPLE_DTYPE.names),
-    "formats": [SAMPLE_DTYPE.fields[n][0] for n in SAMPLE_DTYPE.names],
-    "offsets": [SAMPLE_DTYPE.fields[n][1] + 1 for n in SAMPLE_DTYPE.names],
-    "itemsize": ENCODED_LEN,
-})
-#: The code byte of a zero-free sample frame and the sample type byte, bit-reversed.
-_REV_CODE_NO_ZERO = _BIT_REVERSED[ENCODED_LEN]
-_REV_FRAME_SAMPLE = _BIT_REVERSED[FRAME_SAMPLE]
-_REV_FRAME_CONFIG = _BIT_REVERSED[FRAME_CONFIG]
-#: The rows of a burst in the joined bytes, for a C-level ``map`` over them.
-_ROW_SLICES = tuple(slice(k * ENCODED_LEN, (k + 1) * ENCODED_LEN)
-                    for k in range(_SMALL_MAX // ENCODED_LEN + 1))
-
-
-@dataclass(frozen=True)
-class SeqGap:
-    """Frames missing between two received samples (found from the sequence numbers)."""
-
-    seq_before: int
-    seq_after: int
-    t_before: float
-    t_after: float
-    #: The device restarted between the two samples (seq and micros reset): the number of
-    #: frames lost is unknown (0 here) and ``t_after - t_before`` is the host clock's
-    #: estimate of the outage (:meth:`FrameDecoder.note_outage`), or one sample period.
-    restart: bool = False
-
-    @property
-    def lost_frames(self) -> int:
-        """Number of samples the device counted but the host never received."""
-        return self.seq_after - self.seq_before - 1
-
-
-@dataclass(frozen=True)
-class SampleBlock:
-    """Decoded samples in arrival order.
-
-    Attributes
-    ----------
-    seq : (n,) int64
-        Unwrapped sequence numbers.
-    t : (n,) float64
-        Device time in seconds (unwrapped ``micros()`` / 1e6).
-    seat, diff : (n, 3) float64
-        Seat (sprung) and differential (unsprung) acceleration x, y, z in m/s²; z up reads
-        +1 g at rest.
-    flags : (n,) uint8
-        Frame flags (protocol.FLAG_*).
-    counts : (n, 6) int16
-        The raw counts (seat xyz, diff xyz) as sent.
-    texts : tuple of str
-        Text frames received in this chunk.
-    gaps : tuple of SeqGap
-        Sequence gaps inside this chunk or at its start (against the previous chunk).
-    """
-
-    seq: np.ndarray
-    t: np.ndarray
-    seat: np.ndarray
-    diff: np.ndarray
-    flags: np.ndarray
-    counts: np.ndarray = field(default_factory=lambda: np.zeros((0, 6), np.int16))
-    texts: tuple[str, ...] = ()
-    gaps: tuple[SeqGap, ...] = ()
-
-    def __len__(self) -> int:
-        return int(self.seq.shape[0])
-
-    @property
-    def lost_frames(self) -> int:
-        """Frames lost inside this block (sum over its gaps)."""
-        return sum(g.lost_frames for g in self.gaps)
-
-    @classmethod
-    def _trusted(cls, seq, t, seat, diff, flags, counts, texts, gaps) -> "SampleBlock":
-        """A block from arrays the decoder built, all fields given, in field order.
-
-        Skips the frozen dataclass ``__init__`` (one ``object.__setattr__`` per field, about
-        1.5 µs, 8 % of a 230-byte live feed on the small path); the result is the same object
-        (tests/acquisition/test_decoder_small_path.py compares ``vars()`` of both).
-        """
-        block = object.__new__(cls)
-        block.__dict__.update(seq=seq, t=t, seat=seat, diff=diff, flags=flags, counts=counts,
-                              texts=texts, gaps=gaps)
-        return block
-
-    @classmethod
-    def empty(cls) -> "SampleBlock":
-        """A block with no samples."""
-        return cls(
-            np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)),
-            np.zeros(0, np.uint8),
-        )
-
-    @classmethod
-    def concat(cls, blocks: Iterable["SampleBlock"]) -> "SampleBlock":
-        """Join blocks in order (texts and gaps concatenated too)."""
-        blocks = list(blocks)
-        if not blocks:
-            return cls.empty()
-        return cls(
-            np.concatenate([b.seq for b in blocks]),
-            np.concatenate([b.t for b in blocks]),
-            np.concatenate([b.seat for b in blocks]),
-            np.concatenate([b.diff for b in blocks]),
-            np.concatenate([b.flags for b in blocks]),
-            np.concatenate([b.counts for b in blocks]),
-            tuple(t for b in blocks for t in b.texts),
-            tuple(g for b in blocks for g in b.gaps),
-        )
-
-
-@dataclass
-class DecoderStats:
-    """Link statistics, cumulative since the decoder was created.
-
-    ``resyncs`` counts the damaged segments after which the decoder re-locked on the next
-    delimiter; each is also counted by its cause (``crc_errors``, ``length_errors`` for a
-    wrong length or COBS structure, ``unknown_type``).
-    """
-
-    bytes_in: int = 0
-    frames: int = 0
-    config_frames: int = 0
-    text_frames: int = 0
-    crc_errors: int = 0
-    length_errors: int = 0
-    unknown_type: int = 0
-    resyncs: int = 0
-    bytes_discarded: int = 0
-    lost_frames: int = 0
-    duplicates: int = 0
-    restarts: int = 0
-    tx_dropped_total: int = 0
-    assumed_range_frames: int = 0
-    #: Frames whose flags say a sensor did not answer (bit0/bit1 clear).
-    seat_missing: int = 0
-    diff_missing: int = 0
-    #: Frames flagged with a FIFO overflow (either sensor) or an I2C timeout.
-    fifo_overflows: int = 0
-    i2c_timeouts: int = 0
-
-    def as_dict(self) -> dict[str, int]:
-        """Plain-dict copy (a snapshot, safe to hand to another thread)."""
-        return {f.name: int(getattr(self, f.name)) for f in fields(self)}
 
 
 class FrameDecoder:
@@ -308,7 +114,7 @@ class FrameDecoder:
         self._last_seq = 0
         self._last_t_us = 0
         # Per instance so a test can force the vectorised path (0) and compare the two.
-        self._small_max = _SMALL_MAX
+        self._small_max = SMALL_MAX
 
     @property
     def range_g(self) -> int:
@@ -370,169 +176,10 @@ class FrameDecoder:
 
     # -- the small path ---------------------------------------------------------------------
     def _feed_small(self, buf: bytes) -> SampleBlock | None:
-        """Decode a small buffer (a live Bluetooth burst) with C-level bytes primitives.
+        """The small path (:mod:`tuktuk_tui.device.small_path`) for a healthy small burst;
+        ``None`` (nothing changed) sends the buffer down the vectorised path."""
+        return feed_small(self, buf)
 
-        Only the healthy steady state is decoded here: every delimited segment is a valid
-        sample or config frame, the decoder is synced and holds no samples, and no sample is
-        a duplicate or a restart. Anything else returns ``None`` *before any state changed*
-        and the caller runs the vectorised path on the same buffer (a text frame, a damaged
-        burst: rare), so there both paths agree by construction. The arithmetic
-        repeats :meth:`_samples` operation for operation (the same float64 steps, the same
-        round-half-even), so the healthy case agrees too; tests/acquisition/
-        test_decoder_small_path.py checks the two paths against each other on random
-        damaged streams cut at random.
-
-        Everything is checked on the bit-reversed stream: CRC-16/MCRF4XX is ``crc_hqx``
-        there (see ``_BIT_REVERSED``), 0x00 stays 0x00 so the delimiters and COBS zeros are
-        at the same places, and one ``translate`` of the accepted rows gives the payloads
-        back. Per-frame work is done by ``map``, ``count`` and extended slices where it can
-        be, so the Python loop runs only over the frames that contain a zero byte.
-        """
-        if not self._synced or self._waiting or self._last_seq16 is None or not self._rate_hz:
-            return None  # (rate 0 from the caller: numpy's 1e6 / 0 = inf, not an exception)
-        rev = _BIT_REVERSED
-        segments = buf.translate(rev).split(b"\x00")
-        segments.pop()  # the tail after the last delimiter (kept below, not reversed)
-        n = len(segments)
-        if list(map(len, segments)).count(ENCODED_LEN) != n:
-            return None  # a text frame, an empty or a damaged segment
-        joined = b"".join(segments)
-        codes = joined[::ENCODED_LEN]
-        if codes.count(_REV_CODE_NO_ZERO) == n:
-            # No zero in any frame: COBS is the identity after the code byte.
-            rows = joined
-            crcs = map(binascii.crc_hqx, segments, repeat(_CRC_INIT_AFTER_CODE, n))
-        else:
-            rows = bytearray(joined)
-            for k, code in enumerate(codes):
-                if code == _REV_CODE_NO_ZERO:
-                    continue
-                # Follow the chain of codes as _cobs_decode_fixed does for all rows at once.
-                # The code byte becomes 0x17 so the row CRCs and parses like a zero-free one.
-                base = k * ENCODED_LEN
-                rows[base] = _REV_CODE_NO_ZERO
-                pos = rev[code]
-                while pos < ENCODED_LEN:
-                    nxt = pos + rev[joined[base + pos]]
-                    rows[base + pos] = 0
-                    pos = nxt
-                if pos != ENCODED_LEN:
-                    return None  # the chain does not land on the end: a length error
-            # (More rows than _ROW_SLICES, with a raised _small_max, give fewer CRCs than
-            # rows below: declined, never wrong.)
-            crcs = map(binascii.crc_hqx, map(rows.__getitem__, _ROW_SLICES[:n]),
-                       repeat(_CRC_INIT_AFTER_CODE, n))
-        # The type byte of every decoded row (a code of 1 would have put a zero there), then
-        # the CRC of every row from _CRC_INIT_AFTER_CODE: 0 exactly for a valid frame.
-        types = rows[1::ENCODED_LEN]
-        n_configs = types.count(_REV_FRAME_CONFIG)
-        if types.count(_REV_FRAME_SAMPLE) + n_configs != n or list(crcs).count(0) != n:
-            return None  # a text frame, a foreign type, or damage
-        plain = rows.translate(rev)
-        # A config frame (every 2 s) scales and times the samples after it, as in
-        # _decode_segments: (index of the first sample after it, config).
-        configs: list[tuple[int, DeviceConfig]] = []
-        if n_configs:
-            pieces = []
-            start = 0
-            k = types.find(_REV_FRAME_CONFIG)
-            while k >= 0:
-                base = k * ENCODED_LEN
-                try:
-                    cfg = parse_config_payload(plain[base + 1 : base + 1 + PAYLOAD_LEN])
-                except ValueError:
-                    return None  # a range no MPU-6050 has: the vectorised path counts it
-                configs.append((k - len(configs), cfg))
-                pieces.append(plain[start:base])
-                start = base + ENCODED_LEN
-                k = types.find(_REV_FRAME_CONFIG, k + 1)
-            pieces.append(plain[start:])
-            plain = b"".join(pieces)
-            n -= n_configs
-            if n == 0:
-                self._pending = buf[buf.rfind(0) + 1 :]
-                self.stats.config_frames += n_configs
-                self._apply_configs(configs)
-                return SampleBlock.empty()
-        rec = np.frombuffer(plain, dtype=_ENCODED_SAMPLE_DTYPE)
-        seq16 = rec["seq"].tolist()
-        t32 = rec["t_us"].tolist()
-        last16, last32 = self._last_seq16, self._last_t32
-        last_seq, last_t = self._last_seq, self._last_t_us
-        period_us = 1e6 / self._rate_hz
-        # Below this dt the u16 wrap correction of _samples is 0 (|dt/period - dseq| is far
-        # from 32768), so it need not be computed; at and above it, it is, the same way.
-        # (Capped below 2**31, the restart test, for a device announcing a very low rate.)
-        quiet_dt = min(16384 * period_us, float(1 << 31))
-        dts = list(map(operator.sub, t32, [last32] + t32[:-1]))
-        gaps = []
-        lost = 0
-        if (not configs and list(map(operator.sub, seq16, [last16] + seq16[:-1])).count(1) == n
-                and min(dts) >= 0 and max(dts) < quiet_dt):
-            # The usual burst: consecutive sequence numbers, no wrap, no long silence.
-            times = list(accumulate(dts, initial=last_t))[1:]
-            seq = np.arange(last_seq + 1, last_seq + n + 1, dtype=np.int64)
-            last_seq += n
-            last_t = times[-1]
-        else:
-            seqs = []
-            times = []
-            # The period after each config frame that announces a rate (_decode_segments).
-            new_periods = {i: 1e6 / cfg.rate_hz for i, cfg in configs if cfg.rate_hz}
-            for i, (s16, t) in enumerate(zip(seq16, t32)):
-                if i in new_periods:
-                    period_us = new_periods[i]
-                    quiet_dt = min(16384 * period_us, float(1 << 31))
-                dseq = (s16 - last16) & 0xFFFF
-                dt = (t - last32) & 0xFFFFFFFF
-                if dt >= quiet_dt or not dseq:
-                    if dt >= 1 << 31 or (not dseq and not dt):
-                        return None  # a restart or a duplicate: the vectorised path
-                    # A silence longer than 65536 samples aliases the u16 counter (_samples).
-                    wraps = round((dt / period_us - dseq) / 65536.0)
-                    if wraps > 0:
-                        dseq += wraps << 16
-                if dseq > 1:
-                    gaps.append(SeqGap(last_seq, last_seq + dseq, last_t / 1e6,
-                                       (last_t + dt) / 1e6))
-                    lost += dseq - 1
-                last_seq += dseq
-                last_t += dt
-                seqs.append(last_seq)
-                times.append(last_t)
-                last16 = s16
-                last32 = t
-            seq = np.array(seqs, dtype=np.int64)
-        # Every check passed: commit the state.
-        stats = self.stats
-        self._pending = buf[buf.rfind(0) + 1 :]
-        self._outage_s = 0.0
-        self._last_seq16, self._last_t32 = seq16[-1], t32[-1]
-        self._last_seq, self._last_t_us = last_seq, last_t
-        stats.lost_frames += lost
-        stats.frames += n
-        if configs:
-            stats.config_frames += n_configs
-            ranges = [float(self._range_g)] * n
-            for i, cfg in configs:
-                ranges[i:] = [float(cfg.range_g)] * (n - i)
-            self._apply_configs(configs)
-            # The same float64 steps as _samples: (G0 * range) / 32768, then count * scale.
-            scale = (G0 * np.array(ranges) / 32768.0)[:, None]
-        else:
-            scale = G0 * float(self._range_g) / 32768.0
-        flags = rec["flags"].copy()
-        if flags.tobytes().count(FLAG_SEAT_OK | FLAG_DIFF_OK) != n:
-            flag_list = flags.tolist()
-            stats.seat_missing += sum(1 for f in flag_list if not f & FLAG_SEAT_OK)
-            stats.diff_missing += sum(1 for f in flag_list if not f & FLAG_DIFF_OK)
-            stats.fifo_overflows += sum(
-                1 for f in flag_list if f & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW))
-            stats.i2c_timeouts += sum(1 for f in flag_list if f & FLAG_I2C_TIMEOUT)
-        counts = rec["counts"].copy()
-        return SampleBlock._trusted(
-            seq, np.array(times, dtype=np.float64) / 1e6,  # exact: times < 2**53 µs
-            counts[:, :3] * scale, counts[:, 3:] * scale, flags, counts, (), tuple(gaps))
 
     # -- the vectorised path --------------------------------------------------------------
     def _decode_segments(self, arr, buf, starts, lengths, first_unsynced) -> SampleBlock:
@@ -555,7 +202,54 @@ class FrameDecoder:
             valid_kind[fixed[fixed_ok & (kinds == FRAME_SAMPLE)]] = 1
             valid_kind[fixed[fixed_ok & (kinds == FRAME_CONFIG)]] = 2
             valid_kind[fixed[fixed_ok & (kinds == FRAME_TEXT)]] = 3
-        # Classify the rejects (the scalar path; rare on a healthy link).
+        texts, configs = self._scalar_segments(buf, frames, fixed, starts, lengths, valid_kind,
+                                               first_unsynced)
+        stats.config_frames += len(configs)
+        sample_segs = np.flatnonzero(valid_kind == 1)
+        if sample_segs.size == 0:
+            if self._waiting and configs and self._held:
+                # The first config frame after samples we held: they get its range.
+                self._range_g = configs[0][1].range_g
+                self._rate_hz = float(configs[0][1].rate_hz or self._rate_hz)
+                self._waiting = False
+                rec = np.concatenate(self._held)
+                self._held = []
+                self._apply_configs(configs)
+                n = len(rec)
+                block = self._samples(rec, np.full(n, float(self._range_g)),
+                                      np.full(n, self._rate_hz))
+                return replace(block, texts=tuple(t for _, t in texts))
+            self._apply_configs(configs)
+            if texts:
+                return replace(SampleBlock.empty(), texts=tuple(t for _, t in texts))
+            return SampleBlock.empty()
+        rows = np.searchsorted(fixed, sample_segs)
+        payload = np.ascontiguousarray(frames[rows, :PAYLOAD_LEN])
+        rec = payload.view(SAMPLE_DTYPE).reshape(-1)
+        if self._waiting:
+            released = self._release_held(rec, sample_segs, configs)
+            if released is None:
+                return replace(SampleBlock.empty(), texts=tuple(t for _, t in texts))
+            rec, sample_segs = released
+        # Scaling: a config frame applies to the samples after it (within this chunk too).
+        ranges = np.full(sample_segs.shape[0], self._range_g, dtype=np.float64)
+        rates = np.full(sample_segs.shape[0], self._rate_hz)
+        for seg, cfg in configs:
+            after = sample_segs > seg
+            ranges[after] = cfg.range_g
+            if cfg.rate_hz:  # a config without a rate keeps the one in force before it
+                rates[after] = cfg.rate_hz
+        self._apply_configs(configs)
+        block = self._samples(rec, ranges, rates)
+        if texts:
+            block = replace(block, texts=tuple(t for _, t in texts))
+        return block
+
+    def _scalar_segments(self, buf, frames, fixed, starts, lengths, valid_kind,
+                         first_unsynced) -> tuple[list, list]:
+        """The scalar path over text, config and rejected segments (rare on a healthy link):
+        ``(texts, configs)``, each as ``(segment index, value)``; rejects are counted."""
+        stats = self.stats
         seg_bad = (valid_kind == 0) & (lengths > 0)
         texts: list[tuple[int, str]] = []
         configs: list[tuple[int, DeviceConfig]] = []
@@ -594,61 +288,31 @@ class FrameDecoder:
                 stats.unknown_type += 1
             else:
                 stats.length_errors += 1
-        stats.config_frames += len(configs)
-        sample_segs = np.flatnonzero(valid_kind == 1)
-        if sample_segs.size == 0:
-            if self._waiting and configs and self._held:
-                # The first config frame after samples we held: they get its range.
-                self._range_g = configs[0][1].range_g
-                self._rate_hz = float(configs[0][1].rate_hz or self._rate_hz)
-                self._waiting = False
-                rec = np.concatenate(self._held)
-                self._held = []
-                self._apply_configs(configs)
-                n = len(rec)
-                block = self._samples(rec, np.full(n, float(self._range_g)),
-                                      np.full(n, self._rate_hz))
-                return replace(block, texts=tuple(t for _, t in texts))
-            self._apply_configs(configs)
-            if texts:
-                return replace(SampleBlock.empty(), texts=tuple(t for _, t in texts))
-            return SampleBlock.empty()
-        rows = np.searchsorted(fixed, sample_segs)
-        payload = np.ascontiguousarray(frames[rows, :PAYLOAD_LEN])
-        rec = payload.view(SAMPLE_DTYPE).reshape(-1)
-        if self._waiting:
-            if not configs:
-                self._held.append(rec)
-                first = self._held[0]["t_us"][0]
-                if (int(rec["t_us"][-1]) - int(first)) & 0xFFFFFFFF <= self._max_wait_us:
-                    return replace(SampleBlock.empty(), texts=tuple(t for _, t in texts))
-            # Release: the first config (if any) scales what came before it too.
-            self._waiting = False
-            if configs:
-                self._range_g = configs[0][1].range_g
-                self._rate_hz = float(configs[0][1].rate_hz or self._rate_hz)
-            else:
-                self._held.pop()
-                self.stats.assumed_range_frames += sum(len(h) for h in self._held) + len(rec)
-            held = self._held
-            self._held = []
-            if held:
-                n_held = sum(len(h) for h in held)
-                rec = np.concatenate(held + [rec])
-                sample_segs = np.r_[np.full(n_held, -1, sample_segs.dtype), sample_segs]
-        # Scaling: a config frame applies to the samples after it (within this chunk too).
-        ranges = np.full(sample_segs.shape[0], self._range_g, dtype=np.float64)
-        rates = np.full(sample_segs.shape[0], self._rate_hz)
-        for seg, cfg in configs:
-            after = sample_segs > seg
-            ranges[after] = cfg.range_g
-            if cfg.rate_hz:  # a config without a rate keeps the one in force before it
-                rates[after] = cfg.rate_hz
-        self._apply_configs(configs)
-        block = self._samples(rec, ranges, rates)
-        if texts:
-            block = replace(block, texts=tuple(t for _, t in texts))
-        return block
+        return texts, configs
+
+    def _release_held(self, rec, sample_segs, configs):
+        """Hold samples until a config frame gives their range (at most ``max_wait_s``);
+        ``None`` while still waiting, else the samples with the held ones before them."""
+        if not configs:
+            self._held.append(rec)
+            first = self._held[0]["t_us"][0]
+            if (int(rec["t_us"][-1]) - int(first)) & 0xFFFFFFFF <= self._max_wait_us:
+                return None
+        # Release: the first config (if any) scales what came before it too.
+        self._waiting = False
+        if configs:
+            self._range_g = configs[0][1].range_g
+            self._rate_hz = float(configs[0][1].rate_hz or self._rate_hz)
+        else:
+            self._held.pop()
+            self.stats.assumed_range_frames += sum(len(h) for h in self._held) + len(rec)
+        held = self._held
+        self._held = []
+        if held:
+            n_held = sum(len(h) for h in held)
+            rec = np.concatenate(held + [rec])
+            sample_segs = np.r_[np.full(n_held, -1, sample_segs.dtype), sample_segs]
+        return rec, sample_segs
 
     def _classify_reject(self, segment: bytes, length: int, fixed_row: int | None
                          ) -> tuple[str, bytes]:
@@ -680,6 +344,22 @@ class FrameDecoder:
                 self._rate_hz = float(cfg.rate_hz)
             self.stats.tx_dropped_total = cfg.tx_dropped_total
 
+    def _time_restarts(self, restart: np.ndarray, dseq: np.ndarray, dt: np.ndarray,
+                       period_us: np.ndarray) -> None:
+        """Give each device restart one sample step, or the outage the host measured."""
+        self.stats.restarts += int(restart.sum())
+        dt[restart] = np.rint(period_us[restart]).astype(np.int64)
+        dseq[restart] = 1
+        # Each restart takes the next recorded outage, so a log decoded in one feed gets the
+        # same time axis as the live chunks did (the host's note applies only to the first
+        # restart after it).
+        for k, i0 in enumerate(np.flatnonzero(restart).tolist()):
+            outage = self._outage_s if k == 0 else 0.0
+            if not outage and self._restart_outages:
+                outage = self._restart_outages.pop(0)
+            if outage:
+                dt[i0] = max(int(dt[i0]), int(round(outage * 1e6)))
+
     def _samples(self, rec: np.ndarray, ranges: np.ndarray, rates: np.ndarray) -> SampleBlock:
         stats = self.stats
         seq16 = rec["seq"].astype(np.int64)
@@ -705,18 +385,7 @@ class FrameDecoder:
             dt[0] = 0
             dseq[0] = 1
         if restart.any():
-            stats.restarts += int(restart.sum())
-            dt[restart] = np.rint(period_us[restart]).astype(np.int64)
-            dseq[restart] = 1
-            # Each restart takes the next recorded outage, so a log decoded in one feed gets
-            # the same time axis as the live chunks did (the host's note applies only to the
-            # first restart after it).
-            for k, i0 in enumerate(np.flatnonzero(restart).tolist()):
-                outage = self._outage_s if k == 0 else 0.0
-                if not outage and self._restart_outages:
-                    outage = self._restart_outages.pop(0)
-                if outage:
-                    dt[i0] = max(int(dt[i0]), int(round(outage * 1e6)))
+            self._time_restarts(restart, dseq, dt, period_us)
         self._outage_s = 0.0
         duplicate = (dseq == 0) & (dt == 0)
         # A silence longer than 65536 samples aliases the u16 counter: the device clock says
@@ -739,13 +408,10 @@ class FrameDecoder:
         )
         t_us = (self._last_t_us if not first_ever else t32[0]) + np.cumsum(dt)
         gap_idx = np.flatnonzero((dseq > 1) | restart)
-        gaps = []
         t = t_us / 1e6
-        for i in gap_idx:
-            i = int(i)
-            before_seq = int(seq[i] - dseq[i])
-            before_t = float(t[i - 1]) if i > 0 else self._last_t_us / 1e6
-            gaps.append(SeqGap(before_seq, int(seq[i]), before_t, float(t[i]), bool(restart[i])))
+        gaps = [SeqGap(int(seq[i] - dseq[i]), int(seq[i]),
+                       float(t[i - 1]) if i > 0 else self._last_t_us / 1e6, float(t[i]),
+                       bool(restart[i])) for i in gap_idx.tolist()]
         lost = int((dseq[gap_idx] - 1).sum())
         stats.lost_frames += lost
         stats.frames += n
@@ -753,13 +419,7 @@ class FrameDecoder:
         self._last_t32 = int(t32[-1])
         self._last_seq = int(seq[-1])
         self._last_t_us = int(t_us[-1])
-        flags = rec["flags"]
-        if not np.all(flags == (FLAG_SEAT_OK | FLAG_DIFF_OK)):
-            stats.seat_missing += int(np.count_nonzero((flags & FLAG_SEAT_OK) == 0))
-            stats.diff_missing += int(np.count_nonzero((flags & FLAG_DIFF_OK) == 0))
-            stats.fifo_overflows += int(np.count_nonzero(
-                flags & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW)))
-            stats.i2c_timeouts += int(np.count_nonzero(flags & FLAG_I2C_TIMEOUT))
+        stats.count_flags(rec["flags"])
         counts = rec["counts"]
         scale = (G0 * ranges / 32768.0)[:, None]
         return SampleBlock(
