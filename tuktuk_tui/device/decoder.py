@@ -4,13 +4,14 @@
 megabytes of a raw log) and returns a :class:`SampleBlock` per call. Large feeds are
 vectorised: delimiter positions with numpy, a vectorised COBS decode of the fixed 23-byte
 encoding of sample/config frames, and a table CRC evaluated column by column over all frames
-at once (acquisition.md, "A wire format that fits"). Text frames and damaged segments, which
+at once. Text frames and damaged segments, which
 are rare, go through the scalar path. Small feeds (a live HC-05 burst is ~230 bytes every
 ~20 ms), where numpy's per-call overhead would dominate, take a small path built on C-level
 bytes primitives (``split``, ``translate``, ``binascii.crc_hqx``) when the burst is healthy,
-and the vectorised path otherwise; both give identical results (issue 3, "Decoder").
+and the vectorised path otherwise (:mod:`tuktuk_tui.device.small_path`); both give
+identical results.
 
-Robustness (issue 3, "Decoder"): after garbage the decoder re-locks on the next 0x00
+Robustness: after garbage the decoder re-locks on the next 0x00
 delimiter, so at most the frame that the garbage touched is lost; a segment whose length,
 COBS structure or CRC is wrong is rejected and counted; sequence gaps are counted as lost
 frames and reported as :class:`SeqGap`; the u16 sequence number and u32 ``micros()`` are
@@ -92,8 +93,8 @@ class FrameDecoder:
         self.stats = DecoderStats()
         # A restarted device resets seq and micros: its time axis cannot say how long it was
         # away. The host's estimate (note_outage, or, re-decoding a log, the outages recorded
-        # in the manifest, in order) keeps that stretch a gap in time instead of a splice
-        # (DESIGN.md "Time": gaps never papered over).
+        # in the manifest, in order) keeps that stretch a gap in time instead of a splice:
+        # gaps are never papered over.
         self._outage_s = 0.0
         self._restart_outages = [float(s) for s in restart_outages_s]
         # Joining a stream between two config frames (every 2 s), the range is unknown:
@@ -389,7 +390,8 @@ class FrameDecoder:
         self._outage_s = 0.0
         duplicate = (dseq == 0) & (dt == 0)
         # A silence longer than 65536 samples aliases the u16 counter: the device clock says
-        # how many wraps happened (acquisition.md: seq counts every sample attempt).
+        # how many wraps happened (the firmware's seq counts every sample attempt, sent or
+        # not).
         expected = dt / period_us
         wraps = np.rint((expected - dseq) / 65536.0)
         wraps[(wraps < 0) | restart] = 0  # a restart's dt is the host's, not the counter's

@@ -2,9 +2,9 @@
 
 Any pyserial URL works (``serial_for_url``): a device path (``/dev/rfcomm0``,
 ``/dev/cu.HC-05-DevB``, ``COM5``, a pty ``/dev/pts/N``), ``loop://``, ``socket://host:port``.
-Reads always have a timeout (≈0.1 s, STYLE.md) so the reader notices a stop request; a link
-is *lost* when the port raises an error **or** stays silent for longer than ``silence_s``
-(acquisition.md: a Bluetooth drop does not always close the port). :class:`Backoff` spaces
+Reads always have a timeout (≈0.1 s) so the reader notices a stop request; a link is *lost*
+when the port raises an error **or** stays silent for longer than ``silence_s`` (a Bluetooth
+drop does not always close the port: an rfcomm device stays open and silent). :class:`Backoff` spaces
 the reconnect attempts.
 
 Examples
@@ -69,8 +69,7 @@ def is_bluetooth(device: str, description: str = "", hwid: str = "") -> bool:
     """Whether a port is likely an HC-05 / Bluetooth SPP link.
 
     Linux ``/dev/rfcomm*``; macOS ``/dev/cu.HC-05*`` (or any name with HC-05/HC-06 or
-    Bluetooth); Windows "Standard Serial over Bluetooth link" with a ``BTHENUM`` hwid
-    (acquisition.md, HC-05).
+    Bluetooth); Windows "Standard Serial over Bluetooth link" with a ``BTHENUM`` hwid.
     """
     name = os.path.basename(device).lower()
     text = f"{description} {hwid}".lower()
@@ -104,7 +103,7 @@ def rank_ports(raw) -> list[PortInfo]:
     """Turn ``(device, description, hwid, vid)`` rows into sorted :class:`PortInfo`.
 
     Bluetooth first, then USB, then the rest. On macOS a ``/dev/tty.X`` twin of a
-    ``/dev/cu.X`` is left out (use ``cu.*``: acquisition.md). On Windows each paired module
+    ``/dev/cu.X`` is left out (``cu.*`` opens without waiting for carrier detect). On Windows each paired module
     has two "Standard Serial over Bluetooth link" ports; the incoming one (a zero address in
     its hwid) is labelled so and listed after the outgoing one, which is the one to open.
     """
@@ -171,7 +170,7 @@ class SerialLink:
     url : str
         Device path or pyserial URL.
     baudrate : int
-        115200 for the tuktuk firmware (acquisition.md, HC-05).
+        115200 for the tuktuk firmware (the HC-05 set to 115200 in AT mode).
     silence_s : float
         Raise :class:`LinkLost` when no byte arrived for this long (default 1 s = 250
         frame periods at 250 Hz; the firmware also sends a config frame every 2 s).

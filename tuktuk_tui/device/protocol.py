@@ -1,7 +1,9 @@
 """The tuktuk wire protocol: frame layout, CRC-16/MCRF4XX, COBS framing, encoders.
 
-Every frame on the wire is ``COBS(payload + crc16_le(payload)) + b"\\x00"`` (acquisition.md,
-"A wire format that fits"; team contract, "Wire protocol"). Fields are little-endian.
+Every frame on the wire is ``COBS(payload + crc16_le(payload)) + b"\\x00"``: COBS makes 0x00 a
+delimiter no payload contains, so a reader re-locks on the next frame after any damage; the
+fixed 24 bytes of a sample frame at 250 Hz use 52 % of the 115200-baud line. Fields are
+little-endian.
 
 Sample frame (type 0x01, 20-byte payload, 22 bytes with CRC, 24 on the wire)::
 
@@ -388,7 +390,7 @@ def encode_text_frame(text: str | bytes) -> bytes:
 
 @dataclass(frozen=True)
 class DeviceConfig:
-    """The device's settings as announced by a config frame (acquisition.md)."""
+    """The device's settings as announced by a config frame (every 2 s of device time)."""
 
     seq: int
     t_us: int

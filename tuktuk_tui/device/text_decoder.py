@@ -1,7 +1,7 @@
 """Text-line fallback: read what common MPU-6050 sketches print, so nobody is locked out.
 
-:class:`TextLineDecoder` auto-detects the line formats listed in acquisition.md ("What
-existing sketches print") and plain CSV, and reports which one it found (:attr:`format`):
+:class:`TextLineDecoder` auto-detects the line formats common MPU-6050 sketches
+print and plain CSV, and reports which one it found (:attr:`format`):
 
 ``mpu6050-labelled``   ``AcX = -1524 | AcY = 312 | AcZ = 16020 | Tmp = ... | GyX = ...``
 ``i2cdevlib-raw``      ``a/g:\\t-1524\\t312\\t16020\\t-310\\t125\\t-48``

@@ -1,9 +1,9 @@
 """The live screen's data side: owns the acquisition, the session and the live evaluation.
 
-Not a widget: the producer thread (:class:`tuktuk_tui.acquire.reader.Acquisition`) fills a ring
-buffer and reports rare events through a callback, which this class turns into Textual messages
-with ``post_message`` (thread-safe, never blocks the reader; STYLE.md forbids
-``call_from_thread`` in the hot loop). The screen's timer calls :meth:`LiveFeed.view`, which
+The producer thread (:class:`tuktuk_tui.acquire.reader.Acquisition`) fills a ring buffer and
+reports rare events through a callback, which this class turns into Textual messages with
+``post_message`` (thread-safe, never blocks the reader, unlike ``call_from_thread``, which
+waits for the event loop). The screen's timer calls :meth:`LiveFeed.view`, which
 takes a snapshot and asks ``analysis`` for the numbers: the streaming Wk evaluator
 (:class:`analysis.iso2631.LiveEvaluator`) on the samples that arrived since the last tick.
 The sprung/unsprung peaks come at most once a second from :meth:`LiveFeed.spectrum`, which the
@@ -12,7 +12,7 @@ running Welch average (:class:`analysis.spectra.RunningWelch`) over the last
 :data:`SPECTRUM_S` seconds, each 4 s segment transformed once when it is complete, and the
 peaks with the range they may lie in (:func:`analysis.spectra.spectrum_peaks`).
 
-Why 60 s and a range (issue 5): the virtual tuk-tuk's wheel hop is heavily damped (ζ ≈ 0.4),
+Why 60 s and a range: the virtual tuk-tuk's wheel hop is heavily damped (ζ ≈ 0.4),
 so the differential's PSD has a flat top from ≈ 7.5 to 11 Hz; over 20 s (9 averages, ±33 %
 per bin) its highest bin wandered from 6.5 to 13.5 Hz from one second to the next. Over 60 s
 (29 averages) with the peak placed at the centroid of the bins compatible with the maximum,

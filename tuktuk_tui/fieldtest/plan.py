@@ -38,7 +38,8 @@ __all__ = [
 PAPER_SPEEDS_KMH: tuple[float, ...] = (20.0, 30.0, 40.0)
 PAPER_RUNS = 2
 PAPER_LAP_DISTANCE_M = 700.0
-#: A lap whose duration is off its expected time by more than this fraction gets a warning (issue 5).
+#: A lap whose duration is off its expected time by more than this fraction gets a warning: the
+#: speed was not held, so the lap does not stand for its planned speed.
 LAP_TIME_TOLERANCE = 0.10
 
 

@@ -37,7 +37,7 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
     ``compress=False`` plain ``raw.bin`` and ``samples.csv``. Same seed, same bytes.
     """
     from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
-    from tuktuk_tui.recording.session import CSV_HEADER, RAW, SAMPLES, Session, write_samples_csv
+    from tuktuk_tui.recording.session import RAW, SAMPLES, Session
 
     folder = Path(folder)
     ours = {RAW, SAMPLES, "manifest.json", "README.md"} | {
@@ -88,19 +88,7 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
             session.mark_segment(feature.name, round(t_mark, 3))
         session.end_lap(t_of(k1))
         del lap_id
-    # xz (stdlib lzma) keeps both files of the full 250 Hz plan under 5 MB (about 4.1 MB;
-    # gzip makes 6 MB, plain files 12.9 MB). The session reads .xz transparently.
-    opener = (lambda p: lzma.open(p, "wb", preset=9)) if compress else (lambda p: open(p, "wb"))
-    suffix = ".xz" if compress else ""
-    with opener(session.path / (RAW + suffix)) as fh:
-        fh.write(raw)
-    import io
-
-    text = io.StringIO()
-    text.write(CSV_HEADER + "\n")
-    write_samples_csv(text, block)
-    with opener(session.path / (SAMPLES + suffix)) as fh:
-        fh.write(text.getvalue().encode())
+    suffix = _write_data(session.path, raw, block, compress)
     (session.path / "README.md").write_text(_DEMO_README.format(seed=seed, rate=rate_hz,
                                                                 road=road_class,
                                                                 preset=tuk.params.name))
@@ -114,6 +102,26 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
                        "length_m": round(f.length_m, 3)} for f in tuk.route],
         })
     return session.path
+
+
+def _write_data(folder: Path, raw: bytes, block, compress: bool) -> str:
+    """Write the byte stream and the decoded samples; return the files' suffix."""
+    import io
+
+    from tuktuk_tui.recording.session import CSV_HEADER, RAW, SAMPLES, write_samples_csv
+
+    # xz (stdlib lzma) keeps both files of the full 250 Hz plan under 5 MB (about 4.1 MB;
+    # gzip makes 6 MB, plain files 12.9 MB). The session reads .xz transparently.
+    opener = (lambda p: lzma.open(p, "wb", preset=9)) if compress else (lambda p: open(p, "wb"))
+    suffix = ".xz" if compress else ""
+    with opener(folder / (RAW + suffix)) as fh:
+        fh.write(raw)
+    text = io.StringIO()
+    text.write(CSV_HEADER + "\n")
+    write_samples_csv(text, block)
+    with opener(folder / (SAMPLES + suffix)) as fh:
+        fh.write(text.getvalue().encode())
+    return suffix
 
 
 _DEMO_README = """# demo-paper-plan: the paper's test plan, driven by the virtual tuk-tuk

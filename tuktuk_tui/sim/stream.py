@@ -144,33 +144,7 @@ class FirmwareStream:
         t_us = self.start_us + np.rint(k * self.period_us).astype(np.int64)
         seq = self.seq + np.arange(n)
         t_rel = k / self.model.rate_hz
-        lost_dropout = np.zeros(n, bool)
-        for f in self.dropouts:
-            lost_dropout |= f.active(t_rel)
-        lost_link = np.zeros(n, bool)
-        for f in self.link_losses:
-            lost_link |= f.active(t_rel)
-        lost_link &= ~lost_dropout
-        lost_tx = np.full(n, bool(tx_blocked)) & ~lost_dropout & ~lost_link
-        lost_unread = np.full(n, bool(unread)) & ~lost_dropout & ~lost_link & ~lost_tx
-        sent = ~(lost_dropout | lost_link | lost_tx | lost_unread)
-        # TX drops are known to the firmware: flag the first frame sent after them.
-        if self._tx_dropped_pending or lost_tx.any():
-            pending = self._tx_dropped_pending
-            for i in range(n):
-                if lost_tx[i]:
-                    pending = True
-                elif sent[i] and pending:
-                    flags[i] |= FLAG_TX_DROPPED
-                    pending = False
-            self._tx_dropped_pending = pending
-        c.dropped_tx += int(lost_tx.sum())
-        c.dropped_dropout += int(lost_dropout.sum())
-        c.dropped_link += int(lost_link.sum())
-        c.dropped_unread += int(lost_unread.sum())
-        for mask, cause in ((lost_dropout, "dropout"), (lost_link, "link"), (lost_tx, "tx"),
-                            (lost_unread, "unread")):
-            c._add_ranges(seq, mask, cause)
+        sent = self._losses(seq, t_rel, flags, tx_blocked, unread)
         # Config frames go out before the first sample at or after each 2 s mark.
         idx = np.flatnonzero(sent)
         pieces = []
@@ -206,6 +180,43 @@ class FirmwareStream:
         if self.corrupt > 0 and data:
             data = self._corrupt(data)
         return data
+
+    def _losses(self, seq: np.ndarray, t_rel: np.ndarray, flags: np.ndarray, tx_blocked: bool,
+                unread: bool) -> np.ndarray:
+        """Which samples are sent; the others are counted by cause (dropout, link, tx, unread).
+
+        TX drops are known to the firmware: the first frame sent after them gets
+        ``FLAG_TX_DROPPED`` (``flags`` is changed in place).
+        """
+        c = self.counters
+        n = seq.shape[0]
+        lost_dropout = np.zeros(n, bool)
+        for f in self.dropouts:
+            lost_dropout |= f.active(t_rel)
+        lost_link = np.zeros(n, bool)
+        for f in self.link_losses:
+            lost_link |= f.active(t_rel)
+        lost_link &= ~lost_dropout
+        lost_tx = np.full(n, bool(tx_blocked)) & ~lost_dropout & ~lost_link
+        lost_unread = np.full(n, bool(unread)) & ~lost_dropout & ~lost_link & ~lost_tx
+        sent = ~(lost_dropout | lost_link | lost_tx | lost_unread)
+        if self._tx_dropped_pending or lost_tx.any():
+            pending = self._tx_dropped_pending
+            for i in range(n):
+                if lost_tx[i]:
+                    pending = True
+                elif sent[i] and pending:
+                    flags[i] |= FLAG_TX_DROPPED
+                    pending = False
+            self._tx_dropped_pending = pending
+        c.dropped_tx += int(lost_tx.sum())
+        c.dropped_dropout += int(lost_dropout.sum())
+        c.dropped_link += int(lost_link.sum())
+        c.dropped_unread += int(lost_unread.sum())
+        for mask, cause in ((lost_dropout, "dropout"), (lost_link, "link"), (lost_tx, "tx"),
+                            (lost_unread, "unread")):
+            c._add_ranges(seq, mask, cause)
+        return sent
 
     def _corrupt(self, data: bytes) -> bytes:
         hits = np.flatnonzero(self._rng.random(len(data)) < self.corrupt)

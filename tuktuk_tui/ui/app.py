@@ -3,7 +3,7 @@
 Screens live in ``tuktuk_tui/ui/screens/``, widgets in ``tuktuk_tui/ui/widgets/``, dialogs in
 ``tuktuk_tui/ui/dialogs/``, styles in ``tuktuk_tui/ui/tuktuk.tcss``. The app itself holds only the
 options, the themes, the command-palette entries (every active key binding) and the single place
-where worker failures are turned into a notification (harlequin's pattern).
+where worker failures are turned into a notification.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from tuktuk_tui.fieldtest.route import RouteTemplate
 
 __all__ = ["AppOptions", "TuktukApp", "THEMES"]
 
-#: Default theme and the high-contrast one for sunlight (issue 5): black on white, saturated
+#: Default theme and the high-contrast one for sunlight: black on white, saturated
 #: status colours, no translucent panels.
 THEMES: dict[str, Theme] = {
     "dark": Theme(
@@ -172,7 +172,7 @@ class TuktukApp(App[None]):
             display = self.get_key_display(binding)
             yield SystemCommand(
                 # "(l)", not "[l]": the palette reads titles as markup, where "[l]" is a tag
-                # and vanished (only "[^c]" and the like survived)
+                # and would not show
                 f"{binding.description} ({display})",
                 binding.tooltip or f"key: {display}",
                 _bound_runner(active.node, binding.action),

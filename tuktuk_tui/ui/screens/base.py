@@ -2,7 +2,7 @@
 
 ``Worker.StateChanged`` does not bubble (it goes to the node that started the worker), so each
 such screen hands it to :meth:`tuktuk_tui.ui.app.TuktukApp.worker_state_changed`, the one place
-where worker failures become a notification (harlequin's pattern).
+where worker failures become a notification.
 """
 
 from __future__ import annotations

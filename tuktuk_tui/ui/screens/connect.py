@@ -2,9 +2,9 @@
 open a recording.
 
 Ports come from :func:`tuktuk_tui.device.link.list_ports` in a thread worker (listing Bluetooth ports
-takes ≈2.5 s each on Windows, acquisition.md), Bluetooth/HC-05 ports marked. The virtual tuk-tuk
+takes ≈2.5 s each on Windows), Bluetooth/HC-05 ports marked. The virtual tuk-tuk
 is ``tuktuk simulate`` in a subprocess writing to a pseudo-terminal, so the app then connects to
-that pty through the very same link, decoder and recorder as to the HC-05 (DESIGN.md).
+that pty through the very same link, decoder and recorder as to the HC-05.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
 __all__ = ["BAUD_RATES", "ConnectScreen", "PortRow", "port_rows"]
 
-#: HC-05 data-mode rates worth offering (acquisition.md: 115200 is the design rate; 9600 and
+#: HC-05 data-mode rates worth offering (115200 is the design rate; 9600 and
 #: 38400 are factory defaults of different batches).
 BAUD_RATES = (115200, 9600, 38400, 57600, 230400)
 
@@ -51,7 +51,7 @@ def port_rows(ports) -> list[PortRow]:
         device = str(getattr(port, "device", port))
         description = str(getattr(port, "description", "") or "")
         bluetooth = bool(getattr(port, "bluetooth", getattr(port, "is_bluetooth", False)))
-        # acquisition.md: macOS names it /dev/cu.HC-05*, Linux describes it "HC-05" after pairing
+        # macOS names it /dev/cu.HC-05*, Linux describes it "HC-05" after pairing
         hc05 = any(tag in f"{device} {description}".lower() for tag in ("hc-05", "hc05"))
         rows.append(PortRow(device, description, bluetooth or hc05, hc05))
     return sorted(rows, key=lambda r: (not r.hc05, not r.bluetooth, r.device))
@@ -224,11 +224,8 @@ class ConnectScreen(WorkerScreen):
         self.app.push_screen(LiveScreen(port, baud=self.baud, virtual=virtual))
 
     def on_screen_resume(self) -> None:
-        """Back from the live screen (d): say so, and stop the virtual tuk-tuk it drove.
-
-        Otherwise the status still read "connecting to …", and each v left one more
-        ``tuktuk simulate`` running until the app quit.
-        """
+        """Back from the live screen (d): say so, and stop the virtual tuk-tuk it drove (each
+        ``v`` starts its own ``tuktuk simulate``; none outlives its live screen)."""
         if self._live is None:
             return
         (port, virtual), self._live = self._live, None

@@ -1,13 +1,13 @@
 """The live screen: traces, spectrum, comfort gauge, link health, recording, lap and segments.
 
-Data rate is not frame rate (STYLE.md): the acquisition thread fills a ring buffer and posts
+Data rate is not frame rate: the acquisition thread fills a ring buffer and posts
 only rare events; this screen pulls a snapshot on its own timer (``refresh_hz``, 5 Hz by
 default), downsampled to the plot width, and the widgets redraw themselves. Laps and segment
 marks go straight to the session (saved at once, acquisition contract).
 
-The event loop only draws (issue 5: never blocked > 100 ms). The spectrum's numerics (running
+The event loop only draws (never blocked > 100 ms, so a key always answers at once). The spectrum's numerics (running
 Welch, peaks) and its plotext build run once a second in a thread worker that posts
-:class:`LiveScreen.SpectrumComputed` (harlequin's pattern); the first imports of ``analysis``
+:class:`LiveScreen.SpectrumComputed`; the first imports of ``analysis``
 (scipy, ≈ 1 s) and the Wk filter design (≈ 50 ms) are warmed in a worker at mount.
 """
 
@@ -104,7 +104,7 @@ class LiveScreen(Screen[None]):
         yield Label("", id="live-message")
         yield KeyFooter(compact=True)
 
-    # -- lifecycle: start the producer in on_mount, stop it in on_unmount (toolong) -------------
+    # -- lifecycle: start the producer in on_mount, stop it in on_unmount ---------------------
     def on_mount(self) -> None:
         """Open the port and start the redraw timer."""
         opts = self.app.options

@@ -1,8 +1,8 @@
 """The virtual tuk-tuk as a child process: ``tuktuk simulate`` writing frames to a pty.
 
-Not a screen itself; the connect screen starts it and the app stops it on exit. Running the
-simulator as a separate process means the app reads a real pseudo-terminal through pyserial,
-exactly as it reads the HC-05 (DESIGN.md, "the virtual tuk-tuk sits where the hardware sits").
+The connect screen starts it and the app stops it on exit. Running the simulator as a
+separate process means the app reads a real pseudo-terminal through pyserial, exactly as it
+reads the HC-05: the virtual tuk-tuk sits where the hardware sits.
 The only other channel is the child's stdin (``tuktuk simulate --control-stdin``): the live
 screen writes ``speed 40`` when a 40 km/h lap starts, and the idle speed when it ends, so the
 virtual vehicle drives the lap the plan asks for.

@@ -14,7 +14,7 @@ class KeyFooter(Footer):
     """Textual's :class:`~textual.widgets.Footer` laid out as a grid over several rows.
 
     The stock footer is one scrolling row; at 80×24 the live screen has more keys than fit, and
-    a key that scrolled away is a key the engineer in the tuk-tuk cannot see (DESIGN.md). The
+    a key that scrolled away is a key the engineer in the tuk-tuk cannot see. The
     number of columns is the largest whose widest cells still fit the terminal's width.
     """
 

@@ -143,7 +143,7 @@ def downsample_minmax(t: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.nd
     """Reduce a trace to about ``2 × columns`` points keeping each column's min and max.
 
     A terminal column can show one vertical extent; plotting every sample would hand thousands
-    of points to a plotter per redraw (STYLE.md anti-pattern) while a plain stride would hide
+    of points to a plotter per redraw (slow, and no more visible) while a plain stride would hide
     the peaks that matter for comfort.
     """
     n = t.size
