@@ -23,6 +23,7 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from tuktuk_tui.device.link import list_ports
+    from tuktuk_tui.safe_text import printable
 
     ports = list_ports()
     if args.json:
@@ -36,5 +37,5 @@ def run(args: argparse.Namespace) -> int:
     for p in ports:
         mark = "BT " if p.bluetooth else "   "
         detail = p.description or ("" if p.hwid == "n/a" else p.hwid)
-        print(f"{mark}{p.device:<{width}}  {p.kind:<9}  {detail}".rstrip())
+        print(printable(f"{mark}{p.device:<{width}}  {p.kind:<9}  {detail}".rstrip()))
     return 0

@@ -159,6 +159,7 @@ def _stream(args: argparse.Namespace, acq, events, stop, session) -> int:
     import time
 
     from tuktuk_tui.acquire import events as ev
+    from tuktuk_tui.safe_text import printable
 
     tty = sys.stderr.isatty()
     started = time.monotonic()
@@ -176,7 +177,7 @@ def _stream(args: argparse.Namespace, acq, events, stop, session) -> int:
         except queue.Empty:
             event = None
         if isinstance(event, shown):
-            line = f"{event.label}: {event.detail}"
+            line = printable(f"{event.label}: {event.detail}")
             messages.append(line)
             print(("\r\x1b[K" if tty else "") + line, file=sys.stderr, flush=True)
             if isinstance(event, ev.RecordingFailed):

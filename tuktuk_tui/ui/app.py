@@ -22,6 +22,7 @@ from textual.worker import Worker, WorkerState
 from tuktuk_tui.fieldtest.field_test import FieldTest
 from tuktuk_tui.fieldtest.plan import TestPlan
 from tuktuk_tui.fieldtest.route import RouteTemplate
+from tuktuk_tui.safe_text import markup_escape
 
 __all__ = ["AppOptions", "TuktukApp", "THEMES"]
 
@@ -190,7 +191,7 @@ class TuktukApp(App[None]):
         Screens forward their workers' events here (see ``screens/base.py``)."""
         if event.state == WorkerState.ERROR and event.worker.error is not None:
             error = event.worker.error
-            self.notify(f"{event.worker.group}: {error}", title="could not finish",
+            self.notify(markup_escape(f"{event.worker.group}: {error}"), title="could not finish",
                         severity="error", timeout=8)
             node = event.worker.node
             handler = getattr(node, "worker_failed", None)

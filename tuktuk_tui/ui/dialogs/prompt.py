@@ -11,6 +11,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Label
 
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.safe_text import literal
 
 __all__ = ["PromptDialog"]
 
@@ -51,7 +52,7 @@ class PromptDialog(ModalScreen["str | None"]):
             try:
                 self.validate(text)
             except InputError as exc:
-                self.query_one("#prompt-error", Label).update(str(exc))
+                self.query_one("#prompt-error", Label).update(literal(exc))
                 return
         self.dismiss(text)
 

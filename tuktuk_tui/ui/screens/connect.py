@@ -19,6 +19,7 @@ from textual.message import Message
 from textual.widgets import DataTable, Header, Input, Label
 
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.safe_text import literal
 from tuktuk_tui.ui.screens.base import WorkerScreen
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
@@ -149,13 +150,13 @@ class ConnectScreen(WorkerScreen):
         table = self.query_one("#ports", DataTable)
         table.clear()
         for row in message.rows:
-            table.add_row(row.device, row.kind, row.description[:40])
+            table.add_row(literal(row.device), row.kind, literal(row.description[:40]))
         self.status(f"{len(message.rows)} port(s) found" if message.rows else
                     "no serial port found: pair the HC-05, type a path, or press v")
 
     def status(self, text: str) -> None:
         """One status line under the form."""
-        self.query_one("#connect-status", Label).update(text)
+        self.query_one("#connect-status", Label).update(literal(text))
 
     # -- actions -------------------------------------------------------------------------------
     def action_focus_ports(self) -> None:

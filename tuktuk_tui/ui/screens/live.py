@@ -25,6 +25,7 @@ from textual.worker import Worker, WorkerState
 from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.fieldtest.live_feed import LiveFeed
+from tuktuk_tui.safe_text import literal, markup_escape, printable
 from tuktuk_tui.ui.widgets.comfort_gauge import ComfortGauge
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 from tuktuk_tui.ui.widgets.lap_panel import LapPanel, LapReading
@@ -85,7 +86,7 @@ class LiveScreen(Screen[None]):
         self._spectrum_worker: Worker | None = None
         self._view = None
         # set before the header mounts: its title watcher would race a fast screen switch
-        self.sub_title = f"{port} @ {baud}" + (" (virtual tuk-tuk)" if virtual else "")
+        self.sub_title = printable(f"{port} @ {baud}" + (" (virtual tuk-tuk)" if virtual else ""))
 
     def compose(self) -> ComposeResult:
         """Two rows of plots with side panels, the segment strip, the footer."""
@@ -266,7 +267,7 @@ class LiveScreen(Screen[None]):
     def say(self, text: str) -> None:
         """One message line above the footer (errors, confirmations)."""
         self.message = text
-        self.query_one("#live-message", Label).update(text)
+        self.query_one("#live-message", Label).update(literal(text))
 
     # -- feed events (posted by the producer thread) -------------------------------------------
     def on_live_feed_link_changed(self, message: LiveFeed.LinkChanged) -> None:
@@ -299,7 +300,8 @@ class LiveScreen(Screen[None]):
     def on_live_feed_recording_stopped(self, message: LiveFeed.RecordingStopped) -> None:
         """Disk full or a write error: recording stopped, the live view goes on."""
         self.say(f"RECORDING STOPPED: {message.reason}. Live view continues; free space and press r.")
-        self.app.notify(message.reason, title="recording stopped", severity="error", timeout=10)
+        self.app.notify(markup_escape(message.reason), title="recording stopped",
+                        severity="error", timeout=10)
 
     # -- actions ----------------------------------------------------------------------------
     def _guarded(self, action, *args) -> None:

@@ -14,6 +14,7 @@ from textual.widgets import DataTable, Header, Label
 
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.fieldtest.plan import TestPlan
+from tuktuk_tui.safe_text import literal
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
 __all__ = ["PlanScreen"]
@@ -52,7 +53,7 @@ class PlanScreen(Screen[None]):
         plan: TestPlan = field.plan
         laps = field.laps()
         open_lap = field.open_lap()
-        self.query_one("#plan-line", Label).update(f"plan: {plan.describe()}")
+        self.query_one("#plan-line", Label).update(literal(f"plan: {plan.describe()}"))
         table = self.query_one(DataTable)
         cursor = table.cursor_row
         table.clear()
@@ -91,7 +92,7 @@ class PlanScreen(Screen[None]):
         except InputError as exc:
             said = str(exc)
             self.app.bell()
-        self.query_one("#plan-message", Label).update(said)
+        self.query_one("#plan-message", Label).update(literal(said))
         self.fill()
 
     def action_edit_plan(self) -> None:

@@ -13,6 +13,7 @@ from textual.widgets import DataTable, Header, Label
 
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.fieldtest.route import RouteTemplate
+from tuktuk_tui.safe_text import literal
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
 __all__ = ["RouteScreen"]
@@ -55,20 +56,20 @@ class RouteScreen(Screen[None]):
         if lap:
             for mark in lap.get("segments", []):
                 marks[mark["name"]] = float(mark["t"]) - float(lap["t_start"])
-        self.query_one("#route-line", Label).update(
+        self.query_one("#route-line", Label).update(literal(
             f"route: {route.name}, {len(route.segments)} segments" +
-            ("" if lap else "  (marks appear here during a lap)"))  # fits 80 columns
+            ("" if lap else "  (marks appear here during a lap)")))  # fits 80 columns
         table = self.query_one(DataTable)
         cursor = table.cursor_row
         table.clear()
         for number, segment in enumerate(route.segments, start=1):
             at = marks.get(segment)
-            table.add_row(str(number), segment, "" if at is None else f"{at:7.1f}")
+            table.add_row(str(number), literal(segment), "" if at is None else f"{at:7.1f}")
         if table.row_count:
             table.move_cursor(row=min(max(cursor, 0), table.row_count - 1))
 
     def _say(self, text: str) -> None:
-        self.query_one("#route-message", Label).update(text)
+        self.query_one("#route-message", Label).update(literal(text))
 
     def _run(self, action, *args) -> None:
         try:

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 from rich.text import Text
 
+from tuktuk_tui.safe_text import printable
+
 from tuktuk_tui.fieldtest.plan import LapTiming
 from tuktuk_tui.ui.widgets.quiet_static import QuietStatic
 
@@ -44,21 +46,21 @@ class LapPanel(QuietStatic):
         text = Text()
         if reading.lap:
             text.append("LAP ", style=f"bold {colours.get('accent', '')}")
-            text.append(reading.lap, style="bold")
+            text.append(printable(reading.lap), style="bold")
             text.append("\n")
             if reading.timing:
                 text.append(reading.timing.text,
                             style=f"bold {colours.get('error', '')}" if off else "")
             text.append("\nseg ")
             if reading.segment:
-                text.append(f"{reading.segment_number}. {reading.segment}", style="bold")
+                text.append(f"{reading.segment_number}. {printable(reading.segment)}", style="bold")
             else:
                 text.append("– (space marks it)", style="dim")  # fits 28 columns
-            text.append(f"\nnext {reading.next_segment}", style="dim")
+            text.append(f"\nnext {printable(reading.next_segment)}", style="dim")
         else:
             text.append("no lap  ", style="dim")
             text.append(f"{reading.done}/{reading.planned} done\n")
             text.append("next: ")
-            text.append(reading.next_pending, style="bold")
+            text.append(printable(reading.next_pending), style="bold")
             text.append("\nl starts it")
         self.show_text(text)

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 from rich.text import Text
 
+from tuktuk_tui.safe_text import printable
+
 from tuktuk_tui.ui.widgets.quiet_static import QuietStatic
 
 __all__ = ["LinkHealth", "LinkReading"]
@@ -50,8 +52,8 @@ class LinkHealth(QuietStatic):
             # last line out of the side column at 80×24
             room = (self.content_size.width or 40) - len(text.plain) - 1
             if room >= 4:
-                detail = reading.detail if len(reading.detail) <= room else (
-                    reading.detail[: room - 1] + "…")
+                shown = printable(reading.detail)
+                detail = shown if len(shown) <= room else shown[: room - 1] + "…"
                 text.append(f" {detail}", style="dim")
         text.append(f"\n{reading.frames_per_s:4.0f} fr/s  lost {reading.lost_percent:.1f} %")
         text.append(f"\nCRC {reading.crc_errors}  reconn {reading.reconnects}  gaps {reading.gaps}")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from rich.text import Text
 
+from tuktuk_tui.safe_text import printable
+
 from tuktuk_tui.fieldtest.route import RouteTemplate
 from tuktuk_tui.ui.widgets.quiet_static import QuietStatic
 
@@ -34,7 +36,7 @@ class SegmentStrip(QuietStatic):
         text = Text("seg ", style="bold")
         for number, segment in enumerate(route.segments, start=1):
             key = str(number % 10) if number <= 10 else " "
-            label = f"{key}:{abbreviate(segment)}" if number <= 10 else abbreviate(segment)
+            label = printable(f"{key}:{abbreviate(segment)}" if number <= 10 else abbreviate(segment))
             if segment == current:
                 text.append(label, style=f"bold reverse {colours.get('accent', '')}")
             else:
