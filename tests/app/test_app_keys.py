@@ -3,6 +3,7 @@ plan, route, recordings, reports, help, dialogs), then the app still runs and an
 
 from __future__ import annotations
 
+import json
 import random
 
 from tuktuk_tui.ui.app import TuktukApp
@@ -41,3 +42,30 @@ async def test_random_keys_never_crash_the_app(options, replay_feed, recorded):
                 break
             await pilot.press("escape")
         assert isinstance(app.screen, LiveScreen)
+
+
+async def test_ctrl_q_asks_while_a_lap_runs(options, replay_feed):
+    from tuktuk_tui.ui.dialogs.confirm import ConfirmDialog
+    from tuktuk_tui.ui.screens.live import LiveScreen
+
+    app = TuktukApp(options)
+    feed = replay_feed()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        await pilot.press("l")
+        assert feed.open_lap() is not None
+        path = feed.session.path
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert isinstance(app.screen, ConfirmDialog) and app.is_running
+        await pilot.press("n")
+        await pilot.pause()
+        assert isinstance(app.screen, LiveScreen) and feed.open_lap() is not None
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        await pilot.press("y")
+        await pilot.pause()
+    assert app.return_code == 0
+    manifest = json.loads((path / "manifest.json").read_text())
+    assert manifest["laps"][0]["t_end"] is not None and manifest["status"] == "closed"

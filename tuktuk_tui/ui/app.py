@@ -156,6 +156,22 @@ class TuktukApp(App[None]):
         if not isinstance(self.screen, HelpScreen):
             self.push_screen(HelpScreen(self.screen))
 
+    async def action_quit(self) -> None:
+        """Quit, asking first while a lap runs (as ``d`` does): the lap is ended and saved."""
+        from tuktuk_tui.ui.dialogs.confirm import ConfirmDialog
+
+        if self.field_test.open_lap() is None:
+            self.exit()
+            return
+        if isinstance(self.screen, ConfirmDialog):
+            return  # already asking
+
+        def answer(yes: bool | None) -> None:
+            if yes:
+                self.exit()
+
+        self.push_screen(ConfirmDialog("A lap is running. End it and quit?"), answer)
+
     def action_toggle_contrast(self) -> None:
         """Switch between the default and the high-contrast (sunlight) theme."""
         sun = THEMES["sun"].name
