@@ -7,17 +7,8 @@ waits for the event loop). The screen's timer calls :meth:`LiveFeed.view`, which
 takes a snapshot and asks ``analysis`` for the numbers: the streaming Wk evaluator
 (:class:`analysis.iso2631.LiveEvaluator`) on the samples that arrived since the last tick.
 The sprung/unsprung peaks come at most once a second from :meth:`LiveFeed.spectrum`, which the
-live screen calls in a thread worker (thread-safe: a lock guards the spectrum state): a
-running Welch average (:class:`analysis.spectra.RunningWelch`) over the last
-:data:`SPECTRUM_S` seconds, each 4 s segment transformed once when it is complete, and the
-peaks with the range they may lie in (:func:`analysis.spectra.spectrum_peaks`).
-
-Why 60 s and a range: the virtual tuk-tuk's wheel hop is heavily damped (ζ ≈ 0.4),
-so the differential's PSD has a flat top from ≈ 7.5 to 11 Hz; over 20 s (9 averages, ±33 %
-per bin) its highest bin wandered from 6.5 to 13.5 Hz from one second to the next. Over 60 s
-(29 averages) with the peak placed at the centroid of the bins compatible with the maximum,
-it stays within ≈ 8.6–9.8 Hz (bench/bench_app.py --only peaks), and the caption shows the ±
-of a broad peak instead of a precision it does not have.
+live screen calls in a thread worker (:class:`~tuktuk_tui.fieldtest.live_spectrum.LiveSpectrum`:
+a running Welch average that bridges isolated lost frames for this view only).
 """
 
 from __future__ import annotations
@@ -35,6 +26,7 @@ from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
 from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.fieldtest.live_spectrum import SPECTRUM_S, LiveSpectrum, SpectrumView
 from tuktuk_tui.ui.widgets.comfort_gauge import ComfortReading
 from tuktuk_tui.ui.widgets.link_health import LinkReading
 from tuktuk_tui.ui.widgets.recording_status import RecordingReading
@@ -43,58 +35,6 @@ __all__ = ["LiveFeed", "LiveView", "SpectrumView", "BUFFER_S", "SPECTRUM_S"]
 
 #: Seconds kept in the ring buffer (the traces show ``window_s`` of it).
 BUFFER_S = 30.0
-#: Seconds of data averaged in the live spectrum (segments kept by the running Welch, not the
-#: ring) and how often it is recomputed.
-SPECTRUM_S = 60.0
-SPECTRUM_EVERY_S = 0.9  # the 1 Hz timer fires a little early at times
-#: Bin spacing of the live spectrum (4 s segments at any rate).
-SPECTRUM_RESOLUTION_HZ = 0.25
-
-
-@dataclass(frozen=True)
-class SpectrumView:
-    """A live spectrum: PSD of seat z and differential z, and the two peaks (Hz).
-
-    ``sprung``/``unsprung`` are the full peaks (``range_hz``: where each may lie);
-    ``sprung_pm_hz``/``unsprung_pm_hz`` are their ± when broader than a bin, else ``None``;
-    ``sprung_range_hz``/``unsprung_range_hz`` the range itself, which the caption writes.
-    """
-
-    frequency_hz: np.ndarray
-    seat: np.ndarray
-    diff: np.ndarray
-    sprung_hz: float | None
-    unsprung_hz: float | None
-    sprung: object | None = None
-    unsprung: object | None = None
-    n_averages: int = 0
-    resolution_hz: float | None = None
-
-    @property
-    def sprung_pm_hz(self) -> float | None:
-        """± of the sprung peak when it is broader than one bin."""
-        return _pm(self.sprung)
-
-    @property
-    def unsprung_pm_hz(self) -> float | None:
-        """± of the unsprung peak when it is broader than one bin."""
-        return _pm(self.unsprung)
-
-    @property
-    def sprung_range_hz(self) -> tuple[float, float] | None:
-        """Where the sprung peak may lie when it is broader than one bin (the caption)."""
-        return None if _pm(self.sprung) is None else self.sprung.range_hz
-
-    @property
-    def unsprung_range_hz(self) -> tuple[float, float] | None:
-        """Where the unsprung peak may lie when it is broader than one bin (the caption)."""
-        return None if _pm(self.unsprung) is None else self.unsprung.range_hz
-
-
-def _pm(peak) -> float | None:
-    if peak is None or peak.range_hz is None or peak.resolved:
-        return None
-    return peak.uncertainty_hz
 
 
 @dataclass(frozen=True)
@@ -162,12 +102,7 @@ class LiveFeed:
         self._fs = float(DEFAULT_RATE_HZ)
         self._consumed = 0
         self._comfort = ComfortReading(None, None, "", (), 0)
-        self._spectrum: SpectrumView | None = None
-        self._spectrum_at = -1e9
-        self._spectrum_lock = threading.Lock()
-        """Guards the running spectrum: the screen computes it in a worker thread."""
-        self._welch = None
-        self._welch_seq: int | None = None
+        self._spectrum = LiveSpectrum()
         self._analysis_ready = threading.Event()
         """Clear while :meth:`warm_up` imports ``analysis`` in a worker: the comfort evaluation
         waits meanwhile (its samples stay in the ring for it) instead of blocking the event
@@ -291,6 +226,7 @@ class LiveFeed:
         lap_id = self.session.start_lap(speed_kmh, run, t, distance_m=distance_m)
         if self._evaluator is not None:
             self._evaluator.reset()
+        self._spectrum.restart()  # the spectrum shown during a lap is that lap's
         return lap_id
 
     def end_lap(self) -> dict:
@@ -371,7 +307,7 @@ class LiveFeed:
             self._update_spectrum(block)
         window = block.t >= (block.t[-1] - self.window_s) if len(block) else slice(0, 0)
         return LiveView(block.t[window], block.seat[window], block.diff[window],
-                        self._spectrum, self._comfort, self._link_reading(),
+                        self._spectrum.view, self._comfort, self._link_reading(),
                         self._recording_reading())
 
     def spectrum(self) -> SpectrumView | None:
@@ -382,7 +318,19 @@ class LiveFeed:
         """
         if self.ring is not None:
             self._update_spectrum(self.ring.snapshot())
-        return self._spectrum
+        return self._spectrum.view
+
+    def spectrum_note(self) -> str:
+        """What the spectrum shows, or why there is none yet, in one short line."""
+        view = self._spectrum.view
+        if view is not None:
+            return view.note
+        s = self._stats()
+        frames, lost = (s.frames, s.lost_frames) if s is not None else (0, 0)
+        percent = 100.0 * lost / (frames + lost) if frames + lost else 0.0
+        if percent >= 0.05:
+            return f"waiting for 4 s without gaps: link losing {percent:.1f} %"
+        return "waiting for 4 s of samples" + (" of this lap" if self.open_lap() else "")
 
     def _update_comfort(self, block) -> None:
         if not self._analysis_ready.is_set():
@@ -409,42 +357,7 @@ class LiveFeed:
             reaction.bands, names.index(reaction.label) if reaction.label in names else 0)
 
     def _update_spectrum(self, block) -> None:
-        with self._spectrum_lock:
-            now = self.clock()
-            if now - self._spectrum_at < SPECTRUM_EVERY_S or not len(block):
-                return
-            self._feed_welch(block)
-            welch = self._welch
-            if welch is None or welch.n_averages == 0:
-                return  # less than one 4 s segment so far
-            from analysis.spectra import spectrum_peaks
-
-            self._spectrum_at = now
-            seat_psd, diff_psd = welch.spectrum(0), welch.spectrum(1)
-            seat, diff = spectrum_peaks(seat_psd), spectrum_peaks(diff_psd)
-            self._spectrum = SpectrumView(
-                seat_psd.frequency_hz, seat_psd.psd, diff_psd.psd,
-                seat.sprung.frequency_hz if seat.sprung else None,
-                diff.unsprung.frequency_hz if diff.unsprung else None,
-                seat.sprung, diff.unsprung, seat_psd.n_averages, seat_psd.resolution_hz)
-
-    def _feed_welch(self, block) -> None:
-        """Hand the samples not seen yet (by sequence number) to the running Welch."""
-        from analysis.spectra import RunningWelch
-
-        fs = self._rate()
-        if self._welch is None or self._welch.fs != fs:
-            self._welch = RunningWelch(fs, resolution_hz=SPECTRUM_RESOLUTION_HZ,
-                                       seconds=SPECTRUM_S, channels=2)
-            self._welch_seq = None
-        seq = block.seq
-        if self._welch_seq is not None and seq[-1] < self._welch_seq:
-            self._welch_seq = None  # the device restarted: its numbering begins again
-        new = slice(None) if self._welch_seq is None else seq > self._welch_seq
-        seq = seq[new]
-        if seq.size:
-            self._welch.update(seq, np.column_stack([block.seat[new, 2], block.diff[new, 2]]))
-            self._welch_seq = int(seq[-1])
+        self._spectrum.update(block, self._rate(), self.clock())
 
     def _rate(self) -> float:
         stats = self._stats()

@@ -64,10 +64,12 @@ class LiveScreen(Screen[None]):
     class SpectrumComputed(Message):
         """A new live spectrum and its picture, made by the spectrum worker."""
 
-        def __init__(self, spectrum, picture) -> None:
+        def __init__(self, spectrum, picture, note: str = "") -> None:
             super().__init__()
             self.spectrum = spectrum
             self.picture = picture
+            self.note = note
+            """What is shown, or why nothing is (``spectrum`` is ``None``)."""
 
     def __init__(self, port: str, *, baud: int = 115200, virtual: bool = False,
                  feed: LiveFeed | None = None, name: str | None = None,
@@ -83,6 +85,7 @@ class LiveScreen(Screen[None]):
         self.link_outage = False
         """From a link loss until its gap is recorded (samples flow again)."""
         self._spectrum_shown = None
+        self._gc_frozen = False
         self._spectrum_worker: Worker | None = None
         self._view = None
         # set before the header mounts: its title watcher would race a fast screen switch
@@ -159,19 +162,29 @@ class LiveScreen(Screen[None]):
                           theme: str) -> None:
         """The spectrum worker: running Welch + peaks, then the plotext picture; posts them."""
         spectrum = feed.spectrum()
-        if spectrum is None or spectrum is self._spectrum_shown:
+        if spectrum is None:
+            self.post_message(self.SpectrumComputed(None, None, feed.spectrum_note()))
+            return
+        if spectrum is self._spectrum_shown:
             return
         s = spectrum
         picture = plot.prepare(s.frequency_hz, s.seat, s.diff, s.sprung_hz, s.unsprung_hz,
                                sprung_range_hz=s.sprung_range_hz,
                                unsprung_range_hz=s.unsprung_range_hz,
-                               size=size, theme=theme)
-        self.post_message(self.SpectrumComputed(spectrum, picture))
+                               size=size, theme=theme, note=s.note)
+        self.post_message(self.SpectrumComputed(spectrum, picture, s.note))
 
     def on_live_screen_spectrum_computed(self, message: SpectrumComputed) -> None:
         """Show the worker's spectrum (unless the plots were frozen meanwhile)."""
-        if not self.frozen:
-            self.show_spectrum(message.spectrum, message.picture)
+        if self.frozen:
+            return
+        if message.spectrum is None:
+            plot = self.query_one(SpectrumPlot)
+            if self._spectrum_shown is not None or plot.caption != message.note:
+                self._spectrum_shown = None
+                plot.waiting(message.note)
+            return
+        self.show_spectrum(message.spectrum, message.picture)
 
     def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
         """A failed spectrum or warm-up says why on the message line; the live view goes on."""
@@ -181,7 +194,7 @@ class LiveScreen(Screen[None]):
     def show_spectrum(self, spectrum, picture=None) -> None:
         """Draw ``spectrum`` (a :class:`SpectrumView`) unless it is the one shown already."""
         if spectrum is not None and spectrum is not self._spectrum_shown:
-            if self._spectrum_shown is None:
+            if not self._gc_frozen:
                 import gc
 
                 # The first spectrum means scipy, the evaluators and the plots are loaded and
@@ -189,12 +202,13 @@ class LiveScreen(Screen[None]):
                 # collector's reach as well. Full collections scanning them stalled the event
                 # loop for up to 100 ms (bench/bench_app.py, "gc generation 2").
                 gc.freeze()
+                self._gc_frozen = True
             self._spectrum_shown = s = spectrum
             self.query_one(SpectrumPlot).show(s.frequency_hz, s.seat, s.diff,
                                               s.sprung_hz, s.unsprung_hz,
                                               sprung_range_hz=s.sprung_range_hz,
                                               unsprung_range_hz=s.unsprung_range_hz,
-                                              picture=picture)
+                                              picture=picture, note=s.note)
 
     def on_unmount(self) -> None:
         """Close the port and the session."""

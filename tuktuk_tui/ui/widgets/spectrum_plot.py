@@ -63,15 +63,17 @@ class SpectrumPlot(PlotextPlot):
              sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
              sprung_range_hz: tuple[float, float] | None = None,
              unsprung_range_hz: tuple[float, float] | None = None,
-             picture: SpectrumPicture | None = None) -> None:
+             picture: SpectrumPicture | None = None, note: str = "") -> None:
         """Redraw: spectra (same length as ``frequency_hz``) and the two peak frequencies.
 
         ``sprung_range_hz``/``unsprung_range_hz``: where a broad peak may lie (``None``:
         resolved to its bin, the value alone is written). ``picture``: the same drawing made by :meth:`prepare` (used by
-        :meth:`render` if the size and theme are still the ones it was made for).
+        :meth:`render` if the size and theme are still the ones it was made for). ``note``:
+        what is averaged, written beside the axis unit.
         """
         self._captions = _draw(self.plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz,
-                               f_max, sprung_range_hz, unsprung_range_hz, self.size.width)
+                               f_max, sprung_range_hz, unsprung_range_hz, self.size.width,
+                               note)
         self.caption = picture.caption if picture is not None else self._captions[0]
         self._picture = picture
         self.refresh()
@@ -80,7 +82,7 @@ class SpectrumPlot(PlotextPlot):
                 sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
                 sprung_range_hz: tuple[float, float] | None = None,
                 unsprung_range_hz: tuple[float, float] | None = None,
-                size: tuple[int, int], theme: str) -> SpectrumPicture:
+                size: tuple[int, int], theme: str, note: str = "") -> SpectrumPicture:
         """Build the picture :meth:`show` would draw, at ``size`` in plotext theme ``theme``.
 
         Safe in one worker thread at a time: it touches only a private figure, never the
@@ -90,13 +92,26 @@ class SpectrumPlot(PlotextPlot):
             self._worker_plot = Plot()
         plt = self._worker_plot
         captions = _draw(plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
-                         sprung_range_hz, unsprung_range_hz, size[0])
+                         sprung_range_hz, unsprung_range_hz, size[0], note)
         # The same steps as PlotextPlot.render, on the private figure.
         plt.plotsize(*size)
         plt._set_size(*size)
         plt.theme(theme)
         caption, text = _build(plt, captions)
         return SpectrumPicture(size, theme, caption, text)
+
+    def waiting(self, note: str) -> None:
+        """No spectrum yet: the caption says why (``waiting for 4 s without gaps ...``)."""
+        self.plt.clear_data()
+        words = note.split(": ")
+        self._captions = tuple(dict.fromkeys(
+            c for c in (note, words[0], "waiting") if not self.size.width
+            or len(c) <= self.size.width)) or ("waiting",)
+        self.plt.title(self._captions[0])
+        self.plt.xlabel("Hz")
+        self.caption = self._captions[0]
+        self._picture = None
+        self.refresh()
 
     def plotext_theme(self) -> str:
         """The plotext theme name :meth:`render` uses now (read on the event loop)."""
@@ -122,7 +137,7 @@ def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarra
           sprung_hz: float | None, unsprung_hz: float | None, f_max: float,
           sprung_range_hz: tuple[float, float] | None,
           unsprung_range_hz: tuple[float, float] | None,
-          width: int) -> tuple[str, ...]:
+          width: int, note: str = "") -> tuple[str, ...]:
     """Put the spectra on ``plt`` (no build); returns the captions, longest first, that
     :func:`_build` tries in turn."""
     plt.clear_data()
@@ -150,7 +165,7 @@ def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarra
                 plt.vline(peak, color)
         plt.xlim(0.0, f_max)
         plt.ylim(0.0, top)
-    plt.xlabel("Hz")
+    plt.xlabel(f"Hz   {note}" if note and len(note) + 5 <= width else "Hz")
     return captions
 
 
