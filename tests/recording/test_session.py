@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
+from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 from tuktuk_tui.errors import InputError
@@ -233,15 +234,12 @@ def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
         wait_until(lambda: link.is_open, timeout=15.0, what="the loop link to open")
         link.write(P.encode_config_frame(0, 0))
         k = 0
-        while not any(e.kind == "disk_full" for e in events) and k < 200:
+        while not any(isinstance(e, ev.DiskFull) for e in events) and k < 200:
             data, _ = _bytes(80, start=k * 80, seed=k)
             link.write(data)
             k += 1
-            # the reader takes each block before the next is written, as a device paces them
-            wait_until(lambda: acq.ring.total >= k * 80
-                       or any(e.kind == "disk_full" for e in events), timeout=15.0,
-                       what=f"block {k} in the ring")
-        assert any(e.kind == "disk_full" for e in events), [e.kind for e in events]
+            time.sleep(0.005)
+        assert any(isinstance(e, ev.DiskFull) for e in events), [type(e).__name__ for e in events]
         assert acq.session is None  # recording stopped by itself
         before = acq.ring.total
         data, _ = _bytes(80, start=k * 80, seed=k)

@@ -1,7 +1,7 @@
 """A fixed-size ring of the last N seconds of samples, for the live screen.
 
 The acquisition thread appends decoded blocks; the UI pulls a copy on its own timer
-(STYLE.md: data rate is not frame rate). Memory is allocated once, so it stays flat over
+(data rate is not frame rate: 250 samples/s, 5 redraws/s). Memory is allocated once, so it stays flat over
 hours of streaming. A lock makes :meth:`RingBuffer.snapshot` consistent with
 :meth:`RingBuffer.append` from another thread; the critical sections are array copies only.
 
@@ -25,6 +25,7 @@ import threading
 import numpy as np
 
 from tuktuk_tui.device.decoder import SampleBlock
+from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 
 __all__ = ["RingBuffer"]
 
@@ -40,7 +41,7 @@ class RingBuffer:
         Highest sample rate expected; the capacity is ``ceil(seconds * rate_hz)``.
     """
 
-    def __init__(self, seconds: float = 30.0, rate_hz: float = 250.0):
+    def __init__(self, seconds: float = 30.0, rate_hz: float = DEFAULT_RATE_HZ):
         if not (seconds > 0 and rate_hz > 0):
             raise ValueError("ring buffer needs a positive window and rate")
         self.capacity = int(np.ceil(seconds * rate_hz))

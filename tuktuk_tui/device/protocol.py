@@ -1,7 +1,9 @@
 """The tuktuk wire protocol: frame layout, CRC-16/MCRF4XX, COBS framing, encoders.
 
-Every frame on the wire is ``COBS(payload + crc16_le(payload)) + b"\\x00"`` (acquisition.md,
-"A wire format that fits"; team contract, "Wire protocol"). Fields are little-endian.
+Every frame on the wire is ``COBS(payload + crc16_le(payload)) + b"\\x00"``: COBS makes 0x00 a
+delimiter no payload contains, so a reader re-locks on the next frame after any damage; the
+fixed 24 bytes of a sample frame at 250 Hz use 52 % of the 115200-baud line. Fields are
+little-endian.
 
 Sample frame (type 0x01, 20-byte payload, 22 bytes with CRC, 24 on the wire)::
 
@@ -61,6 +63,7 @@ __all__ = [
     "ADDRESS_DIFF",
     "BAUD_RATE",
     "LINE_RATE_BPS",
+    "DEFAULT_RATE_HZ",
     "CRC_TABLE",
     "SAMPLE_DTYPE",
     "DeviceConfig",
@@ -112,6 +115,9 @@ ADDRESS_DIFF = 0x69
 BAUD_RATE = 115200
 #: 115200 baud 8N1 = 10 bits per byte.
 LINE_RATE_BPS = BAUD_RATE // 10
+#: The firmware's sample rate when nothing else is known (TT_RATE_HZ in the sketch; SMPLRT_DIV
+#: 3 at the 1 kHz gyro rate). Every default rate on the host side is this one.
+DEFAULT_RATE_HZ = 250
 
 _SAMPLE_STRUCT = struct.Struct("<BHI6hB")
 _CONFIG_STRUCT = struct.Struct("<BHIHBBBBBBBBBH")
@@ -355,7 +361,7 @@ def _cobs_encode_rows(raw: np.ndarray) -> np.ndarray:
 def encode_config_frame(
     seq: int,
     t_us: int,
-    rate_hz: int = 250,
+    rate_hz: int = DEFAULT_RATE_HZ,
     range_g: int = 2,
     dlpf_cfg: int = 2,
     smplrt_div: int = 3,
@@ -384,7 +390,7 @@ def encode_text_frame(text: str | bytes) -> bytes:
 
 @dataclass(frozen=True)
 class DeviceConfig:
-    """The device's settings as announced by a config frame (acquisition.md)."""
+    """The device's settings as announced by a config frame (every 2 s of device time)."""
 
     seq: int
     t_us: int

@@ -1,7 +1,7 @@
 """Text-line fallback: read what common MPU-6050 sketches print, so nobody is locked out.
 
-:class:`TextLineDecoder` auto-detects the line formats listed in acquisition.md ("What
-existing sketches print") and plain CSV, and reports which one it found (:attr:`format`):
+:class:`TextLineDecoder` auto-detects the line formats common MPU-6050 sketches
+print and plain CSV, and reports which one it found (:attr:`format`):
 
 ``mpu6050-labelled``   ``AcX = -1524 | AcY = 312 | AcZ = 16020 | Tmp = ... | GyX = ...``
 ``i2cdevlib-raw``      ``a/g:\\t-1524\\t312\\t16020\\t-310\\t125\\t-48``
@@ -36,6 +36,7 @@ from tuktuk_tui.device.decoder import DecoderStats, FrameDecoder, SampleBlock
 from tuktuk_tui.device.protocol import (
     ADDRESS_DIFF,
     ADDRESS_SEAT,
+    DEFAULT_RATE_HZ,
     FLAG_DIFF_OK,
     FLAG_SEAT_OK,
     G0,
@@ -272,7 +273,7 @@ class AutoDecoder:
     into the chosen decoder. :attr:`mode` is ``"detecting"``, ``"binary"`` or ``"text"``.
     """
 
-    def __init__(self, range_g: int = 2, rate_hz: float = 250.0, min_lines: int = 3,
+    def __init__(self, range_g: int = 2, rate_hz: float = DEFAULT_RATE_HZ, min_lines: int = 3,
                  max_probe: int = 8192):
         self._binary = FrameDecoder(range_g=range_g, rate_hz=rate_hz, wait_for_config=True)
         self._text = TextLineDecoder(range_g=range_g, rate_hz=rate_hz)

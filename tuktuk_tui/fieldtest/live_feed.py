@@ -1,23 +1,14 @@
 """The live screen's data side: owns the acquisition, the session and the live evaluation.
 
-Not a widget: the producer thread (:class:`tuktuk_tui.acquire.reader.Acquisition`) fills a ring
-buffer and reports rare events through a callback, which this class turns into Textual messages
-with ``post_message`` (thread-safe, never blocks the reader; STYLE.md forbids
-``call_from_thread`` in the hot loop). The screen's timer calls :meth:`LiveFeed.view`, which
+The producer thread (:class:`tuktuk_tui.acquire.reader.Acquisition`) fills a ring buffer and
+reports rare events through a callback, which this class turns into Textual messages with
+``post_message`` (thread-safe, never blocks the reader, unlike ``call_from_thread``, which
+waits for the event loop). The screen's timer calls :meth:`LiveFeed.view`, which
 takes a snapshot and asks ``analysis`` for the numbers: the streaming Wk evaluator
 (:class:`analysis.iso2631.LiveEvaluator`) on the samples that arrived since the last tick.
 The sprung/unsprung peaks come at most once a second from :meth:`LiveFeed.spectrum`, which the
-live screen calls in a thread worker (thread-safe: a lock guards the spectrum state): a
-running Welch average (:class:`analysis.spectra.RunningWelch`) over the last
-:data:`SPECTRUM_S` seconds, each 4 s segment transformed once when it is complete, and the
-peaks with the range they may lie in (:func:`analysis.spectra.spectrum_peaks`).
-
-Why 60 s and a range (issue 5): the virtual tuk-tuk's wheel hop is heavily damped (ζ ≈ 0.4),
-so the differential's PSD has a flat top from ≈ 7.5 to 11 Hz; over 20 s (9 averages, ±33 %
-per bin) its highest bin wandered from 6.5 to 13.5 Hz from one second to the next. Over 60 s
-(29 averages) with the peak placed at the centroid of the bins compatible with the maximum,
-it stays within ≈ 8.6–9.8 Hz (bench/bench_app.py --only peaks), and the caption shows the ±
-of a broad peak instead of a precision it does not have.
+live screen calls in a thread worker (:class:`~tuktuk_tui.fieldtest.live_spectrum.LiveSpectrum`:
+a running Welch average that bridges isolated lost frames for this view only).
 """
 
 from __future__ import annotations
@@ -31,7 +22,11 @@ from typing import Callable
 import numpy as np
 from textual.message import Message
 
+from tuktuk_tui.acquire import events as ev
+from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
+from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.fieldtest.live_spectrum import SPECTRUM_S, LiveSpectrum, SpectrumView
 from tuktuk_tui.ui.widgets.comfort_gauge import ComfortReading
 from tuktuk_tui.ui.widgets.link_health import LinkReading
 from tuktuk_tui.ui.widgets.recording_status import RecordingReading
@@ -40,79 +35,6 @@ __all__ = ["LiveFeed", "LiveView", "SpectrumView", "BUFFER_S", "SPECTRUM_S"]
 
 #: Seconds kept in the ring buffer (the traces show ``window_s`` of it).
 BUFFER_S = 30.0
-#: Seconds of data averaged in the live spectrum (segments kept by the running Welch, not the
-#: ring) and how often it is recomputed.
-SPECTRUM_S = 60.0
-SPECTRUM_EVERY_S = 0.9  # the 1 Hz timer fires a little early at times
-#: Bin spacing of the live spectrum (4 s segments at any rate).
-SPECTRUM_RESOLUTION_HZ = 0.25
-_DEFAULT_FS = 250.0
-
-
-@dataclass(frozen=True)
-class SpectrumView:
-    """A live spectrum: PSD of seat z and differential z, and the two peaks (Hz).
-
-    ``sprung``/``unsprung`` are the full peaks (``range_hz``: where each may lie);
-    ``sprung_pm_hz``/``unsprung_pm_hz`` are their ± when broader than a bin, else ``None``;
-    ``sprung_range_hz``/``unsprung_range_hz`` the range itself, which the caption writes.
-    """
-
-    frequency_hz: np.ndarray
-    seat: np.ndarray
-    diff: np.ndarray
-    sprung_hz: float | None
-    unsprung_hz: float | None
-    sprung: object | None = None
-    unsprung: object | None = None
-    n_averages: int = 0
-    resolution_hz: float | None = None
-
-    @property
-    def sprung_pm_hz(self) -> float | None:
-        """± of the sprung peak when it is broader than one bin."""
-        return _pm(self.sprung)
-
-    @property
-    def unsprung_pm_hz(self) -> float | None:
-        """± of the unsprung peak when it is broader than one bin."""
-        return _pm(self.unsprung)
-
-    @property
-    def sprung_range_hz(self) -> tuple[float, float] | None:
-        """Where the sprung peak may lie when it is broader than one bin (the caption)."""
-        return None if _pm(self.sprung) is None else self.sprung.range_hz
-
-    @property
-    def unsprung_range_hz(self) -> tuple[float, float] | None:
-        """Where the unsprung peak may lie when it is broader than one bin (the caption)."""
-        return None if _pm(self.unsprung) is None else self.unsprung.range_hz
-
-
-def _gap_line(data: dict) -> str:
-    """A gap in few words for the live screen's one message line of 80 columns ("link gap "
-    and this); the full reason (the port's error text) goes to the manifest. The full text
-    ("855 frames lost between 70.593 s and 74.017 s (link lost: /tmp/ttyQA: device reports
-    …") was cut at the 80th column, and a restart read "0 frames lost" (unknown, in fact)."""
-    try:
-        t0, t1 = float(data["t_start"]), float(data["t_end"])
-        lost = int(data.get("lost_frames") or 0)
-    except (KeyError, TypeError, ValueError):
-        return ""
-    reason = str(data.get("reason", ""))
-    if "device restarted" in reason:
-        what = "device restarted, frames lost unknown"
-    elif reason.startswith("link lost"):
-        what = f"{lost} frames lost, link dropped"
-    else:
-        what = f"{lost} frames missing"
-    return f"{t0:.1f}–{t1:.1f} s ({t1 - t0:.1f} s): {what}"
-
-
-def _pm(peak) -> float | None:
-    if peak is None or peak.range_hz is None or peak.resolved:
-        return None
-    return peak.uncertainty_hz
 
 
 @dataclass(frozen=True)
@@ -132,12 +54,15 @@ class LiveFeed:
     """One connection: acquisition + (optional) recording session + live evaluation."""
 
     class LinkChanged(Message):
-        """The link opened, was lost, reconnected or went silent (posted from the reader)."""
+        """The link opened, failed to open, was lost, reconnected, or a gap was recorded.
 
-        def __init__(self, state: str, detail: str = "") -> None:
+        ``event`` is the acquisition's event (:mod:`tuktuk_tui.acquire.events`); receivers
+        dispatch on its class.
+        """
+
+        def __init__(self, event: ev.AcquisitionEvent) -> None:
             super().__init__()
-            self.state = state
-            self.detail = detail
+            self.event = event
 
     class RecordingStopped(Message):
         """Recording stopped by itself (disk full, write error); the live view goes on."""
@@ -170,19 +95,14 @@ class LiveFeed:
         """The session's laps as last read; laps change only through this feed (UI thread) or a
         relabel that calls :meth:`laps_changed`, so a redraw tick need not take the session's
         lock (held by the reader thread while it saves the manifest with an fsync)."""
-        self.link_state = "connecting"
+        self.link_state = LinkState.OPENING
         self.link_detail = ""
         self.stopped_reason = ""
         self._evaluator = None
-        self._fs = _DEFAULT_FS
+        self._fs = float(DEFAULT_RATE_HZ)
         self._consumed = 0
         self._comfort = ComfortReading(None, None, "", (), 0)
-        self._spectrum: SpectrumView | None = None
-        self._spectrum_at = -1e9
-        self._spectrum_lock = threading.Lock()
-        """Guards the running spectrum: the screen computes it in a worker thread."""
-        self._welch = None
-        self._welch_seq: int | None = None
+        self._spectrum = LiveSpectrum()
         self._analysis_ready = threading.Event()
         """Clear while :meth:`warm_up` imports ``analysis`` in a worker: the comfort evaluation
         waits meanwhile (its samples stay in the ring for it) instead of blocking the event
@@ -209,7 +129,7 @@ class LiveFeed:
         """Announce a :meth:`warm_up` about to run in a worker (call on the UI thread first)."""
         self._analysis_ready.clear()
 
-    def warm_up(self, fs: float = _DEFAULT_FS) -> None:
+    def warm_up(self, fs: float = float(DEFAULT_RATE_HZ)) -> None:
         """Import ``analysis`` (scipy, ≈ 1 s) and design the Wk filter at ``fs`` (≈ 50 ms,
         cached by ``analysis.weighting``) in the calling thread, then let comfort run."""
         try:
@@ -240,26 +160,27 @@ class LiveFeed:
         if self.target is not None:
             self.target.post_message(message)
 
-    def _on_event(self, event) -> None:
+    def _on_event(self, event: ev.AcquisitionEvent) -> None:
         """Acquisition callback (runs in the reader thread): only cheap work and post_message.
 
-        ``stats`` (once a second) is ignored here: the redraw timer pulls statistics itself.
+        Statistics (once a second) are ignored here: the redraw timer pulls them itself.
         """
-        kind, detail = event.kind, event.detail
-        if kind in ("opened", "reconnected"):
-            self.link_state, self.link_detail = "streaming", ""
-            self._post(self.LinkChanged("streaming", f"{kind}: {detail}"))
-        elif kind == "lost":
-            self.link_state, self.link_detail = "reconnecting", detail
-            self._post(self.LinkChanged("reconnecting", detail))
-        elif kind == "open_failed":
-            self.link_state, self.link_detail = "connecting", detail
-            self._post(self.LinkChanged("connecting", detail))
-        elif kind == "gap":
-            self._post(self.LinkChanged("gap", _gap_line(event.data) or detail))
-        elif kind in ("disk_full", "record_error"):
+        if isinstance(event, (ev.LinkOpened, ev.LinkReconnected)):
+            self.link_state, self.link_detail = LinkState.STREAMING, ""
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.LinkLost):
+            self.link_state, self.link_detail = LinkState.RECONNECTING, event.reason
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.OpenFailed):
+            if self.link_state != LinkState.RECONNECTING:
+                self.link_state = LinkState.OPENING
+            self.link_detail = event.reason
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.GapRecorded):
+            self._post(self.LinkChanged(event))
+        elif isinstance(event, ev.RecordingFailed):
             # The acquisition has already closed the session; the UI thread forgets it.
-            self._recording_failed = detail or kind.replace("_", " ")
+            self._recording_failed = event.reason or event.label.replace("_", " ")
             self._post(self.RecordingStopped(self._recording_failed))
 
     # -- time and laps -------------------------------------------------------------------------
@@ -305,6 +226,7 @@ class LiveFeed:
         lap_id = self.session.start_lap(speed_kmh, run, t, distance_m=distance_m)
         if self._evaluator is not None:
             self._evaluator.reset()
+        self._spectrum.restart()  # the spectrum shown during a lap is that lap's
         return lap_id
 
     def end_lap(self) -> dict:
@@ -385,7 +307,7 @@ class LiveFeed:
             self._update_spectrum(block)
         window = block.t >= (block.t[-1] - self.window_s) if len(block) else slice(0, 0)
         return LiveView(block.t[window], block.seat[window], block.diff[window],
-                        self._spectrum, self._comfort, self._link_reading(),
+                        self._spectrum.view, self._comfort, self._link_reading(),
                         self._recording_reading())
 
     def spectrum(self) -> SpectrumView | None:
@@ -396,7 +318,19 @@ class LiveFeed:
         """
         if self.ring is not None:
             self._update_spectrum(self.ring.snapshot())
-        return self._spectrum
+        return self._spectrum.view
+
+    def spectrum_note(self) -> str:
+        """What the spectrum shows, or why there is none yet, in one short line."""
+        view = self._spectrum.view
+        if view is not None:
+            return view.note
+        s = self._stats()
+        frames, lost = (s.frames, s.lost_frames) if s is not None else (0, 0)
+        percent = 100.0 * lost / (frames + lost) if frames + lost else 0.0
+        if percent >= 0.05:
+            return f"waiting for 4 s without gaps: link losing {percent:.1f} %"
+        return "waiting for 4 s of samples" + (" of this lap" if self.open_lap() else "")
 
     def _update_comfort(self, block) -> None:
         if not self._analysis_ready.is_set():
@@ -423,67 +357,29 @@ class LiveFeed:
             reaction.bands, names.index(reaction.label) if reaction.label in names else 0)
 
     def _update_spectrum(self, block) -> None:
-        with self._spectrum_lock:
-            now = self.clock()
-            if now - self._spectrum_at < SPECTRUM_EVERY_S or not len(block):
-                return
-            self._feed_welch(block)
-            welch = self._welch
-            if welch is None or welch.n_averages == 0:
-                return  # less than one 4 s segment so far
-            from analysis.spectra import spectrum_peaks
-
-            self._spectrum_at = now
-            seat_psd, diff_psd = welch.spectrum(0), welch.spectrum(1)
-            seat, diff = spectrum_peaks(seat_psd), spectrum_peaks(diff_psd)
-            self._spectrum = SpectrumView(
-                seat_psd.frequency_hz, seat_psd.psd, diff_psd.psd,
-                seat.sprung.frequency_hz if seat.sprung else None,
-                diff.unsprung.frequency_hz if diff.unsprung else None,
-                seat.sprung, diff.unsprung, seat_psd.n_averages, seat_psd.resolution_hz)
-
-    def _feed_welch(self, block) -> None:
-        """Hand the samples not seen yet (by sequence number) to the running Welch."""
-        from analysis.spectra import RunningWelch
-
-        fs = self._rate()
-        if self._welch is None or self._welch.fs != fs:
-            self._welch = RunningWelch(fs, resolution_hz=SPECTRUM_RESOLUTION_HZ,
-                                       seconds=SPECTRUM_S, channels=2)
-            self._welch_seq = None
-        seq = block.seq
-        if self._welch_seq is not None and seq[-1] < self._welch_seq:
-            self._welch_seq = None  # the device restarted: its numbering begins again
-        new = slice(None) if self._welch_seq is None else seq > self._welch_seq
-        seq = seq[new]
-        if seq.size:
-            self._welch.update(seq, np.column_stack([block.seat[new, 2], block.diff[new, 2]]))
-            self._welch_seq = int(seq[-1])
+        self._spectrum.update(block, self._rate(), self.clock())
 
     def _rate(self) -> float:
         stats = self._stats()
-        rate = (stats.get("device") or {}).get("rate_hz") or stats.get("rate_hz")
-        return float(rate) if rate else _DEFAULT_FS
+        rate = stats.rate_hz if stats is not None else None
+        return rate if rate else float(DEFAULT_RATE_HZ)
 
-    def _stats(self) -> dict:
-        if self.acquisition is None:
-            return {}
-        stats = self.acquisition.stats()
-        return stats if isinstance(stats, dict) else dict(vars(stats))
+    def _stats(self) -> AcquisitionStats | None:
+        return None if self.acquisition is None else self.acquisition.stats()
 
     def _link_reading(self) -> LinkReading:
         s = self._stats()
-        frames = float(s.get("frames", 0) or 0)
-        lost = float(s.get("lost_frames", 0) or 0)
+        silence = self.clock() - self._arrived_at
+        if s is None:
+            return LinkReading(str(self.link_state), 0.0, 0.0, 0, 0, silence, port=self.port,
+                               detail=self.link_detail)
+        frames, lost = s.frames, s.lost_frames
+        state = "silent" if silence > 1.0 and s.state == LinkState.STREAMING else str(s.state)
         return LinkReading(
-            state="silent" if self.clock() - self._arrived_at > 1.0 and
-            s.get("state", self.link_state) == "streaming" else str(s.get("state", self.link_state)),
-            frames_per_s=float(s.get("frames_per_s", 0.0) or 0.0),
+            state=state, frames_per_s=s.frames_per_s,
             lost_percent=100.0 * lost / (frames + lost) if frames + lost else 0.0,
-            crc_errors=int(s.get("crc_errors", 0) or 0),
-            reconnects=int(s.get("reconnects", 0) or 0),
-            silence_s=self.clock() - self._arrived_at,
-            port=self.port, detail=self.link_detail, gaps=int(s.get("gaps", 0) or 0))
+            crc_errors=s.crc_errors, reconnects=s.reconnects, silence_s=silence,
+            port=self.port, detail=self.link_detail, gaps=s.gaps)
 
     def _recording_reading(self) -> RecordingReading:
         return RecordingReading(self.session is not None,

@@ -3,7 +3,7 @@
 Screens live in ``tuktuk_tui/ui/screens/``, widgets in ``tuktuk_tui/ui/widgets/``, dialogs in
 ``tuktuk_tui/ui/dialogs/``, styles in ``tuktuk_tui/ui/tuktuk.tcss``. The app itself holds only the
 options, the themes, the command-palette entries (every active key binding) and the single place
-where worker failures are turned into a notification (harlequin's pattern).
+where worker failures are turned into a notification.
 """
 
 from __future__ import annotations
@@ -19,12 +19,14 @@ from textual.screen import Screen
 from textual.theme import Theme
 from textual.worker import Worker, WorkerState
 
-from tuktuk_tui.fieldtest.route import RouteTemplate
+from tuktuk_tui.fieldtest.field_test import FieldTest
 from tuktuk_tui.fieldtest.plan import TestPlan
+from tuktuk_tui.fieldtest.route import RouteTemplate
+from tuktuk_tui.safe_text import markup_escape
 
 __all__ = ["AppOptions", "TuktukApp", "THEMES"]
 
-#: Default theme and the high-contrast one for sunlight (issue 5): black on white, saturated
+#: Default theme and the high-contrast one for sunlight: black on white, saturated
 #: status colours, no translucent panels.
 THEMES: dict[str, Theme] = {
     "dark": Theme(
@@ -92,13 +94,31 @@ class TuktukApp(App[None]):
     def __init__(self, options: AppOptions | None = None) -> None:
         super().__init__()
         self.options = options or AppOptions()
-        self.plan: TestPlan = self.options.plan
-        self.route: RouteTemplate = self.options.route
+        self.field_test = FieldTest(self.options.plan, self.options.route)
+        """The plan, the route and the lap actions every screen calls."""
         for theme in THEMES.values():
             self.register_theme(theme)
         self.theme = THEMES.get(self.options.theme, THEMES["dark"]).name
         self.simulator = None
         """The virtual tuk-tuk child process, when the connect screen started one."""
+
+    @property
+    def plan(self) -> TestPlan:
+        """The field test's plan."""
+        return self.field_test.plan
+
+    @plan.setter
+    def plan(self, plan: TestPlan) -> None:
+        self.field_test.plan = plan
+
+    @property
+    def route(self) -> RouteTemplate:
+        """The field test's route template."""
+        return self.field_test.route
+
+    @route.setter
+    def route(self, route: RouteTemplate) -> None:
+        self.field_test.route = route
 
     def on_mount(self) -> None:
         """Open the first screen the options ask for."""
@@ -136,6 +156,22 @@ class TuktukApp(App[None]):
         if not isinstance(self.screen, HelpScreen):
             self.push_screen(HelpScreen(self.screen))
 
+    async def action_quit(self) -> None:
+        """Quit, asking first while a lap runs (as ``d`` does): the lap is ended and saved."""
+        from tuktuk_tui.ui.dialogs.confirm import ConfirmDialog
+
+        if self.field_test.open_lap() is None:
+            self.exit()
+            return
+        if isinstance(self.screen, ConfirmDialog):
+            return  # already asking
+
+        def answer(yes: bool | None) -> None:
+            if yes:
+                self.exit()
+
+        self.push_screen(ConfirmDialog("A lap is running. End it and quit?"), answer)
+
     def action_toggle_contrast(self) -> None:
         """Switch between the default and the high-contrast (sunlight) theme."""
         sun = THEMES["sun"].name
@@ -153,7 +189,7 @@ class TuktukApp(App[None]):
             display = self.get_key_display(binding)
             yield SystemCommand(
                 # "(l)", not "[l]": the palette reads titles as markup, where "[l]" is a tag
-                # and vanished (only "[^c]" and the like survived)
+                # and would not show
                 f"{binding.description} ({display})",
                 binding.tooltip or f"key: {display}",
                 _bound_runner(active.node, binding.action),
@@ -171,7 +207,7 @@ class TuktukApp(App[None]):
         Screens forward their workers' events here (see ``screens/base.py``)."""
         if event.state == WorkerState.ERROR and event.worker.error is not None:
             error = event.worker.error
-            self.notify(f"{event.worker.group}: {error}", title="could not finish",
+            self.notify(markup_escape(f"{event.worker.group}: {error}"), title="could not finish",
                         severity="error", timeout=8)
             node = event.worker.node
             handler = getattr(node, "worker_failed", None)
