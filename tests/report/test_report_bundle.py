@@ -19,7 +19,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from synth_report_data import write_session  # noqa: E402
 
 from tuktuk_tui.errors import InputError  # noqa: E402
-from tuktuk_tui.bundle.writer import make_report, report_tables, write_bundle  # noqa: E402
+from tuktuk_tui.bundle.tables import report_tables  # noqa: E402
+from tuktuk_tui.bundle.writer import make_report, write_bundle  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 

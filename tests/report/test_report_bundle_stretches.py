@@ -23,7 +23,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from synth_report_data import synth_arrays  # noqa: E402
 
 from analysis.report import Lap  # noqa: E402
-from tuktuk_tui.bundle.writer import make_report, spectra_notes, write_bundle  # noqa: E402
+from tuktuk_tui.bundle.tables import spectra_notes  # noqa: E402
+from tuktuk_tui.bundle.writer import make_report, write_bundle  # noqa: E402
 
 FS = 250.0
 METHOD = "segments lie inside one gap-free stretch"

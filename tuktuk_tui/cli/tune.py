@@ -176,10 +176,7 @@ def format_report(report, source: str) -> str:
 
 def write_plots(report, folder: str) -> list[str]:
     """Write the report's figures as PNG into ``folder``; returns the file paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from tuktuk_tui.bundle.figures import data_figure, png_bytes
 
     out = Path(folder)
     try:
@@ -188,26 +185,8 @@ def write_plots(report, folder: str) -> list[str]:
         raise InputError(f"--plots {folder}: cannot create the folder ({exc.strerror})") from exc
     paths = []
     for fig_data in report.figures:
-        fig, ax = plt.subplots(figsize=(8, 5))
-        if fig_data.kind == "surface":
-            mesh = ax.pcolormesh(fig_data.x, fig_data.y, fig_data.z.T, shading="nearest")
-            fig.colorbar(mesh, ax=ax, label="m/s²")
-        else:
-            for label, values in fig_data.series.items():
-                ax.plot(fig_data.x, values, label=label)
-            ax.legend()
-            ax.grid(True, which="both", alpha=0.3)
-        if fig_data.log_x:
-            ax.set_xscale("log")
-        if fig_data.log_y:
-            ax.set_yscale("log")
-        ax.set_xlabel(fig_data.x_label)
-        ax.set_ylabel(fig_data.y_label)
-        ax.set_title(fig_data.title)
         path = out / f"{fig_data.name}.png"
-        fig.tight_layout()
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
+        path.write_bytes(png_bytes(data_figure(fig_data)))
         paths.append(str(path))
     return paths
 

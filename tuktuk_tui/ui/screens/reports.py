@@ -143,7 +143,7 @@ class ReportsScreen(WorkerScreen):
 
     def on_reports_screen_report_built(self, message: ReportBuilt) -> None:
         """Render every tab."""
-        from tuktuk_tui.bundle.writer import report_tables
+        from tuktuk_tui.bundle.tables import report_tables
 
         self.report = report = message.report
         tables = {t.name: t for t in report_tables(report)}
