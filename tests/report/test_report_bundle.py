@@ -112,8 +112,14 @@ def test_png_figures_carry_no_software_or_time_metadata(bundle):
         chunks = _png_chunks(png.read_bytes())
         assert b"IHDR" in chunks and b"IEND" in chunks
         assert b"tIME" not in chunks and b"Software" not in chunks
-        width, height = struct.unpack(">II", png.read_bytes()[16:24])
-        assert width == 800 and 250 <= height <= 550
+        data = png.read_bytes()
+        width, height = struct.unpack(">II", data[16:24])
+        # Print size: 8.5 cm wide at 300 dpi (the segment grid up to two columns, 17.8 cm).
+        assert 1000 <= width <= 2103 and 600 <= height <= 2400, (png.name, width, height)
+        at = data.index(b"pHYs")
+        assert struct.unpack(">IIB", data[at + 4:at + 13]) == (11811, 11811, 1)  # 300 dpi
+        svg = png.with_suffix(".svg").read_text(encoding="utf-8")
+        assert svg.startswith("<?xml") and "<dc:date>" not in svg
 
 
 def test_html_is_one_self_contained_file(bundle):

@@ -9,11 +9,13 @@ from __future__ import annotations
 import base64
 import html
 import math
+import re
 from typing import Any, Sequence
 
+from tuktuk_tui.bundle.columns import column_label
 from tuktuk_tui.bundle.tables import Table, spectra_notes
 
-__all__ = ["render_markdown", "render_html", "display_cell"]
+__all__ = ["render_markdown", "render_html", "display_cell", "md_text", "md_inline"]
 
 
 def display_cell(x: Any) -> str:
@@ -179,48 +181,124 @@ def _quality_blocks(report, tables: dict[str, Table], figs: set[str]) -> list[tu
     return b
 
 
-def _md_escape(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
+_MD_PUNCTUATION = re.compile(r"([\\`*_\[\]<>|~&!{}])")
+_MD_LINE_START = re.compile(r"^([#+=>-]|\d+[.)])")
+
+
+def md_text(text: str, *, line_start: bool = False) -> str:
+    r"""Text from people or devices as literal Markdown: no HTML, no links, no images.
+
+    Every character CommonMark gives a meaning inside a line is backslash-escaped (``<`` so
+    no tag or autolink opens, ``[`` ``]`` ``!`` so no link or image, ``|`` for tables, ``&``
+    for entities); ``://`` and ``www.`` are broken with a backslash so GitHub's autolinks
+    do not fire either; line breaks become spaces. ``line_start``: also escape a leading
+    ``#``, ``-``, ``+``, ``=``, ``>`` or ``1.`` (a heading, list or quote there).
+
+    Examples
+    --------
+    >>> md_text("<img src=x onerror=alert(1)>")
+    '\\<img src=x onerror=alert(1)\\>'
+    >>> md_text("![i](http://example.com/x.png)")
+    '\\!\\[i\\](http\\://example.com/x.png)'
+    """
+    text = _MD_PUNCTUATION.sub(r"\\\1", re.sub(r"[\r\n]+", " ", str(text)))
+    text = text.replace("://", "\\://")
+    text = re.sub(r"(?i)\b(www)\.", r"\1\\.", text)
+    return _MD_LINE_START.sub(r"\\\1", text) if line_start else text
+
+
+def _md_code(content: str) -> str:
+    """A code span that holds ``content`` literally, however many backticks it has."""
+    longest = max((len(run) for run in re.findall(r"`+", content)), default=0)
+    fence = "`" * (longest + 1)
+    pad = " " if content.startswith("`") or content.endswith("`") else ""
+    return f"{fence}{pad}{content}{pad}{fence}"
+
+
+def md_inline(text: str) -> str:
+    """A paragraph's text: its `code` and **bold** spans kept, everything else literal.
+
+    The same spans :func:`_inline_md` turns into HTML tags, so both documents agree.
+    """
+    out = []
+    for i, part in enumerate(str(text).split("`")):
+        if i % 2:
+            out.append(_md_code(part))
+        else:
+            out.append("**".join(md_text(bit) for bit in part.split("**")))
+    return "".join(out)
 
 
 def render_markdown(report, tables: dict[str, Table], figures: Sequence[str]) -> str:
     """The report as Markdown; figures referenced as ``figures/<name>.png``.
 
-    Large tables (the PSD arrays) are left to their CSV files.
+    Large tables (the PSD arrays) are left to their CSV files. Every text that comes from a
+    recording (segment names, labels, warnings) is literal (:func:`md_text`).
     """
     out: list[str] = []
     for block in _blocks(report, tables, figures):
         kind = block[0]
         if kind == "h":
-            out.append("#" * block[1] + " " + block[2])
+            out.append("#" * block[1] + " " + md_text(block[2]))
         elif kind == "p":
             if block[1]:
-                out.append(block[1])
+                out.append(md_inline(block[1]))
         elif kind == "list":
-            out.append("\n".join(f"- {_md_escape(x)}" for x in block[1]))
+            out.append("\n".join(f"- {md_text(x, line_start=True)}" for x in block[1]))
         elif kind == "notes":
-            out.append(block[1] + "\n\n" + "\n".join(f"- {_md_escape(x)}" for x in block[2]))
+            out.append(md_inline(block[1]) + "\n\n"
+                       + "\n".join(f"- {md_text(x, line_start=True)}" for x in block[2]))
         elif kind == "table":
-            t: Table = block[1]
-            lines = [f"*{_md_escape(t.caption)}* (`tables/{t.name}.csv`)", ""]
-            lines.append("| " + " | ".join(t.headers) + " |")
-            lines.append("|" + "|".join("---" for _ in t.headers) + "|")
-            for row in t.rows if t.shown is None else t.shown:
-                lines.append("| " + " | ".join(_md_escape(display_cell(x)) for x in row) + " |")
-            out.append("\n".join(lines))
+            out.append(_md_table(block[1]))
         elif kind == "figure":
-            out.append(f"![{block[2]}](figures/{block[1]}.png)\n\n*{block[2]}*")
+            out.append(f"![{md_text(block[2])}](figures/{block[1]}.png)\n\n*{md_text(block[2])}*")
         out.append("")
     return "\n".join(out).rstrip("\n") + "\n"
 
 
+def _md_table(t: Table) -> str:
+    """A pipe table: words-and-units headers, numbers right-aligned, text left-aligned."""
+    rows = t.rows if t.shown is None else t.shown
+    numeric = _numeric_columns(t.headers, rows)
+    lines = [f"*{md_inline(t.caption)}* ({_md_code(f'tables/{t.name}.csv')})", ""]
+    lines.append("| " + " | ".join(md_text(column_label(h)) for h in t.headers) + " |")
+    lines.append("|" + "|".join("---:" if n else ":---" for n in numeric) + "|")
+    for row in rows:
+        lines.append("| " + " | ".join(md_text(display_cell(x)) for x in row) + " |")
+    return "\n".join(lines)
+
+
+def _numeric_columns(headers, rows) -> list[bool]:
+    """Per column: do its cells hold numbers (right-aligned) rather than text (left)?"""
+    def is_number(x) -> bool:
+        return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+    return [bool(rows) and all(is_number(r[i]) or r[i] is None for r in rows)
+            and any(is_number(r[i]) for r in rows) for i in range(len(headers))]
+
+
+#: Reads well from a phone (375 px) to a desktop (1280 px): wide tables scroll inside their
+#: own box, captions and long words wrap, figures shrink to the column.
 _CSS = (
-    "body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;color:#222}"
-    "table{border-collapse:collapse;margin:0.5em 0 1.5em;font-size:0.85em}"
-    "th,td{border:1px solid #bbb;padding:0.2em 0.5em;text-align:right}"
-    "th{background:#eee}td:first-child,th:first-child{text-align:left}"
-    "caption{text-align:left;font-style:italic;padding-bottom:0.3em}"
-    "figure{margin:1em 0}img{max-width:100%}code{background:#f3f3f3}"
+    "html{-webkit-text-size-adjust:100%}"
+    "body{font-family:system-ui,sans-serif;line-height:1.45;max-width:60em;margin:0 auto;"
+    "padding:0.5em 1em 3em;color:#222;overflow-wrap:break-word}"
+    "h1{font-size:1.6em}h2{margin-top:1.8em;border-bottom:1px solid #ccc}"
+    "p,li,figcaption,.caption{overflow-wrap:anywhere}"
+    ".table{margin:0.6em 0 1.6em}"
+    ".caption{font-style:italic;margin:0 0 0.3em;max-width:100%}"
+    ".caption code{font-style:normal}"
+    ".scroll{overflow-x:auto;max-width:100%;-webkit-overflow-scrolling:touch;"
+    "border-left:1px solid #ddd;border-right:1px solid #ddd}"
+    "table{border-collapse:collapse;font-size:0.85em;font-variant-numeric:tabular-nums;"
+    "width:max-content}"
+    "th,td{border:1px solid #bbb;padding:0.25em 0.5em;text-align:left;vertical-align:top;"
+    "max-width:22em}"
+    "th{background:#eee;font-weight:600;min-width:4em}"
+    "td.n,th.n{text-align:right;white-space:nowrap}"
+    "figure{margin:1.2em 0}figure img{display:block;width:100%;height:auto;max-width:36em}"
+    "figure.wide img{max-width:100%}"
+    "code{background:#f3f3f3;padding:0 0.2em}"
     ".warn{color:#a40}"
 )
 
@@ -233,11 +311,33 @@ def _inline_md(text: str) -> str:
     return "".join(f"<strong>{p}</strong>" if i % 2 else p for i, p in enumerate(bold))
 
 
-def render_html(report, tables: dict[str, Table], figures: dict[str, bytes]) -> str:
-    """The report as ONE self-contained HTML file (figures embedded as base64 PNG)."""
+def _html_table(t: Table) -> str:
+    """The caption whole above a scroll box holding the table."""
+    rows = t.rows if t.shown is None else t.shown
+    numeric = _numeric_columns(t.headers, rows)
+    cls = [' class="n"' if n else "" for n in numeric]
+    body = "".join(
+        "<tr>" + "".join(f"<td{c}>{html.escape(display_cell(x))}</td>" for c, x in zip(cls, row))
+        + "</tr>" for row in rows)
+    head = "".join(f'<th{c} scope="col">{html.escape(column_label(h))}</th>'
+                   for c, h in zip(cls, t.headers))
+    caption = _inline_md(t.caption)
+    return (f'<div class="table"><p class="caption" id="cap-{t.name}">{caption} '
+            f"(<code>tables/{t.name}.csv</code>)</p>"
+            f'<div class="scroll" role="region" tabindex="0" aria-labelledby="cap-{t.name}">'
+            f'<table id="{t.name}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody>'
+            "</table></div></div>")
+
+
+def render_html(report, tables: dict[str, Table], figures: dict) -> str:
+    """The report as ONE self-contained HTML file (figures embedded as base64 PNG).
+
+    ``figures``: name -> :class:`~tuktuk_tui.bundle.figures.RenderedFigure`.
+    """
     out = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
         f"<title>{html.escape(report.title)}</title>",
         f"<style>{_CSS}</style></head><body>",
     ]
@@ -256,20 +356,12 @@ def render_html(report, tables: dict[str, Table], figures: dict[str, bytes]) -> 
             items = "".join(f"<li>{_inline_md(x)}</li>" for x in block[2])
             out.append(f'<p>{_inline_md(block[1])}</p><ul class="notes">{items}</ul>')
         elif kind == "table":
-            t: Table = block[1]
-            rows = "".join(
-                "<tr>" + "".join(f"<td>{html.escape(display_cell(x))}</td>" for x in row) + "</tr>"
-                for row in (t.rows if t.shown is None else t.shown)
-            )
-            head = "".join(f"<th>{html.escape(h)}</th>" for h in t.headers)
-            out.append(
-                f'<table id="{t.name}"><caption>{html.escape(t.caption)}</caption>'
-                f"<thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>"
-            )
+            out.append(_html_table(block[1]))
         elif kind == "figure":
-            data = base64.b64encode(figures[block[1]]).decode("ascii")
+            data = base64.b64encode(figures[block[1]].png).decode("ascii")
+            wide = ' class="wide"' if block[1] == "segments" else ""
             out.append(
-                f'<figure id="fig-{block[1]}"><img alt="{html.escape(block[2])}" '
+                f'<figure id="fig-{block[1]}"{wide}><img alt="{html.escape(block[2])}" '
                 f'src="data:image/png;base64,{data}"><figcaption>{html.escape(block[2])}'
                 "</figcaption></figure>"
             )

@@ -2,18 +2,23 @@
 
 One document model, several renderings:
 
-- ``report.md`` with ``figures/*.png`` beside it, tables in Markdown;
+- ``report.md`` with ``figures/*.png`` beside it, tables in Markdown (user text literal);
 - ``report.html``: one self-contained file, the PNG figures embedded as base64;
 - ``report.json``: everything, including the spectra arrays and every number's trace;
-- ``tables/*.csv``: each table in full precision;
-- ``figures/*.png``: matplotlib (Agg) figures.
+- ``tables/*.csv``: each table in full precision (text cells neutralised for spreadsheets);
+- ``figures/*.png`` (300 dpi) and ``figures/*.svg`` (vector): matplotlib (Agg) figures;
+- ``paper/`` with ``--paper``: LaTeX booktabs tables and a methods paragraph.
+
+The bundle is rendered in memory, written into a fresh folder beside the target and renamed
+into place, so it is whole or absent (a full disk leaves the previous bundle as it was).
 
 The tables come from :mod:`tuktuk_tui.bundle.tables`, the Markdown and HTML from
 :mod:`tuktuk_tui.bundle.document`, the figures from :mod:`tuktuk_tui.bundle.figures`.
 
 Reproducibility: two runs on the same recording give byte-identical files except for ONE
 field, ``provenance.generated_at`` in ``report.json`` (fixed by ``SOURCE_DATE_EPOCH`` when
-set). PNGs are written without the ``Software`` text chunk and with fixed sizes and fonts,
+set). PNGs are written without the ``Software`` text chunk, SVGs without a date and with a
+fixed id salt, both with fixed sizes and fonts,
 JSON with sorted keys, CSV with ``repr`` floats and ``\\n`` line ends.
 
 Loading a recording goes through ``tuktuk_tui.recording.session.Session`` (the acquisition owner's
@@ -23,6 +28,7 @@ reader); :func:`recording_files` hashes the folder's files for the provenance.
 from __future__ import annotations
 
 import dataclasses
+import errno
 import datetime as _dt
 import hashlib
 import json
@@ -38,6 +44,9 @@ from tuktuk_tui.errors import InputError
 
 __all__ = [
     "FORMATS",
+    "BUNDLE_ENTRIES",
+    "BundleWriteError",
+    "bundle_files",
     "report_to_dict",
     "write_bundle",
     "recording_files",
@@ -84,64 +93,136 @@ def report_to_dict(report) -> dict:
 # --------------------------------------------------------------------------- bundle
 
 
-def _write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
+#: What a bundle folder holds. A folder with anything else in it is not a bundle and is never
+#: replaced (``--out ~`` must not cost anyone their home folder).
+BUNDLE_ENTRIES = frozenset({"report.md", "report.html", "report.json", "tables", "figures", "paper"})
 
 
-def write_bundle(report, out_dir: Path | str, formats: Sequence[str] = ("md", "html", "json")) -> list[Path]:
-    """Write the report bundle into ``out_dir``; return the paths written, sorted.
+class BundleWriteError(Exception):
+    """The bundle could not be written (disk full, no permission): nothing was changed.
+
+    The command line shows it as one line with exit code 1 (the input was fine; the disk
+    was not).
+    """
+
+
+def bundle_files(report, formats: Sequence[str], *, paper: bool = False) -> dict[str, bytes]:
+    """Every file of the bundle, relative path -> bytes, rendered in memory."""
+    files: dict[str, bytes] = {}
+    tables = {t.name: t for t in report_tables(report)}
+    for t in tables.values():
+        files[f"tables/{t.name}.csv"] = table_csv(t).encode("utf-8")
+    figures = {}
+    if {"md", "html", "png"} & set(formats) or paper:
+        figures = render_figures(report)
+        for name, fig in figures.items():
+            files[f"figures/{name}.png"] = fig.png
+            files[f"figures/{name}.svg"] = fig.svg
+    if "md" in formats:
+        files["report.md"] = render_markdown(report, tables, tuple(figures)).encode("utf-8")
+    if "html" in formats:
+        files["report.html"] = render_html(report, tables, figures).encode("utf-8")
+    if "json" in formats:
+        text = json.dumps(report_to_dict(report), sort_keys=True, indent=1, ensure_ascii=False)
+        files["report.json"] = (text + "\n").encode("utf-8")
+    if paper:
+        from tuktuk_tui.bundle.paper import paper_files
+
+        files.update(paper_files(report, tables, tuple(figures)))
+    return files
+
+
+def _target(out: Path) -> Path:
+    """``out`` checked: not a link, not a file, empty or a bundle; its parent created."""
+    if out.is_symlink():
+        raise InputError(f"{out} is a symbolic link; give a real folder as --out (a bundle is "
+                         "never written through a link)")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out} is not a folder; choose another --out")
+    if out.is_dir():
+        foreign = sorted(p.name for p in out.iterdir() if p.name not in BUNDLE_ENTRIES)
+        if foreign:
+            raise InputError(f"{out} holds files that are not a report bundle ({', '.join(foreign[:3])}"
+                             f"{' …' if len(foreign) > 3 else ''}); give a new or empty --out")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create output folder {out.parent}: {exc.strerror}; choose "
+                         "another --out") from exc
+    return out
+
+
+def _publish(out: Path, files: dict[str, bytes]) -> None:
+    """Write ``files`` into a fresh folder beside ``out``, then rename it into place.
+
+    A failure at any point (a full disk included) removes the fresh folder and leaves ``out``
+    as it was: no partial bundle, and the previous bundle intact.
+    """
+    import secrets
+    import shutil
+
+    tmp = out.with_name(f".{out.name}.{secrets.token_hex(4)}.tmp")
+    old = None
+    try:
+        tmp.mkdir()
+        for rel, data in sorted(files.items()):
+            path = tmp / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            with open(path, "xb") as fh:  # never through a link: the folder is new
+                fh.write(data)
+        if out.exists():
+            old = out.with_name(f".{out.name}.{secrets.token_hex(4)}.old")
+            os.rename(out, old)
+        os.rename(tmp, out)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None and not out.exists():
+            os.rename(old, out)
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            raise BundleWriteError(f"disk full writing the report to {out}: nothing was written"
+                                   f"{' and the previous bundle is intact' if out.exists() else ''}"
+                                   "; free some space and run again") from exc
+        raise BundleWriteError(f"cannot write the report to {out}: {exc.strerror or exc}; "
+                               "nothing was written; choose another --out") from exc
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def write_bundle(report, out_dir: Path | str, formats: Sequence[str] = ("md", "html", "json"),
+                 *, paper: bool = False) -> list[Path]:
+    """Write the report bundle as the folder ``out_dir``; return the paths written, sorted.
+
+    The bundle is rendered in memory, written into a fresh folder beside ``out_dir`` and
+    renamed into place: a bundle is whole or not there. An existing bundle at ``out_dir`` is
+    replaced; a folder holding anything else is refused.
 
     Parameters
     ----------
     report : analysis.report.Report
     out_dir : path
-        Created if missing.
+        The bundle folder (its parent is created if missing).
     formats : sequence of str
-        Any of :data:`FORMATS`. CSV tables are always written; PNG figures whenever
+        Any of :data:`FORMATS`. CSV tables are always written; PNG and SVG figures whenever
         ``md``, ``html`` or ``png`` is asked for.
+    paper : bool
+        Add ``paper/``: LaTeX (booktabs) tables, the methods paragraph, vector figures.
+
+    Raises
+    ------
+    InputError
+        An unknown format, or an ``out_dir`` that is a link, a file or not a bundle.
+    BundleWriteError
+        Writing failed (disk full, permissions); nothing was changed.
     """
     unknown = [f for f in formats if f not in FORMATS]
     if unknown or not formats:
         raise InputError(
             f"unknown report format {', '.join(unknown) or '(none)'}; choose from {', '.join(FORMATS)}"
         )
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"cannot create output folder {out}: {exc.strerror}; choose another --out") from exc
-    if not out.is_dir():
-        raise InputError(f"{out} is not a folder; choose another --out")
-    written: list[Path] = []
-    tables = {t.name: t for t in report_tables(report)}
-    for t in tables.values():
-        p = out / "tables" / f"{t.name}.csv"
-        _write(p, table_csv(t).encode("utf-8"))
-        written.append(p)
-    figures: dict[str, bytes] = {}
-    if {"md", "html", "png"} & set(formats):
-        figures = render_figures(report)
-        for name, data in figures.items():
-            p = out / "figures" / f"{name}.png"
-            _write(p, data)
-            written.append(p)
-    if "md" in formats:
-        p = out / "report.md"
-        _write(p, render_markdown(report, tables, tuple(figures)).encode("utf-8"))
-        written.append(p)
-    if "html" in formats:
-        p = out / "report.html"
-        _write(p, render_html(report, tables, figures).encode("utf-8"))
-        written.append(p)
-    if "json" in formats:
-        p = out / "report.json"
-        text = json.dumps(report_to_dict(report), sort_keys=True, indent=1, ensure_ascii=False)
-        _write(p, (text + "\n").encode("utf-8"))
-        written.append(p)
-    return sorted(written)
+    out = _target(Path(out_dir))
+    files = bundle_files(report, formats, paper=paper)
+    _publish(out, files)
+    return sorted(out / rel for rel in files)
 
 
 # --------------------------------------------------------------------------- recording
