@@ -13,7 +13,7 @@ import math
 
 from analysis.iso2631 import COMFORT_BANDS
 from tuktuk_tui.bundle.figures import (COLUMN_IN, DOUBLE_COLUMN_IN, SPEED_COLOURS, finite,
-                                       new_figure)
+                                       new_figure, plain_label)
 from tuktuk_tui.bundle.tables import value_of
 
 __all__ = ["comfort_figure", "segments_figure", "band_label", "route_order", "BAND_COLOURS"]
@@ -148,7 +148,7 @@ def segments_figure(report):
     width = min(DOUBLE_COLUMN_IN, max(COLUMN_IN, 1.5 + 0.42 * len(names)))
     name_in = 0.05 * min(longest, 28) * 0.71 + 0.45  # rotated 45°: the labels' height
     height = 0.9 + 0.26 * len(laps) + name_in
-    fig = new_figure(width, height, left=1.0 / width, right=1 - 0.95 / width,
+    fig = new_figure(width, height, left=1.15 / width, right=1 - 0.95 / width,
                      bottom=name_in / height, top=1 - 0.3 / height)
     ax = fig.add_subplot()
     masked = np.ma.masked_invalid(grid)
@@ -166,11 +166,13 @@ def segments_figure(report):
             ax.text(j, i, "no data" if cell_in >= 0.42 else "no\ndata", ha="center",
                     va="center", fontsize=6, color="0.2", linespacing=1.0,
                     bbox={"fc": "white", "ec": "none", "pad": 0.4})
-    ax.set_xticks(range(len(names)), [n if len(n) <= 28 else n[:27] + "…" for n in names],
+    shown = [plain_label(n) for n in names]
+    ax.set_xticks(range(len(names)), [n if len(n) <= 28 else n[:27] + "…" for n in shown],
                   rotation=45, ha="right", rotation_mode="anchor", fontsize=6.5)
     ax.set_yticks(range(len(laps)), [f"L{r.lap_id} {r.speed_kmh:g} km/h r{r.run}" for r in laps],
                   fontsize=6.5)
     ax.set_xlabel("segment, in route order")
+    ax.set_ylabel("lap, speed, run")
     label = "a_v (m/s²)" if use_av else "a_wz (m/s²)"
     fig.colorbar(im, ax=ax, pad=0.02, fraction=0.05, label=label)
     if not np.isfinite(grid).all():

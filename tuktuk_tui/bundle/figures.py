@@ -23,8 +23,8 @@ from typing import Callable, Iterator
 
 __all__ = [
     "FIG_DPI", "COLUMN_IN", "DOUBLE_COLUMN_IN", "RenderedFigure", "report_figure_makers",
-    "render_figures", "data_figure", "png_bytes", "svg_bytes", "new_figure", "figure_style",
-    "SPEED_COLOURS", "log_ticks", "finite",
+    "render_figures", "data_figure", "png_bytes", "svg_bytes", "pdf_bytes", "new_figure", "figure_style",
+    "SPEED_COLOURS", "log_ticks", "finite", "plain_label",
 ]
 
 #: Resolution of the PNG figures, dots per inch (print quality).
@@ -49,11 +49,12 @@ SPEED_COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00
 
 @dataclass(frozen=True)
 class RenderedFigure:
-    """One figure as a 300 dpi PNG and as SVG."""
+    """One figure as a 300 dpi PNG, as SVG, and (for the paper pack) as PDF."""
 
     name: str
     png: bytes
     svg: bytes
+    pdf: bytes | None = None
 
 
 @contextmanager
@@ -102,6 +103,18 @@ def svg_bytes(fig) -> bytes:
     return buf.getvalue()
 
 
+def pdf_bytes(fig) -> bytes:
+    """The figure as vector PDF bytes with no dates and no producer version."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    buf = io.BytesIO()
+    with figure_style():
+        fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None,
+                                                 "Producer": None, "Creator": None})
+    return buf.getvalue()
+
+
 def report_figure_makers() -> dict[str, Callable]:
     """The report's figures in document order: name -> function(report) -> Figure or None."""
     from tuktuk_tui.bundle import comfort_figures, model_figures, spectra_figures
@@ -118,18 +131,22 @@ def report_figure_makers() -> dict[str, Callable]:
 
 def report_figures(report) -> dict:
     """The report's matplotlib figures that it has data for (name -> Figure)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     out = {}
     with figure_style():
         for name, make in report_figure_makers().items():
             fig = make(report)
             if fig is not None:
+                FigureCanvasAgg(fig)
                 out[name] = fig
     return out
 
 
-def render_figures(report) -> dict[str, RenderedFigure]:
-    """Every figure the report has data for, as PNG and SVG bytes (name -> figure)."""
-    return {name: RenderedFigure(name, png_bytes(fig), svg_bytes(fig))
+def render_figures(report, *, pdf: bool = False) -> dict[str, RenderedFigure]:
+    """Every figure the report has data for, as PNG and SVG (and PDF) bytes, by name."""
+    return {name: RenderedFigure(name, png_bytes(fig), svg_bytes(fig),
+                                 pdf_bytes(fig) if pdf else None)
             for name, fig in report_figures(report).items()}
 
 
@@ -183,6 +200,14 @@ def log_ticks(ax, axis: str = "y") -> None:
     which.set_major_locator(LogLocator(base=10.0))
     which.set_major_formatter(FuncFormatter(_decade))
     which.set_minor_formatter(NullFormatter())
+
+
+def plain_label(text) -> str:
+    """A label from people or devices for a figure: control characters become spaces.
+
+    (Mathtext is off for every text, so ``$`` needs no escaping.)
+    """
+    return "".join(" " if ord(c) < 32 or 127 <= ord(c) < 160 else c for c in str(text))
 
 
 def finite(values) -> list[float]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from tuktuk_tui.bundle.figures import COLUMN_IN, finite, new_figure
+from tuktuk_tui.bundle.figures import COLUMN_IN, finite, new_figure, plain_label
 from tuktuk_tui.bundle.tables import value_of
 
 __all__ = ["modal_figure", "tuning_figure", "PASS_COLOUR", "FAIL_COLOUR"]
@@ -22,7 +22,7 @@ def modal_figure(report):
     from matplotlib.patches import Patch
 
     modes = list(dict.fromkeys(c.mode for c in checks))
-    fig = new_figure(COLUMN_IN, 3.6, left=0.16, right=0.98, top=0.9, bottom=0.4, wspace=0.45)
+    fig = new_figure(COLUMN_IN, 3.4, left=0.16, right=0.98, top=0.88, bottom=0.36, wspace=0.45)
     axes = fig.subplots(1, len(modes), squeeze=False)[0]
     tol = checks[0].tolerance
     for ax, mode in zip(axes, modes):
@@ -33,7 +33,7 @@ def modal_figure(report):
         for i, c in enumerate(mine):
             ax.plot(i, value_of(c.model_hz), "D", color=PASS_COLOUR if c.passed else FAIL_COLOUR,
                     ms=5, mec="k", mew=0.5)
-        ax.set_xticks(range(len(mine)), [c.model for c in mine], rotation=45, ha="right",
+        ax.set_xticks(range(len(mine)), [plain_label(c.model) for c in mine], rotation=45, ha="right",
                       rotation_mode="anchor", fontsize=6.5)
         ax.set_xlim(-0.6, len(mine) - 0.4)
         top = max([hi * (1 + tol)] + finite(value_of(c.model_hz) for c in mine))
@@ -46,7 +46,7 @@ def modal_figure(report):
                Line2D([], [], ls="", marker="D", color=FAIL_COLOUR, mec="k", label="model: FAIL")]
     fig.legend(handles=handles, loc="lower center", ncol=2, frameon=False,
                bbox_to_anchor=(0.5, 0.0))
-    fig.suptitle(f"Modal check: models against the measured peaks ({tol:.0%} rule)")
+    fig.suptitle(f"Modal check: model against measured ({tol:.0%} rule)")
     return fig
 
 

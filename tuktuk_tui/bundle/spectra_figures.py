@@ -68,8 +68,8 @@ def psd_figure(report):
             if peak.valid:
                 i = min(range(len(f)), key=lambda j: abs(f[j] - peak.value))
                 ax.plot(f[i], psd[i], "o", color=colour, ms=4, mec="k", mew=0.5)
-    ax1.set_title("Seat z (sprung mass), body-mode peak", loc="left")
-    ax2.set_title("Differential z (unsprung mass), wheel-mode peak", loc="left")
+    ax1.set_title("Seat z (sprung), body-mode peak", loc="left")
+    ax2.set_title("Differential z (unsprung), wheel-mode peak", loc="left")
     for ax, sensor in ((ax1, "seat z"), (ax2, "differential z")):
         ax.set_ylabel("PSD ((m/s²)²/Hz)")
         ax.set_xlabel("frequency (Hz)")

@@ -53,6 +53,7 @@ __all__ = [
     "load_recording",
     "make_report",
     "generated_at_now",
+    "refuse_links_out",
 ]
 
 #: Output formats ``--format`` accepts. CSV tables are always written; PNG figures whenever
@@ -114,7 +115,7 @@ def bundle_files(report, formats: Sequence[str], *, paper: bool = False) -> dict
         files[f"tables/{t.name}.csv"] = table_csv(t).encode("utf-8")
     figures = {}
     if {"md", "html", "png"} & set(formats) or paper:
-        figures = render_figures(report)
+        figures = render_figures(report, pdf=paper)
         for name, fig in figures.items():
             files[f"figures/{name}.png"] = fig.png
             files[f"figures/{name}.svg"] = fig.svg
@@ -128,7 +129,7 @@ def bundle_files(report, formats: Sequence[str], *, paper: bool = False) -> dict
     if paper:
         from tuktuk_tui.bundle.paper import paper_files
 
-        files.update(paper_files(report, tables, tuple(figures)))
+        files.update(paper_files(report, tables, figures))
     return files
 
 
@@ -363,6 +364,23 @@ def _manifest_number(device: dict, key: str, problems: list, consequence: str) -
     return number
 
 
+def refuse_links_out(folder: Path | str) -> None:
+    """Raise :class:`InputError` when an entry of the recording links outside it.
+
+    A report reads and hashes only the recording's own files: a ``samples.csv`` that is a
+    link to ``/home/someone/other.csv`` would put another file's numbers and hash in it.
+    """
+    root = Path(folder)
+    if not root.is_dir():
+        return  # the loader says what is wrong with it
+    inside = root.resolve()
+    links = sorted(p.name for p in root.iterdir() if p.is_symlink()
+                   and inside not in p.resolve().parents)
+    if links:
+        raise InputError(f"{root}: {', '.join(links)} links outside the recording; a report reads "
+                         "only the recording's own files (copy the file into the folder)")
+
+
 def generated_at_now() -> str:
     """The report's one timestamp: now in UTC, or ``SOURCE_DATE_EPOCH`` when set."""
     epoch = os.environ.get("SOURCE_DATE_EPOCH")
@@ -381,6 +399,7 @@ def make_report(path: Path | str, settings=None, *, generated_at: str | None = N
     from analysis.report import build_report
     from tuktuk_tui import __version__
 
+    refuse_links_out(path)
     data = load_recording(path)
     files = recording_files(path)
     return build_report(

@@ -41,6 +41,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--json", action="store_true",
         help="print a JSON summary (files written, verdicts) on stdout instead of text",
     )
+    parser.add_argument(
+        "--paper", action="store_true",
+        help="also write paper/: LaTeX booktabs tables (comfort, modal check, tuning), a "
+        "methods paragraph from the provenance, and the vector (SVG) figures",
+    )
 
 
 def _formats(text: str) -> tuple[str, ...]:
@@ -62,11 +67,17 @@ def run(args: argparse.Namespace) -> int:
     recording = Path(args.recording)
     import json
 
-    from tuktuk_tui.bundle.writer import make_report, write_bundle
+    import sys
+
+    from tuktuk_tui.bundle.writer import BundleWriteError, make_report, write_bundle
 
     report = make_report(recording)
     out = Path(args.out) if args.out else Path.cwd() / f"{report.recording}-report"
-    written = write_bundle(report, out, formats)
+    try:
+        written = write_bundle(report, out, formats, paper=args.paper)
+    except BundleWriteError as exc:  # the disk, not the input: exit 1, one line
+        print(f"tuktuk report: error: {exc}", file=sys.stderr)
+        return 1
     flagged = [a for a in report.comfort.agreement if a.flagged]
     if args.json:
         print(

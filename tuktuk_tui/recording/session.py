@@ -1012,8 +1012,10 @@ class Session:
 
 
 def _csv_label(name: str) -> str:
-    """A segment name as one unquoted CSV field (no comma, no line break)."""
-    return re.sub(r"[\r\n]+", " ", name).replace(",", ";")
+    """A segment name as one CSV field: quoted, and neutralised for spreadsheets."""
+    from tuktuk_tui.csv_cells import csv_field
+
+    return csv_field(re.sub(r"[\r\n]+", " ", name))
 
 
 def _select(block: SampleBlock, mask: np.ndarray) -> SampleBlock:
