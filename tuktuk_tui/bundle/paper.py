@@ -122,6 +122,12 @@ def _welch_sentence(report) -> str:
     return ""
 
 
+def _range(text: str) -> str:
+    """'(0.5, 3.0)' from the settings as LaTeX '0.5--3.0'."""
+    numbers = re.findall(r"[-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?", str(text))
+    return "--".join(numbers) if len(numbers) == 2 else latex_escape(text)
+
+
 def methods_paragraph(report) -> str:
     """The methods paragraph, from the report's provenance and data quality (LaTeX).
 
@@ -146,8 +152,8 @@ def methods_paragraph(report) -> str:
         e(report.comfort.method),
         e(_welch_sentence(report)),
         "Natural frequencies were taken as the PSD peaks in the sprung band "
-        f"{e(settings.get('sprung_band_hz', ''))}~Hz and the unsprung band "
-        f"{e(settings.get('unsprung_band_hz', ''))}~Hz; the transmissibility is the $H_1$ "
+        f"{_range(settings.get('sprung_band_hz', ''))}~Hz and the unsprung band "
+        f"{_range(settings.get('unsprung_band_hz', ''))}~Hz; the transmissibility is the $H_1$ "
         f"estimate at {e(settings.get('transmissibility_resolution_hz', ''))}~Hz resolution.",
         f"Analysis: {e(p.tool)} {e(p.tool_version)} (analysis {e(p.analysis_version)}; "
         + e(", ".join(f"{k} {v}" for k, v in p.library_versions))
