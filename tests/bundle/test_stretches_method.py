@@ -21,7 +21,8 @@ import pytest
 from tests.support.synth_report import synth_arrays
 
 from analysis.report import Lap  # noqa: E402
-from tuktuk_tui.bundle.writer import make_report, spectra_notes, write_bundle  # noqa: E402
+from tuktuk_tui.bundle.tables import spectra_notes  # noqa: E402
+from tuktuk_tui.bundle.writer import make_report, write_bundle  # noqa: E402
 
 FS = 250.0
 METHOD = "segments lie inside one gap-free stretch"
