@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from synth_report_data import write_session  # noqa: E402
+from tests.support.synth_report import write_session
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from synth_report_data import write_session
+from tests.support.synth_report import write_session
 
 __all__ = ["HOSTILE_NAMES", "ROUTE", "write_hostile_session"]
 
