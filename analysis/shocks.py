@@ -1,0 +1,449 @@
+"""Repeated shocks on the seat: the ISO 2631-5:2018 method for multiple shocks, and shock events.
+
+ISO 2631-1 (6.2.1, 6.3) asks for additional methods when the crest factor exceeds 9 or MTVV/a_w
+exceeds 1.5; for a ride of potholes and speed bumps, ISO 2631-5 is that method. Its 2018 edition
+assesses the vertical axis only (clause 4 a: x and y contribute little to spinal compression):
+
+1. the seat-to-spine transfer function H (clause 5.2, Formula 1): one complex zero and six complex
+   poles, unity at 0 Hz, maps the conditioned seat acceleration a_z(t) to the vertical spinal
+   response A_z(t) (Formula 2);
+2. the positive response peaks A_z,i, the maximum between consecutive zero crossings (clause 5.3),
+   give the acceleration dose D_z = 1.07 (Σ A_z,i⁶)^(1/6) (Formula 3), in m/s²;
+3. the daily dose D_zd = D_z (t_d/t_m)^(1/6) for t_d of daily exposure (Formula 4), or
+   [Σ_j D_z,j⁶ t_d,j/t_m,j]^(1/6) over several conditions (Formula 5);
+4. Annex C (informative): the daily compressive stress S_d = m_z D_zd (C.1, m_z = 0.029 MPa per
+   m/s² for the 82 kg male of the model, 0.025 female), the static stress S_stat = m_z · 9.81, the
+   ultimate strength S_u = 6.75 − S_age·age (C.4, S_age 0.052 male, 0.039 female MPa/year), the
+   stress variable R = [Σ_years (S_d N^(1/6) / (S_u − S_stat))⁶]^(1/6) (C.3) for N days a year and
+   the probability of a lumbar injury P = 1 − exp(−(R/α)^β) (C.5, Table C.1), banded by Table C.2.
+
+Where the standard leaves a choice, this module chooses and says so (see :data:`ASSUMPTIONS`):
+
+* conditioning: the record's mean is removed (gravity and the sensor's zero-g offset); H passes DC
+  with unity gain, so a DC term left in would shift every peak;
+* Formula 2 is applied by FFT on the record padded with zeros (no wrap-around of the end's
+  response into the start); the impulse response of H decays within about 0.5 s;
+* the age of year i of the exposure is b + i with i = 0 … n−1 (the first year at the starting age);
+* one record stands for the whole daily exposure (Formula 4), unless several conditions are
+  combined with :func:`combine_daily_doses` (Formula 5).
+
+Shock events (:func:`find_shocks`) are this project's own definition, stated in their result: a
+peak of the seat's dynamic vertical acceleration (gravity removed, unweighted) above a threshold,
+separated from the next by a minimum interval, with its share of the Wk-weighted VDV⁴ and whether
+the differential (unsprung mass) peaked first (road input through the wheel) or not.
+
+Examples
+--------
+>>> import numpy as np
+>>> fs = 250.0
+>>> t = np.arange(int(20 * fs)) / fs
+>>> z = 9.81 + 0.2 * np.sin(2 * np.pi * 3 * t)
+>>> z[2500:2513] += 30 * np.sin(np.pi * np.arange(13) / 13)     # one 52 ms bump of 3 g
+>>> r = multiple_shocks(z, fs, exposure_h=4.0)    # such a bump every 20 s, 4 h a day, 20 years
+>>> round(r.acceleration_dose, 1), round(r.daily_dose, 1), r.risk_band
+(30.9, 92.6, 'very high')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from analysis.errors import AnalysisInputError
+from analysis.weighting import weight
+
+__all__ = [
+    "ASSUMPTIONS",
+    "GRAVITY",
+    "Subject",
+    "ShockDose",
+    "ShockEvent",
+    "ShockTable",
+    "seat_to_spine",
+    "spinal_response",
+    "response_peaks",
+    "acceleration_dose",
+    "daily_dose",
+    "combine_daily_doses",
+    "compressive_stress",
+    "injury_risk",
+    "injury_probability",
+    "risk_band",
+    "multiple_shocks",
+    "find_shocks",
+]
+
+#: Formula 1: the complex zero (ω in rad/s, ζ) and the six complex poles of H.
+_ZERO = (34.0, 0.35)
+_POLES = ((31.0, 0.21), (230.0, 0.88), (260.0, 0.80), (320.0, 0.40), (380.0, 0.75),
+          (420.0, 0.65))
+#: Formula 3: the spine's amplitude factor and the fatigue exponent (Palmgren-Miner, 6).
+_DOSE_FACTOR = 1.07
+_EXPONENT = 6.0
+#: Annex C uses g = 9.81 m/s² for the static stress.
+GRAVITY = 9.81
+#: Annex C constants per sex: m_z (MPa per m/s², C.2), S_age (MPa/year, C.4), Weibull α, β (Table
+#: C.1) and the R of 10 %, 50 %, 90 % risk (Table C.2).
+_ANNEX_C = {
+    "male": {"mz": 0.029, "s_age": 0.052, "weibull": (1.613, 2.799), "bands": (0.72, 1.42, 2.17)},
+    "female": {"mz": 0.025, "s_age": 0.039, "weibull": (0.959, 3.709),
+               "bands": (0.52, 0.87, 1.20)},
+}
+_S_U0 = 6.75  # MPa, ultimate strength at age 0 (C.4)
+_PAD_S = 2.0  # zeros after the record before the FFT: many times H's decay time (1/(ζ1 ω1) ≈ 0.15 s)
+
+#: The choices this implementation makes where ISO 2631-5:2018 leaves one (shown with each result).
+ASSUMPTIONS = (
+    "ISO 2631-5:2018 multiple shocks, vertical (z) axis of the seat only (clause 4 a)",
+    "conditioning: record mean removed (gravity, sensor offset); H(0) = 1 passes DC",
+    "Formula 2 by FFT on the record padded with 2 s of zeros (no wrap-around)",
+    "peaks: positive maxima between zero crossings of A_z (clause 5.3)",
+    "Annex C model subject: 82 kg male by default (m_z = 0.029 MPa per m/s²)",
+    "year i of exposure at age b + i, i = 0..n-1",
+)
+
+
+@dataclass(frozen=True)
+class Subject:
+    """The exposed person and exposure history of Annex C.
+
+    sex : "male" or "female" (m_z, S_age, Weibull and Table C.2 constants).
+    start_age : b, the age at which the exposure started, years.
+    years : n, the number of years of exposure.
+    days_per_year : N, the days of exposure in a year.
+    """
+
+    sex: str = "male"
+    start_age: float = 20.0
+    years: int = 20
+    days_per_year: float = 240.0
+
+    def __post_init__(self) -> None:
+        if self.sex not in _ANNEX_C:
+            raise AnalysisInputError(f"sex {self.sex!r}: ISO 2631-5 Annex C has 'male' or "
+                                     "'female' constants")
+        if int(self.years) != self.years or self.years < 1:
+            raise AnalysisInputError(f"years {self.years!r}: give a whole number of years >= 1")
+        if not (self.days_per_year > 0 and self.start_age >= 0):
+            raise AnalysisInputError("days_per_year must be positive and start_age >= 0")
+
+
+@dataclass(frozen=True)
+class ShockDose:
+    """ISO 2631-5:2018 multiple-shock result of one record (a lap, a segment, a recording).
+
+    acceleration_dose : D_z, m/s² (Formula 3) over ``measured_s``.
+    daily_dose : D_zd, m/s² for ``exposure_h`` hours a day (Formula 4).
+    compressive_stress : S_d, MPa (C.1); ``risk`` R (C.3); ``probability`` P (C.5), 0-1;
+    risk_band : "low" (< 10 %), "moderate" (10-50 %), "high" (50-90 %) or "very high" (Table C.2).
+    peaks : number of positive response peaks; ``largest_peak`` the largest A_z,i, m/s².
+    """
+
+    acceleration_dose: float
+    measured_s: float
+    exposure_h: float
+    daily_dose: float
+    compressive_stress: float
+    risk: float
+    probability: float
+    risk_band: str
+    peaks: int
+    largest_peak: float
+    subject: Subject
+    assumptions: tuple[str, ...] = ASSUMPTIONS
+    clause: str = "ISO 2631-5:2018 5.2 (Formulae 1, 2), 5.3 (3, 4), Annex C (C.1-C.5)"
+
+
+def _constants(sex: str) -> dict:
+    if sex not in _ANNEX_C:
+        raise AnalysisInputError(f"sex {sex!r}: ISO 2631-5 Annex C has 'male' or 'female' "
+                                 "constants")
+    return _ANNEX_C[sex]
+
+
+def seat_to_spine(f_hz) -> np.ndarray:
+    """H(jω) of the seat-to-spine transfer function (ISO 2631-5:2018 5.2, Formula 1).
+
+    H = (1 + 2ζ₁p/ω₁ + (p/ω₁)²) / Π_k (1 + 2ζ_k p/ω_k + (p/ω_k)²), p = jω.
+
+    Examples
+    --------
+    >>> [round(float(abs(h)), 3) for h in seat_to_spine([0.0, 5.0])]
+    [1.0, 1.543]
+    """
+    p = 2j * np.pi * np.asarray(f_hz, dtype=float)
+    w0, z0 = _ZERO
+    h = 1.0 + 2.0 * z0 * p / w0 + (p / w0) ** 2
+    for wk, zk in _POLES:
+        h = h / (1.0 + 2.0 * zk * p / wk + (p / wk) ** 2)
+    return h
+
+
+def _signal(az, fs: float) -> np.ndarray:
+    a = np.asarray(az, dtype=float)
+    if a.ndim != 1 or a.size < 2:
+        raise AnalysisInputError(f"expected a 1-D seat z signal of 2 samples or more, got shape "
+                                 f"{a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise AnalysisInputError(f"seat z has {int(np.sum(~np.isfinite(a)))} NaN/inf samples; "
+                                 "clean or trim the record")
+    if not (np.isfinite(fs) and fs > 0):
+        raise AnalysisInputError(f"sample rate {fs!r} is not a positive number")
+    return a
+
+
+def spinal_response(az, fs: float) -> np.ndarray:
+    """The vertical spinal response A_z(t), m/s² (Formula 2), from the seat's z acceleration.
+
+    The mean is removed first (the standard assumes a conditioned signal; gravity would pass H's
+    unity DC gain), and the FFT runs on the record padded with zeros, so the end's response does
+    not wrap into the start.
+    """
+    a = _signal(az, fs)
+    a = a - a.mean()
+    n = a.size + int(math.ceil(_PAD_S * fs))
+    spectrum = np.fft.rfft(a, n)
+    f = np.fft.rfftfreq(n, 1.0 / fs)
+    return np.fft.irfft(spectrum * seat_to_spine(f), n)[: a.size]
+
+
+def response_peaks(response) -> tuple[np.ndarray, np.ndarray]:
+    """Indices and values of the positive peaks of A_z: the maximum of each run above zero
+    (clause 5.3, "between two consecutive zero crossings")."""
+    r = np.asarray(response, dtype=float)
+    positive = np.r_[False, r > 0.0, False]
+    edges = np.flatnonzero(np.diff(positive.astype(np.int8)))
+    starts, stops = edges[::2], edges[1::2]
+    if starts.size == 0:
+        return np.zeros(0, dtype=int), np.zeros(0)
+    values = np.maximum.reduceat(r, starts)
+    # The index of each run's maximum, for the shock times (argmax per run).
+    index = np.array([s + int(np.argmax(r[s:e])) for s, e in zip(starts, stops)], dtype=int)
+    return index, values
+
+
+def acceleration_dose(peaks) -> float:
+    """D_z = 1.07 (Σ A_z,i⁶)^(1/6), m/s² (Formula 3); 0 without peaks."""
+    p = np.asarray(peaks, dtype=float).ravel()
+    if p.size == 0:
+        return 0.0
+    # Scaled by the largest peak first: the sixth powers of 100 m/s² peaks are 1e12 each.
+    top = float(np.max(np.abs(p)))
+    if top == 0:
+        return 0.0
+    return float(_DOSE_FACTOR * top * np.sum((p / top) ** _EXPONENT) ** (1.0 / _EXPONENT))
+
+
+def daily_dose(dose: float, measured_s: float, exposure_s: float) -> float:
+    """D_zd = D_z (t_d/t_m)^(1/6), m/s² (Formula 4): ``dose`` measured over ``measured_s``,
+    scaled to ``exposure_s`` of exposure a day."""
+    if not (measured_s > 0 and exposure_s > 0):
+        raise AnalysisInputError("measured and daily exposure times must be positive")
+    return float(dose * (exposure_s / measured_s) ** (1.0 / _EXPONENT))
+
+
+def combine_daily_doses(doses, measured_s, exposure_s) -> float:
+    """D_zd = [Σ_j D_z,j⁶ t_d,j/t_m,j]^(1/6), m/s² (Formula 5): several conditions in a day
+    (for example laps at 20, 30 and 40 km/h, each for its share of the driving day)."""
+    d, tm, td = (np.asarray(v, dtype=float).ravel() for v in (doses, measured_s, exposure_s))
+    if not (d.size == tm.size == td.size) or d.size == 0:
+        raise AnalysisInputError("give one dose, measured time and exposure time per condition")
+    if np.any(tm <= 0) or np.any(td <= 0):
+        raise AnalysisInputError("measured and daily exposure times must be positive")
+    return float(np.sum(d**_EXPONENT * td / tm) ** (1.0 / _EXPONENT))
+
+
+def compressive_stress(daily: float, sex: str = "male") -> float:
+    """S_d = m_z D_zd, MPa (Annex C, C.1)."""
+    return float(_constants(sex)["mz"] * daily)
+
+
+def injury_risk(stress: float, subject: Subject = Subject()) -> float:
+    """R = [Σ_i (S_d N^(1/6) / (S_u,i − S_stat))⁶]^(1/6) (Annex C, C.3 and C.4).
+
+    S_u,i = 6.75 − S_age (b + i) for i = 0 … n−1 and S_stat = m_z · 9.81.
+    """
+    c = _ANNEX_C[subject.sex]
+    ages = subject.start_age + np.arange(int(subject.years), dtype=float)
+    margin = _S_U0 - c["s_age"] * ages - c["mz"] * GRAVITY
+    if np.any(margin <= 0):
+        raise AnalysisInputError(f"exposure up to age {ages[-1]:g}: the Annex C strength model "
+                                 "runs out (S_u <= S_stat); give fewer years or a younger start")
+    terms = stress * subject.days_per_year ** (1.0 / _EXPONENT) / margin
+    return float(np.sum(terms**_EXPONENT) ** (1.0 / _EXPONENT))
+
+
+def injury_probability(risk: float, sex: str = "male") -> float:
+    """P = 1 − exp(−(R/α)^β), 0-1 (Annex C, C.5, Weibull coefficients of Table C.1)."""
+    alpha, beta = _constants(sex)["weibull"]
+    return float(1.0 - math.exp(-((max(risk, 0.0) / alpha) ** beta)))
+
+
+def risk_band(risk: float, sex: str = "male") -> str:
+    """The Table C.2 band of R: "low" (< 10 %), "moderate", "high", "very high" (>= 90 %)."""
+    r10, r50, r90 = _constants(sex)["bands"]
+    if risk < r10:
+        return "low"
+    if risk < r50:
+        return "moderate"
+    return "high" if risk < r90 else "very high"
+
+
+def multiple_shocks(seat_z, fs: float, *, exposure_h: float = 8.0,
+                    subject: Subject = Subject()) -> ShockDose:
+    """The ISO 2631-5:2018 multiple-shock chain on a seat's vertical acceleration.
+
+    Parameters
+    ----------
+    seat_z : array_like
+        Seat z acceleration, m/s² (gravity may be in it: the mean is removed).
+    fs : float
+        Sample rate, Hz (uniform).
+    exposure_h : float
+        Daily exposure t_d in hours of this ride (Formula 4).
+    subject : Subject
+        Annex C exposed person and exposure history.
+    """
+    a = _signal(seat_z, fs)
+    if not exposure_h > 0:
+        raise AnalysisInputError(f"exposure {exposure_h!r} h: give a positive daily exposure")
+    _, peaks = response_peaks(spinal_response(a, fs))
+    measured_s = a.size / fs
+    dz = acceleration_dose(peaks)
+    dzd = daily_dose(dz, measured_s, exposure_h * 3600.0)
+    sd = _ANNEX_C[subject.sex]["mz"] * dzd
+    r = injury_risk(sd, subject)
+    return ShockDose(
+        acceleration_dose=dz, measured_s=measured_s, exposure_h=float(exposure_h), daily_dose=dzd,
+        compressive_stress=sd, risk=r, probability=injury_probability(r, subject.sex),
+        risk_band=risk_band(r, subject.sex), peaks=int(peaks.size),
+        largest_peak=float(peaks.max()) if peaks.size else 0.0, subject=subject)
+
+
+# -- shock events ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ShockEvent:
+    """One shock on the seat.
+
+    t_s : time of the seat's peak, s (the record's time base); ``peak`` its dynamic z, m/s²
+        (gravity removed, signed: a drop into a pothole is negative).
+    vdv_share : share of the record's Wk-weighted VDV⁴ (∫a_w⁴ dt) within ±``window_s`` of the
+        peak, 0-1 (VDV⁴ adds over time, VDV itself does not).
+    road_input : True when the differential peaked above its threshold up to ``lead_max_s``
+        before the seat (the wheel saw it first); False when it did not; None without a
+        differential. ``lead_s`` is how much earlier, s.
+    segment : the segment it fell in, when segments were given.
+    """
+
+    t_s: float
+    index: int
+    peak: float
+    vdv_share: float
+    road_input: bool | None
+    lead_s: float | None
+    segment: str | None = None
+
+
+@dataclass(frozen=True)
+class ShockTable:
+    """The shocks of one record, with the definition used to find them."""
+
+    events: tuple[ShockEvent, ...]
+    threshold: float
+    min_interval_s: float
+    window_s: float
+    lead_max_s: float
+    duration_s: float
+    definition: str
+
+    def count_by_segment(self) -> dict[str, int]:
+        """Shocks per segment name (events outside every segment count under "")."""
+        out: dict[str, int] = {}
+        for e in self.events:
+            out[e.segment or ""] = out.get(e.segment or "", 0) + 1
+        return out
+
+
+def _pick_peaks(dyn: np.ndarray, threshold: float, gap: int) -> list[int]:
+    """Samples where |dyn| >= threshold, greedily largest first, at least ``gap`` apart."""
+    over = np.flatnonzero(np.abs(dyn) >= threshold)
+    if over.size == 0:
+        return []
+    # Local maxima of |dyn| among the samples over the threshold, then suppression by size.
+    mag = np.abs(dyn)
+    left = np.r_[-np.inf, mag[:-1]]
+    right = np.r_[mag[1:], -np.inf]
+    cand = over[(mag[over] >= left[over]) & (mag[over] > right[over])]
+    chosen: list[int] = []
+    taken = np.zeros(dyn.size, dtype=bool)
+    for i in cand[np.argsort(-mag[cand], kind="stable")]:
+        if not taken[i]:
+            chosen.append(int(i))
+            taken[max(0, i - gap + 1): i + gap] = True
+    return sorted(chosen)
+
+
+def find_shocks(seat_z, fs: float, *, diff_z=None, t0: float = 0.0, threshold: float = 2.5,
+                diff_threshold: float | None = None, min_interval_s: float = 0.5,
+                window_s: float = 0.25, lead_max_s: float = 0.3, segments=()) -> ShockTable:
+    """The shocks of a record: peaks of the seat's dynamic z above ``threshold``.
+
+    Parameters
+    ----------
+    seat_z, diff_z : array_like
+        Seat (sprung) and differential (unsprung) z acceleration, m/s², same samples; gravity
+        may be in them (each record's mean is removed).
+    fs : float
+        Sample rate, Hz; ``t0`` the time of the first sample, s.
+    threshold : float
+        |dynamic seat z| a shock reaches, m/s² (default 2.5, about a quarter of g).
+    diff_threshold : float, optional
+        |dynamic differential z| that counts as the wheel seeing it; default ``threshold``.
+    min_interval_s : float
+        Two shocks closer than this are one (the larger peak).
+    window_s : float
+        Half-width of the window around a peak whose VDV⁴ is the shock's share.
+    lead_max_s : float
+        How long before the seat's peak the differential's may come to be its cause (the
+        suspension's delay is a fraction of the body's 1 Hz period).
+    segments : sequence of (name, t_start, t_end)
+        Segments in the record's time base; each shock is labelled with the one it falls in.
+    """
+    a = _signal(seat_z, fs)
+    if not (threshold > 0 and min_interval_s > 0 and window_s > 0 and lead_max_s >= 0):
+        raise AnalysisInputError("threshold, min_interval_s and window_s must be positive")
+    dyn = a - a.mean()
+    aw = weight(dyn, fs, "Wk")
+    a4 = (aw * aw) ** 2
+    cum = np.r_[0.0, np.cumsum(a4)]
+    total = cum[-1]
+    d_dyn = None
+    if diff_z is not None:
+        d = _signal(diff_z, fs)
+        if d.size != a.size:
+            raise AnalysisInputError("diff_z and seat_z must hold the same samples")
+        d_dyn = np.abs(d - d.mean())
+    d_thr = threshold if diff_threshold is None else float(diff_threshold)
+    half, lead = int(round(window_s * fs)), int(round(lead_max_s * fs))
+    events = []
+    for i in _pick_peaks(dyn, threshold, max(1, int(round(min_interval_s * fs)))):
+        lo, hi = max(0, i - half), min(a.size, i + half + 1)
+        share = float((cum[hi] - cum[lo]) / total) if total > 0 else 0.0
+        road, lead_s = None, None
+        if d_dyn is not None:
+            w0 = max(0, i - lead)
+            j = w0 + int(np.argmax(d_dyn[w0: i + 1]))
+            road = bool(d_dyn[j] >= d_thr and j < i)
+            lead_s = (i - j) / fs if road else None
+        t = t0 + i / fs
+        name = next((str(s[0]) for s in segments if s[1] <= t < s[2]), None)
+        events.append(ShockEvent(t_s=t, index=i, peak=float(dyn[i]), vdv_share=share,
+                                 road_input=road, lead_s=lead_s, segment=name))
+    definition = (f"|seat z − mean| >= {threshold:g} m/s², at least {min_interval_s:g} s apart; "
+                  f"VDV share = ∫a_w⁴ (Wk) within ±{window_s:g} s over the record's; road input "
+                  f"= differential >= {d_thr:g} m/s² up to {lead_max_s:g} s before the seat")
+    return ShockTable(events=tuple(events), threshold=float(threshold),
+                      min_interval_s=float(min_interval_s), window_s=float(window_s),
+                      lead_max_s=float(lead_max_s), duration_s=a.size / fs, definition=definition)
