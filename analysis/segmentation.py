@@ -134,7 +134,8 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2].tolist(), edges[1::2].tolist()))
 
 
-def _features(signal: np.ndarray, fs: float, high: float, min_n: int) -> list[tuple[int, int, float]]:
+def _features(signal: np.ndarray, fs: float, high: float, min_n: int
+              ) -> list[tuple[int, int, float]]:
     """Runs where |signal| stays over ``high`` (entered at ``high``, left under ``high``/2),
     one sign each, at least ``min_n`` samples long; edges at half the run's plateau.
 

@@ -72,6 +72,8 @@ __all__ = [
     "injury_probability",
     "risk_band",
     "multiple_shocks",
+    "multiple_shocks_by_slice",
+    "combined_dose",
     "find_shocks",
 ]
 
@@ -92,7 +94,7 @@ _ANNEX_C = {
                "bands": (0.52, 0.87, 1.20)},
 }
 _S_U0 = 6.75  # MPa, ultimate strength at age 0 (C.4)
-_PAD_S = 2.0  # zeros after the record before the FFT: many times H's decay time (1/(ζ1 ω1) ≈ 0.15 s)
+_PAD_S = 2.0  # zeros after the record for the FFT: many times H's decay time 1/(ζ1 ω1) ≈ 0.15 s
 
 #: The choices this implementation makes where ISO 2631-5:2018 leaves one (shown with each result).
 ASSUMPTIONS = (
@@ -307,19 +309,64 @@ def multiple_shocks(seat_z, fs: float, *, exposure_h: float = 8.0,
         Annex C exposed person and exposure history.
     """
     a = _signal(seat_z, fs)
+    _, peaks = response_peaks(spinal_response(a, fs))
+    return _dose(peaks, a.size / fs, exposure_h, subject)
+
+
+def _dose(peaks: np.ndarray, measured_s: float, exposure_h: float, subject: Subject) -> ShockDose:
+    """Formulae 3 and 4 and Annex C from the response peaks of ``measured_s`` seconds."""
+    return _chain(acceleration_dose(peaks), int(peaks.size),
+                  float(peaks.max()) if peaks.size else 0.0, measured_s, exposure_h, subject)
+
+
+def _chain(dz: float, n_peaks: int, largest: float, measured_s: float, exposure_h: float,
+           subject: Subject) -> ShockDose:
+    """Formula 4 and Annex C from a dose D_z measured over ``measured_s`` seconds."""
     if not exposure_h > 0:
         raise AnalysisInputError(f"exposure {exposure_h!r} h: give a positive daily exposure")
-    _, peaks = response_peaks(spinal_response(a, fs))
-    measured_s = a.size / fs
-    dz = acceleration_dose(peaks)
     dzd = daily_dose(dz, measured_s, exposure_h * 3600.0)
     sd = _ANNEX_C[subject.sex]["mz"] * dzd
     r = injury_risk(sd, subject)
     return ShockDose(
-        acceleration_dose=dz, measured_s=measured_s, exposure_h=float(exposure_h), daily_dose=dzd,
-        compressive_stress=sd, risk=r, probability=injury_probability(r, subject.sex),
-        risk_band=risk_band(r, subject.sex), peaks=int(peaks.size),
-        largest_peak=float(peaks.max()) if peaks.size else 0.0, subject=subject)
+        acceleration_dose=float(dz), measured_s=float(measured_s), exposure_h=float(exposure_h),
+        daily_dose=dzd, compressive_stress=sd, risk=r,
+        probability=injury_probability(r, subject.sex), risk_band=risk_band(r, subject.sex),
+        peaks=int(n_peaks), largest_peak=float(largest), subject=subject)
+
+
+def multiple_shocks_by_slice(seat_z, fs: float, slices, *, exposure_h: float = 8.0,
+                             subject: Subject = Subject()) -> tuple[ShockDose, ...]:
+    """The multiple-shock chain of several slices of one record (segments of a lap, say).
+
+    The spinal response runs once over the whole record (a slice's first peaks then carry the
+    response to what came before it, as the spine does), and each positive peak counts in the
+    slice its maximum falls in. ``slices`` are (start, stop) sample indices; each slice's daily
+    values extrapolate it to ``exposure_h`` hours a day, as if the whole day were like it.
+    """
+    a = _signal(seat_z, fs)
+    index, peaks = response_peaks(spinal_response(a, fs))
+    out = []
+    for i0, i1 in slices:
+        if not (0 <= i0 < i1 <= a.size):
+            raise AnalysisInputError(f"slice {i0}:{i1} is not inside the record of {a.size} "
+                                     "samples")
+        out.append(_dose(peaks[(index >= i0) & (index < i1)], (i1 - i0) / fs, exposure_h,
+                         subject))
+    return tuple(out)
+
+
+def combined_dose(doses, *, exposure_h: float | None = None) -> ShockDose:
+    """One result for several records measured apart (the laps of a recording): their peaks
+    together over their total time, D_z = (Σ_j D_z,j⁶)^(1/6) (Formula 3), then Formula 4 and
+    Annex C; the exposure and subject of the first unless ``exposure_h`` is given."""
+    doses = tuple(doses)
+    if not doses:
+        raise AnalysisInputError("no records to combine")
+    dz = float(np.sum(np.array([d.acceleration_dose for d in doses]) ** _EXPONENT)
+               ** (1.0 / _EXPONENT))
+    return _chain(dz, sum(d.peaks for d in doses), max(d.largest_peak for d in doses),
+                  sum(d.measured_s for d in doses),
+                  doses[0].exposure_h if exposure_h is None else exposure_h, doses[0].subject)
 
 
 # -- shock events ----------------------------------------------------------------------------------

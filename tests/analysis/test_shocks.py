@@ -145,3 +145,22 @@ def test_docstring_examples_hold():
 
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_slices_and_combined_laps_add_up_to_the_whole():
+    from analysis.shocks import combined_dose, multiple_shocks_by_slice
+
+    n = int(60 * FS)
+    rng = np.random.default_rng(8)
+    z = 9.81 + rng.normal(0.0, 0.5, n) + _bump(n, 4000, 25.0) + _bump(n, 11000, 35.0)
+    whole = multiple_shocks(z, FS, exposure_h=3.0)
+    halves = multiple_shocks_by_slice(z, FS, [(0, n // 2), (n // 2, n)], exposure_h=3.0)
+    assert [h.measured_s for h in halves] == [30.0, 30.0]
+    assert halves[1].largest_peak > halves[0].largest_peak > 15
+    # Peaks split between the slices: the sixth powers add back to the whole's.
+    joined = combined_dose(halves)
+    assert joined.acceleration_dose == pytest.approx(whole.acceleration_dose, rel=1e-9)
+    assert joined.daily_dose == pytest.approx(whole.daily_dose, rel=1e-9)
+    assert joined.peaks == whole.peaks and joined.measured_s == 60.0
+    with pytest.raises(AnalysisInputError):
+        multiple_shocks_by_slice(z, FS, [(0, n + 1)])

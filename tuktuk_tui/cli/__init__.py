@@ -29,6 +29,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "report": ("tuktuk_tui.cli.report", "publishable report bundle of a recording"),
     "export": ("tuktuk_tui.cli.export", "export a recording's samples as CSV"),
     "ports": ("tuktuk_tui.cli.ports", "list serial ports (Bluetooth/HC-05 marked)"),
+    "segments": ("tuktuk_tui.cli.segments", "segments found from a lap's motion, vs the marks"),
+    "shocks": ("tuktuk_tui.cli.shocks", "ISO 2631-5 multiple shocks and the shock table"),
 }
 APP_MODULE = "tuktuk_tui.cli.app"
 
