@@ -1,4 +1,4 @@
-"""Repeated shocks on the seat: the ISO 2631-5:2018 method for multiple shocks, and shock events.
+"""Repeated shocks on the seat: the ISO 2631-5:2018 method for multiple shocks.
 
 ISO 2631-1 (6.2.1, 6.3) asks for additional methods when the crest factor exceeds 9 or MTVV/a_w
 exceeds 1.5; for a ride of potholes and speed bumps, ISO 2631-5 is that method. Its 2018 edition
@@ -27,10 +27,8 @@ Where the standard leaves a choice, this module chooses and says so (see :data:`
 * one record stands for the whole daily exposure (Formula 4), unless several conditions are
   combined with :func:`combine_daily_doses` (Formula 5).
 
-Shock events (:func:`find_shocks`) are this project's own definition, stated in their result: a
-peak of the seat's dynamic vertical acceleration (gravity removed, unweighted) above a threshold,
-separated from the next by a minimum interval, with its share of the Wk-weighted VDV⁴ and whether
-the differential (unsprung mass) peaked first (road input through the wheel) or not.
+The single shocks themselves (when, where, how large, from the road or not) are
+:mod:`analysis.shock_events`.
 
 Examples
 --------
@@ -52,15 +50,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.errors import AnalysisInputError
-from analysis.weighting import weight
 
 __all__ = [
     "ASSUMPTIONS",
     "GRAVITY",
     "Subject",
+    "seat_signal",
     "ShockDose",
-    "ShockEvent",
-    "ShockTable",
     "seat_to_spine",
     "spinal_response",
     "response_peaks",
@@ -74,7 +70,6 @@ __all__ = [
     "multiple_shocks",
     "multiple_shocks_by_slice",
     "combined_dose",
-    "find_shocks",
 ]
 
 #: Formula 1: the complex zero (ω in rad/s, ζ) and the six complex poles of H.
@@ -94,6 +89,9 @@ _ANNEX_C = {
                "bands": (0.52, 0.87, 1.20)},
 }
 _S_U0 = 6.75  # MPa, ultimate strength at age 0 (C.4)
+#: H's highest pole is 420 rad/s (67 Hz): a record sampled below twice that misses part of the
+#: response it shapes, so its peaks may read low.
+_MIN_FS = 2 * 420.0 / (2 * math.pi)
 _PAD_S = 2.0  # zeros after the record for the FFT: many times H's decay time 1/(ζ1 ω1) ≈ 0.15 s
 
 #: The choices this implementation makes where ISO 2631-5:2018 leaves one (shown with each result).
@@ -141,6 +139,7 @@ class ShockDose:
     compressive_stress : S_d, MPa (C.1); ``risk`` R (C.3); ``probability`` P (C.5), 0-1;
     risk_band : "low" (< 10 %), "moderate" (10-50 %), "high" (50-90 %) or "very high" (Table C.2).
     peaks : number of positive response peaks; ``largest_peak`` the largest A_z,i, m/s².
+    notes : what may make these numbers wrong (a sample rate too low for H's poles).
     """
 
     acceleration_dose: float
@@ -154,6 +153,7 @@ class ShockDose:
     peaks: int
     largest_peak: float
     subject: Subject
+    notes: tuple[str, ...] = ()
     assumptions: tuple[str, ...] = ASSUMPTIONS
     clause: str = "ISO 2631-5:2018 5.2 (Formulae 1, 2), 5.3 (3, 4), Annex C (C.1-C.5)"
 
@@ -183,7 +183,9 @@ def seat_to_spine(f_hz) -> np.ndarray:
     return h
 
 
-def _signal(az, fs: float) -> np.ndarray:
+def seat_signal(az, fs: float) -> np.ndarray:
+    """``az`` as a float array once it is a finite 1-D record of 2 samples or more at a positive
+    rate; otherwise :class:`AnalysisInputError` says what is wrong."""
     a = np.asarray(az, dtype=float)
     if a.ndim != 1 or a.size < 2:
         raise AnalysisInputError(f"expected a 1-D seat z signal of 2 samples or more, got shape "
@@ -203,7 +205,7 @@ def spinal_response(az, fs: float) -> np.ndarray:
     unity DC gain), and the FFT runs on the record padded with zeros, so the end's response does
     not wrap into the start.
     """
-    a = _signal(az, fs)
+    a = seat_signal(az, fs)
     a = a - a.mean()
     n = a.size + int(math.ceil(_PAD_S * fs))
     spectrum = np.fft.rfft(a, n)
@@ -308,19 +310,28 @@ def multiple_shocks(seat_z, fs: float, *, exposure_h: float = 8.0,
     subject : Subject
         Annex C exposed person and exposure history.
     """
-    a = _signal(seat_z, fs)
+    a = seat_signal(seat_z, fs)
     _, peaks = response_peaks(spinal_response(a, fs))
-    return _dose(peaks, a.size / fs, exposure_h, subject)
+    return _dose(peaks, a.size / fs, exposure_h, subject, _rate_notes(fs))
 
 
-def _dose(peaks: np.ndarray, measured_s: float, exposure_h: float, subject: Subject) -> ShockDose:
+def _rate_notes(fs: float) -> tuple[str, ...]:
+    if fs >= _MIN_FS:
+        return ()
+    return (f"sampled at {fs:g} Hz, below {_MIN_FS:.0f} Hz (twice the transfer function's "
+            "highest pole, 67 Hz): the spinal response and the doses may read low",)
+
+
+def _dose(peaks: np.ndarray, measured_s: float, exposure_h: float, subject: Subject,
+          notes: tuple[str, ...] = ()) -> ShockDose:
     """Formulae 3 and 4 and Annex C from the response peaks of ``measured_s`` seconds."""
     return _chain(acceleration_dose(peaks), int(peaks.size),
-                  float(peaks.max()) if peaks.size else 0.0, measured_s, exposure_h, subject)
+                  float(peaks.max()) if peaks.size else 0.0, measured_s, exposure_h, subject,
+                  notes)
 
 
 def _chain(dz: float, n_peaks: int, largest: float, measured_s: float, exposure_h: float,
-           subject: Subject) -> ShockDose:
+           subject: Subject, notes: tuple[str, ...] = ()) -> ShockDose:
     """Formula 4 and Annex C from a dose D_z measured over ``measured_s`` seconds."""
     if not exposure_h > 0:
         raise AnalysisInputError(f"exposure {exposure_h!r} h: give a positive daily exposure")
@@ -331,7 +342,7 @@ def _chain(dz: float, n_peaks: int, largest: float, measured_s: float, exposure_
         acceleration_dose=float(dz), measured_s=float(measured_s), exposure_h=float(exposure_h),
         daily_dose=dzd, compressive_stress=sd, risk=r,
         probability=injury_probability(r, subject.sex), risk_band=risk_band(r, subject.sex),
-        peaks=int(n_peaks), largest_peak=float(largest), subject=subject)
+        peaks=int(n_peaks), largest_peak=float(largest), subject=subject, notes=tuple(notes))
 
 
 def multiple_shocks_by_slice(seat_z, fs: float, slices, *, exposure_h: float = 8.0,
@@ -343,7 +354,7 @@ def multiple_shocks_by_slice(seat_z, fs: float, slices, *, exposure_h: float = 8
     slice its maximum falls in. ``slices`` are (start, stop) sample indices; each slice's daily
     values extrapolate it to ``exposure_h`` hours a day, as if the whole day were like it.
     """
-    a = _signal(seat_z, fs)
+    a = seat_signal(seat_z, fs)
     index, peaks = response_peaks(spinal_response(a, fs))
     out = []
     for i0, i1 in slices:
@@ -351,7 +362,7 @@ def multiple_shocks_by_slice(seat_z, fs: float, slices, *, exposure_h: float = 8
             raise AnalysisInputError(f"slice {i0}:{i1} is not inside the record of {a.size} "
                                      "samples")
         out.append(_dose(peaks[(index >= i0) & (index < i1)], (i1 - i0) / fs, exposure_h,
-                         subject))
+                         subject, _rate_notes(fs)))
     return tuple(out)
 
 
@@ -366,131 +377,5 @@ def combined_dose(doses, *, exposure_h: float | None = None) -> ShockDose:
                ** (1.0 / _EXPONENT))
     return _chain(dz, sum(d.peaks for d in doses), max(d.largest_peak for d in doses),
                   sum(d.measured_s for d in doses),
-                  doses[0].exposure_h if exposure_h is None else exposure_h, doses[0].subject)
-
-
-# -- shock events ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ShockEvent:
-    """One shock on the seat.
-
-    t_s : time of the seat's peak, s (the record's time base); ``peak`` its dynamic z, m/s²
-        (gravity removed, signed: a drop into a pothole is negative).
-    vdv_share : share of the record's Wk-weighted VDV⁴ (∫a_w⁴ dt) within ±``window_s`` of the
-        peak, 0-1 (VDV⁴ adds over time, VDV itself does not).
-    road_input : True when the differential peaked above its threshold up to ``lead_max_s``
-        before the seat (the wheel saw it first); False when it did not; None without a
-        differential. ``lead_s`` is how much earlier, s.
-    segment : the segment it fell in, when segments were given.
-    """
-
-    t_s: float
-    index: int
-    peak: float
-    vdv_share: float
-    road_input: bool | None
-    lead_s: float | None
-    segment: str | None = None
-
-
-@dataclass(frozen=True)
-class ShockTable:
-    """The shocks of one record, with the definition used to find them."""
-
-    events: tuple[ShockEvent, ...]
-    threshold: float
-    min_interval_s: float
-    window_s: float
-    lead_max_s: float
-    duration_s: float
-    definition: str
-
-    def count_by_segment(self) -> dict[str, int]:
-        """Shocks per segment name (events outside every segment count under "")."""
-        out: dict[str, int] = {}
-        for e in self.events:
-            out[e.segment or ""] = out.get(e.segment or "", 0) + 1
-        return out
-
-
-def _pick_peaks(dyn: np.ndarray, threshold: float, gap: int) -> list[int]:
-    """Samples where |dyn| >= threshold, greedily largest first, at least ``gap`` apart."""
-    over = np.flatnonzero(np.abs(dyn) >= threshold)
-    if over.size == 0:
-        return []
-    # Local maxima of |dyn| among the samples over the threshold, then suppression by size.
-    mag = np.abs(dyn)
-    left = np.r_[-np.inf, mag[:-1]]
-    right = np.r_[mag[1:], -np.inf]
-    cand = over[(mag[over] >= left[over]) & (mag[over] > right[over])]
-    chosen: list[int] = []
-    taken = np.zeros(dyn.size, dtype=bool)
-    for i in cand[np.argsort(-mag[cand], kind="stable")]:
-        if not taken[i]:
-            chosen.append(int(i))
-            taken[max(0, i - gap + 1): i + gap] = True
-    return sorted(chosen)
-
-
-def find_shocks(seat_z, fs: float, *, diff_z=None, t0: float = 0.0, threshold: float = 2.5,
-                diff_threshold: float | None = None, min_interval_s: float = 0.5,
-                window_s: float = 0.25, lead_max_s: float = 0.3, segments=()) -> ShockTable:
-    """The shocks of a record: peaks of the seat's dynamic z above ``threshold``.
-
-    Parameters
-    ----------
-    seat_z, diff_z : array_like
-        Seat (sprung) and differential (unsprung) z acceleration, m/s², same samples; gravity
-        may be in them (each record's mean is removed).
-    fs : float
-        Sample rate, Hz; ``t0`` the time of the first sample, s.
-    threshold : float
-        |dynamic seat z| a shock reaches, m/s² (default 2.5, about a quarter of g).
-    diff_threshold : float, optional
-        |dynamic differential z| that counts as the wheel seeing it; default ``threshold``.
-    min_interval_s : float
-        Two shocks closer than this are one (the larger peak).
-    window_s : float
-        Half-width of the window around a peak whose VDV⁴ is the shock's share.
-    lead_max_s : float
-        How long before the seat's peak the differential's may come to be its cause (the
-        suspension's delay is a fraction of the body's 1 Hz period).
-    segments : sequence of (name, t_start, t_end)
-        Segments in the record's time base; each shock is labelled with the one it falls in.
-    """
-    a = _signal(seat_z, fs)
-    if not (threshold > 0 and min_interval_s > 0 and window_s > 0 and lead_max_s >= 0):
-        raise AnalysisInputError("threshold, min_interval_s and window_s must be positive")
-    dyn = a - a.mean()
-    aw = weight(dyn, fs, "Wk")
-    a4 = (aw * aw) ** 2
-    cum = np.r_[0.0, np.cumsum(a4)]
-    total = cum[-1]
-    d_dyn = None
-    if diff_z is not None:
-        d = _signal(diff_z, fs)
-        if d.size != a.size:
-            raise AnalysisInputError("diff_z and seat_z must hold the same samples")
-        d_dyn = np.abs(d - d.mean())
-    d_thr = threshold if diff_threshold is None else float(diff_threshold)
-    half, lead = int(round(window_s * fs)), int(round(lead_max_s * fs))
-    events = []
-    for i in _pick_peaks(dyn, threshold, max(1, int(round(min_interval_s * fs)))):
-        lo, hi = max(0, i - half), min(a.size, i + half + 1)
-        share = float((cum[hi] - cum[lo]) / total) if total > 0 else 0.0
-        road, lead_s = None, None
-        if d_dyn is not None:
-            w0 = max(0, i - lead)
-            j = w0 + int(np.argmax(d_dyn[w0: i + 1]))
-            road = bool(d_dyn[j] >= d_thr and j < i)
-            lead_s = (i - j) / fs if road else None
-        t = t0 + i / fs
-        name = next((str(s[0]) for s in segments if s[1] <= t < s[2]), None)
-        events.append(ShockEvent(t_s=t, index=i, peak=float(dyn[i]), vdv_share=share,
-                                 road_input=road, lead_s=lead_s, segment=name))
-    definition = (f"|seat z − mean| >= {threshold:g} m/s², at least {min_interval_s:g} s apart; "
-                  f"VDV share = ∫a_w⁴ (Wk) within ±{window_s:g} s over the record's; road input "
-                  f"= differential >= {d_thr:g} m/s² up to {lead_max_s:g} s before the seat")
-    return ShockTable(events=tuple(events), threshold=float(threshold),
-                      min_interval_s=float(min_interval_s), window_s=float(window_s),
-                      lead_max_s=float(lead_max_s), duration_s=a.size / fs, definition=definition)
+                  doses[0].exposure_h if exposure_h is None else exposure_h, doses[0].subject,
+                  tuple(dict.fromkeys(n for d in doses for n in d.notes)))

@@ -1,4 +1,4 @@
-"""ISO 2631-5:2018 multiple shocks and shock events (analysis.shocks)."""
+"""ISO 2631-5:2018 multiple shocks (analysis.shocks) and shock events (analysis.shock_events)."""
 
 from __future__ import annotations
 
@@ -7,12 +7,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 from analysis.errors import AnalysisInputError
+from analysis.shock_events import find_shocks
 from analysis.shocks import (
     Subject,
     acceleration_dose,
     combine_daily_doses,
     daily_dose,
-    find_shocks,
     injury_probability,
     injury_risk,
     multiple_shocks,
@@ -141,10 +141,12 @@ def test_shocks_closer_than_the_minimum_interval_are_one():
 def test_docstring_examples_hold():
     import doctest
 
-    import analysis.shocks as module
+    import analysis.shock_events
+    import analysis.shocks
 
-    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0 and result.failed == 0
+    for module in (analysis.shocks, analysis.shock_events):
+        result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+        assert result.attempted > 0 and result.failed == 0
 
 
 def test_slices_and_combined_laps_add_up_to_the_whole():
@@ -164,3 +166,10 @@ def test_slices_and_combined_laps_add_up_to_the_whole():
     assert joined.peaks == whole.peaks and joined.measured_s == 60.0
     with pytest.raises(AnalysisInputError):
         multiple_shocks_by_slice(z, FS, [(0, n + 1)])
+
+
+def test_a_rate_too_low_for_the_transfer_function_says_so():
+    rng = np.random.default_rng(2)
+    low = multiple_shocks(9.81 + rng.normal(0.0, 1.0, 3000), 50.0)
+    assert low.notes and "may read low" in low.notes[0]
+    assert multiple_shocks(9.81 + rng.normal(0.0, 1.0, 3000), FS).notes == ()

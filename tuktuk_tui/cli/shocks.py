@@ -71,7 +71,8 @@ def _segment_ranges(lap: LapRecord, n: int) -> list[tuple[str, int, int]]:
 def shocks_report(laps, *, exposure_h: float, subject, threshold: float,
                   min_interval_s: float) -> dict:
     """Doses per lap, per segment name and for all laps together, and the shock events."""
-    from analysis.shocks import combined_dose, find_shocks, multiple_shocks_by_slice
+    from analysis.shock_events import find_shocks
+    from analysis.shocks import combined_dose, multiple_shocks_by_slice
 
     per_lap, per_segment, events = [], {}, []
     for lap in laps:
