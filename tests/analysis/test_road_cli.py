@@ -118,3 +118,29 @@ def test_bad_input_is_one_line_and_exit_2(repo_dir, tmp_path, capsys, argv, mess
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+def test_a_phone_recording_is_read_and_its_doubts_are_shown(realdata_dir, capsys):
+    bus = realdata_dir / "bus-phone" / "08_L31_SOR_NB18.csv"
+    out = _json(capsys, "shocks", str(bus), "--json")
+    # 51 Hz of distinct samples: below twice the transfer function's 67 Hz pole.
+    assert any("may read low" in w for w in out["warnings"])
+    assert any("repeated the previous one" in n for n in out["notes"])
+    assert any("taken as the seat" in n for n in out["notes"])
+    lap = out["laps"][0]
+    assert lap["lap"] is None and 500 < lap["measured_s"] < 600
+    assert 0 < lap["acceleration_dose_m_s2"] < 100 and lap["shocks"] > 0
+    assert main(["segments", str(bus), "--speed", "30"]) == 0
+    assert "warning: sensor tilted" in capsys.readouterr().out
+
+
+def test_a_time_base_too_slow_for_shocks_is_refused(tmp_path, capsys):
+    # Times 16.8 s apart: what an epoch-ns column read as microseconds looks like.
+    rng = np.random.default_rng(4)
+    rows = [f"{16.8 * k:.3f},{x:.4f},{y:.4f},{9.81 + z:.4f}"
+            for k, (x, y, z) in enumerate(rng.normal(0.0, 0.3, (200, 3)))]
+    path = tmp_path / "slow.csv"
+    path.write_text("t_s,x,y,z\n" + "\n".join(rows) + "\n")
+    assert main(["shocks", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "time column" in err[0]

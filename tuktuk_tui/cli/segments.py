@@ -86,6 +86,32 @@ def _uniform(t: np.ndarray, values: dict, fs: float) -> tuple[float, dict, list[
     return float(t[0]), out, notes
 
 
+def _foreign_sensor(acc: np.ndarray, t: np.ndarray):
+    """Another tool's one sensor as the seat: repeated rows dropped, gravity turned to +z."""
+    from analysis.preprocess import detect_held_samples, project_gravity
+
+    notes = ["the file's one sensor is taken as the seat"]
+    held = detect_held_samples(acc, t)
+    if held.fraction > 0.05:
+        acc, t = acc[held.keep], t[held.keep]
+        notes.append(f"{100 * held.fraction:.0f} % of the rows repeated the previous one "
+                     f"(true rate {held.true_rate_hz:.1f} Hz): dropped")
+    dt = np.diff(t)
+    step = float(np.median(dt)) if dt.size else 0.0
+    if not step > 0 or 1.0 / step < 10.0:
+        raise InputError(f"the file's time steps are {step:g} s apart (below 10 Hz): too slow for "
+                         "shocks and segments; check the file's time column and its units "
+                         "(tuktuk analyze says what the reader took)")
+    fs = float(round(1.0 / step))
+    if np.std(dt) > 0.05 * np.median(dt):
+        notes.append(f"irregular sampling (step {1000 * np.median(dt):.1f} ± "
+                     f"{1000 * np.std(dt):.1f} ms): resampled to {fs:g} Hz by interpolation")
+    g = project_gravity(acc)
+    notes.append(f"sensor tilted {g.tilt_deg:.0f}° from the vertical: turned so gravity is +z; "
+                 "x and y are the sensor's, not the vehicle's forward and left")
+    return g.acceleration + [0.0, 0.0, g.gravity_magnitude], t, fs, notes
+
+
 def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     """The laps of a recording (all, or lap id ``lap``), each on a uniform grid.
 
@@ -94,16 +120,18 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     from tuktuk_tui.recording.importer import load
 
     rec = load(path)
-    seat = rec.channels.get("seat")
+    seat, diff = rec.channels.get("seat"), rec.channels.get("diff")
+    t = (np.arange(next(iter(rec.channels.values())).shape[0]) / float(rec.fs) if rec.t is None
+         else np.asarray(rec.t, dtype=float))
+    notes: list[str] = []
     if seat is None:
-        raise InputError(f"{path}: no seat sensor data; shocks and segments are the seat's")
-    diff = rec.channels.get("diff")
-    device = rec.metadata.get("device") or {}
-    if rec.t is None:
-        t = np.arange(seat.shape[0]) / float(rec.fs)
+        if len(rec.channels) != 1:
+            raise InputError(f"{path}: no seat sensor among {', '.join(rec.channels)}; "
+                             "shocks and segments are the seat's")
+        seat, t, fs, notes = _foreign_sensor(next(iter(rec.channels.values())), t)
     else:
-        t = np.asarray(rec.t, dtype=float)
-    fs = float(device.get("rate_hz") or rec.fs or round(1.0 / float(np.median(np.diff(t)))))
+        device = rec.metadata.get("device") or {}
+        fs = float(device.get("rate_hz") or round(1.0 / float(np.median(np.diff(t)))))
     laps = [dict(x) for x in rec.laps if x.get("t_end") is not None] or [
         {"id": None, "t_start": float(t[0]), "t_end": float(t[-1]) + 1.0 / fs}]
     if lap is not None:
@@ -118,13 +146,14 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
         keep = (t >= x["t_start"]) & (t < x["t_end"])
         if keep.sum() < 2:
             raise InputError(f"{path}: lap {x.get('id')} holds no samples")
-        t0, grid, notes = _uniform(t[keep], {"seat": seat[keep],
-                                             "diff": None if diff is None else diff[keep]}, fs)
+        t0, grid, lap_notes = _uniform(t[keep], {"seat": seat[keep],
+                                                 "diff": None if diff is None else diff[keep]},
+                                       fs)
         marks = tuple((str(s.get("name", "")), float(s["t"])) for s in x.get("segments") or ()
                       if s.get("t") is not None)
         out.append(LapRecord(source=str(path), lap=x.get("id"), speed_kmh=x.get("speed_kmh"),
                              run=x.get("run"), fs=fs, t0=t0, seat=grid["seat"],
-                             diff=grid["diff"], marks=marks, notes=tuple(notes)))
+                             diff=grid["diff"], marks=marks, notes=tuple(notes + lap_notes)))
     return out
 
 
@@ -187,7 +216,9 @@ def _print_text(lap: LapRecord, proposal, recon) -> None:
         print(f"marks: {counts} (late/early: more than {recon.late_s:g} s from the boundary)")
         print("accept writes: " + ", ".join(f"{plain(n)} {t:.2f}" for n, t in recon.accepted))
     for note in (*proposal.assumptions, *lap.notes):
-        print(f"note: {note}")
+        # Curves and grades read off the sensor's own x and y are only the route's when the
+        # sensor's axes are the vehicle's: say so first, not among the notes.
+        print(f"{'warning' if 'not the vehicle' in note else 'note'}: {note}")
 
 
 def run(args: argparse.Namespace) -> int:

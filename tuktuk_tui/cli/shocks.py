@@ -129,7 +129,7 @@ def _as_json(path: str, report: dict, args, notes) -> dict:
                     "lead_s": None if e.lead_s is None else round(e.lead_s, 3)}
                    for lap, e in report["events"]],
         "shock_definition": report["definition"],
-        "assumptions": list(ASSUMPTIONS), "notes": list(notes),
+        "warnings": list(whole.notes), "assumptions": list(ASSUMPTIONS), "notes": list(notes),
     }
 
 
@@ -149,6 +149,8 @@ def _print_text(path: str, report: dict, notes) -> None:
           f"{s.start_age:g}, {s.years} years, {s.days_per_year:g} days a year")
     head = (f"{'':<16} {'time s':>7} {'D_z':>7} {'D_zd':>7} {'S_d MPa':>6} {'R':>5} "
             f"{'P %':>5} {'risk':<9} shocks (road input)")
+    for warning in whole.notes:
+        print(f"warning: {warning}")
     print(head)
     for lap, d, t in report["laps"]:
         name = f"lap {lap.lap} {lap.speed_kmh:g} km/h" if lap.lap is not None else "record"
@@ -190,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
                       days_per_year=args.days)
     report = shocks_report(laps, exposure_h=args.exposure, subject=subject,
                            threshold=args.threshold, min_interval_s=args.min_interval)
-    notes = sorted({n for lap in laps for n in lap.notes})
+    notes = list(dict.fromkeys(n for lap in laps for n in lap.notes))
     if args.json:
         json.dump(_as_json(args.recording, report, args, notes), sys.stdout, indent=1,
                   ensure_ascii=False, default=lambda x: float(x) if isinstance(
