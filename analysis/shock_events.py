@@ -16,7 +16,7 @@ Examples
 >>> seat = np.full(int(10 * fs), 9.81)
 >>> seat[1000:1013] += 30 * np.sin(np.pi * np.arange(13) / 13)
 >>> [(round(e.t_s, 2), round(e.peak, 1)) for e in find_shocks(seat, fs).events]
-[(4.03, 29.7)]
+[(4.02, 29.7)]
 """
 
 from __future__ import annotations
@@ -76,22 +76,14 @@ class ShockTable:
 
 
 def _pick_peaks(dyn: np.ndarray, threshold: float, gap: int) -> list[int]:
-    """Samples where |dyn| >= threshold, greedily largest first, at least ``gap`` apart."""
+    """One sample per shock: samples with |dyn| >= threshold less than ``gap`` samples from the
+    previous such sample belong to the same shock, whose peak is the largest |dyn| among them
+    (so the live counter, which cannot look back, finds the same shocks)."""
     over = np.flatnonzero(np.abs(dyn) >= threshold)
     if over.size == 0:
         return []
-    # Local maxima of |dyn| among the samples over the threshold, then suppression by size.
-    mag = np.abs(dyn)
-    left = np.r_[-np.inf, mag[:-1]]
-    right = np.r_[mag[1:], -np.inf]
-    cand = over[(mag[over] >= left[over]) & (mag[over] > right[over])]
-    chosen: list[int] = []
-    taken = np.zeros(dyn.size, dtype=bool)
-    for i in cand[np.argsort(-mag[cand], kind="stable")]:
-        if not taken[i]:
-            chosen.append(int(i))
-            taken[max(0, i - gap + 1): i + gap] = True
-    return sorted(chosen)
+    clusters = np.split(over, np.flatnonzero(np.diff(over) >= gap) + 1)
+    return [int(c[np.argmax(np.abs(dyn[c]))]) for c in clusters]
 
 
 def find_shocks(seat_z, fs: float, *, diff_z=None, t0: float = 0.0, threshold: float = 2.5,
@@ -111,7 +103,8 @@ def find_shocks(seat_z, fs: float, *, diff_z=None, t0: float = 0.0, threshold: f
     diff_threshold : float, optional
         |dynamic differential z| that counts as the wheel seeing it; default ``threshold``.
     min_interval_s : float
-        Two shocks closer than this are one (the larger peak).
+        Samples over the threshold closer than this to the previous one belong to the same
+        shock (its peak is the largest of them).
     window_s : float
         Half-width of the window around a peak whose VDV⁴ is the shock's share.
     lead_max_s : float
