@@ -144,3 +144,29 @@ def test_a_time_base_too_slow_for_shocks_is_refused(tmp_path, capsys):
     assert main(["shocks", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "time column" in err[0]
+
+
+def test_an_upside_down_seat_sensor_is_turned_and_said(tmp_path, new_session, capsys):
+    tuk = VirtualTukTuk(speed_kmh=SPEED, seed=2)
+    fs = float(tuk.rate_hz)
+    counts, _ = tuk.counts(int(30 * fs))
+    acc = counts.astype(float) * (G0 / lsb_per_g(tuk.range_g))
+    seat = acc[:, :3].copy()
+    seat[2000:2015, 2] += 30.0 * np.sin(np.pi * np.arange(15) / 15)   # a compressive jolt
+    t = np.arange(seat.shape[0]) / fs
+    upright = new_session(tmp_path / "a", "upright", t, seat, acc[:, 3:])
+    upright.close()
+    flipped = seat * [1.0, -1.0, -1.0]   # turned over about x
+    down = new_session(tmp_path / "b", "down", t, flipped, acc[:, 3:])
+    down.close()
+    a = _json(capsys, "shocks", str(upright.path), "--json")
+    b = _json(capsys, "shocks", str(down.path), "--json")
+    assert not any("z-up" in n for n in a["notes"])
+    assert any(n.startswith("seat sensor 1") and "from z-up" in n for n in b["notes"])
+    assert b["all_laps"]["acceleration_dose_m_s2"] == pytest.approx(
+        a["all_laps"]["acceleration_dose_m_s2"], rel=1e-3)
+    # Left upside down, the jolt would be a tension peak, which the dose does not count.
+    from analysis.shocks import multiple_shocks
+
+    wrong = multiple_shocks(flipped[:, 2], fs).acceleration_dose
+    assert wrong < 0.7 * a["all_laps"]["acceleration_dose_m_s2"]

@@ -86,6 +86,20 @@ def _uniform(t: np.ndarray, values: dict, fs: float) -> tuple[float, dict, list[
     return float(t[0]), out, notes
 
 
+def _upright(acc: np.ndarray, name: str) -> tuple[np.ndarray, str | None]:
+    """A session sensor mounted more than 20° from z-up turned so gravity is +z (ISO 2631-5
+    counts the compressive, positive peaks of z: an upside-down sensor would count the wrong
+    ones)."""
+    from analysis.preprocess import project_gravity
+
+    g = project_gravity(acc)
+    if g.tilt_deg <= 20.0:
+        return acc, None
+    return g.acceleration + [0.0, 0.0, g.gravity_magnitude], (
+        f"{name} sensor {g.tilt_deg:.0f}° from z-up: turned so gravity is +z; its x and y are "
+        "then not the vehicle's forward and left")
+
+
 def _foreign_sensor(acc: np.ndarray, t: np.ndarray):
     """Another tool's one sensor as the seat: repeated rows dropped, gravity turned to +z."""
     from analysis.preprocess import detect_held_samples, project_gravity
@@ -132,8 +146,16 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     else:
         device = rec.metadata.get("device") or {}
         fs = float(device.get("rate_hz") or round(1.0 / float(np.median(np.diff(t)))))
-    laps = [dict(x) for x in rec.laps if x.get("t_end") is not None] or [
-        {"id": None, "t_start": float(t[0]), "t_end": float(t[-1]) + 1.0 / fs}]
+        seat, note = _upright(seat, "seat")
+        notes += [note] if note else []
+        if diff is not None:
+            diff, note = _upright(diff, "differential")
+            notes += [note] if note else []
+    end = float(t[-1]) + 1.0 / fs
+    # An open lap (the recording stopped inside it) runs to the last sample.
+    laps = [{**x, "t_end": end if x.get("t_end") is None else x["t_end"]}
+            for x in rec.laps if x.get("t_start") is not None] or [
+        {"id": None, "t_start": float(t[0]), "t_end": end}]
     if lap is not None:
         if rec.laps == ():
             raise InputError("--lap only applies to tuktuk session folders")
