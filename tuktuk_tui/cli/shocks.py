@@ -27,8 +27,6 @@ import json
 import math
 import sys
 
-import numpy as np
-
 from tuktuk_tui.cli.segments import LapRecord, plain, read_laps
 from tuktuk_tui.errors import InputError
 
@@ -55,48 +53,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="machine-readable output")
 
 
-def _segment_ranges(lap: LapRecord, n: int) -> list[tuple[str, int, int]]:
-    """(name, start, stop) sample ranges of the lap's marked segments (each to the next mark)."""
-    marks = sorted(lap.marks, key=lambda m: m[1])
-    out = []
-    for k, (name, t) in enumerate(marks):
-        t_end = marks[k + 1][1] if k + 1 < len(marks) else lap.t0 + n / lap.fs
-        i0 = max(0, int(round((t - lap.t0) * lap.fs)))
-        i1 = min(n, int(round((t_end - lap.t0) * lap.fs)))
-        if i1 > i0:
-            out.append((name, i0, i1))
-    return out
-
-
 def shocks_report(laps, *, exposure_h: float, subject, threshold: float,
-                  min_interval_s: float) -> dict:
-    """Doses per lap, per segment name and for all laps together, and the shock events."""
-    from analysis.shock_events import find_shocks
-    from analysis.shocks import combined_dose, multiple_shocks_by_slice
+                  min_interval_s: float):
+    """The :class:`analysis.shock_summary.ShockSummary` of the laps read by ``read_laps``."""
+    from analysis.shock_summary import LapSignal, summarize_shocks
 
-    per_lap, per_segment, events = [], {}, []
-    for lap in laps:
-        z = lap.seat[:, 2]
-        n = z.size
-        ranges = _segment_ranges(lap, n)
-        doses = multiple_shocks_by_slice(z, lap.fs, [(0, n)] + [(a, b) for _, a, b in ranges],
-                                         exposure_h=exposure_h, subject=subject)
-        table = find_shocks(z, lap.fs, diff_z=None if lap.diff is None else lap.diff[:, 2],
-                            t0=lap.t0, threshold=threshold, min_interval_s=min_interval_s,
-                            segments=[(name, lap.t0 + a / lap.fs, lap.t0 + b / lap.fs)
-                                      for name, a, b in ranges])
-        per_lap.append((lap, doses[0], table))
-        for (name, _, _), dose in zip(ranges, doses[1:]):
-            per_segment.setdefault(name, []).append(dose)
-        events += [(lap, e) for e in table.events]
-    whole = combined_dose([d for _, d, _ in per_lap])
-    segments = {name: combined_dose(ds) for name, ds in per_segment.items()}
-    counts: dict[str, int] = {}
-    for _, e in events:
-        counts[e.segment or ""] = counts.get(e.segment or "", 0) + 1
-    return {"laps": per_lap, "recording": whole, "segments": segments, "events": events,
-            "segment_counts": counts,
-            "definition": per_lap[0][2].definition if per_lap else ""}
+    signals = [LapSignal(label=_label(lap), seat_z=lap.seat[:, 2], fs=lap.fs, t0=lap.t0,
+                         diff_z=None if lap.diff is None else lap.diff[:, 2], marks=lap.marks)
+               for lap in laps]
+    return summarize_shocks(signals, exposure_h=exposure_h, subject=subject,
+                            threshold=threshold, min_interval_s=min_interval_s)
+
+
+def _label(lap: LapRecord) -> str:
+    if lap.lap is None:
+        return "record"
+    return f"lap {lap.lap}" + (f" {lap.speed_kmh:g} km/h" if lap.speed_kmh else "")
 
 
 def _dose_json(d) -> dict:
@@ -106,10 +78,11 @@ def _dose_json(d) -> dict:
             "response_peaks": d.peaks, "largest_peak_m_s2": d.largest_peak}
 
 
-def _as_json(path: str, report: dict, args, notes) -> dict:
+def _as_json(path: str, laps, summary, notes) -> dict:
     from analysis.shocks import ASSUMPTIONS
 
-    whole = report["recording"]
+    whole = summary.recording
+    lap_of = {_label(lap): lap for lap in laps}
     return {
         "recording": path, "method": whole.clause,
         "exposure_h": whole.exposure_h,
@@ -117,18 +90,17 @@ def _as_json(path: str, report: dict, args, notes) -> dict:
                     "years": whole.subject.years, "days_per_year": whole.subject.days_per_year},
         "all_laps": _dose_json(whole),
         "laps": [{"lap": lap.lap, "speed_kmh": lap.speed_kmh, "run": lap.run,
-                  **_dose_json(d), "shocks": len(t.events),
-                  "road_input": sum(1 for e in t.events if e.road_input)}
-                 for lap, d, t in report["laps"]],
-        "segments": [{"segment": name, **_dose_json(d),
-                      "shocks": report["segment_counts"].get(name, 0)}
-                     for name, d in report["segments"].items()],
-        "shocks": [{"t": round(e.t_s, 3), "lap": lap.lap, "segment": e.segment,
+                  **_dose_json(x.dose), "shocks": len(x.table.events),
+                  "road_input": sum(1 for e in x.table.events if e.road_input)}
+                 for lap, x in zip(laps, summary.laps)],
+        "segments": [{"segment": name, **_dose_json(d), "shocks": count}
+                     for name, d, count in summary.segments],
+        "shocks": [{"t": round(e.t_s, 3), "lap": lap_of[label].lap, "segment": e.segment,
                     "peak_m_s2": round(e.peak, 3), "vdv4_share": round(e.vdv_share, 4),
                     "road_input": e.road_input,
                     "lead_s": None if e.lead_s is None else round(e.lead_s, 3)}
-                   for lap, e in report["events"]],
-        "shock_definition": report["definition"],
+                   for label, e in summary.events],
+        "shock_definition": summary.definition,
         "warnings": list(whole.notes), "assumptions": list(ASSUMPTIONS), "notes": list(notes),
     }
 
@@ -139,40 +111,40 @@ def _row(name: str, d, shocks: str) -> str:
             f"{100 * d.probability:5.1f} {d.risk_band:<9} {shocks}")
 
 
-def _print_text(path: str, report: dict, notes) -> None:
+def _print_text(path: str, laps, summary, notes) -> None:
     from analysis.shocks import ASSUMPTIONS
 
-    whole = report["recording"]
+    whole = summary.recording
     s = whole.subject
     print(f"{plain(path)}: ISO 2631-5:2018 multiple shocks, seat z")
     print(f"daily values for {whole.exposure_h:g} h a day; Annex C: {s.sex} from age "
           f"{s.start_age:g}, {s.years} years, {s.days_per_year:g} days a year")
-    head = (f"{'':<16} {'time s':>7} {'D_z':>7} {'D_zd':>7} {'S_d MPa':>6} {'R':>5} "
-            f"{'P %':>5} {'risk':<9} shocks (road input)")
     for warning in whole.notes:
         print(f"warning: {warning}")
-    print(head)
-    for lap, d, t in report["laps"]:
-        name = f"lap {lap.lap} {lap.speed_kmh:g} km/h" if lap.lap is not None else "record"
-        road = sum(1 for e in t.events if e.road_input)
-        print(_row(name, d, f"{len(t.events)} ({road})"))
-    print(_row("all laps", whole, str(len(report["events"]))))
-    if report["segments"]:
+    print(f"{'':<16} {'time s':>7} {'D_z':>7} {'D_zd':>7} {'S_d MPa':>6} {'R':>5} "
+          f"{'P %':>5} {'risk':<9} shocks (road input)")
+    for x in summary.laps:
+        road = sum(1 for e in x.table.events if e.road_input)
+        print(_row(x.label, x.dose, f"{len(x.table.events)} ({road})"))
+    print(_row("all laps", whole, str(len(summary.events))))
+    if summary.segments:
         print("per segment (all its occurrences):")
-        for name, d in report["segments"].items():
-            print(_row(name, d, str(report["segment_counts"].get(name, 0))))
+        for name, d, count in summary.segments:
+            print(_row(name, d, str(count)))
     print("D_z, D_zd in m/s² (Formulae 3, 4); S_d, R, P: Annex C (C.1, C.3, C.5), Table C.2 band")
-    if report["events"]:
-        print(f"shocks: {report['definition']}")
+    lap_of = {_label(lap): lap for lap in laps}
+    if summary.events:
+        print(f"shocks: {summary.definition}")
         print(f"{'t s':>9} {'lap':>4} {'segment':<16} {'peak m/s²':>9} {'VDV⁴ %':>7}  road input")
-        for lap, e in report["events"]:
+        for label, e in summary.events:
+            lap = lap_of[label].lap
             road = ("-" if e.road_input is None else
                     f"yes, {1000 * e.lead_s:.0f} ms before" if e.road_input else "no")
-            print(f"{e.t_s:9.2f} {'' if lap.lap is None else lap.lap:>4} "
+            print(f"{e.t_s:9.2f} {'' if lap is None else lap:>4} "
                   f"{plain(e.segment or '-')[:16]:<16} {e.peak:9.2f} {100 * e.vdv_share:7.1f}  "
                   f"{road}")
     else:
-        print(f"no shocks: {report['definition']}")
+        print(f"no shocks: {summary.definition}")
     for note in (*ASSUMPTIONS, *notes):
         print(f"note: {note}")
 
@@ -190,14 +162,13 @@ def run(args: argparse.Namespace) -> int:
     laps = read_laps(args.recording, args.lap)
     subject = Subject(sex=args.sex, start_age=args.age, years=args.years,
                       days_per_year=args.days)
-    report = shocks_report(laps, exposure_h=args.exposure, subject=subject,
-                           threshold=args.threshold, min_interval_s=args.min_interval)
+    summary = shocks_report(laps, exposure_h=args.exposure, subject=subject,
+                            threshold=args.threshold, min_interval_s=args.min_interval)
     notes = list(dict.fromkeys(n for lap in laps for n in lap.notes))
     if args.json:
-        json.dump(_as_json(args.recording, report, args, notes), sys.stdout, indent=1,
-                  ensure_ascii=False, default=lambda x: float(x) if isinstance(
-                      x, np.floating) else str(x))
+        json.dump(_as_json(args.recording, laps, summary, notes), sys.stdout, indent=1,
+                  ensure_ascii=False)
         print()
     else:
-        _print_text(args.recording, report, notes)
+        _print_text(args.recording, laps, summary, notes)
     return 0
