@@ -149,8 +149,8 @@ def _features(signal: np.ndarray, fs: float, high: float, min_n: int
                 continue
             core = s[i0:i1][s[i0:i1] >= high]
             plateau = float(np.median(core))
-            # The half-plateau crossings nearest the run's inside (clause-free: geometry, the
-            # middle of the clothoid ramp is the boundary of the stretch).
+            # Edges where the signal crosses half the plateau: the middle of the transition
+            # (a clothoid's ramp) is the boundary of the stretch.
             half = plateau / 2
             inside = np.flatnonzero(s[i0:i1] >= half)
             a, b = i0 + int(inside[0]), i0 + int(inside[-1]) + 1
@@ -159,7 +159,7 @@ def _features(signal: np.ndarray, fs: float, high: float, min_n: int
     return sorted(out)
 
 
-def _merge(curves, hills, n: int):
+def _merge(curves, hills):
     """Curves and hills as one feature list: a pair sharing most of the shorter span is one."""
     merged, used = [], set()
     for c in curves:
@@ -185,6 +185,40 @@ def _merge(curves, hills, n: int):
             out[-1] = (prev[0], f[0], prev[2], prev[3])
         out.append(f)
     return [f for f in out if f[1] > f[0]]
+
+
+def _build(features, raw_lateral: np.ndarray, raw_tilt: np.ndarray, fs: float, t0: float,
+           min_n: int, v: float | None) -> list[ProposedSegment]:
+    """The lap's segments: the features with their kinds and values, straights between."""
+    n = raw_lateral.size
+    segments, at = [], 0
+    for i0, i1, lat, gr in features:
+        if i0 - at >= min_n or (i0 > at and at > 0):
+            segments.append(ProposedSegment("straight", t0 + at / fs, t0 + i0 / fs))
+        elif i0 > at:
+            i0 = at  # a sliver before the first feature is the feature (edge of the lap)
+        mid = slice(i0 + (i1 - i0) // 4, i1 - (i1 - i0) // 4 + 1)
+        # The found sign stands if the raw median disagrees (a noisy, barely-there feature).
+        if lat:
+            raw = float(np.median(raw_lateral[mid]))
+            lat = raw if raw * lat > 0 else lat
+        if gr:
+            raw = float(np.tan(np.median(raw_tilt[mid])))
+            gr = raw if raw * gr > 0 else gr
+        if n - i1 < min_n:
+            i1 = n  # likewise after the last one
+        direction = None if lat == 0 else ("left" if lat > 0 else "right")
+        if gr:
+            kind = ("uphill" if gr > 0 else "downhill") + (" turn" if direction else "")
+        else:
+            kind = f"{direction} curve"
+        radius = v * v / abs(lat) if (v and lat) else None
+        segments.append(ProposedSegment(kind, t0 + i0 / fs, t0 + i1 / fs, direction, radius,
+                                        float(lat), float(gr)))
+        at = i1
+    if at < n:
+        segments.append(ProposedSegment("straight", t0 + at / fs, t0 + n / fs))
+    return segments
 
 
 def find_segments(seat, fs: float, *, speed_kmh: float | None = None, t0: float = 0.0,
@@ -228,34 +262,12 @@ def find_segments(seat, fs: float, *, speed_kmh: float | None = None, t0: float 
     min_n = max(1, int(round(min_duration_s * fs)))
     curves = _features(lateral, fs, lateral_threshold, min_n)
     hills = _features(grade, fs, grade_threshold, min_n)
-    v = speed_kmh / 3.6 if speed_kmh else None
-    n = a.shape[0]
     # The plateau values from the unfiltered samples of each feature's middle half: a short
     # curve at speed is shorter than the low-pass's response, whose plateau reads low.
     raw_lateral = a[:, 1] - np.median(slow[:, 1])
     raw_tilt = np.arctan2(a[:, 0], a[:, 2]) - np.median(tilt)
-    segments, at = [], 0
-    for i0, i1, lat, gr in _merge(curves, hills, n):
-        if i0 - at >= min_n or (i0 > at and at > 0):
-            segments.append(ProposedSegment("straight", t0 + at / fs, t0 + i0 / fs))
-        elif i0 > at:
-            i0 = at  # a sliver before the first feature is the feature (edge of the lap)
-        mid = slice(i0 + (i1 - i0) // 4, i1 - (i1 - i0) // 4 + 1)
-        lat = float(np.median(raw_lateral[mid])) if lat else 0.0
-        gr = float(np.tan(np.median(raw_tilt[mid]))) if gr else 0.0
-        if n - i1 < min_n:
-            i1 = n  # likewise after the last one
-        direction = None if lat == 0 else ("left" if lat > 0 else "right")
-        if gr:
-            kind = ("uphill" if gr > 0 else "downhill") + (" turn" if direction else "")
-        else:
-            kind = f"{direction} curve"
-        radius = v * v / abs(lat) if (v and lat) else None
-        segments.append(ProposedSegment(kind, t0 + i0 / fs, t0 + i1 / fs, direction, radius,
-                                        float(lat), float(gr)))
-        at = i1
-    if at < n:
-        segments.append(ProposedSegment("straight", t0 + at / fs, t0 + n / fs))
+    segments = _build(_merge(curves, hills), raw_lateral, raw_tilt, fs, t0, min_n,
+                      speed_kmh / 3.6 if speed_kmh else None)
     return SegmentProposal(segments=tuple(segments), speed_kmh=speed_kmh,
                            lateral_threshold=float(lateral_threshold),
                            grade_threshold=float(grade_threshold), cutoff_hz=float(cutoff_hz),
