@@ -29,6 +29,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "report": ("tuktuk_tui.cli.report", "publishable report bundle of a recording"),
     "export": ("tuktuk_tui.cli.export", "export a recording's samples as CSV"),
     "ports": ("tuktuk_tui.cli.ports", "list serial ports (Bluetooth/HC-05 marked)"),
+    "pair": ("tuktuk_tui.cli.pair", "scan, pair and trust the HC-05 through BlueZ"),
+    "hc05": ("tuktuk_tui.cli.hc05", "set the HC-05 up once over AT mode (baud, name, PIN)"),
+    "check": ("tuktuk_tui.cli.check", "rig check before the first lap: go / no-go"),
 }
 APP_MODULE = "tuktuk_tui.cli.app"
 
