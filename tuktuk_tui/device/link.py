@@ -202,6 +202,16 @@ class SerialLink:
         import serial
 
         self.close()
+        if self.url.lower().startswith("bt://"):
+            # the HC-05 without rfcomm bind: RFCOMM socket or BlueZ's profile (device/bt_link.py)
+            from tuktuk_tui.device.bt_link import open_bt
+
+            try:
+                self._serial = open_bt(self.url, self.timeout_s)
+            except (InputError, OSError) as exc:
+                raise LinkError(str(exc)) from exc
+            self._last_rx = time.monotonic()
+            return
         try:
             self._serial = serial.serial_for_url(
                 self.url, baudrate=self.baudrate, timeout=self.timeout_s, write_timeout=1.0,
