@@ -63,6 +63,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="read 'speed KMH' lines on stdin and drive at that speed from the "
                              "next chunk on (the app sends each lap's speed); acknowledged on "
                              "stdout as 'speed KMH km/h'")
+    parser.add_argument("--sensor-fault", action="append", default=[], metavar="SENSOR:FAULT",
+                        help="rig fault for 'tuktuk check': seat|diff:upside-down or "
+                             "seat|diff:clone[=0x98] (repeatable)")
     parser.add_argument("--firmware", action="store_true",
                         help="run the real UNO firmware in simavr, its two virtual MPU-6050 fed "
                              "by this model (issue 7; needs gcc-avr, arduino-core-avr, "
@@ -105,12 +108,19 @@ def run(args: argparse.Namespace) -> int:
                          "(0..4294967295)")
     if args.link:
         check_link_path(args.link)
+    if args.firmware and args.sensor_fault:
+        raise InputError("--sensor-fault is for the virtual tuk-tuk; the firmware simulator "
+                         "takes --firmware-fault")
     if args.firmware:  # the firmware owner's branch: delegate to tuktuk_tui/sim/firmware.py
         from tuktuk_tui.sim.firmware import run_from_args
 
         return run_from_args(args)
 
     model = VirtualTukTuk(args.speed, args.road, args.seed, args.rate, args.range_g, args.preset)
+    if args.sensor_fault:
+        from tuktuk_tui.sim.sensor_faults import apply_sensor_faults
+
+        apply_sensor_faults(model, args.sensor_fault)
     if args.plan:
         from tuktuk_tui.sim.virtual import DEMO_PLAN
 

@@ -276,6 +276,10 @@ class VirtualTukTuk:
         self.rate_hz = rate_hz
         self.range_g = int(range_g)
         self.dlpf_cfg = int(dlpf_cfg)
+        #: Rig faults for 'tuktuk check' (sim/sensor_faults.py): sensors turned over, and the
+        #: WHO_AM_I each one reads (0x68 genuine).
+        self.upside_down: frozenset[str] = frozenset()
+        self.whoami = {"seat": 0x68, "diff": 0x68}
         self.speed_kmh = float(speed_kmh)
         self.road_class = road_class
         self.seed = int(seed)
@@ -376,6 +380,9 @@ class VirtualTukTuk:
         to ``range_g`` and saturation at the int16 limits.
         """
         seat, diff = self.accelerations(n)
+        for name, acc in (("seat", seat), ("diff", diff)):
+            if name in self.upside_down:  # turned over about x: y and z change sign
+                acc[:, 1:] *= -1
         true = np.hstack([seat, diff])
         measured = true * self.gain + self.bias + self._noise_rng.normal(
             0.0, self.noise_sigma, true.shape)
@@ -595,7 +602,8 @@ class FirmwareStream:
                 out += encode_config_frame(
                     piece[1], piece[2], self.model.rate_hz, self.model.range_g,
                     self.model.dlpf_cfg, smplrt_div(self.model.rate_hz), FW_VERSION,
-                    tx_dropped_total=c.dropped_tx)
+                    tx_dropped_total=c.dropped_tx, whoami_seat=self.model.whoami["seat"],
+                    whoami_diff=self.model.whoami["diff"])
                 c.configs += 1
             elif len(piece):
                 out += encode_sample_frames(seq[piece], t_us[piece], counts[piece], flags[piece])
