@@ -300,8 +300,13 @@ class BlueZ:
         return sorted(found, key=lambda d: (not d.hc05, not d.named, -(d.rssi or -200),
                                             d.address))
 
-    async def scan(self, seconds: float, *, address: Optional[str] = None) -> list[BtDevice]:
-        """Discover for ``seconds`` (sooner when ``address`` shows up); the devices found."""
+    async def scan(self, seconds: float, *, address: Optional[str] = None,
+                   on_devices=None) -> list[BtDevice]:
+        """Discover for ``seconds`` (sooner when ``address`` shows up); the devices found.
+
+        ``on_devices`` (optional) is called with the list so far about every 0.2 s, for a
+        screen that fills its table while the scan runs.
+        """
         _, _, _, Variant, *_ = _dbus_services()
         path = self.adapter_path or await self.adapter()
         # The HC-05 is Bluetooth classic only: BR/EDR inquiry, no LE scan in between
@@ -312,7 +317,10 @@ class BlueZ:
             loop = asyncio.get_running_loop()
             deadline = loop.time() + seconds
             while loop.time() < deadline:
-                if address and any(d.address == address for d in await self.devices()):
+                devices = await self.devices()
+                if on_devices is not None:
+                    on_devices(devices)
+                if address and any(d.address == address for d in devices):
                     break
                 await asyncio.sleep(min(0.2, max(0.0, deadline - loop.time())))
         finally:

@@ -107,7 +107,8 @@ class SimulatedHC05:
         if upper.startswith("AT+UART="):
             parts = cmd[len("AT+UART="):].split(",")
             if (len(parts) != 3 or not all(p.isdigit() for p in parts)
-                    or int(parts[0]) not in _BAUDS or parts[1] not in "01" or parts[2] not in "012"):
+                    or int(parts[0]) not in _BAUDS or parts[1] not in "01"
+                    or parts[2] not in "012"):
                 return error
             self.uart = ",".join(parts)
             return self._lines("OK")

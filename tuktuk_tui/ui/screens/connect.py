@@ -66,6 +66,7 @@ class ConnectScreen(WorkerScreen):
         # not show the screen's main key; the typed path connects the same way
         Binding("enter", "connect", "Connect", priority=True),
         Binding("v", "virtual", "Virtual"),
+        Binding("p", "pair", "Pair"),
         Binding("o", "recordings", "Recordings"),
         Binding("r", "refresh", "Rescan"),
         Binding("slash", "edit_path", "Path/URL"),
@@ -260,6 +261,17 @@ class ConnectScreen(WorkerScreen):
     def worker_failed(self, worker, error: BaseException) -> None:
         """Shown on the status line too (the app already notified)."""
         self.status(f"{worker.group}: {error}")
+
+    def action_pair(self) -> None:
+        """Scan and pair an HC-05 (screens/pair.py); connect to it over bt:// once paired."""
+        from tuktuk_tui.ui.screens.pair import PairScreen
+
+        def paired(url: str | None) -> None:
+            if url:
+                self.query_one("#path", Input).value = url
+                self.open_live(url, virtual=False)
+
+        self.app.push_screen(PairScreen(), paired)
 
     def action_recordings(self) -> None:
         """Browse recordings."""
