@@ -129,6 +129,8 @@ def rank_ports(raw) -> list[PortInfo]:
             if incoming:
                 description = (description + " " if description else "") + \
                     "(incoming: open the outgoing port)"
+        if base.endswith(".Bluetooth-Incoming-Port"):
+            incoming = True  # macOS's own serial service on every Mac: never the module
         kind = "bluetooth" if bt else ("usb" if vid else "serial")
         ports.append((incoming, PortInfo(device, description, hwid, kind, bt)))
     ports.sort(key=lambda ip: (not ip[1].bluetooth, ip[0], ip[1].kind != "usb", ip[1].device))
