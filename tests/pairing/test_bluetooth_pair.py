@@ -108,3 +108,41 @@ def test_bluetooth_error_is_an_input_error():
     from tuktuk_tui.errors import InputError
 
     assert issubclass(BluetoothError, InputError)
+
+
+def test_pin_is_asked_on_a_terminal(bluez):
+    """Without --pin, 'tuktuk pair' asks on a real terminal (a pty), 1234 offered."""
+    import os
+    import pty
+    import select
+    import subprocess
+    import sys
+    import time
+
+    bluez.add_hc05(pin="4321")
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "pair", "--scan", "0.3",
+                             "--no-connect"], stdin=slave, stdout=slave, stderr=slave,
+                            env=os.environ.copy())
+    os.close(slave)
+    out = b""
+    answered = False
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([master], [], [], 0.5)
+        if not ready:
+            if proc.poll() is not None:
+                break
+            continue
+        try:
+            chunk = os.read(master, 1024)
+        except OSError:  # the child closed the terminal
+            break
+        out += chunk
+        if not answered and b"PIN of the module [1234]: " in out:
+            os.write(master, b"4321\r")
+            answered = True
+    os.close(master)
+    assert proc.wait(30) == 0, out.decode(errors="replace")
+    assert answered and b"paired and trusted HC-05 98:D3:31:F5:12:34" in out
+    assert bluez.device()["Paired"]

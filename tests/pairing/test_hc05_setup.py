@@ -96,3 +96,17 @@ def test_missing_port_is_one_line(capsys, tmp_path):
     rc = main(["hc05", "setup", "--port", str(tmp_path / "ttyUSB9")])
     err = capsys.readouterr().err
     assert rc == 2 and "cannot open" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("behaves_like", DIALECTS)
+def test_unknown_firmware_gets_both_pin_syntaxes_and_the_read_back_decides(behaves_like):
+    hc05 = SimulatedHC05(behaves_like, reports="4.0-20190815")
+    with AtResponder(hc05) as responder:
+        report = setup(responder.port, pin="4321")
+    assert report.version == "4.0-20190815"
+    assert hc05.pin == "4321" and report.after["pin"] == "4321"
+    writes = [c for c in hc05.commands if c.startswith("AT+PSWD=")]
+    # the 2.0 syntax first; the quoted one only when the first was refused
+    assert writes == (["AT+PSWD=4321"] if behaves_like.startswith("2.")
+                      else ["AT+PSWD=4321", 'AT+PSWD="4321"'])
+

@@ -154,29 +154,34 @@ def _make_agent(pin: str):
 
         @method()
         def RequestPinCode(self, device: "o") -> "s":  # noqa: F821 - D-Bus signature
+            """BlueZ asks the PIN for legacy pairing: the one given."""
             self.asked += 1
             return self.pin
 
         @method()
         def RequestPasskey(self, device: "o") -> "u":  # noqa: F821
-            # Secure simple pairing asks a number: the PIN read as one
+            """Secure simple pairing asks a number: the PIN read as one."""
             self.asked += 1
             return int(self.pin) if self.pin.isdigit() else 0
 
         @method()
         def RequestConfirmation(self, device: "o", passkey: "u"):  # noqa: F821
+            """Confirm a passkey (we paired on purpose)."""
             return None
 
         @method()
         def AuthorizeService(self, device: "o", uuid: "s"):  # noqa: F821
+            """Allow the service (the module we pair with)."""
             return None
 
         @method()
         def Release(self):
+            """BlueZ no longer uses the agent."""
             return None
 
         @method()
         def Cancel(self):
+            """BlueZ gave up a request."""
             return None
 
     return PinAgent()
@@ -192,16 +197,18 @@ def _make_profile(connections: "asyncio.Queue"):
 
         @method()
         def NewConnection(self, device: "o", fd: "h", fd_properties: "a{sv}"):  # noqa: F821
-            # dbus-fast hands the fd over as an int we now own
+            """BlueZ hands the connected RFCOMM socket over (dbus-fast: an fd we own)."""
             connections.put_nowait((device, os.dup(fd)))
             os.close(fd)
 
         @method()
         def RequestDisconnection(self, device: "o"):  # noqa: F821
+            """BlueZ will disconnect: the link notices the closed socket itself."""
             return None
 
         @method()
         def Release(self):
+            """BlueZ no longer uses the profile."""
             return None
 
     return SerialProfile()

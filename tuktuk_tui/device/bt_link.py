@@ -22,6 +22,7 @@ import fcntl
 import select
 import socket
 import struct
+import sys
 import termios
 import threading
 
@@ -139,6 +140,10 @@ def open_bt(url: str, timeout_s: float, *, connect_timeout_s: float = 10.0) -> S
                 f"{exc}; pair it first ('tuktuk pair') and power the module") from exc
         sock.settimeout(None)
         return SocketPort(sock, timeout_s)
+    if not sys.platform.startswith("linux"):
+        raise BluetoothError("bt:// needs Python's Bluetooth socket or Linux's BlueZ: pair the "
+                             "HC-05 in the system settings and open the port 'tuktuk ports' "
+                             "lists first")
     keeper = _ProfileKeeper()
     try:
         sock = keeper.open(address, connect_timeout_s)

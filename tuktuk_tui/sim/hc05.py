@@ -54,10 +54,13 @@ class SimulatedHC05:
     """
 
     def __init__(self, version: str = DIALECTS[0], *, name: str = "HC-05", pin: str = "1234",
-                 uart: str = "9600,0,0") -> None:
+                 uart: str = "9600,0,0", reports: str | None = None) -> None:
         if version not in DIALECTS:
             raise ValueError(f"unknown HC-05 firmware {version!r}; one of {DIALECTS}")
         self.version = version
+        #: What ``AT+VERSION?`` answers (default ``version``; another string models a
+        #: firmware the setup does not know that behaves like ``version``).
+        self.reports = reports or version
         self.name = name
         self.pin = pin
         self.uart = uart
@@ -86,7 +89,7 @@ class SimulatedHC05:
         if upper == "AT":
             return self._lines("OK")
         if upper == "AT+VERSION?":
-            return self._lines(f"+VERSION:{self.version}", "OK")
+            return self._lines(f"+VERSION:{self.reports}", "OK")
         if upper == "AT+NAME?":
             return self._lines(f"+NAME:{self.name}", "OK")
         if upper == "AT+PSWD?":
