@@ -113,6 +113,8 @@ class RigSamples:
         Damaged frames; frames flagged with the seat / diff sensor not answering.
     link_drops : int
         Times the link was lost during the check.
+    requested_s : float, optional
+        Seconds of samples the check asked for (a shorter window is a warning).
     """
 
     t: np.ndarray
@@ -129,6 +131,7 @@ class RigSamples:
     crc_errors: int = 0
     sensor_missing: tuple[int, int] = (0, 0)
     link_drops: int = 0
+    requested_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -324,5 +327,10 @@ def check_rig(samples: RigSamples) -> RigCheck:
     rate, r_fig = _rate(s)
     link, l_fig = _link(s)
     findings += rate + link
+    seconds = float(s.t[-1] - s.t[0])
+    if s.requested_s and seconds < 0.8 * s.requested_s:
+        findings.append(Finding("link", "window", WARN,
+                                f"only {seconds:.1f} s of the {s.requested_s:g} s asked for "
+                                "arrived in time", "check again; the figures rest on few samples"))
     figures["rate"], figures["link"] = r_fig, l_fig
-    return RigCheck(tuple(findings), n, float(s.t[-1] - s.t[0]), figures)
+    return RigCheck(tuple(findings), n, seconds, figures)

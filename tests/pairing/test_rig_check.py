@@ -76,6 +76,14 @@ def test_each_fault_has_its_finding_and_fix(kw, key, level, words):
         assert check.verdict().startswith("NO-GO") and f"{key[0]} {key[1]}" in check.verdict()
 
 
+def test_a_window_shorter_than_asked_is_a_warning():
+    check = check_rig(_samples(requested_s=10.0))
+    window = next(f for f in check.findings if f.item == "window")
+    assert window.level == "warning" and "only 5.0 s of the 10 s" in window.value
+    assert check_rig(_samples(requested_s=5.0)).figures and not any(
+        f.item == "window" for f in check_rig(_samples(requested_s=5.0)).findings)
+
+
 def test_a_clone_alone_is_a_warning_not_a_no_go():
     check = check_rig(_samples(whoami_seat=0x98, whoami_diff=0x70))
     assert check.go and "2 warning(s)" in check.verdict()

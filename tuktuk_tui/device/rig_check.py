@@ -25,7 +25,8 @@ _GRACE_S = 6.0
 
 
 def samples_for_check(blocks: list[SampleBlock], arrivals: list[float], decoder: FrameDecoder,
-                      *, expected_rate_hz: int, link_drops: int = 0) -> RigSamples:
+                      *, expected_rate_hz: int, link_drops: int = 0,
+                      requested_s: float | None = None) -> RigSamples:
     """Join decoded blocks (each with its laptop arrival time) into :class:`RigSamples`."""
     kept = [(b, a) for b, a in zip(blocks, arrivals) if len(b)]
     if kept:
@@ -45,7 +46,7 @@ def samples_for_check(blocks: list[SampleBlock], arrivals: list[float], decoder:
         crc_errors=int(decoder.stats.crc_errors),
         sensor_missing=(int(np.count_nonzero(~flags & FLAG_SEAT_OK)),
                         int(np.count_nonzero(~flags & FLAG_DIFF_OK))),
-        link_drops=link_drops)
+        link_drops=link_drops, requested_s=requested_s)
 
 
 def listen(port: str, seconds: float = 5.0, *, baud: int = BAUD_RATE,
@@ -91,4 +92,5 @@ def listen(port: str, seconds: float = 5.0, *, baud: int = BAUD_RATE,
     finally:
         link.close()
     return check_rig(samples_for_check(blocks, arrivals, decoder,
-                                       expected_rate_hz=expected_rate_hz, link_drops=drops))
+                                       expected_rate_hz=expected_rate_hz, link_drops=drops,
+                                       requested_s=seconds))
