@@ -125,6 +125,9 @@ class AtPort:
         Raises :class:`AtError` on ``ERROR:(…)``, and :class:`TimeoutError` when neither
         ``OK`` nor an error came within ``timeout_s``.
         """
+        # a late answer to an earlier line must not be read as this one's
+        self._serial.reset_input_buffer()
+        self._pending = ""
         self._serial.write((cmd + "\r\n").encode("ascii"))
         lines: list[str] = []
         deadline = time.monotonic() + self.timeout_s
@@ -157,17 +160,24 @@ class AtPort:
 
     def wake(self, tries: int = 3) -> None:
         """``AT`` until ``OK``; :class:`AtError` with how to enter AT mode when it never comes."""
-        # A first line end flushes whatever half-command the module may hold.
+        # A first line end flushes whatever half-command the module may hold; its answer
+        # (ERROR to an empty line, or nothing) is drained before the real AT.
         self._serial.write(b"\r\n")
+        self._drain()
         for _ in range(tries):
             try:
                 self.command("AT")
                 return
             except TimeoutError:
                 continue
-            except AtError:  # the flush line itself may be answered ERROR: it is awake
-                return
         raise AtError(_ENTER_AT.format(port=self.port))
+
+    def _drain(self, quiet_s: float = 0.15, longest_s: float = 1.0) -> None:
+        """Read and drop bytes until the line has been quiet for ``quiet_s``."""
+        start = last = time.monotonic()
+        while time.monotonic() - last < quiet_s and time.monotonic() - start < longest_s:
+            if self._serial.read(256):
+                last = time.monotonic()
 
 
 @dataclass(frozen=True)
