@@ -252,7 +252,7 @@ class BlueZ:
         self.bus.disconnect()
 
     async def _call(self, path: str, interface: str, member: str, signature: str = "",
-                    body: tuple = (), *, unix_fds: tuple = ()):
+                    body: tuple = ()):
         _, Message, MessageType, *_ = _dbus_services()
         reply = await self.bus.call(Message(destination=BLUEZ, path=path, interface=interface,
                                             member=member, signature=signature, body=list(body)))
