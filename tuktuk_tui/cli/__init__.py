@@ -31,6 +31,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ports": ("tuktuk_tui.cli.ports", "list serial ports (Bluetooth/HC-05 marked)"),
     "segments": ("tuktuk_tui.cli.segments", "segments found from a lap's motion, vs the marks"),
     "shocks": ("tuktuk_tui.cli.shocks", "ISO 2631-5 multiple shocks and the shock table"),
+    "pair": ("tuktuk_tui.cli.pair", "scan, pair and trust the HC-05 through BlueZ"),
+    "hc05": ("tuktuk_tui.cli.hc05", "set the HC-05 up once over AT mode (baud, name, PIN)"),
+    "check": ("tuktuk_tui.cli.check", "rig check before the first lap: go / no-go"),
 }
 APP_MODULE = "tuktuk_tui.cli.app"
 

@@ -128,6 +128,8 @@ def rank_ports(raw) -> list[PortInfo]:
             if incoming:
                 description = (description + " " if description else "") + \
                     "(incoming: open the outgoing port)"
+        if base.endswith(".Bluetooth-Incoming-Port"):
+            incoming = True  # macOS's own serial service on every Mac: never the module
         kind = "bluetooth" if bt else ("usb" if vid else "serial")
         ports.append((incoming, PortInfo(device, description, hwid, kind, bt)))
     ports.sort(key=lambda ip: (not ip[1].bluetooth, ip[0], ip[1].kind != "usb", ip[1].device))
@@ -201,6 +203,16 @@ class SerialLink:
         import serial
 
         self.close()
+        if self.url.lower().startswith("bt://"):
+            # the HC-05 without rfcomm bind: RFCOMM socket or BlueZ's profile (device/bt_link.py)
+            from tuktuk_tui.device.bt_link import open_bt
+
+            try:
+                self._serial = open_bt(self.url, self.timeout_s)
+            except (InputError, OSError) as exc:
+                raise LinkError(str(exc)) from exc
+            self._last_rx = time.monotonic()
+            return
         try:
             self._serial = serial.serial_for_url(
                 self.url, baudrate=self.baudrate, timeout=self.timeout_s, write_timeout=1.0,

@@ -167,7 +167,8 @@ class FirmwareStream:
                 out += encode_config_frame(
                     piece[1], piece[2], self.model.rate_hz, self.model.range_g,
                     self.model.dlpf_cfg, smplrt_div(self.model.rate_hz), FW_VERSION,
-                    tx_dropped_total=c.dropped_tx)
+                    tx_dropped_total=c.dropped_tx, whoami_seat=self.model.whoami["seat"],
+                    whoami_diff=self.model.whoami["diff"])
                 c.configs += 1
             elif len(piece):
                 out += encode_sample_frames(seq[piece], t_us[piece], counts[piece], flags[piece])

@@ -84,6 +84,10 @@ class VirtualTukTuk:
         self.rate_hz = rate_hz
         self.range_g = int(range_g)
         self.dlpf_cfg = int(dlpf_cfg)
+        #: Rig faults for 'tuktuk check' (sim/sensor_faults.py): sensors turned over, and the
+        #: WHO_AM_I each one reads (0x68 genuine).
+        self.upside_down: frozenset[str] = frozenset()
+        self.whoami = {"seat": 0x68, "diff": 0x68}
         self.speed_kmh = float(speed_kmh)
         self.road_class = road_class
         self.seed = int(seed)
@@ -184,6 +188,9 @@ class VirtualTukTuk:
         to ``range_g`` and saturation at the int16 limits.
         """
         seat, diff = self.accelerations(n)
+        for name, acc in (("seat", seat), ("diff", diff)):
+            if name in self.upside_down:  # turned over about x: y and z change sign
+                acc[:, 1:] *= -1
         true = np.hstack([seat, diff])
         measured = true * self.gain + self.bias + self._noise_rng.normal(
             0.0, self.noise_sigma, true.shape)
