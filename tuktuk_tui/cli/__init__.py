@@ -29,6 +29,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "report": ("tuktuk_tui.cli.report", "publishable report bundle of a recording"),
     "export": ("tuktuk_tui.cli.export", "export a recording's samples as CSV"),
     "ports": ("tuktuk_tui.cli.ports", "list serial ports (Bluetooth/HC-05 marked)"),
+    "compare": ("tuktuk_tui.cli.compare", "compare setups: differences, intervals, verdicts"),
+    "catalog": ("tuktuk_tui.cli.catalog", "Parquet catalog of recordings; SQL queries on it"),
 }
 APP_MODULE = "tuktuk_tui.cli.app"
 
