@@ -186,3 +186,27 @@ def test_condition_checks_name_each_difference():
     assert "only in B (B): 40 km/h" in checks["speeds"]
     assert "'hill'" in checks["segments"]
     assert "3.33" in checks["road"]
+
+
+def test_tuning_prediction_is_set_beside_the_measurement(study, tmp_path, capsys):
+    soft, hard = study["paired"][PAIRED_SEEDS[0]]
+    assert main(["tune", "field-soft", "--recording", str(soft), "--json"]) == 0
+    tune = tmp_path / "tune.json"
+    tune.write_text(capsys.readouterr().out)
+    report = json.loads(tune.read_text())
+    cands = {c["name"]: c for c in report["tables"][0]["candidates"]}
+    c = _compare_json(capsys, soft, hard, "--predicted", tune, "--design", "ζ = 0.3")
+    rows = {p["quantity"]: p for p in c["comparisons"][0]["predicted"]}
+    assert set(rows) == {"a_w z", "k_s", "C_s", "k_t"}
+    expect = cands["ζ = 0.3"]["weighted_rms"] / cands["original"]["weighted_rms"] - 1
+    assert rows["a_w z"]["predicted"] == pytest.approx(expect, rel=1e-12)
+    # B is the hard preset, not the ζ = 0.3 design: less damping and a softer ride were
+    # predicted, a stiffer and better damped suspension and a harder ride were measured.
+    assert rows["a_w z"]["predicted"] < 0 < rows["a_w z"]["measured"]
+    assert rows["a_w z"]["within"] is False
+    assert rows["k_s"]["predicted"] == pytest.approx(0.0, abs=1e-12)
+    assert rows["k_s"]["within"] is False and rows["k_s"]["low"] > 0
+    assert rows["C_s"]["predicted"] < 0 and rows["C_s"]["within"] is False
+    assert main(["compare", str(soft), str(hard), "--predicted", str(tune), "--design",
+                 "no such design"]) == 2
+    assert "not in" in capsys.readouterr().err

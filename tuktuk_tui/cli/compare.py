@@ -198,6 +198,8 @@ def _table(res: dict) -> str:
             lines.append(f"    {p['name']}: {p['a']:.4g} ± {p['a_std']:.2g} → {p['b']:.4g} ± "
                          f"{p['b_std']:.2g} {p['unit']}; B−A {_fmt(p['difference'])} "
                          f"[{_fmt(p['low'])}, {_fmt(p['high'])}], {p['verdict']}")
+        if c.get("segments"):
+            lines.append("  a_v per speed × segment (Welch t interval over runs):")
         for s in c.get("segments", []):
             lines.append(f"    {printable(s['text'])}")
         for p in c.get("predicted", []):
