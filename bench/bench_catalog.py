@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -46,11 +47,17 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sessions", type=int, default=100)
     parser.add_argument("--jobs", type=int, default=None)
+    parser.add_argument("--work", default=None, metavar="DIR",
+                        help="keep the generated sessions here and reuse them next time")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench-catalog-") as tmp:
-        root, out = Path(tmp) / "recordings", Path(tmp) / "catalog"
+        root, out = Path(args.work or tmp) / "recordings", Path(tmp) / "catalog"
         t0 = time.perf_counter()
-        for i in range(args.sessions):
+        for d in sorted(root.glob("*")) if root.is_dir() else ():
+            if d.name.endswith("-s%d" % (1000 + args.sessions)):
+                shutil.rmtree(d)  # the "new" session of an earlier run
+        have = len(list(root.glob("*"))) if root.is_dir() else 0
+        for i in range(have, args.sessions):
             _session(root, i)
         made = time.perf_counter() - t0
         size = sum(f.stat().st_size for f in root.rglob("*") if f.is_file())
@@ -63,6 +70,10 @@ def main() -> int:
         res = build_catalog(root, out, jobs=args.jobs)
         assert len(res.added) == 1 and len(res.unchanged) == args.sessions
         _line("incremental build, one new session", res.seconds, 5.0)
+        res = build_catalog(root, out, jobs=args.jobs, rehash=True)
+        assert len(res.unchanged) == args.sessions + 1
+        _line(f"rebuild reading every file again (--rehash), {args.sessions + 1} sessions",
+              res.seconds, 5.0)
         t0 = time.perf_counter()
         cols, rows = query_catalog(out, "SELECT vehicle, speed_kmh, avg(a_v), count(*) FROM laps "
                                         "GROUP BY ALL ORDER BY ALL")

@@ -37,6 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="catalog folder (default ./catalog)")
     build.add_argument("--jobs", type=int, default=None, metavar="N",
                        help="worker processes (default: CPUs, at most 4)")
+    build.add_argument("--rehash", action="store_true",
+                       help="hash every session's files, also those unchanged on disk")
     build.add_argument("--json", action="store_true", help="print what was done as JSON")
     query = sub.add_parser("query", help="run DuckDB SQL over the catalog")
     query.add_argument("sql", metavar="SQL", help="a query over laps, segments, sessions")
@@ -104,7 +106,7 @@ def _build(args) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs {args.jobs}: give 1 or more worker processes")
-    res = build_catalog(args.recordings, args.out, jobs=args.jobs)
+    res = build_catalog(args.recordings, args.out, jobs=args.jobs, rehash=args.rehash)
     if args.json:
         json.dump({"out": args.out, "added": res.added, "changed": res.changed,
                    "unchanged": res.unchanged, "removed": res.removed,

@@ -8,7 +8,8 @@ escape partition values): ``laps`` and ``segments`` (every metric of
 ``sessions`` (metadata, data quality, the identified suspension). The build is incremental:
 a session whose content hash (SHA-256 of its manifest and sample files) is unchanged is not
 evaluated again; a changed one is rewritten, a removed one deleted. ``_catalog.json`` in the
-catalog folder keeps the hashes.
+catalog folder keeps the hashes, and the files' sizes and modification times: files not
+written since the last build are not read again (``rehash`` reads them anyway).
 
 :func:`query_catalog` runs DuckDB SQL over the dataset with the views ``laps``, ``segments``
 and ``sessions`` (partition columns ``vehicle`` VARCHAR and ``date`` DATE included). Any engine
@@ -48,12 +49,26 @@ def partition_value(text: str) -> str:
     return "".join(f"%{ord(ch):02X}" if ch in _ESCAPE else ch for ch in text)
 
 
+def _content_files(folder: Path) -> list[str]:
+    """The files a session's numbers depend on: the manifest and the samples."""
+    return sorted(n for n in os.listdir(folder)
+                  if n == "manifest.json" or (n.startswith("samples.csv")
+                                              and not n.endswith(".tmp")))
+
+
+def _stat_key(folder: Path) -> list:
+    """(name, size, mtime_ns) of the content files: unchanged means not read again."""
+    out = []
+    for name in _content_files(folder):
+        st = (folder / name).stat()
+        out.append([name, st.st_size, st.st_mtime_ns])
+    return out
+
+
 def content_hash(folder: Path) -> str:
     """SHA-256 of a session's manifest and sample files (what its numbers depend on)."""
     h = hashlib.sha256()
-    names = sorted(n for n in os.listdir(folder)
-                   if n == "manifest.json" or n.startswith("samples.csv"))
-    for name in names:
+    for name in _content_files(folder):
         h.update(name.encode() + b"\0")
         with open(folder / name, "rb") as fh:
             for chunk in iter(lambda: fh.read(1 << 20), b""):
@@ -162,8 +177,8 @@ def _drop(out: Path, files: list) -> None:
             pass
 
 
-def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None = None
-                  ) -> BuildResult:
+def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None = None,
+                  rehash: bool = False) -> BuildResult:
     """Write or update the catalog of every session folder under ``recordings``.
 
     Parameters
@@ -174,6 +189,9 @@ def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None =
         Catalog folder (created if missing).
     jobs : int, optional
         Worker processes evaluating new or changed sessions (default: the CPU count, at most 4).
+    rehash : bool
+        Hash every session's files, also those whose sizes and modification times are as
+        catalogued (default: only those that changed on disk are read).
     """
     from tuktuk_tui.recording.session import list_sessions
 
@@ -196,28 +214,35 @@ def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None =
     for info in list_sessions(root):
         sid = info.path.name
         present.add(sid)
-        digest = content_hash(info.path)
         entry = known.get(sid)
-        if entry and entry.get("hash") == digest and all((out / f).exists()
-                                                          for f in entry.get("files", [])):
+        stat = _stat_key(info.path)
+        intact = entry is not None and all((out / f).exists() for f in entry.get("files", []))
+        # Same names, sizes and modification times as when catalogued: the files were not
+        # written since, so they are not read again (``rehash`` reads them all anyway).
+        if intact and not rehash and entry.get("stat") == stat:
             result.unchanged.append(sid)
             continue
-        todo.append((sid, info.path, digest, entry is not None))
+        digest = content_hash(info.path)
+        if intact and entry.get("hash") == digest:
+            entry["stat"] = stat
+            result.unchanged.append(sid)
+            continue
+        todo.append((sid, info.path, digest, entry is not None, stat))
     for sid in sorted(set(known) - present):
         _drop(out, known.pop(sid).get("files", []))
         result.removed.append(sid)
     jobs = jobs or min(4, os.cpu_count() or 1)
-    paths = [str(p) for _, p, _, _ in todo]
+    paths = [str(t[1]) for t in todo]
     if jobs > 1 and len(todo) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             outcomes = list(pool.map(_rows, paths))
     else:
         outcomes = [_rows(p) for p in paths]
-    for (sid, _path, digest, was_known), rows in zip(todo, outcomes):
+    for (sid, _path, digest, was_known, stat), rows in zip(todo, outcomes):
         if was_known:
             _drop(out, known.get(sid, {}).get("files", []))
         if "error" in rows:
-            known[sid] = {"hash": digest, "files": [], "error": rows["error"]}
+            known[sid] = {"hash": digest, "stat": stat, "files": [], "error": rows["error"]}
             result.failed.append((sid, rows["error"]))
             continue
         part = f"vehicle={partition_value(rows['vehicle'])}/date={rows['date']}"
@@ -228,7 +253,7 @@ def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None =
             rel = f"{table}/{part}/{partition_value(sid)}.parquet"
             _write_table(rows["tables"][table], out / rel)
             files.append(rel)
-        known[sid] = {"hash": digest, "files": files}
+        known[sid] = {"hash": digest, "stat": stat, "files": files}
         (result.changed if was_known else result.added).append(sid)
     _save_state(out, state)
     result.seconds = time.perf_counter() - start
