@@ -34,6 +34,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "pair": ("tuktuk_tui.cli.pair", "scan, pair and trust the HC-05 through BlueZ"),
     "hc05": ("tuktuk_tui.cli.hc05", "set the HC-05 up once over AT mode (baud, name, PIN)"),
     "check": ("tuktuk_tui.cli.check", "rig check before the first lap: go / no-go"),
+    "compare": ("tuktuk_tui.cli.compare", "compare setups: differences, intervals, verdicts"),
+    "catalog": ("tuktuk_tui.cli.catalog", "Parquet catalog of recordings; SQL queries on it"),
 }
 APP_MODULE = "tuktuk_tui.cli.app"
 
