@@ -11,6 +11,13 @@ nonlinear least squares on the complex T, each frequency weighted by the H1 esti
 error √((1 − γ²)/(2 n_d γ²))·|T| (Bendat & Piersol, Random Data, 9.2), with a standard error
 from the Jacobian.
 
+The measured T is the ratio of two sensors, so it carries their gain ratio: a seat sensor 0.5 %
+more sensitive than the differential's scales T by 1.005, which moves C_s by about 0.4 %, far
+more than the statistical error of a 20-minute record. The stated uncertainty therefore adds
+the change of k_s and C_s when T is scaled by 1 ± σ_g, σ_g being the 1σ uncertainty of the gain
+ratio: by default from the MPU-6050's sensitivity tolerance (±3 % per sensor, taken as uniform:
+σ_g = √2·3 %/√3 = 2.45 %), or the value a calibration gives (``gain_ratio_std``).
+
 The tyre stiffness is not in T. It shapes the differential's own spectrum, which is
 |s² X_u/Z|²·Gz(f); assuming the road follows ISO 8608's slope (Gz ∝ f^-2, w = 2) the wheel
 spectrum's shape fixes k_t (with k_s, C_s, m_u known) and its level fixes the road roughness.
@@ -41,6 +48,7 @@ from analysis.errors import AnalysisInputError
 from analysis.road import N_MAX
 
 __all__ = [
+    "MPU6050_GAIN_RATIO_STD",
     "IdentifiedSuspension",
     "transmissibility_model",
     "measured_transmissibility",
@@ -48,6 +56,11 @@ __all__ = [
     "fit_tyre_stiffness",
     "identify",
 ]
+
+#: 1σ uncertainty of the seat/differential gain ratio of two uncalibrated MPU-6050s: each
+#: sensor's sensitivity is within ±3 % (datasheet, "initial calibration tolerance"), taken as
+#: uniform (σ = 3 %/√3) and independent, so the ratio's σ is √2 times that.
+MPU6050_GAIN_RATIO_STD = math.sqrt(2.0) * 0.03 / math.sqrt(3.0)
 
 
 @dataclass(frozen=True)
@@ -60,7 +73,8 @@ class IdentifiedSuspension:
         Spring stiffness N/m and damping N·s/m (for the assumed ``m_s``).
     k_s_std, C_s_std : float
         Standard uncertainty, same units: the fit's statistical error combined with the
-        change of the estimate when the spectral resolution is halved (Welch leakage bias).
+        change of the estimate when the spectral resolution is halved (Welch leakage bias) and
+        with the change when T is scaled by the sensors' gain-ratio uncertainty.
     k_t, k_t_std : float or None
         Tyre stiffness N/m and its standard error, or None when the data do not allow it.
     m_s, m_u : float
@@ -77,6 +91,8 @@ class IdentifiedSuspension:
         Frequency (Hz) and complex transmissibility measured and fitted (figure data).
     notes : tuple of str
         Assumptions and warnings, one line each.
+    gain_ratio_std : float
+        The 1σ seat/differential gain-ratio uncertainty included in ``k_s_std``, ``C_s_std``.
     """
 
     k_s: float
@@ -95,6 +111,7 @@ class IdentifiedSuspension:
     t_measured: np.ndarray = field(repr=False)
     t_fitted: np.ndarray = field(repr=False)
     notes: tuple[str, ...] = ()
+    gain_ratio_std: float = MPU6050_GAIN_RATIO_STD
 
 
 def transmissibility_model(f: np.ndarray, m_s: float, k_s: float, C_s: float) -> np.ndarray:
@@ -219,10 +236,95 @@ def fit_tyre_stiffness(f: np.ndarray, wheel_psd: np.ndarray, m_s: float, m_u: fl
     return k_t, k_t * math.sqrt(max(cov[1, 1], 0.0))
 
 
+def _in_band(f, t, coh, band_hz, fs, min_coherence) -> np.ndarray:
+    return ((f >= band_hz[0]) & (f <= min(band_hz[1], fs / 2)) & (coh >= min_coherence)
+            & np.isfinite(t))
+
+
+def _fit_k_c(seat, diff, fs, m_s, band_hz, min_coherence, resolution_hz, pieces,
+             gain_ratio_std, notes):
+    """k_s, C_s and their uncertainty: statistical ⊕ resolution change ⊕ gain-ratio change."""
+    f, t, coh, n_avg = measured_transmissibility(seat, diff, fs, resolution_hz, pieces=pieces)
+    use = _in_band(f, t, coh, band_hz, fs, min_coherence)
+    if use.sum() < 4:
+        raise AnalysisInputError(
+            "seat/differential coherence too low for a fit; check that both sensors move and "
+            "the record is from a drive")
+    if pieces is not None:
+        notes.append(f"H1 and coherence averaged over {n_avg} Welch segments inside the "
+                     f"{len(pieces)} gap-free stretches given (none crosses a lap junction or a "
+                     "gap; stretches shorter than a segment add nothing)")
+    k_s, c_s, cov = fit_transmissibility(f[use], t[use], coh[use], m_s, n_avg)
+    k_std, c_std = (math.sqrt(max(cov[0, 0], 0.0)), math.sqrt(max(cov[1, 1], 0.0)))
+    # The Welch estimate of a resonance is biased by its resolution (leakage, ∝ Δf²); the
+    # statistical error alone understates that. Refit at half the resolution and add the
+    # change as a systematic term, so the stated uncertainty covers it.
+    res_used = float(f[1] - f[0])
+    f2, t2, coh2, n2 = measured_transmissibility(seat, diff, fs, 2.0 * res_used, pieces=pieces)
+    use2 = _in_band(f2, t2, coh2, band_hz, fs, min_coherence)
+    if use2.sum() >= 4:
+        k2, c2, _ = fit_transmissibility(f2[use2], t2[use2], coh2[use2], m_s, n2)
+        k_std, c_std = math.hypot(k_std, k2 - k_s), math.hypot(c_std, c2 - c_s)
+        notes.append(f"uncertainty = statistical ⊕ change when the resolution doubles "
+                     f"({res_used:.3g} → {2 * res_used:.3g} Hz) ⊕ sensor gain ratio")
+    # T is seat over differential: a gain-ratio error g scales it. Refit T·(1 ± σ_g) and add
+    # half the spread (the first-order change per σ_g) as a systematic term.
+    if gain_ratio_std > 0:
+        shifted = [fit_transmissibility(f[use], t[use] * g, coh[use], m_s, n_avg)[:2]
+                   for g in (1.0 + gain_ratio_std, 1.0 - gain_ratio_std)]
+        k_std = math.hypot(k_std, (shifted[0][0] - shifted[1][0]) / 2)
+        c_std = math.hypot(c_std, (shifted[0][1] - shifted[1][1]) / 2)
+    notes.append(f"the uncertainty includes a seat/differential gain-ratio uncertainty of "
+                 f"{100 * gain_ratio_std:.2g} % (1σ"
+                 + ("; two uncalibrated MPU-6050s, ±3 % each)" if
+                    gain_ratio_std == MPU6050_GAIN_RATIO_STD else ")"))
+    return k_s, c_s, k_std, c_std, f[use], t[use], float(np.mean(coh[use]))
+
+
+def _fit_k_t(diff, fs, m_s, m_u, k_s, c_s, band_hz, speed_kmh, pieces, notes):
+    """k_t and its uncertainty from the wheel spectrum's shape (ISO 8608 slope assumed), or
+    (None, None) with a note saying why not."""
+    from analysis import spectra, stretches
+
+    if pieces is not None:
+        wheel_psd = stretches.welch_psd(diff, fs, pieces, resolution_hz=0.25).spectrum
+    else:
+        wheel_psd = spectra.welch_psd(diff, fs, resolution_hz=0.25)
+    f_w, p_dd = wheel_psd.frequency_hz, wheel_psd.psd
+    lo, hi = band_hz
+    hi_w = min(hi if hi > 15 else 25.0, 0.45 * fs)
+    if speed_kmh is not None:
+        hi_w = min(hi_w, 0.9 * N_MAX * speed_kmh / 3.6)
+    lo_w = max(2.0, lo)
+    use_w = (f_w >= lo_w) & (f_w <= hi_w)
+    try:
+        k_t, k_t_std = fit_tyre_stiffness(f_w[use_w], p_dd[use_w], m_s, m_u, k_s, c_s)
+    except AnalysisInputError as exc:
+        notes.append(f"k_t not identified: {exc}")
+        return None, None
+    # The road-slope assumption is the weak point: refit on the band's lower three quarters
+    # and add the change, so a road (or sensor filter) that bends the spectrum shows up in the
+    # uncertainty instead of hiding in the estimate.
+    narrow = use_w & (f_w <= lo_w + 0.75 * (hi_w - lo_w))
+    if narrow.sum() >= 6:
+        try:
+            k_t2, _ = fit_tyre_stiffness(f_w[narrow], p_dd[narrow], m_s, m_u, k_s, c_s, k_t)
+            k_t_std = math.hypot(k_t_std, k_t2 - k_t)
+        except AnalysisInputError as exc:
+            notes.append(f"k_t not identified: {exc}")
+            return None, None
+    notes.append("k_t from the wheel spectrum's shape assumes an ISO 8608 road (slope w = 2); "
+                 "its uncertainty includes the change on a narrower band")
+    if speed_kmh is None:
+        notes.append("speed not given: the k_t fit may reach beyond the road's band")
+    return k_t, k_t_std
+
+
 def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float = 350.0,
              m_u: float = 35.0, band_hz: tuple[float, float] = (0.3, 20.0),
              speed_kmh: float | None = None, min_coherence: float = 0.5,
-             resolution_hz: float | None = None, *, pieces=None) -> IdentifiedSuspension:
+             resolution_hz: float | None = None, *, pieces=None,
+             gain_ratio_std: float = MPU6050_GAIN_RATIO_STD) -> IdentifiedSuspension:
     """Fit k_s, C_s (and k_t where possible) to seat and differential vertical acceleration.
 
     Parameters
@@ -246,6 +348,10 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
         Gap-free row ranges of the series (laps, split at gaps). Every spectrum (H1, coherence,
         the wheel PSD) is then averaged over Welch segments inside the pieces, never across a
         junction; the 60 s minimum counts the pieces' rows. Default: one continuous record.
+    gain_ratio_std : float
+        1σ relative uncertainty of the seat/differential sensitivity ratio, included in the
+        uncertainty of k_s and C_s. Default :data:`MPU6050_GAIN_RATIO_STD` (2.45 %, two
+        uncalibrated MPU-6050s); give the value a calibration of both sensors supports.
 
     Returns
     -------
@@ -253,6 +359,9 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
     """
     if not (np.isfinite(fs) and fs > 0):
         raise AnalysisInputError(f"sample rate {fs!r} must be positive")
+    if not (np.isfinite(gain_ratio_std) and 0 <= gain_ratio_std < 0.5):
+        raise AnalysisInputError(
+            f"gain ratio uncertainty {gain_ratio_std!r} must be a fraction from 0 to 0.5")
     seat = np.asarray(seat_acc, dtype=float)
     diff = np.asarray(diff_acc, dtype=float)
     if pieces is not None:
@@ -262,68 +371,15 @@ def identify(seat_acc: np.ndarray, diff_acc: np.ndarray, fs: float, m_s: float =
         raise AnalysisInputError(
             f"{n_rows / fs:.0f} s of data: identification needs at least 60 s (ideally the "
             "1,200 s straight run)")
-    f, t, coh, n_avg = measured_transmissibility(seat, diff, fs, resolution_hz, pieces=pieces)
-    lo, hi = band_hz
-    use = (f >= lo) & (f <= min(hi, fs / 2)) & (coh >= min_coherence) & np.isfinite(t)
     notes = [f"k_s and C_s assume m_s = {m_s:g} kg (the transmissibility fixes k_s/m_s, C_s/m_s)",
-             "the seat is taken as the sprung mass (seat cushion dynamics not modelled)",
-             "a sensitivity mismatch between the two sensors (MPU-6050: up to ±3 % each) scales "
-             "T and is not in the uncertainty"]
-    if pieces is not None:
-        notes.append(f"H1 and coherence averaged over {n_avg} Welch segments inside the "
-                     f"{len(pieces)} gap-free stretches given (none crosses a lap junction or a "
-                     "gap; stretches shorter than a segment add nothing)")
-    if use.sum() < 4:
-        raise AnalysisInputError(
-            "seat/differential coherence too low for a fit; check that both sensors move and "
-            "the record is from a drive")
-    k_s, c_s, cov = fit_transmissibility(f[use], t[use], coh[use], m_s, n_avg)
-    k_std, c_std = (math.sqrt(max(cov[0, 0], 0.0)), math.sqrt(max(cov[1, 1], 0.0)))
-    # The Welch estimate of a resonance is biased by its resolution (leakage, ∝ Δf²); the
-    # statistical error alone understates that. Refit at half the resolution and add the
-    # change as a systematic term, so the stated uncertainty covers it.
-    res_used = float(f[1] - f[0])
-    f2, t2, coh2, n2 = measured_transmissibility(seat, diff, fs, 2.0 * res_used, pieces=pieces)
-    use2 = ((f2 >= lo) & (f2 <= min(hi, fs / 2)) & (coh2 >= min_coherence) & np.isfinite(t2))
-    if use2.sum() >= 4:
-        k2, c2, _ = fit_transmissibility(f2[use2], t2[use2], coh2[use2], m_s, n2)
-        k_std = math.hypot(k_std, k2 - k_s)
-        c_std = math.hypot(c_std, c2 - c_s)
-        notes.append(f"uncertainty = statistical ⊕ change when the resolution doubles "
-                     f"({res_used:.3g} → {2 * res_used:.3g} Hz)")
-
-    # Tyre stiffness from the wheel spectrum's shape (ISO 8608 slope assumed).
-    from analysis import spectra, stretches
-
-    if pieces is not None:
-        wheel_psd = stretches.welch_psd(diff, fs, pieces, resolution_hz=0.25).spectrum
-    else:
-        wheel_psd = spectra.welch_psd(diff, fs, resolution_hz=0.25)
-    f_w, p_dd = wheel_psd.frequency_hz, wheel_psd.psd
-    hi_w = min(hi if hi > 15 else 25.0, 0.45 * fs)
-    if speed_kmh is not None:
-        hi_w = min(hi_w, 0.9 * N_MAX * speed_kmh / 3.6)
-    lo_w = max(2.0, lo)
-    use_w = (f_w >= lo_w) & (f_w <= hi_w)
-    k_t = k_t_std = None
-    try:
-        k_t, k_t_std = fit_tyre_stiffness(f_w[use_w], p_dd[use_w], m_s, m_u, k_s, c_s)
-        # The road-slope assumption is the weak point: refit on the band's lower three
-        # quarters and add the change, so a road (or sensor filter) that bends the spectrum
-        # shows up in the uncertainty instead of hiding in the estimate.
-        narrow = use_w & (f_w <= lo_w + 0.75 * (hi_w - lo_w))
-        if narrow.sum() >= 6:
-            k_t2, _ = fit_tyre_stiffness(f_w[narrow], p_dd[narrow], m_s, m_u, k_s, c_s, k_t)
-            k_t_std = math.hypot(k_t_std, k_t2 - k_t)
-        notes.append("k_t from the wheel spectrum's shape assumes an ISO 8608 road (slope w = 2); "
-                     "its uncertainty includes the change on a narrower band")
-        if speed_kmh is None:
-            notes.append("speed not given: the k_t fit may reach beyond the road's band")
-    except AnalysisInputError as exc:
-        notes.append(f"k_t not identified: {exc}")
+             "the seat is taken as the sprung mass (seat cushion dynamics not modelled)"]
+    k_s, c_s, k_std, c_std, f, t, coherence = _fit_k_c(
+        seat, diff, fs, m_s, band_hz, min_coherence, resolution_hz, pieces, gain_ratio_std, notes)
+    k_t, k_t_std = _fit_k_t(diff, fs, m_s, m_u, k_s, c_s, band_hz, speed_kmh, pieces, notes)
     return IdentifiedSuspension(
         k_s=k_s, C_s=c_s, k_s_std=k_std, C_s_std=c_std, k_t=k_t, k_t_std=k_t_std,
         m_s=float(m_s), m_u=float(m_u), xi_s=c_s / (2 * math.sqrt(k_s * m_s)),
-        f_body_hz=math.sqrt(k_s / m_s) / (2 * math.pi), band_hz=(float(lo), float(hi)),
-        mean_coherence=float(np.mean(coh[use])), f=f[use], t_measured=t[use],
-        t_fitted=transmissibility_model(f[use], m_s, k_s, c_s), notes=tuple(notes))
+        f_body_hz=math.sqrt(k_s / m_s) / (2 * math.pi),
+        band_hz=(float(band_hz[0]), float(band_hz[1])), mean_coherence=coherence, f=f,
+        t_measured=t, t_fitted=transmissibility_model(f, m_s, k_s, c_s), notes=tuple(notes),
+        gain_ratio_std=float(gain_ratio_std))

@@ -15,8 +15,9 @@ import numpy as np
 
 from analysis.identification import identify
 from analysis.parameters import quarter_car_preset
-from analysis.quarter_car import simulate, spectral_rms, spectral_rms_map
+from analysis.quarter_car import simulate
 from analysis.road import iso8608_profile
+from analysis.ride_spectrum import spectral_rms, spectral_rms_map
 from analysis.tuning import tuning_report
 from analysis.weighting import weight
 

@@ -23,9 +23,6 @@ LONG_MODULES = {
     "analysis/preprocess.py",
     "analysis/report.py",
     "analysis/report_build.py",
-    "analysis/parameters.py",
-    "analysis/quarter_car.py",
-    "analysis/tuning.py",
 }
 LONG_FUNCTIONS = {
     "tuktuk_tui/bundle/writer.py::_blocks",
@@ -45,7 +42,6 @@ LONG_FUNCTIONS = {
     "analysis/report_build.py::_speed_spectrum",
     "analysis/report_build.py::_tuning",
     "analysis/report_build.py::_quality",
-    "analysis/identification.py::identify",
 }
 
 

@@ -50,3 +50,23 @@ def test_analysis_modules_stay_pure(name):
 def test_docstring_examples_hold(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_the_numerics_are_reexported_from_the_package():
+    for name in analysis.__all__:
+        value = getattr(analysis, name)
+        homes = [m for m in ANALYSIS if name in getattr(importlib.import_module(m), "__all__", ())]
+        assert any(getattr(importlib.import_module(m), name) is value for m in homes), name
+    for name in ("evaluate_axis", "comfort_reaction", "weight", "quarter_car_preset", "identify",
+                 "tuning_report", "spectral_rms", "welch_psd"):
+        assert name in analysis.__all__
+    assert "characteristic_coefficients" not in analysis.__all__  # two models, two meanings
+
+
+def test_importing_one_module_does_not_load_every_model():
+    import subprocess
+    import sys
+
+    code = "import sys, analysis.errors; print('scipy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

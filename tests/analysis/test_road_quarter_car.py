@@ -13,7 +13,8 @@ from analysis.errors import AnalysisInputError
 from analysis.parameters import (QuarterCarParameters, parse_parameters, parse_quantity,
                                  quarter_car_preset)
 from analysis.quarter_car import (frequency_response, printed_g, simulate, simulate_on_wheel,
-                                  spectral_rms, spectral_rms_map, state_space, transfer_functions)
+                                  state_space, transfer_functions)
+from analysis.ride_spectrum import spectral_rms, spectral_rms_map
 from analysis.road import (ISO8608_GD_N0, bump_profile, iso8608_profile, pothole_profile,
                            temporal_psd)
 from analysis.weighting import weight

@@ -120,7 +120,7 @@ def test_tuning_report_on_a_synthetic_road(field_report):
 
 
 def test_candidate_a_w_agrees_with_fast_path(field_report):
-    from analysis.quarter_car import spectral_rms
+    from analysis.ride_spectrum import spectral_rms
 
     fast = spectral_rms(quarter_car_preset("field"), "C", 30, fs=250).body_acceleration_weighted
     original = field_report.tables[0].candidates[0].weighted_rms
