@@ -1,4 +1,4 @@
-"""The comfort table's caption agrees with its method text and the README.
+"""The comfort table's caption agrees with its method text and docs/method.md.
 
 Both say how gravity was removed (projected out once for the whole recording), so a reviewer
 can tell which pipeline the numbers came from.
@@ -30,7 +30,7 @@ def _session(new_session, root):
     return s.path
 
 
-def test_comfort_caption_says_gravity_is_projected_once(tmp_path, new_session):
+def test_comfort_caption_says_gravity_is_projected_once(tmp_path, new_session, repo_dir):
     rec = _session(new_session, tmp_path / "rec")
     out = tmp_path / "rep"
     res = subprocess.run([sys.executable, "-m", "tuktuk_tui", "report", str(rec), "--out",
@@ -41,3 +41,5 @@ def test_comfort_caption_says_gravity_is_projected_once(tmp_path, new_session):
                    if line.startswith("*Comfort of the whole recording and per lap"))
     assert "each stretch on its own measured vertical" not in caption
     assert "once" in caption and "whole recording" in caption
+    method = " ".join((repo_dir / "docs" / "method.md").read_text(encoding="utf-8").split())
+    assert "gravity is removed once for the whole recording" in method
