@@ -104,6 +104,7 @@ class Acquisition:
         self._last_data_host: float | None = None
         self._outage_noted = False
         self._last_t: float | None = None
+        self._last_sample_host: float | None = None
         self._last_seq: int | None = None
         self._config_seen = None
         self._text_count = 0
@@ -166,6 +167,12 @@ class Acquisition:
     def latest_t(self) -> float | None:
         """Device time of the newest sample (the time to stamp laps and marks with)."""
         return self._last_t
+
+    def last_arrival(self) -> tuple[float, float] | None:
+        """The link's clock mapping: (device time of the newest sample, host
+        ``time.monotonic()`` when it arrived); ``None`` before the first sample."""
+        t, host = self._last_t, self._last_sample_host
+        return None if t is None or host is None else (t, host)
 
     def stats(self) -> AcquisitionStats:
         """Snapshot: decoder statistics, link state, rates, losses, reconnects."""
@@ -329,6 +336,7 @@ class Acquisition:
             except InputError as exc:
                 self._recording_failed(exc)
         self.ring.append(block)
+        self._last_sample_host = time.monotonic()
         self._last_t = float(block.t[-1])
         self._last_seq = int(block.seq[-1])
 

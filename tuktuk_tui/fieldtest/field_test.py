@@ -98,7 +98,7 @@ class FieldTest:
             return None
         planned = PlannedLap(float(lap["speed_kmh"]), int(lap["run"]),
                              float(lap.get("distance_m") or 700.0))
-        elapsed = max(0.0, self.feed.latest_t() - float(lap["t_start"]))
+        elapsed = max(0.0, self.feed.device_now()[0] - float(lap["t_start"]))
         return LapProgress(planned, lap_timing(elapsed, planned.expected_s, finished=False),
                            self.current_segment())
 
@@ -148,7 +148,8 @@ class FieldTest:
             "not connected: segments are marked during a lap on the live screen")
         if feed.open_lap() is None:
             raise InputError("segments are marked inside a lap; l starts the next lap")
-        feed.mark_segment(segment)
+        if feed.mark_segment(segment):
+            return f"segment {segment} from now, marked during a gap (u undoes)"
         return f"segment {segment} from now (u undoes)"
 
     def undo_mark(self) -> str:

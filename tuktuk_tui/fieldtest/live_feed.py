@@ -35,6 +35,11 @@ __all__ = ["LiveFeed", "LiveView", "SpectrumView", "BUFFER_S", "SPECTRUM_S"]
 
 #: Seconds kept in the ring buffer (the traces show ``window_s`` of it).
 BUFFER_S = 30.0
+#: Silence after which the lap clock and marks run on the host clock (an outage): ten frame
+#: periods of the slowest link burst (an HC-05 sends every ≈ 20 ms), far above jitter.
+OUTAGE_S = 0.5
+#: The note saved with a mark made while no samples arrive.
+MARKED_IN_GAP = "marked during a gap"
 
 
 @dataclass(frozen=True)
@@ -191,6 +196,24 @@ class LiveFeed:
             raise InputError("no data from the sensor yet; wait for the link (see link panel)")
         return t
 
+    def device_now(self) -> tuple[float, bool]:
+        """Device time now and whether the link is in an outage.
+
+        While samples flow this is the newest sample's time. After :data:`OUTAGE_S` without
+        one, the host clock goes on from it (the link's clock mapping: device time of the
+        newest sample + host time since it arrived), so a lap timer keeps running and a mark
+        keeps the moment it was pressed; the device clock takes over again with the next
+        sample (a device restart is bridged with the same host estimate by the decoder).
+        Only a real acquisition has that mapping; a replay's time is its samples'.
+        """
+        t = self.latest_t()
+        mapping = getattr(self.acquisition, "last_arrival", None)
+        anchor = mapping() if callable(mapping) else None
+        if anchor is None or anchor[0] != t:
+            return t, False  # a replay has no real time; a newer sample is on its way
+        silence = time.monotonic() - anchor[1]  # the reader's clock, whatever self.clock is
+        return (t + silence, True) if silence > OUTAGE_S else (t, False)
+
     def _check_recording(self) -> None:
         """Forget a session the acquisition closed after a write failure (UI thread)."""
         if self._recording_failed and self.session is not None:
@@ -219,7 +242,7 @@ class LiveFeed:
 
     def start_lap(self, speed_kmh: float, run: int, distance_m: float) -> int:
         """Start a lap now (recording starts first if needed); a_w restarts."""
-        t = self.latest_t()
+        t, _ = self.device_now()
         if self.session is None:
             self.start_recording()
         self._laps = None
@@ -235,12 +258,15 @@ class LiveFeed:
             raise InputError("no lap is running")
         t_start = float(self.open_lap()["t_start"])
         self._laps = None
-        return self.session.end_lap(max(self.latest_t(), t_start))
+        return self.session.end_lap(max(self.device_now()[0], t_start))
 
-    def mark_segment(self, name: str) -> None:
-        """The open lap enters ``name`` now (saved at once by the session)."""
+    def mark_segment(self, name: str) -> bool:
+        """The open lap enters ``name`` now (saved at once by the session); returns whether
+        it was marked during an outage (then flagged :data:`MARKED_IN_GAP`)."""
+        t, outage = self.device_now()
         self._laps = None
-        self.session.mark_segment(name, self.latest_t())
+        self.session.mark_segment(name, t, MARKED_IN_GAP if outage else None)
+        return outage
 
     def undo_last_mark(self) -> None:
         """Remove the last mark of the open lap."""

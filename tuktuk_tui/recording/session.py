@@ -616,8 +616,9 @@ class Session:
             self._save()
             return json.loads(json.dumps(entry))
 
-    def mark_segment(self, name: str, t: float) -> None:
-        """The open lap enters segment ``name`` at device time ``t``."""
+    def mark_segment(self, name: str, t: float, note: str | None = None) -> None:
+        """The open lap enters segment ``name`` at device time ``t`` (``note``: e.g. "marked
+        during a gap", saved with the mark)."""
         name = str(name).strip()
         if not name:
             raise InputError("a segment needs a name")
@@ -628,7 +629,8 @@ class Session:
             entry = self._lap(lap["id"])
             if t < entry["t_start"]:
                 raise InputError("a segment mark cannot come before its lap's start")
-            entry["segments"].append({"name": name, "t": float(t)})
+            entry["segments"].append({"name": name, "t": float(t),
+                                      **({"note": str(note)} if note else {})})
             self._save()
 
     def undo_last_mark(self) -> dict | None:
