@@ -62,7 +62,14 @@ async def test_lap_with_segments_is_saved_at_once(options, replay_feed):
         await pilot.press("e")
         lap = _manifest(feed)["laps"][0]
         assert lap["t_end"] is not None and abs(lap["t_end"] - lap["t_start"] - 70) < 0.01
-        assert "OFF >10 %" in live.message
+        assert "OFF >10 %: l repeats it" in live.message
+        # an off-time lap is to repeat, not done: l drives it again
+        assert app.plan.next_pending(feed.laps()).label == "40 km/h run 1"
+        await pilot.press("l")
+        assert feed.open_lap()["speed_kmh"] == 40.0 and len(feed.laps()) == 2
+        feed.acquisition.advance(63)
+        await pilot.press("e")
+        assert "OFF" not in live.message
         assert app.plan.next_pending(feed.laps()) is None
         await pilot.press("l")  # plan complete: refused with a message, no crash
         assert "complete" in live.message and feed.open_lap() is None
@@ -82,12 +89,15 @@ async def test_spectrum_peaks_and_comfort_from_analysis(options, replay_feed):
         assert view.comfort.running_rms is not None and view.comfort.running_rms > 0
         assert view.comfort.a_w is None  # no lap: nothing "since the lap started"
         assert view.comfort.label == "not uncomfortable"
+        caption = live.query_one(SpectrumPlot).caption
+        assert "sprung 1.1" in caption and "unsprung 10.0 Hz" in caption
         await pilot.press("l")
         feed.acquisition.advance(2)
         live.redraw()
         assert feed.view().comfort.a_w is not None
-        caption = live.query_one(SpectrumPlot).caption
-        assert "sprung 1.1" in caption and "unsprung 10.0 Hz" in caption
+        # the average restarts with the lap: 2 s in, no segment of this lap yet
+        assert feed.spectrum() is None
+        assert feed.spectrum_note() == "waiting for 4 s of samples of this lap"
 
 
 async def test_wrong_keys_say_why_and_never_crash(options, replay_feed):

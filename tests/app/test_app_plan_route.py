@@ -38,7 +38,7 @@ def test_plan_states_and_next_pending():
     assert [s.done for s in states] == [True, False, False, False, False, False]
     assert states[1].lap_id == 2 and states[1].duration_s is None
     assert plan.next_pending(laps).label == "20 km/h run 2"
-    laps[1]["t_end"] = 350.0
+    laps[1]["t_end"] = 326.0  # 126 s: on time
     assert plan.next_pending(laps).label == "30 km/h run 1"
 
 
@@ -75,3 +75,44 @@ def test_route_order_editing():
         RouteTemplate.parse(" , ")
     with pytest.raises(InputError):
         route.by_number(17)
+
+
+def test_an_off_time_lap_is_to_repeat_and_not_done():
+    plan = TestPlan.parse("40 x2 700m")  # 63 s expected
+    laps = [{"id": 1, "speed_kmh": 40, "run": 1, "t_start": 0.0, "t_end": 75.0}]  # +19 %
+    state = plan.states(laps)[0]
+    assert state.ended and state.to_repeat and not state.done
+    assert plan.next_pending(laps).label == "40 km/h run 1"
+    laps.append({"id": 2, "speed_kmh": 40, "run": 1, "t_start": 100.0, "t_end": 164.0})
+    state = plan.states(laps)[0]
+    assert state.done and not state.to_repeat and state.lap_id == 2
+    assert plan.next_pending(laps).label == "40 km/h run 2"
+
+
+async def test_plan_screen_repeats_the_highlighted_lap(options, replay_feed):
+    from tuktuk_tui.ui.app import TuktukApp
+    from tuktuk_tui.ui.screens.live import LiveScreen
+    from tuktuk_tui.ui.screens.plan import PlanScreen
+    from textual.widgets import DataTable
+
+    options.plan = TestPlan.parse("40 x2 700m")
+    app = TuktukApp(options)
+    feed = replay_feed()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        await pilot.press("l")
+        feed.acquisition.advance(50)  # 50 s of 63: -21 %, off
+        await pilot.press("e")
+        await pilot.press("p")
+        await pilot.pause()
+        plan_screen = app.screen
+        assert isinstance(plan_screen, PlanScreen)
+        table = plan_screen.query_one(DataTable)
+        assert table.cursor_row == 0  # the lap to drive next: the one to repeat
+        assert str(table.get_row_at(0)[3]) == "to repeat"
+        await pilot.press("down")
+        await pilot.press("l")  # the highlighted row: run 2
+        assert feed.open_lap()["run"] == 2
+        await pilot.pause()
+        assert str(table.get_row_at(1)[3]) == "DRIVING"

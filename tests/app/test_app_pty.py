@@ -77,7 +77,7 @@ async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options, wait)
         # scaled at the decoder's default ±2 g and read 0.5 g for up to 2 s.)
         first = live.feed.ring.snapshot().seat[:125, 2]
         assert 8.8 < float(first.mean()) < 10.8, float(first.mean())
-        await wait(pilot, lambda: (live.feed._stats().get("device") or {}).get("range_g") == 4,
+        await wait(pilot, lambda: (live.feed._stats().device or {}).get("range_g") == 4,
                    10, "the config frame")
         total = live.feed.ring.total
         await wait(pilot, lambda: live.feed.ring.total > total + 250, 10, "a second more")
@@ -169,8 +169,8 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
             new = block.diff[-(feed.ring.total - total):, 2]
             return float(np.std(new))
 
-        async def lap(speed: str) -> float:
-            await pilot.press("l")
+        async def lap(speed: str, *keys: str) -> float:
+            await pilot.press(*keys)
             await wait(pilot, lambda: f"speed {speed} km/h" in simulator.output, 5,
                        f"the simulator to drive at {speed} km/h")
             start = feed.ring.total + 125  # half a second of pty backlog at the old speed
@@ -180,8 +180,10 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options, wait):
             await wait(pilot, lambda: simulator.output[-1] == "speed 30 km/h", 5, "idle speed")
             return rms
 
-        slow = await lap("20")
-        fast = await lap("40")
+        slow = await lap("20", "l")
+        # the short 20 km/h lap is off its 126 s, so l would repeat it: the plan screen
+        # drives the highlighted 40 km/h row instead
+        fast = await lap("40", "p", "down", "l", "escape")
         assert [lap["speed_kmh"] for lap in feed.laps()] == [20.0, 40.0]
         assert fast > 1.3 * slow, (slow, fast)
         await pilot.press("d")

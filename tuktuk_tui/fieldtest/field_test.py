@@ -103,10 +103,11 @@ class FieldTest:
                            self.current_segment())
 
     # -- lap actions ----------------------------------------------------------------------------
-    def start_lap(self) -> str:
-        """Start the next pending lap of the plan (recording starts if it was off)."""
+    def start_lap(self, planned: PlannedLap | None = None) -> str:
+        """Start ``planned`` (default: the next lap not done, one to repeat included);
+        recording starts if it was off."""
         feed = self._connected_feed()
-        pending = self.plan.next_pending(feed.laps())
+        pending = planned if planned is not None else self.plan.next_pending(feed.laps())
         if feed.open_lap() is not None:
             raise InputError("a lap is already running; e ends it first")
         if pending is None:
@@ -130,7 +131,7 @@ class FieldTest:
         timing = progress.timing
         final = lap_timing(timing.elapsed_s, timing.expected_s, finished=True)
         note = f", {final.deviation:+.0%} vs {final.expected_s:.0f} s" + (
-            " — OFF >10 %: repeat it (p plan)" if final.off else "")
+            " — OFF >10 %: l repeats it" if final.off else "")
         # one line of 80 columns: a longer one cut the warning off at its end
         return f"lap {progress.planned.label} ended: {timing.elapsed_s:.1f} s{note}"
 

@@ -64,19 +64,33 @@ class PlannedLap:
 
 @dataclass(frozen=True)
 class LapState:
-    """A planned lap and what the session says about it."""
+    """A planned lap and what the session says about it.
+
+    A lap that ended off its expected time by more than :data:`LAP_TIME_TOLERANCE` was not
+    driven at its planned speed: it is *to repeat*, not done, and the plan offers it again.
+    """
 
     planned: PlannedLap
     lap_id: int | None
     duration_s: float | None
-    done: bool
+    ended: bool
 
     @property
     def timing(self) -> "LapTiming | None":
         """Timing verdict of a finished lap (``None`` while pending)."""
         if self.duration_s is None:
             return None
-        return lap_timing(self.duration_s, self.planned.expected_s, finished=self.done)
+        return lap_timing(self.duration_s, self.planned.expected_s, finished=self.ended)
+
+    @property
+    def done(self) -> bool:
+        """Ended within the tolerance: an accepted lap."""
+        return self.ended and not self.timing.off
+
+    @property
+    def to_repeat(self) -> bool:
+        """Ended, but off its expected time: drive it again."""
+        return self.ended and self.timing.off
 
 
 @dataclass(frozen=True)
@@ -201,9 +215,10 @@ class TestPlan:
     def states(self, recorded_laps: Iterable[Mapping]) -> list[LapState]:
         """Match the plan against a manifest's laps (``{"id", "speed_kmh", "run", "t_start", "t_end"}``).
 
-        A planned lap is done when a recorded lap with the same speed and run has ended; an open
-        lap (``t_end`` None) is shown with its id but not done. The last recorded lap for a
-        (speed, run) wins, so a repeated lap replaces the botched one.
+        A planned lap is done when a recorded lap with the same speed and run has ended within
+        the timing tolerance; an open lap (``t_end`` None) is shown with its id but not done.
+        The last recorded lap for a (speed, run) wins, so a repeated lap replaces the botched
+        one.
         """
         by_key: dict[tuple[float, int], Mapping] = {}
         for lap in recorded_laps:
@@ -220,7 +235,8 @@ class TestPlan:
         return result
 
     def next_pending(self, recorded_laps: Iterable[Mapping]) -> PlannedLap | None:
-        """The first planned lap that is not done yet (``None`` when the plan is complete)."""
+        """The first planned lap that is not done yet, a lap to repeat included (``None`` when
+        the plan is complete)."""
         for state in self.states(recorded_laps):
             if not state.done:
                 return state.planned

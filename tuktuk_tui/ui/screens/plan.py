@@ -30,7 +30,8 @@ class PlanScreen(Screen[None]):
         Binding("E", "edit_plan", "Edit plan"),
         Binding("escape,p", "back", "Back"),
     ]
-    """``l``/``e`` work here as on the live screen; ``E`` (shift+e) edits the plan."""
+    """``l`` (or ``enter``) drives the highlighted lap, the next one to drive when the screen
+    opens, a done or off-time one to repeat it; ``e`` ends it; ``E`` (shift+e) edits the plan."""
 
     def compose(self) -> ComposeResult:
         """Plan line, table, message."""
@@ -44,11 +45,12 @@ class PlanScreen(Screen[None]):
         """Columns and rows; refreshed every second while a lap runs (the timer)."""
         table = self.query_one(DataTable)
         table.add_columns("#", "lap", "expected", "state", "duration", "timing")
-        self.fill()
+        self.fill(follow=True)
         self.set_interval(1.0, self.fill)
 
-    def fill(self) -> None:
-        """Rebuild the rows from the plan and the session's laps."""
+    def fill(self, follow: bool = False) -> None:
+        """Rebuild the rows from the plan and the session's laps; ``follow`` highlights the
+        next lap to drive."""
         field = self.app.field_test
         plan: TestPlan = field.plan
         laps = field.laps()
@@ -58,11 +60,15 @@ class PlanScreen(Screen[None]):
         cursor = table.cursor_row
         table.clear()
         next_pending = plan.next_pending(laps)
+        if follow and next_pending is not None:
+            cursor = plan.laps.index(next_pending)  # the lap to drive next is highlighted
         for i, state in enumerate(plan.states(laps), start=1):
-            if state.done:
-                status = "done"
-            elif open_lap is not None and state.lap_id == open_lap.get("id"):
+            if open_lap is not None and state.lap_id == open_lap.get("id"):
                 status = "DRIVING"
+            elif state.done:
+                status = "done"
+            elif state.to_repeat:
+                status = "to repeat"
             elif state.planned == next_pending:
                 status = "next"
             else:
@@ -79,8 +85,17 @@ class PlanScreen(Screen[None]):
             table.move_cursor(row=min(cursor, table.row_count - 1))
 
     def action_start_lap(self) -> None:
-        """Start the next pending lap (same as ``l`` on the live screen)."""
-        self._run(self.app.field_test.start_lap)
+        """Start the highlighted lap (a done or off-time one is driven again); the next
+        pending one when nothing is highlighted."""
+        self.action_start_highlighted()
+
+    def action_start_highlighted(self) -> None:
+        """Start the lap of the highlighted row (repeat a lap: highlight it, press l)."""
+        table = self.query_one(DataTable)
+        laps = self.app.field_test.plan.laps
+        row = table.cursor_row
+        planned = laps[row] if 0 <= row < len(laps) and table.row_count else None
+        self._run(lambda: self.app.field_test.start_lap(planned))
 
     def action_end_lap(self) -> None:
         """End the running lap."""
@@ -93,7 +108,12 @@ class PlanScreen(Screen[None]):
             said = str(exc)
             self.app.bell()
         self.query_one("#plan-message", Label).update(literal(said))
-        self.fill()
+        self.fill(follow=True)
+
+    def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
+        """``enter`` on a row drives that lap."""
+        event.stop()
+        self.action_start_highlighted()
 
     def action_edit_plan(self) -> None:
         """Edit the plan as one line, e.g. ``20 30 40 x2 700m``."""
