@@ -261,8 +261,8 @@ async def _run_app(port: str, seconds: float, recordings: Path, *, probe: _Probe
     lat = np.array(lateness)
     return {"cpu_pct": 100 * cpu / wall, "wall_s": wall, "frames": frames,
             "frames_per_s": frames / wall, "stall_max_ms": float(lat.max()),
-            "stall_p99_ms": float(np.percentile(lat, 99)), "crc_errors": stats.get("crc_errors"),
-            "lost_frames": stats.get("lost_frames")}
+            "stall_p99_ms": float(np.percentile(lat, 99)), "crc_errors": stats.crc_errors,
+            "lost_frames": stats.lost_frames}
 
 
 _BUSY = "import time\nend = time.monotonic() + float(__import__('sys').argv[1])\n" \
@@ -275,8 +275,16 @@ def _busy_load(n: int, seconds: float) -> list[subprocess.Popen]:
     return [subprocess.Popen([sys.executable, "-c", _BUSY, str(seconds)]) for _ in range(n)]
 
 
-def phase_realtime(seconds: float, tmp: Path, load: int = 0) -> None:
-    sim = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "simulate", "--seed", "5"],
+#: The field day's faults: about 2.6 % of frames lost to CRC errors and a 5 s link loss at
+#: 40 s (then every 60 s); the pty comes back under the same symlink.
+LOSSY = ("--corrupt", "1e-3", "--link-loss", "5@40/60")
+
+
+def phase_realtime(seconds: float, tmp: Path, load: int = 0, lossy: bool = False) -> None:
+    tmp.mkdir(parents=True, exist_ok=True)
+    faults = (*LOSSY, "--link", str(tmp / "ttyBENCH")) if lossy else ()
+    sim = subprocess.Popen([sys.executable, "-m", "tuktuk_tui", "simulate", "--seed", "5",
+                            *faults],
                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     try:
         port = sim.stdout.readline().strip()
@@ -295,7 +303,8 @@ def phase_realtime(seconds: float, tmp: Path, load: int = 0) -> None:
     lat = probe.latencies_ms()
     print(f"phase 1: 250 Hz real time for {r['wall_s']:.0f} s (tuktuk simulate on a pty), "
           f"recording, default refresh 5 Hz, 80x24"
-          + (f", {load} busy processes beside it" if load else ""))
+          + (f", {load} busy processes beside it" if load else "")
+          + (f", lossy link ({' '.join(LOSSY)})" if lossy else ""))
     print(f"  frames received         {r['frames']} ({r['frames_per_s']:.1f}/s), "
           f"CRC errors {r['crc_errors']}, lost {r['lost_frames']}")
     print(f"  app CPU (all threads)   {r['cpu_pct']:.1f} % of one core   (target <= 30 %: "
@@ -405,10 +414,12 @@ def main() -> int:
                         help="phase 1 with N CPU-bound processes beside the app (a busy machine)")
     parser.add_argument("--only", choices=("realtime", "memory", "peaks"),
                         help="run one phase (e.g. realtime, to compare rendering changes)")
+    parser.add_argument("--lossy", action="store_true",
+                        help="phase 1 on a lossy link: " + " ".join(LOSSY))
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         if args.only in (None, "realtime"):
-            phase_realtime(15.0 if args.quick else 60.0, Path(tmp), args.load)
+            phase_realtime(15.0 if args.quick else 60.0, Path(tmp), args.load, args.lossy)
         if args.only in (None, "memory"):
             phase_memory(5.0 if args.quick else 30.0, args.speedup, Path(tmp))
         if args.only in (None, "peaks"):

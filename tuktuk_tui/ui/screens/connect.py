@@ -9,6 +9,7 @@ that pty through the very same link, decoder and recorder as to the HC-05.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 from textual import work
@@ -71,6 +72,7 @@ class ConnectScreen(WorkerScreen):
         Binding("r", "refresh", "Rescan"),
         Binding("slash", "edit_path", "Path/URL"),
         Binding("b", "cycle_baud", "Baud"),
+        Binding("w", "wait_for_port", "Wait for port", show=False),
         Binding("escape", "focus_ports", "Ports", show=False),
     ]
     """One key per action; ``/`` moves into the path field, ``escape`` back to the list."""
@@ -78,9 +80,11 @@ class ConnectScreen(WorkerScreen):
     class PortsListed(Message):
         """The port scan finished."""
 
-        def __init__(self, rows: list[PortRow]) -> None:
+        def __init__(self, rows: list[PortRow], say: bool = True) -> None:
             super().__init__()
             self.rows = rows
+            self.say = say
+            """Whether to say how many were found (not over a "disconnected" line)."""
 
     class SimulatorStarted(Message):
         """``tuktuk simulate`` is running and writes to ``port``."""
@@ -95,6 +99,7 @@ class ConnectScreen(WorkerScreen):
         self.baud = 115200
         self.rows: list[PortRow] = []
         self._live: tuple[str, bool] | None = None  # (port, virtual) of the live screen above
+        self._missing: str | None = None  # the path refused as missing, for w
 
     def compose(self) -> ComposeResult:
         """Ports table, path field, baud and the hints."""
@@ -138,11 +143,11 @@ class ConnectScreen(WorkerScreen):
         self._scan_ports()
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="ports")
-    def _scan_ports(self) -> None:
+    def _scan_ports(self, say: bool = True) -> None:
         from tuktuk_tui.device.link import list_ports
 
         lister = self.app.options.list_ports or list_ports
-        self.post_message(self.PortsListed(port_rows(lister())))
+        self.post_message(self.PortsListed(port_rows(lister()), say))
 
     def on_connect_screen_ports_listed(self, message: PortsListed) -> None:
         """Fill the table."""
@@ -151,8 +156,9 @@ class ConnectScreen(WorkerScreen):
         table.clear()
         for row in message.rows:
             table.add_row(literal(row.device), row.kind, literal(row.description[:40]))
-        self.status(f"{len(message.rows)} port(s) found" if message.rows else
-                    "no serial port found: pair the HC-05, type a path, or press v")
+        if message.say:
+            self.status(f"{len(message.rows)} port(s) found" if message.rows else
+                        "no serial port found: pair the HC-05, type a path, or press v")
 
     def status(self, text: str) -> None:
         """One status line under the form."""
@@ -177,11 +183,18 @@ class ConnectScreen(WorkerScreen):
         self.baud = BAUD_RATES[(i + 1) % len(BAUD_RATES)]
         self.query_one("#baud", Label).update(f" baud {self.baud}")
 
-    def chosen_port(self) -> str:
-        """The typed path if any, else the highlighted port; InputError when neither."""
-        typed = self.query_one("#path", Input).value.strip()
+    def chosen_port(self, typed: bool | None = None) -> str:
+        """The port to open: from the path field when it has focus (or ``typed``), else the
+        highlighted row; InputError when there is none."""
+        path = self.query_one("#path", Input)
+        if typed is None:
+            typed = path.has_focus or not self.rows
         if typed:
-            return typed
+            value = path.value.strip()
+            if value:
+                return value
+            if path.has_focus:
+                raise InputError("type a path or URL first (escape: back to the ports)")
         table = self.query_one("#ports", DataTable)
         if self.rows and 0 <= table.cursor_row < len(self.rows):
             return self.rows[table.cursor_row].device
@@ -208,13 +221,28 @@ class ConnectScreen(WorkerScreen):
             return
         self._connect()
 
-    def _connect(self) -> None:
+    def _connect(self, wait: bool = False) -> None:
         try:
-            port = self.chosen_port()
+            port = self.chosen_port(typed=True if wait else None)
         except InputError as exc:
             self.status(str(exc))
             return
+        if not wait and "://" not in port and not os.path.exists(port):
+            # a live screen on a path that does not exist would retry for ever
+            self.status(f"{port} does not exist: check 'tuktuk ports', or w waits for it")
+            self._missing = port
+            return
         self.open_live(port, virtual=False)
+
+    def action_wait_for_port(self) -> None:
+        """Open the live screen on the missing port anyway: it connects when the port
+        appears (an HC-05 bound later, a simulator started after)."""
+        port, self._missing = self._missing, None
+        if port is None:
+            self.status("w waits for a port that does not exist yet: type its path first")
+            return
+        self.query_one("#path", Input).value = port
+        self._connect(wait=True)
 
     def open_live(self, port: str, *, virtual: bool) -> None:
         """Push the live screen for ``port``."""
@@ -236,6 +264,8 @@ class ConnectScreen(WorkerScreen):
             simulator.stop()
             self.app.simulator = None
             note = "; the virtual tuk-tuk stopped"
+        self.set_focus(self.query_one("#ports", DataTable))
+        self._scan_ports(say=False)  # ports come and go while the live screen ran
         self.status(f"disconnected from {port}{note}. enter connects, v starts the virtual one")
 
     def action_virtual(self) -> None:

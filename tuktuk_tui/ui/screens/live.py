@@ -17,6 +17,7 @@ from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
 from textual.message import Message
 from textual.screen import Screen
 from textual.widgets import Header, Label
@@ -244,11 +245,14 @@ class LiveScreen(Screen[None]):
         view = self._view
         if view is None or not self.is_mounted:
             return
-        self.query_one(ComfortGauge).show(view.comfort)
-        self.query_one(LinkHealth).show(view.link)
-        self.query_one(RecordingStatus).show(view.recording)
-        self.query_one(LapPanel).show(self.lap_reading())
-        self.query_one(SegmentStrip).show(self.app.route, self.current_segment())
+        try:
+            self.query_one(ComfortGauge).show(view.comfort)
+            self.query_one(LinkHealth).show(view.link)
+            self.query_one(RecordingStatus).show(view.recording)
+            self.query_one(LapPanel).show(self.lap_reading())
+            self.query_one(SegmentStrip).show(self.app.route, self.current_segment())
+        except NoMatches:
+            return  # the screen is being dismissed: its widgets are going away
 
     def lap_reading(self) -> LapReading:
         """The lap panel's figures from the field test (session and plan)."""
