@@ -69,3 +69,22 @@ async def test_ctrl_q_asks_while_a_lap_runs(options, replay_feed):
     assert app.return_code == 0
     manifest = json.loads((path / "manifest.json").read_text())
     assert manifest["laps"][0]["t_end"] is not None and manifest["status"] == "closed"
+
+
+async def test_help_scrolls_to_its_last_key_at_80x24(options, replay_feed, screen_rows):
+    from tuktuk_tui.ui.screens.help import HelpScreen, key_rows
+    from tuktuk_tui.ui.screens.live import LiveScreen
+
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=replay_feed()))
+        await pilot.pause()
+        live = app.screen
+        await pilot.press("question_mark")
+        await pilot.pause()
+        assert isinstance(app.screen, HelpScreen)
+        last = key_rows(live)[-1][1]
+        assert last not in "\n".join(screen_rows(app))  # more keys than one page
+        await pilot.press("end")
+        await pilot.pause()
+        assert last in "\n".join(screen_rows(app))

@@ -65,6 +65,10 @@ class HelpScreen(ModalScreen[None]):
         table.add_columns("key", "action")
         for key, description in key_rows(self.under):
             table.add_row(key, description)
+        # The dialog scrolls, not the table (whose height is all its rows): at 80x24 the keys
+        # go on below the first page, and up/down/page keys must reach them from the start.
+        table.can_focus = False
+        self.query_one(VerticalScroll).focus()
 
     def action_close(self) -> None:
         """Back to the screen underneath."""
