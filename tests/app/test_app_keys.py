@@ -88,3 +88,25 @@ async def test_help_scrolls_to_its_last_key_at_80x24(options, replay_feed, scree
         await pilot.press("end")
         await pilot.pause()
         assert last in "\n".join(screen_rows(app))
+
+
+async def test_a_terminal_below_80x24_gets_one_clear_line(options, replay_feed, screen_rows):
+    from tuktuk_tui.ui.screens.live import LiveScreen
+    from tuktuk_tui.ui.screens.too_small import TooSmallScreen
+
+    app = TuktukApp(options)
+    feed = replay_feed()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        await pilot.press("l")
+        await pilot.resize_terminal(60, 20)
+        await pilot.pause()
+        assert isinstance(app.screen, TooSmallScreen)
+        rows = "\n".join(screen_rows(app))
+        assert "terminal too small: 80×24 needed (now 60×20)" in rows
+        assert "recording and laps go on; ctrl+q quits" in rows
+        assert feed.open_lap() is not None  # the lap goes on underneath
+        await pilot.resize_terminal(80, 24)
+        await pilot.pause()
+        assert isinstance(app.screen, LiveScreen) and feed.open_lap() is not None

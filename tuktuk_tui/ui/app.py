@@ -138,6 +138,14 @@ class TuktukApp(App[None]):
             self.call_after_refresh(self.push_screen, ReportsScreen(self.options.open_recording))
         # --virtual and --port are acted on by the connect screen once it is up
 
+    def on_resize(self, event) -> None:
+        """Below 80×24 one clear "terminal too small" screen lies over the others."""
+        from tuktuk_tui.ui.screens.too_small import TooSmallScreen, too_small
+
+        if too_small(event.size.width, event.size.height) and not any(
+                isinstance(screen, TooSmallScreen) for screen in self.screen_stack):
+            self.push_screen(TooSmallScreen())
+
     def on_unmount(self) -> None:
         """Stop the virtual tuk-tuk with the app (screens stop their own feeds)."""
         if self.simulator is not None:
