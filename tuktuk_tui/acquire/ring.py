@@ -1,7 +1,8 @@
 """A fixed-size ring of the last N seconds of samples, for the live screen.
 
 The acquisition thread appends decoded blocks; the UI pulls a copy on its own timer
-(data rate is not frame rate: 250 samples/s, 5 redraws/s). Memory is allocated once, so it stays flat over
+(data rate is not frame rate: 250 samples/s, 5 redraws/s). Memory is allocated once, so it
+stays flat over
 hours of streaming. A lock makes :meth:`RingBuffer.snapshot` consistent with
 :meth:`RingBuffer.append` from another thread; the critical sections are array copies only.
 

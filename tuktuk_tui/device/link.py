@@ -4,7 +4,8 @@ Any pyserial URL works (``serial_for_url``): a device path (``/dev/rfcomm0``,
 ``/dev/cu.HC-05-DevB``, ``COM5``, a pty ``/dev/pts/N``), ``loop://``, ``socket://host:port``.
 Reads always have a timeout (≈0.1 s) so the reader notices a stop request; a link is *lost*
 when the port raises an error **or** stays silent for longer than ``silence_s`` (a Bluetooth
-drop does not always close the port: an rfcomm device stays open and silent). :class:`Backoff` spaces
+drop does not always close the port: an rfcomm device stays open and silent).
+:class:`Backoff` spaces
 the reconnect attempts.
 
 Examples

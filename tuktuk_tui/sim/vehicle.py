@@ -100,7 +100,8 @@ class VirtualTukTuk:
         self._grade = ramped(self.route, "grade")
         rng = np.random.default_rng([self.seed, 8608])
         # Sensor errors within the MPU-6050's tolerances (PS-MPU-6000A 6.2: zero-g x/y
-        # ±50 mg, z ±80 mg, sensitivity ±3 %), drawn at a third of the limits: a typical part, not a worst one.
+        # ±50 mg, z ±80 mg, sensitivity ±3 %), drawn at a third of the limits: a typical
+        # part, not a worst one.
         tol = np.array([0.050, 0.050, 0.080] * 2) * G0
         self.bias = rng.uniform(-1, 1, 6) * tol / 3
         self.gain = 1 + rng.uniform(-0.01, 0.01, 6)

@@ -5,7 +5,8 @@ only rare events; this screen pulls a snapshot on its own timer (``refresh_hz``,
 default), downsampled to the plot width, and the widgets redraw themselves. Laps and segment
 marks go straight to the session (saved at once, acquisition contract).
 
-The event loop only draws (never blocked > 100 ms, so a key always answers at once). The spectrum's numerics (running
+The event loop only draws (never blocked > 100 ms, so a key always answers at once). The
+spectrum's numerics (running
 Welch, peaks) and its plotext build run once a second in a thread worker that posts
 :class:`LiveScreen.SpectrumComputed`; the first imports of ``analysis``
 (scipy, ≈ 1 s) and the Wk filter design (≈ 50 ms) are warmed in a worker at mount.

@@ -36,7 +36,8 @@ class SegmentStrip(QuietStatic):
         text = Text("seg ", style="bold")
         for number, segment in enumerate(route.segments, start=1):
             key = str(number % 10) if number <= 10 else " "
-            label = printable(f"{key}:{abbreviate(segment)}" if number <= 10 else abbreviate(segment))
+            short = abbreviate(segment)
+            label = printable(f"{key}:{short}" if number <= 10 else short)
             if segment == current:
                 text.append(label, style=f"bold reverse {colours.get('accent', '')}")
             else:
