@@ -22,6 +22,7 @@ from tuktuk_tui.safe_text import literal, markup_escape, printable
 from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.live import LiveScreen
 from tuktuk_tui.ui.screens.route import RouteScreen
+from tests.support.screen import screen_lines
 
 HOSTILE = ("[/]", "[bold red]hot[/] [link=http://x]x[/link]",
            "bad\x1b]0;pwned\x07name", "two\nlines\x1b[2J")
@@ -36,7 +37,7 @@ def test_printable_replaces_every_control_character():
     assert markup_escape("[/]") == "\\[/]"
 
 
-async def test_hostile_segment_names_never_crash_the_lap(options, replay_feed, screen_rows):
+async def test_hostile_segment_names_never_crash_the_lap(options, replay_feed):
     options.plan = TestPlan.parse("40 x1 700m")
     options.route = RouteTemplate.parse(", ".join(HOSTILE))
     app = TuktukApp(options)
@@ -53,12 +54,12 @@ async def test_hostile_segment_names_never_crash_the_lap(options, replay_feed, s
             await pilot.pause()
             assert live.message == f"segment {name} from now (u undoes)"
             assert feed.open_lap()["segments"][-1]["name"] == name  # the data is kept as typed
-            rows = "\n".join(screen_rows(app))
+            rows = "\n".join(screen_lines(app))
             assert "\x1b" not in rows and "\x07" not in rows
             assert f"segment {printable(name)} from now" in rows
         app.push_screen(RouteScreen())
         await pilot.pause()
-        rows = "\n".join(screen_rows(app))
+        rows = "\n".join(screen_lines(app))
         assert "[/]" in rows and "bad\\x1b]0;pwned\\x07name" in rows and "two\\nlines" in rows
         await pilot.press("escape")
         await pilot.press("e")

@@ -79,8 +79,8 @@ async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options):
         # scaled at the decoder's default ±2 g and read 0.5 g for up to 2 s.)
         first = live.feed.ring.snapshot().seat[:125, 2]
         assert 8.8 < float(first.mean()) < 10.8, float(first.mean())
-        await wait_for(pilot, lambda: (live.feed._stats().get("device") or {}).get("range_g") == 4,
-                       10, "the config frame")
+        await wait_for(pilot, lambda: (live.feed._stats().device or {}).get("range_g") == 4,
+                   10, "the config frame")
         total = live.feed.ring.total
         await wait_for(pilot, lambda: live.feed.ring.total > total + 250, 10, "a second more")
         z = live.feed.ring.snapshot().seat[-125:, 2]
@@ -88,8 +88,7 @@ async def test_virtual_tuktuk_key_starts_tuktuk_simulate_on_a_pty(options):
     assert not simulator.running  # stopped with the app
 
 
-async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_tuktuk,
-                                                                tmp_path):
+async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_tuktuk, tmp_path):
     import subprocess
     import uuid
 
@@ -171,10 +170,10 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options):
             new = block.diff[-(feed.ring.total - total):, 2]
             return float(np.std(new))
 
-        async def lap(speed: str) -> float:
-            await pilot.press("l")
+        async def lap(speed: str, *keys: str) -> float:
+            await pilot.press(*keys)
             await wait_for(pilot, lambda: f"speed {speed} km/h" in simulator.output, 5,
-                           f"the simulator to drive at {speed} km/h")
+                       f"the simulator to drive at {speed} km/h")
             start = feed.ring.total + 125  # half a second of pty backlog at the old speed
             await wait_for(pilot, lambda: feed.ring.total > start + 1000, 15, "4 s of the lap")
             rms = wheel_rms_after(start)
@@ -182,8 +181,10 @@ async def test_virtual_tuktuk_drives_each_lap_at_its_speed(options):
             await wait_for(pilot, lambda: simulator.output[-1] == "speed 30 km/h", 5, "idle speed")
             return rms
 
-        slow = await lap("20")
-        fast = await lap("40")
+        slow = await lap("20", "l")
+        # the short 20 km/h lap is off its 126 s, so l would repeat it: the plan screen
+        # drives the highlighted 40 km/h row instead
+        fast = await lap("40", "p", "down", "l", "escape")
         assert [lap["speed_kmh"] for lap in feed.laps()] == [20.0, 40.0]
         assert fast > 1.3 * slow, (slow, fast)
         await pilot.press("d")

@@ -8,6 +8,7 @@ import random
 
 from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.live import LiveScreen
+from tests.support.screen import screen_lines
 
 KEYS = list("abcdefghijklmnopqrstuvwxyzEDR0123456789[]/?") + [
     "space", "enter", "escape", "tab", "backspace", "delete", "up", "down", "left", "right",
@@ -69,3 +70,44 @@ async def test_ctrl_q_asks_while_a_lap_runs(options, replay_feed):
     assert app.return_code == 0
     manifest = json.loads((path / "manifest.json").read_text())
     assert manifest["laps"][0]["t_end"] is not None and manifest["status"] == "closed"
+
+
+async def test_help_scrolls_to_its_last_key_at_80x24(options, replay_feed):
+    from tuktuk_tui.ui.screens.help import HelpScreen, key_rows
+    from tuktuk_tui.ui.screens.live import LiveScreen
+
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=replay_feed()))
+        await pilot.pause()
+        live = app.screen
+        await pilot.press("question_mark")
+        await pilot.pause()
+        assert isinstance(app.screen, HelpScreen)
+        last = key_rows(live)[-1][1]
+        assert last not in "\n".join(screen_lines(app))  # more keys than one page
+        await pilot.press("end")
+        await pilot.pause()
+        assert last in "\n".join(screen_lines(app))
+
+
+async def test_a_terminal_below_80x24_gets_one_clear_line(options, replay_feed):
+    from tuktuk_tui.ui.screens.live import LiveScreen
+    from tuktuk_tui.ui.screens.too_small import TooSmallScreen
+
+    app = TuktukApp(options)
+    feed = replay_feed()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.push_screen(LiveScreen("replay://seed-1", feed=feed))
+        await pilot.pause()
+        await pilot.press("l")
+        await pilot.resize_terminal(60, 20)
+        await pilot.pause()
+        assert isinstance(app.screen, TooSmallScreen)
+        rows = "\n".join(screen_lines(app))
+        assert "terminal too small: 80×24 needed (now 60×20)" in rows
+        assert "recording and laps go on; ctrl+q quits" in rows
+        assert feed.open_lap() is not None  # the lap goes on underneath
+        await pilot.resize_terminal(80, 24)
+        await pilot.pause()
+        assert isinstance(app.screen, LiveScreen) and feed.open_lap() is not None

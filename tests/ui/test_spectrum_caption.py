@@ -29,8 +29,7 @@ def _psd(scale: float) -> tuple[np.ndarray, np.ndarray]:
     (1.0, None, (6.9, 10.7)),          # resolved body peak, broad wheel hop: 48 characters
     (1e-4, (0.9, 1.4), (6.0, 11.6)),  # a seat at rest: y ticks like 0.000327 push the title right
 ])
-async def test_peak_readout_is_drawn_at_80x24(options, replay_feed, scale, sprung_range,
-                                              unsprung_range):
+async def test_peak_readout_is_drawn_at_80x24(options, replay_feed, scale, sprung_range, unsprung_range):
     app = TuktukApp(options)
     feed = replay_feed()
     async with app.run_test(size=(80, 24)) as pilot:

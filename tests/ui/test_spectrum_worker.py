@@ -53,8 +53,7 @@ async def test_spectrum_is_computed_and_built_in_a_worker(options, replay_feed):
         assert plot.render() is not picture.text
 
 
-async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuktuk,
-                                                                 monkeypatch):
+async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuktuk, monkeypatch):
     # scipy's import (≈ 1 s) and the Wk design (≈ 50 ms) ran on the event loop at the first
     # samples; now a worker does them, and comfort waits for it without losing samples.
     from tuktuk_tui.fieldtest.live_feed import LiveFeed

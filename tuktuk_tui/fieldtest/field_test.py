@@ -98,15 +98,16 @@ class FieldTest:
             return None
         planned = PlannedLap(float(lap["speed_kmh"]), int(lap["run"]),
                              float(lap.get("distance_m") or 700.0))
-        elapsed = max(0.0, self.feed.latest_t() - float(lap["t_start"]))
+        elapsed = max(0.0, self.feed.device_now()[0] - float(lap["t_start"]))
         return LapProgress(planned, lap_timing(elapsed, planned.expected_s, finished=False),
                            self.current_segment())
 
     # -- lap actions ----------------------------------------------------------------------------
-    def start_lap(self) -> str:
-        """Start the next pending lap of the plan (recording starts if it was off)."""
+    def start_lap(self, planned: PlannedLap | None = None) -> str:
+        """Start ``planned`` (default: the next lap not done, one to repeat included);
+        recording starts if it was off."""
         feed = self._connected_feed()
-        pending = self.plan.next_pending(feed.laps())
+        pending = planned if planned is not None else self.plan.next_pending(feed.laps())
         if feed.open_lap() is not None:
             raise InputError("a lap is already running; e ends it first")
         if pending is None:
@@ -130,7 +131,7 @@ class FieldTest:
         timing = progress.timing
         final = lap_timing(timing.elapsed_s, timing.expected_s, finished=True)
         note = f", {final.deviation:+.0%} vs {final.expected_s:.0f} s" + (
-            " — OFF >10 %: repeat it (p plan)" if final.off else "")
+            " — OFF >10 %: l repeats it" if final.off else "")
         # one line of 80 columns: a longer one cut the warning off at its end
         return f"lap {progress.planned.label} ended: {timing.elapsed_s:.1f} s{note}"
 
@@ -148,7 +149,8 @@ class FieldTest:
             "not connected: segments are marked during a lap on the live screen")
         if feed.open_lap() is None:
             raise InputError("segments are marked inside a lap; l starts the next lap")
-        feed.mark_segment(segment)
+        if feed.mark_segment(segment):
+            return f"segment {segment} from now, marked during a gap (u undoes)"
         return f"segment {segment} from now (u undoes)"
 
     def undo_mark(self) -> str:

@@ -5,7 +5,8 @@ only rare events; this screen pulls a snapshot on its own timer (``refresh_hz``,
 default), downsampled to the plot width, and the widgets redraw themselves. Laps and segment
 marks go straight to the session (saved at once, acquisition contract).
 
-The event loop only draws (never blocked > 100 ms, so a key always answers at once). The spectrum's numerics (running
+The event loop only draws (never blocked > 100 ms, so a key always answers at once). The
+spectrum's numerics (running
 Welch, peaks) and its plotext build run once a second in a thread worker that posts
 :class:`LiveScreen.SpectrumComputed`; the first imports of ``analysis``
 (scipy, ≈ 1 s) and the Wk filter design (≈ 50 ms) are warmed in a worker at mount.
@@ -17,6 +18,7 @@ from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
 from textual.message import Message
 from textual.screen import Screen
 from textual.widgets import Header, Label
@@ -244,11 +246,14 @@ class LiveScreen(Screen[None]):
         view = self._view
         if view is None or not self.is_mounted:
             return
-        self.query_one(ComfortGauge).show(view.comfort)
-        self.query_one(LinkHealth).show(view.link)
-        self.query_one(RecordingStatus).show(view.recording)
-        self.query_one(LapPanel).show(self.lap_reading())
-        self.query_one(SegmentStrip).show(self.app.route, self.current_segment())
+        try:
+            self.query_one(ComfortGauge).show(view.comfort)
+            self.query_one(LinkHealth).show(view.link)
+            self.query_one(RecordingStatus).show(view.recording)
+            self.query_one(LapPanel).show(self.lap_reading())
+            self.query_one(SegmentStrip).show(self.app.route, self.current_segment())
+        except NoMatches:
+            return  # the screen is being dismissed: its widgets are going away
 
     def lap_reading(self) -> LapReading:
         """The lap panel's figures from the field test (session and plan)."""
