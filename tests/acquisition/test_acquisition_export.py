@@ -23,10 +23,13 @@ def test_segment_names_with_commas_and_newlines_stay_one_field(tmp_path, how):
     s.close()
     out = tmp_path / "out.csv"
     rows = Session.open(s.path).export_csv(out, **how)
-    lines = out.read_text().splitlines()
-    assert len(lines) == rows + 1 and rows > 0
-    assert all(line.count(",") == 10 for line in lines)
-    assert any(line.endswith(",1,curve; north side") for line in lines)
+    import csv
+
+    table = list(csv.reader(out.open(newline="")))
+    assert len(table) == rows + 1 and rows > 0
+    assert all(len(row) == 11 for row in table)
+    # The name is kept whole (quoted), its line break as a space.
+    assert any(row[-2:] == ["1", "curve, north side"] for row in table)
 
 
 @pytest.mark.parametrize("name", ["samples.csv", "manifest.json", "raw.bin", "samples.csv.xz",

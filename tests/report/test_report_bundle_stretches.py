@@ -120,9 +120,12 @@ def test_markdown_and_html_show_the_method_and_segments_per_stretch(bundle):
     doc = _spectra_section_html((out / "report.html").read_text("utf-8"))
     caption_md = re.search(r"^\*(Spectral peaks per speed.*)\* \(`tables/spectra\.csv`\)$", md,
                            re.M)
-    caption_html = re.search(r"<caption>(Spectral peaks per speed.*?)</caption>", doc)
+    caption_html = re.search(r'<p class="caption" id="cap-spectra">(Spectral peaks per speed.*?)'
+                             r" \(<code>tables/spectra\.csv</code>\)</p>", doc)
     assert caption_md and caption_html
-    for caption in (caption_md.group(1), caption_html.group(1)):
+    # Markdown escapes punctuation with a backslash, HTML as entities: compare the text.
+    md_text = re.sub(r"\\(.)", r"\1", caption_md.group(1))
+    for caption in (md_text, html.unescape(caption_html.group(1))):
         assert "Method: Welch, Hann, 50 % overlap" in caption
         assert METHOD in caption and "never cross a lap junction or a gap" in caption
         # The caption is the report's own method text (report.json), not a paraphrase.

@@ -97,7 +97,7 @@ def test_lap_a_w_z_of_analyze_equals_the_report_demo(capsys, demo_report):
 
 
 def test_transmissibility_figure_leaves_out_incoherent_bins(demo_report):
-    from tuktuk_tui.bundle.figures import coherent_transmissibility
+    from tuktuk_tui.bundle.spectra_figures import coherent_transmissibility
 
     speed = next(s for s in demo_report.spectra.speeds if s.speed_kmh == 20.0)
     f = np.asarray(speed.transmissibility_frequency_hz)

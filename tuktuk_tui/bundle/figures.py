@@ -197,6 +197,8 @@ def log_ticks(ax, axis: str = "y") -> None:
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     which = ax.yaxis if axis == "y" else ax.xaxis
+    if which.get_scale() != "log":
+        return  # an empty panel (a sensor not recorded) stays linear
     which.set_major_locator(LogLocator(base=10.0))
     which.set_major_formatter(FuncFormatter(_decade))
     which.set_minor_formatter(NullFormatter())
