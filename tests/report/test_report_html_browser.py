@@ -53,14 +53,16 @@ LAYOUT_CHECK = r"""
   const align = (sel) => { const el = document.querySelector(sel);
                            return el ? getComputedStyle(el).textAlign : null; };
   const scrolling = [...document.querySelectorAll(".scroll")]
-    .filter((s) => s.scrollWidth > s.clientWidth + 1).map((s) => s.querySelector("table").id);
+    .filter((s) => s.scrollWidth > s.clientWidth + 1)
+    .map((s) => (s.querySelector("table") || s.closest("figure")).id);
   const headers = [...document.querySelectorAll("#comfort th")].map((th) => th.textContent);
   const captionText = Object.fromEntries(captions.filter((c) => c.id)
     .map((c) => [c.id, c.textContent]));
   return {vw, problems, scrolling, headers, captionText,
           numberAlign: align("#comfort tbody tr td:nth-child(12)"),
           textAlign: align("#comfort tbody tr td:nth-child(17)"),
-          images: [...document.images].map((i) => [i.naturalWidth, i.getBoundingClientRect().width])};
+          images: [...document.images].map((i) => [!!i.closest(".scroll"),
+                                                   i.getBoundingClientRect().width])};
 })()
 """
 
@@ -107,8 +109,10 @@ def test_report_html_fits_the_viewport(bundle, browser, tmp_path, width, height,
     caption = seen["captionText"]["cap-comfort"]
     assert caption.startswith("Comfort of the whole recording and per lap")
     assert caption.rstrip().endswith("(tables/comfort.csv)")
-    # Figures shrink to the column, never wider than the screen.
-    assert all(0 < shown <= width for _, shown in seen["images"])
+    # Figures shrink to the column, never wider than the screen; the two-column segment grid
+    # keeps a readable size and scrolls in its box on a phone.
+    assert all(0 < shown <= width for boxed, shown in seen["images"] if not boxed)
+    assert [boxed for boxed, _ in seen["images"]].count(True) == 1
     assert len(seen["images"]) == 6
 
 

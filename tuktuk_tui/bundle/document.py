@@ -297,7 +297,7 @@ _CSS = (
     "th{background:#eee;font-weight:600;min-width:4em}"
     "td.n,th.n{text-align:right;white-space:nowrap}"
     "figure{margin:1.2em 0}figure img{display:block;width:100%;height:auto;max-width:36em}"
-    "figure.wide img{max-width:100%}"
+    "figure.wide img{max-width:none;min-width:40em}"
     "code{background:#f3f3f3;padding:0 0.2em}"
     ".warn{color:#a40}"
 )
@@ -359,11 +359,11 @@ def render_html(report, tables: dict[str, Table], figures: dict) -> str:
             out.append(_html_table(block[1]))
         elif kind == "figure":
             data = base64.b64encode(figures[block[1]].png).decode("ascii")
+            img = f'<img alt="{html.escape(block[2])}" src="data:image/png;base64,{data}">'
+            if block[1] == "segments":  # two columns wide: on a phone it scrolls, not shrinks
+                img = f'<div class="scroll" role="region" tabindex="0">{img}</div>'
             wide = ' class="wide"' if block[1] == "segments" else ""
-            out.append(
-                f'<figure id="fig-{block[1]}"{wide}><img alt="{html.escape(block[2])}" '
-                f'src="data:image/png;base64,{data}"><figcaption>{html.escape(block[2])}'
-                "</figcaption></figure>"
-            )
+            out.append(f'<figure id="fig-{block[1]}"{wide}>{img}<figcaption>'
+                       f"{html.escape(block[2])}</figcaption></figure>")
     out.append("</body></html>")
     return "\n".join(out) + "\n"
