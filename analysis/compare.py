@@ -11,13 +11,14 @@ the whole-lap value. Its spread comes from a two-level (hierarchical) bootstrap:
 resampled with replacement within each setup, and the route's segments are resampled with
 replacement inside every resampled run; each resampled run's value is rebuilt from its
 segments exactly as the lap's value is built from its samples (a_w² is the duration-weighted
-mean of the segments' a_w², ISO 2631-1 eq. 1; VDV⁴ is the sum of the segments' VDV⁴, eq. 9,
-scaled to the lap's duration; MTVV and the peak are the segments' maxima). When both setups
+mean of the segments' a_w², ISO 2631-1 6.1 being a time average; VDV⁴ is the sum of the
+segments' VDV⁴, 6.3.2 VDV_tot = (Σ VDV_i⁴)^¼, scaled to the lap's duration; MTVV and the peak
+are the segments' maxima). When both setups
 were driven over the same segment names the same segments are drawn for A and B (a paired
 draw: both drove the same stretch of road). The interval is the percentile interval of the
 bootstrap differences, shifted to centre on the whole-lap estimate. Peaks (Hz) are lap-level
-only: resampled over runs, and the interval widened by one spectral bin. Overall is the mean over the speeds both setups drove of
-the per-speed differences, from the same bootstrap draws.
+only: resampled over runs, and the interval widened by one spectral bin. Overall is the mean
+over the speeds both setups drove of the per-speed differences, from the same bootstrap draws.
 
 Verdict at 95 %: lower comfort numbers are better, so B is "better" when the whole interval is
 below 0, "worse" when above, otherwise "not distinguishable"; peaks are "higher" / "lower".

@@ -6,8 +6,8 @@ names every difference it finds. The road is compared through the unsprung side:
 wheel-hop resonance the differential follows the road, so the differential's vertical r.m.s. in
 a low band (1.5-4 Hz by default, well under the ≈ 10 Hz wheel hop, where the suspension setting
 changes it by a few per cent only) measures the road input. A mean-square ratio beyond a factor
-2 is more than half an ISO 8608 class (one class is a factor 4 in the displacement PSD, ISO 8608
-Table 1): another road, or the same road in another state.
+2 is more than half an ISO 8608 class (one class is a factor 4 in the displacement PSD
+Gd(n0)): another road, or the same road in another state.
 
 :func:`parameter_differences` compares the identified k_s, C_s, k_t (standard errors from the
 fit, :mod:`analysis.identification`) with a normal-approximation interval, and

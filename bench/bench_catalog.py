@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import sys
 import tempfile
@@ -28,9 +29,21 @@ from tuktuk_tui.sim.virtual import DEMO_PLAN  # noqa: E402
 PLAN = ((30.0, 1), (30.0, 2), (40.0, 1), (40.0, 2))
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and its finished workers (the load-independent figure)."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+_LAST_CPU = [0.0]
+
+
 def _line(what: str, seconds: float, target: float) -> None:
-    print(f"{what:<52} {seconds:8.2f} s   target {target:g} s   ratio {seconds / target:5.2f}"
-          f"   {'ok' if seconds <= target else 'OVER'}")
+    cpu = _cpu()
+    used, _LAST_CPU[0] = cpu - _LAST_CPU[0], cpu
+    print(f"{what:<56} {seconds:8.2f} s (CPU {used:7.2f} s)   target {target:g} s   "
+          f"ratio {seconds / target:5.2f}   {'ok' if seconds <= target else 'OVER'}")
 
 
 def _session(root: Path, i: int) -> Path:
@@ -63,6 +76,8 @@ def main() -> int:
         size = sum(f.stat().st_size for f in root.rglob("*") if f.is_file())
         print(f"wrote {args.sessions} sessions ({size / 1e6:.0f} MB) in {made:.1f} s (not timed); "
               f"{os.cpu_count()} CPUs, jobs {args.jobs or 'default'}")
+        print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+        _LAST_CPU[0] = _cpu()
         res = build_catalog(root, out, jobs=args.jobs)
         assert len(res.added) == args.sessions and not res.failed, res.failed
         _line(f"catalog build, {args.sessions} sessions", res.seconds, 60.0)
@@ -84,6 +99,7 @@ def main() -> int:
         _line("query a_v by segment and speed", time.perf_counter() - t0, 1.0)
         full = [make_study_session(Path(tmp) / "full", preset=p, seed=7, plan=DEMO_PLAN,
                                    route_length_m=700.0) for p in ("field-soft", "field-hard")]
+        _LAST_CPU[0] = _cpu()
         t0 = time.perf_counter()
         res = compare_paths(full)
         _line("compare, two full paper-plan recordings", time.perf_counter() - t0, 10.0)

@@ -119,3 +119,16 @@ def test_table_output_and_bad_input(catalog, tmp_path, capsys):
     assert "not a catalog" in capsys.readouterr().err
     assert main(["catalog", "build", str(tmp_path / "nope"), "--out", str(tmp_path)]) == 2
     assert "no such folder" in capsys.readouterr().err
+
+
+def test_filter_by_vehicle_date_and_setup(study, catalog):
+    from tuktuk_tui.recording.catalog import catalog_filter
+
+    assert len(catalog_filter(catalog)) == 50
+    soft, hard = study["paired"][PAIRED_SEEDS[0]]
+    assert catalog_filter(catalog, vehicle="SOFT-1") == {soft.name}
+    assert catalog_filter(catalog, date="2026-01-05", setup="hard") == {
+        study["paired"][s][1].name for s in PAIRED_SEEDS}
+    # A typed value is data: SQL or LIKE wildcards in it match nothing.
+    assert catalog_filter(catalog, setup="' OR 1=1 --") == set()
+    assert catalog_filter(catalog, vehicle="tuk_tuk") == set()

@@ -129,10 +129,10 @@ def _table(label, level, speeds=(30, 30, 40, 40), runs=(1, 2, 1, 2), seed=0, nam
 
 def test_rebuilt_lap_values_are_iso_2631_combinations():
     t = _table("a", 0.5)
-    # a_w² of a lap = duration-weighted mean of its segments' a_w² (ISO 2631-1 eq. 1).
+    # a_w² of a lap = duration-weighted mean of its segments' a_w² (ISO 2631-1 6.1).
     expect = np.sqrt((t.mean_square[0, :, 2] * 4.0).sum() / 32.0)
     assert t.lap_values["a_w_z"][0] == pytest.approx(expect, rel=1e-12)
-    # VDV⁴ adds over segments (eq. 9).
+    # VDV⁴ adds over segments (6.3.2).
     assert t.lap_values["vdv_z"][0] == pytest.approx(t.vdv4[0].sum() ** 0.25, rel=1e-12)
     av = np.sqrt(sum((t.mean_square[0, :, i] * 4.0).sum() / 32.0 for i in range(3)))
     assert t.lap_values["a_v"][0] == pytest.approx(av, rel=1e-12)

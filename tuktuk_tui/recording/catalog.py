@@ -29,8 +29,8 @@ from pathlib import Path
 
 from tuktuk_tui.errors import InputError
 
-__all__ = ["TABLES", "BuildResult", "build_catalog", "query_catalog", "content_hash",
-           "partition_value"]
+__all__ = ["TABLES", "BuildResult", "build_catalog", "query_catalog", "catalog_filter",
+           "content_hash", "partition_value"]
 
 TABLES = ("laps", "segments", "sessions")
 _STATE = "_catalog.json"
@@ -260,8 +260,30 @@ def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None =
     return result
 
 
-def query_catalog(catalog: str | Path, sql: str):
-    """Run ``sql`` over the catalog's views; return (column names, rows)."""
+def catalog_filter(catalog: str | Path, *, vehicle: str | None = None, date: str | None = None,
+                   setup: str | None = None) -> set[str]:
+    """Session folder names whose vehicle, date (YYYY-MM-DD) and setup label match.
+
+    Each given value is matched case-insensitively as a substring (``vehicle="tuk 7"``), passed
+    to DuckDB as a parameter (a label is data, never SQL). This is the recordings list's
+    filter.
+    """
+    where, params = [], []
+    for column, value in (("vehicle", vehicle), ("CAST(date AS VARCHAR)", date),
+                          ("setup", setup)):
+        if value:
+            where.append(f"{column} ILIKE ?")
+            params.append("%" + value.replace("\\", "\\\\").replace("%", "\\%")
+                          .replace("_", "\\_") + "%")
+    sql = "SELECT session_id FROM sessions"
+    if where:
+        sql += " WHERE " + " AND ".join(w + " ESCAPE '\\'" for w in where)
+    _, rows = query_catalog(catalog, sql, params)
+    return {r[0] for r in rows}
+
+
+def query_catalog(catalog: str | Path, sql: str, params: list | None = None):
+    """Run ``sql`` (with ``?`` ``params``) over the catalog's views; return (columns, rows)."""
     import duckdb
 
     base = Path(catalog)
@@ -279,7 +301,7 @@ def query_catalog(catalog: str | Path, sql: str):
                         "hive_partitioning = true, union_by_name = true, "
                         "hive_types = {'vehicle': VARCHAR, 'date': DATE})")
         try:
-            cur = con.execute(sql)
+            cur = con.execute(sql, params or [])
         except duckdb.Error as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise InputError(f"SQL: {first}; the views are {', '.join(TABLES)}") from exc

@@ -29,8 +29,8 @@ __all__ = ["RecordingMetrics", "lap_metrics", "setup_table", "field_conditions",
 
 #: Metric columns of a lap row (besides lap, speed_kmh, run, t_start, t_end, duration_s).
 LAP_COLUMNS = ("a_v", "a_w_x", "a_w_y", "a_w_z", "vdv_z", "mtvv_z", "peak_z", "crest_factor_z",
-               "body_hz", "body_at_band_edge", "wheel_hz", "wheel_at_band_edge", "peak_resolution_hz",
-               "road_ms")
+               "body_hz", "body_at_band_edge", "wheel_hz", "wheel_at_band_edge",
+               "peak_resolution_hz", "road_ms")
 #: Metric columns of a segment row.
 SEGMENT_COLUMNS = ("a_v", "a_w_x", "a_w_y", "a_w_z", "vdv_z", "mtvv_z", "peak_z",
                    "crest_factor_z")
@@ -59,9 +59,9 @@ class RecordingMetrics:
 def _iso_row(seat, fs, weighted, sl) -> dict:
     """ISO 2631-1 numbers of the rows ``sl`` of the once-weighted seat.
 
-    The clause 6 quantities of each axis over the slice (a_w 6.1 eq. 1, MTVV 6.3.1 from the
+    The clause 6 quantities of each axis over the slice (a_w 6.1, MTVV 6.3.1 from the
     whole record's running r.m.s., VDV 6.3.2, peak and crest factor 6.2.1) and the comfort total
-    a_v with k = 1, 1, 1 (6.5, eq. 10): the numbers of ``evaluate_triaxial`` over the same
+    a_v with k = 1, 1, 1 (6.5): the numbers of ``evaluate_triaxial`` over the same
     slice, without its health, exposure and motion-sickness parts.
     """
     from analysis.errors import AnalysisInputError
