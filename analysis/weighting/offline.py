@@ -17,6 +17,7 @@ import functools
 import math
 
 import numpy as np
+from scipy import fft as sfft
 
 from analysis.errors import AnalysisInputError
 from analysis.weighting.analog import _definition, analog_response
@@ -51,17 +52,22 @@ def _fft_weight(x: np.ndarray, fs: float, name: str) -> np.ndarray:
     # Pad long enough for the slowest stage's impulse response to decay (>= 40 time constants of
     # the f1 high-pass and at least 8 s), with edge values so that no step is made at the ends.
     pad = int(math.ceil(fs * max(8.0, 40.0 / (2 * math.pi * min(d.f1, d.f6 or d.f1) / _SQRT2))))
-    nfft = 1 << int(math.ceil(math.log2(n + pad)))
+    # A length with small prime factors (pocketfft is fast for 2, 3, 5, 7, 11): 1,200 s at
+    # 250 Hz pads 305,627 samples to 306,180 rather than to the next power of two, 524,288.
+    nfft = sfft.next_fast_len(n + pad, real=True)
     after = (nfft - n) // 2
     before = nfft - n - after
     # Odd reflection about the end points continues value and slope, so the record's edges do not
     # ring the filter (a plain cut would add a start transient to the peak and crest factor); the
     # circular wrap then falls in the middle of the padding, where it decays before reaching data.
     h = _fft_response(name, fs, nfft)
-    shape = (-1,) + (1,) * (x.ndim - 1)
 
     def _filtered(ext: np.ndarray) -> np.ndarray:
-        return np.fft.irfft(np.fft.rfft(ext, axis=0) * h.reshape(shape), n=nfft, axis=0)[:n]
+        # Time along the last, contiguous axis: the transforms of (n, 6) columns are 1.5x faster
+        # that way than strided along axis 0.
+        rows = np.ascontiguousarray(np.moveaxis(ext, 0, -1))
+        y = sfft.irfft(sfft.rfft(rows, axis=-1) * h, n=nfft, axis=-1)[..., :n]
+        return np.moveaxis(y, -1, 0)
 
     odd = _filtered(np.concatenate([x, _odd_extension(x, after),
                                     _odd_extension(x[::-1], before)[::-1]]))
