@@ -65,7 +65,7 @@ _SOURCES = ("tuktuk/tuktuk.ino", "protocol/tuktuk_protocol.c", "protocol/tuktuk_
 
 def firmware_dir() -> Path:
     """The repository's ``firmware/`` folder (the app must run from a source checkout)."""
-    path = Path(__file__).resolve().parents[1] / "firmware"
+    path = Path(__file__).resolve().parents[2] / "firmware"
     if not (path / "build.sh").is_file():
         raise InputError(
             f"firmware sources not found at {path}; run from a git checkout of tuktuk"
