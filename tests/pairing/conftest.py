@@ -94,6 +94,8 @@ def bluez(system_bus, tmp_path):
         [sys.executable, "-m", "dbusmock", "--system", "--template", str(TEMPLATE)],
         stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy())
 
+    import dbus
+
     def up():
         if mock.poll() is not None:
             pytest.fail(f"dbusmock exited: {(tmp_path / 'dbusmock.log').read_text()[-2000:]}")
@@ -102,9 +104,10 @@ def bluez(system_bus, tmp_path):
             control.bus.get_object("org.bluez", "/").Introspect(
                 dbus_interface="org.freedesktop.DBus.Introspectable")
             return control
-        except Exception as exc:  # noqa: BLE001 - not up yet: a D-Bus error of any kind
-            if "ServiceUnknown" in str(exc) or "NameHasNoOwner" in str(exc):
-                return None
+        except dbus.exceptions.DBusException as exc:
+            if exc.get_dbus_name() in ("org.freedesktop.DBus.Error.ServiceUnknown",
+                                       "org.freedesktop.DBus.Error.NameHasNoOwner"):
+                return None  # not up yet
             raise
 
     control = _wait(up, 30.0, "dbusmock's BlueZ on the private bus")
