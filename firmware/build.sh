@@ -67,10 +67,15 @@ build_sketch() {  # name extra-defines
     mkdir -p "$obj"
     # The .ino is C++ once <Arduino.h> is prepended (what the IDE's preprocessor does).
     { echo '#include <Arduino.h>'; echo "#line 1 \"$here/tuktuk/tuktuk.ino\""; cat "$here/tuktuk/tuktuk.ino"; } > "$obj/tuktuk.ino.cpp"
-    avr-g++ $cxxflags -Wextra $extra $incs "$obj/tuktuk.ino.cpp" -o "$obj/tuktuk.ino.cpp.o"
+    avr-g++ $cxxflags -Wextra $extra $incs -I"$here/tuktuk" "$obj/tuktuk.ino.cpp" -o "$obj/tuktuk.ino.cpp.o"
+    local sketch_objs=("$obj/tuktuk.ino.cpp.o")
+    for src in "$here"/tuktuk/*.cpp; do   # the sketch's other files, as the IDE compiles them
+        avr-g++ $cxxflags -Wextra $extra $incs -I"$here/tuktuk" "$src" -o "$obj/$(basename "$src").o"
+        sketch_objs+=("$obj/$(basename "$src").o")
+    done
     avr-gcc $cflags -Wextra $extra $incs "$here/protocol/tuktuk_protocol.c" -o "$obj/tuktuk_protocol.c.o"
     avr-gcc -w -Os -g -flto -fuse-linker-plugin -Wl,--gc-sections -mmcu=atmega328p \
-        -o "$out/$n.elf" "$obj/tuktuk.ino.cpp.o" "$obj/tuktuk_protocol.c.o" \
+        -o "$out/$n.elf" "${sketch_objs[@]}" "$obj/tuktuk_protocol.c.o" \
         "$out/core/Wire.cpp.o" "$out/core/twi.c.o" "$core_a" -L"$out" -lm
     avr-objcopy -O ihex -R .eeprom "$out/$n.elf" "$out/$n.hex"
     local text data bss flash ram
@@ -95,7 +100,8 @@ fi
 
 # ---- Arduino IDE bundle: the sketch folder with the protocol files beside it -------------------
 mkdir -p "$out/ide/tuktuk"
-cp "$here/tuktuk/tuktuk.ino" "$here/protocol/tuktuk_protocol.c" "$here/protocol/tuktuk_protocol.h" "$out/ide/tuktuk/"
+cp "$here"/tuktuk/*.ino "$here"/tuktuk/*.h "$here"/tuktuk/*.cpp "$here/protocol/tuktuk_protocol.c" \
+    "$here/protocol/tuktuk_protocol.h" "$out/ide/tuktuk/"
 
 # ---- host programs ---------------------------------------------------------------------------------
 hostcc="${CC:-gcc}"

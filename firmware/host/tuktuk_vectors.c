@@ -8,6 +8,7 @@
  *   sample SEQ T_US SX SY SZ DX DY DZ FLAGS   -> the sample frame as on the wire
  *   config SEQ T_US RATE RANGE DLPF DIV MAJ MIN PAT WHO_SEAT WHO_DIFF DROPPED
  *   text HEX                                  -> the text frame of those bytes
+ *   sensor IDX ADDR WHO PART RANGE STATE DIV CFG ACFG ACFG2 INTEN PWR KHZ10 DUP SAT LOST
  * Bad lines print "error ..." and make the exit status 1.
  *
  * Build: gcc -std=c99 -Wall -Wextra -O2 -I../protocol tuktuk_vectors.c ../protocol/tuktuk_protocol.c
@@ -102,6 +103,25 @@ int main(void)
             c.whoami_seat = (uint8_t)v[9]; c.whoami_diff = (uint8_t)v[10];
             c.tx_dropped_total = (uint16_t)v[11];
             len = tt_build_config(out, &c);
+            print_hex(out, len);
+        } else if (strcmp(kind, "sensor") == 0) {
+            unsigned long v[16];
+            tt_sensor s;
+            if (sscanf(line, "%*s %lu %lu %lu %lu %lu %lu %lu %lu %lu %lu %lu %lu %lu %lu %lu %lu",
+                       &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9],
+                       &v[10], &v[11], &v[12], &v[13], &v[14], &v[15]) != 16) {
+                printf("error sensor\n");
+                status = 1;
+                continue;
+            }
+            s.index = (uint8_t)v[0]; s.addr = (uint8_t)v[1]; s.whoami = (uint8_t)v[2];
+            s.part = (uint8_t)v[3]; s.range_g = (uint8_t)v[4]; s.state = (uint8_t)v[5];
+            s.smplrt_div = (uint8_t)v[6]; s.config = (uint8_t)v[7];
+            s.accel_config = (uint8_t)v[8]; s.accel_config2 = (uint8_t)v[9];
+            s.int_enable = (uint8_t)v[10]; s.pwr_mgmt_1 = (uint8_t)v[11];
+            s.i2c_khz_10 = (uint8_t)v[12]; s.duplicates = (uint16_t)v[13];
+            s.saturated = (uint16_t)v[14]; s.lost = (uint16_t)v[15];
+            len = tt_build_sensor(out, &s);
             print_hex(out, len);
         } else {
             printf("error unknown %s\n", kind);

@@ -20,6 +20,10 @@ from tuktuk_tui.device import protocol as P
 __all__ = ["build_vectors", "main"]
 
 _OUT = Path(__file__).with_name("vectors.json")
+#: Sensor-frame fields in wire order (the host tool's "sensor" command takes them so).
+_SENSOR_FIELDS = ("index", "addr", "whoami", "part", "range_g", "state", "smplrt_div", "config",
+                  "accel_config", "accel_config2", "int_enable", "pwr_mgmt_1", "i2c_khz_10",
+                  "duplicates", "saturated", "lost")
 
 
 def build_vectors(seed: int = 20261212) -> dict:
@@ -31,6 +35,9 @@ def build_vectors(seed: int = 20261212) -> dict:
         (65535, 0xFFFFFFFF, (-32768, 32767, -1), (256, -256, 1), 0x3F),
         (256, 256, (0x0100, 0x0001, 0x7F00), (-32768, 0, 32767), 0x10),
         (0x1234, 0x00010000, (-1524, 312, 16020), (820, -96, 16210), 0x21),
+        (77, 1_000_000, (32767, 0, 8192), (-32768, 100, 2048), 0x83),  # saturated
+        (78, 1_004_000, (1, 2, 3), (4, 5, 6), 0x43),                   # a duplicate sample
+        (79, 1_008_000, (0, 0, 0), (0, 0, 0), 0xFF),                   # every flag
     ]
     for _ in range(40):
         samples.append(
@@ -55,7 +62,22 @@ def build_vectors(seed: int = 20261212) -> dict:
         "i2c timeout (bus stuck?): Wire reset",
         "x" * 64,
         "".join(chr(rng.randrange(32, 127)) for _ in range(37)),
+        "tuktuk fw 1.1.0 250 Hz seat 4 g diff 16 g dlpf 2",
+        "diff 0x69 stopped sampling (reset?): re-init",
     ]
+    # Drawn after the texts, so the older vectors stay as they were.
+    sensors = [
+        P.SensorConfig(0, 0x68, 0x68, P.PART_MPU6050, 4, 7, 0, 2, 0x08, 0, 1, 1, 10, 0, 0, 0),
+        P.SensorConfig(1, 0x69, 0x70, P.PART_MPU6500, 16, 7, 0, 2, 0x18, 2, 1, 1, 10, 65535,
+                       256, 1),
+        P.SensorConfig(1, 0x69, 0x00, P.PART_MPU6050, 8, 0, 0, 0, 0, 0, 0, 0, 40, 0, 0, 0),
+        P.SensorConfig(0, 0x68, 0x98, P.PART_MPU6050, 2, 5, 3, 2, 0x00, 0, 1, 0x40, 10, 9, 0, 3),
+    ]
+    for _ in range(8):
+        sensors.append(P.SensorConfig(
+            rng.randrange(2), rng.choice([0x68, 0x69]), rng.randrange(256), rng.randrange(2),
+            rng.choice(P.RANGES_G), rng.randrange(8), *(rng.randrange(256) for _ in range(7)),
+            *(rng.randrange(65536) for _ in range(3))))
     crc_inputs = [b"123456789", b"", b"\x00", b"\xff" * 20, bytes(range(1, 40))]
     cobs_cases = [  # (input, expected): the worked examples of Cheshire & Baker's COBS paper
         (b"\x00", b"\x01\x01"),
@@ -72,6 +94,7 @@ def build_vectors(seed: int = 20261212) -> dict:
         "sample": [],
         "config": [],
         "text": [],
+        "sensor": [],
     }
     for seq, t_us, seat, diff, flags in samples:
         wire = P.encode_sample_frame(seq, t_us, seat, diff, flags)
@@ -86,6 +109,10 @@ def build_vectors(seed: int = 20261212) -> dict:
              "smplrt_div": div, "fw": list(fw), "whoami_seat": ws, "whoami_diff": wd,
              "tx_dropped_total": drop, "wire": wire.hex()}
         )
+    for sensor in sensors:
+        entry = {f: getattr(sensor, f) for f in _SENSOR_FIELDS}
+        entry["wire"] = P.encode_sensor_frame(sensor).hex()
+        out["sensor"].append(entry)
     for text in texts:
         out["text"].append({"text": text, "wire": P.encode_text_frame(text).hex()})
     return out

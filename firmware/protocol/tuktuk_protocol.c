@@ -112,6 +112,29 @@ size_t tt_build_config(uint8_t *out, const tt_config *cfg)
     return tt_frame_finish(p, TT_PAYLOAD_LEN, out);
 }
 
+size_t tt_build_sensor(uint8_t *out, const tt_sensor *s)
+{
+    uint8_t p[TT_PAYLOAD_LEN + 2];
+    p[0] = TT_FRAME_SENSOR;
+    p[1] = s->index;
+    p[2] = s->addr;
+    p[3] = s->whoami;
+    p[4] = s->part;
+    p[5] = s->range_g;
+    p[6] = s->state;
+    p[7] = s->smplrt_div;
+    p[8] = s->config;
+    p[9] = s->accel_config;
+    p[10] = s->accel_config2;
+    p[11] = s->int_enable;
+    p[12] = s->pwr_mgmt_1;
+    p[13] = s->i2c_khz_10;
+    tt_put_u16(p + 14, s->duplicates);
+    tt_put_u16(p + 16, s->saturated);
+    tt_put_u16(p + 18, s->lost);
+    return tt_frame_finish(p, TT_PAYLOAD_LEN, out);
+}
+
 size_t tt_build_text(uint8_t *out, const char *text, size_t len)
 {
     uint8_t p[1 + TT_TEXT_MAX + 2];

@@ -7,14 +7,27 @@
  * TWI_IRQ_INPUT (ACK, READ data), synchronously. No answer = NACK.
  *
  * Virtual MPU-6050 (RM-MPU-6000A-00): registers SMPLRT_DIV 0x19, CONFIG 0x1A, ACCEL_CONFIG
- * 0x1C, INT_STATUS 0x3A, ACCEL_XOUT_H..ACCEL_ZOUT_L 0x3B..0x40 (big-endian), PWR_MGMT_1 0x6B
- * (reset value 0x40 = sleep), WHO_AM_I 0x75 (0x68); every other register reads back what was
- * written. A read transaction whose register pointer is in 0x3A..0x40 latches the next sample
- * of that sensor from the feed (the n-th latch of a sensor returns row n), unless the sensor
- * sleeps (then the data registers read 0 and no row is used).
+ * 0x1C, INT_ENABLE 0x38, INT_STATUS 0x3A, ACCEL_XOUT_H..ACCEL_ZOUT_L 0x3B..0x40 (big-endian),
+ * PWR_MGMT_1 0x6B (reset value 0x40 = sleep), WHO_AM_I 0x75 (0x68); every other register
+ * reads back what was written. A read transaction whose register pointer is in 0x3A..0x40
+ * latches the sensor's data registers, unless the sensor sleeps (then they read 0):
+ *   - by default a fresh sample on every such read: the n-th latch of a sensor returns feed
+ *     row n, and INT_STATUS.DATA_RDY reads 1 whenever DATA_RDY_EN (INT_ENABLE bit 0) is set;
+ *   - with --clock ADDR:OFFSET[:PHASE_MS] the sensor samples on its own clock: at
+ *     1 kHz / (1 + SMPLRT_DIV) with the DLPF on (8 kHz without, accelerometer at most 1 kHz),
+ *     times (1 + OFFSET), from PHASE_MS after it was woken or its rate was set; a read returns
+ *     the latest sample (kept between updates: a read before the next update repeats it) and
+ *     the feed row at that sample's instant (--feed-rate, default 250 rows/s). DATA_RDY reads
+ *     1 only when a new sample arrived since the last INT_STATUS read (cleared by the read).
+ *     Each latch also logs "clock ADDR K SAMPLE_CYCLE" (K = the sensor's sample number).
+ * --part ADDR:6500 gives the MPU-6500 register map (WHO_AM_I 0x70; accelerometer filter in
+ * ACCEL_CONFIG2 0x1D, reset 0x00 = 218 Hz, RM-MPU-6500 4.7). The summary prints each sensor's
+ * accelerometer bandwidth and rate from its registers at the end (accel_bw_*, accel_rate_*).
  *
  * Feed: text lines "sx sy sz dx dy dz" of raw counts (spaces or commas), from a file or a
- * pipe ("-" = stdin). At the end of the feed the last row is held.
+ * pipe ("-" = stdin). At the end of the feed the last row is held. With --feed-range G the
+ * rows are counts at +-G g and each sensor converts them to its own ACCEL_CONFIG range,
+ * rounding and saturating at -32768/32767 like the ADC; without it they pass through as is.
  *
  * Faults (simulated seconds; T1 may be "inf"):
  *   --fault nack:ADDR:T0:T1   the sensor at ADDR does not acknowledge its address; when it
@@ -23,6 +36,8 @@
  *                             and SDA (PC4) reads low; the firmware's bus-clear SCL pulses on
  *                             PC5 are counted ("scl_fall" lines, summary scl_falls)
  *   --fault oflow:ADDR:T0:T1  INT_STATUS.FIFO_OFLOW_INT (bit 4) reads 1
+ *   --fault sleep:ADDR:T      a power glitch at T: the sensor resets to its power-on state
+ *                             (asleep, registers cleared) but keeps acknowledging
  *
  * Output: "pty /dev/pts/N" on stdout once the pty exists; the event log (--log, default
  * stderr) has one line per event: "write ADDR REG VALUE CYCLE", "latch ADDR ROW CYCLE",
@@ -136,11 +151,12 @@ static void feed_trim(feed_t *fd, uint64_t keep_from)
 }
 
 /* ---- faults -------------------------------------------------------------------------------- */
-typedef enum { FAULT_NACK, FAULT_STUCK, FAULT_OFLOW } fault_kind;
+typedef enum { FAULT_NACK, FAULT_STUCK, FAULT_OFLOW, FAULT_SLEEP } fault_kind;
 typedef struct {
     fault_kind kind;
     uint8_t addr;
     double t0, t1;
+    int done; /* FAULT_SLEEP: applied */
 } fault_t;
 
 static fault_t faults[MAX_FAULTS];
@@ -171,24 +187,78 @@ typedef struct {
     int selected, reading, index;
     int16_t sample[3];
     uint64_t latches; /* rows used so far */
+    uint64_t row_next; /* the lowest feed row this sensor may still need */
     uint64_t writes, nacks;
     int nacking;     /* for logging fault edges */
+    int part6500;    /* MPU-6500 register map */
+    int clocked;     /* own sample clock (--clock) */
+    double offset, phase_s;
+    uint64_t clock_ref; /* cycle the sample clock (re)started: wake or a rate change */
+    int64_t k_shown;    /* sample number in the data registers (-1: none yet) */
+    int data_rdy;       /* a new sample since the last INT_STATUS read */
+    uint64_t repeats;   /* latches that returned the same sample as the one before */
 } mpu_t;
 
 static mpu_t mpus[2];
 static feed_t feed;
+static double feed_rate = 250.0;
+static int feed_range; /* 0: pass the feed through */
 
 static void mpu_reset(mpu_t *m, uint8_t whoami)
 {
     memset(m->regs, 0, sizeof m->regs);
     m->regs[0x6B] = 0x40; /* PWR_MGMT_1 reset value: SLEEP */
     m->regs[0x75] = whoami;
+    m->k_shown = -1;
+    m->data_rdy = 0;
+    m->clock_ref = avr ? avr->cycle : 0;
+}
+
+/* Accelerometer output rate (Hz) from SMPLRT_DIV and CONFIG.DLPF_CFG (RM 4.2: the sample
+ * rate is 1 kHz / (1 + div) with the DLPF on, 8 kHz / (1 + div) without; the accelerometer
+ * itself updates at 1 kHz at most). */
+static double mpu_rate_hz(const mpu_t *m)
+{
+    int dlpf = m->regs[0x1A] & 7;
+    double rate = ((dlpf == 0 || dlpf == 7) ? 8000.0 : 1000.0) / (1 + m->regs[0x19]);
+    return rate > 1000.0 ? 1000.0 : rate;
+}
+
+/* Accelerometer -3 dB bandwidth (Hz): CONFIG.DLPF_CFG on the MPU-6050 (RM-MPU-6000A 4.3);
+ * ACCEL_CONFIG2 on the MPU-6500 map (ACCEL_FCHOICE_B bit 3 set: 1046 Hz, RM-MPU-6500 4.7). */
+static double mpu_bandwidth_hz(const mpu_t *m)
+{
+    static const double bw6050[8] = {260, 184, 94, 44, 21, 10, 5, 260};
+    static const double bw6500[8] = {218.1, 218.1, 99, 44.8, 21.2, 10.2, 5.05, 420};
+    if (!m->part6500)
+        return bw6050[m->regs[0x1A] & 7];
+    if (m->regs[0x1D] & 0x08)
+        return 1046.0;
+    return bw6500[m->regs[0x1D] & 7];
+}
+
+static void mpu_convert(const mpu_t *m, const int16_t in[3], int16_t out[3])
+{
+    if (!feed_range) {
+        memcpy(out, in, 3 * sizeof(int16_t));
+        return;
+    }
+    int range = 2 << ((m->regs[0x1C] >> 3) & 3);
+    for (int k = 0; k < 3; k++) {
+        double v = (double)in[k] * feed_range / range;
+        long c = (long)(v < 0 ? v - 0.5 : v + 0.5); /* round half away, like lround */
+        out[k] = (int16_t)(c < -32768 ? -32768 : c > 32767 ? 32767 : c);
+    }
 }
 
 static uint8_t mpu_read_reg(mpu_t *m, uint8_t reg)
 {
-    if (reg == 0x3A)
-        return (uint8_t)(0x01 | (fault_active(FAULT_OFLOW, m->addr) ? 0x10 : 0x00));
+    if (reg == 0x3A) {
+        int awake = !(m->regs[0x6B] & 0x40);
+        int rdy = awake && (m->regs[0x38] & 0x01) && (!m->clocked || m->data_rdy);
+        m->data_rdy = 0; /* DATA_RDY_INT clears when INT_STATUS is read (INT_RD_CLEAR = 0) */
+        return (uint8_t)((rdy ? 0x01 : 0x00) | (fault_active(FAULT_OFLOW, m->addr) ? 0x10 : 0x00));
+    }
     if (reg >= 0x3B && reg <= 0x40) {
         uint16_t v = (uint16_t)m->sample[(reg - 0x3B) / 2];
         return (uint8_t)(((reg - 0x3B) % 2 == 0) ? (v >> 8) : (v & 0xFF));
@@ -202,12 +272,56 @@ static void mpu_latch(mpu_t *m)
         memset(m->sample, 0, sizeof m->sample);
         return;
     }
-    feed_get(&feed, m->latches, m->col, m->sample);
-    fprintf(logf, "latch 0x%02x %llu %llu\n", m->addr, (unsigned long long)m->latches,
-            (unsigned long long)avr->cycle);
+    int16_t raw[3];
+    uint64_t row = m->latches;
+    if (m->clocked) {
+        /* The sensor's own clock: the latest sample at or before now, kept between updates. */
+        double period = F_CPU_HZ / (mpu_rate_hz(m) * (1.0 + m->offset));
+        double since = (double)(avr->cycle - m->clock_ref) - m->phase_s * F_CPU_HZ;
+        int64_t k = since < 0 ? -1 : (int64_t)(since / period);
+        if (k < 0) { /* no sample since the clock started: the registers still read 0 */
+            fprintf(logf, "clock 0x%02x -1 0\n", m->addr);
+            memset(m->sample, 0, sizeof m->sample);
+            m->latches++;
+            m->repeats++;
+            return;
+        }
+        uint64_t sample_cycle = m->clock_ref + (uint64_t)(m->phase_s * F_CPU_HZ + k * period);
+        if (k == m->k_shown)
+            m->repeats++;
+        else
+            m->data_rdy = 1;
+        m->k_shown = k;
+        row = (uint64_t)((double)sample_cycle / F_CPU_HZ * feed_rate);
+        feed_get(&feed, row, m->col, raw);
+        mpu_convert(m, raw, m->sample);
+        fprintf(logf, "latch 0x%02x %llu %llu\nclock 0x%02x %lld %llu\n", m->addr,
+                (unsigned long long)row, (unsigned long long)avr->cycle, m->addr, (long long)k,
+                (unsigned long long)sample_cycle);
+        m->row_next = row;
+    } else {
+        feed_get(&feed, row, m->col, raw);
+        mpu_convert(m, raw, m->sample);
+        fprintf(logf, "latch 0x%02x %llu %llu\n", m->addr, (unsigned long long)row,
+                (unsigned long long)avr->cycle);
+        m->row_next = row + 1;
+    }
     m->latches++;
-    uint64_t lo = mpus[0].latches < mpus[1].latches ? mpus[0].latches : mpus[1].latches;
+    uint64_t lo = mpus[0].row_next < mpus[1].row_next ? mpus[0].row_next : mpus[1].row_next;
     feed_trim(&feed, lo);
+}
+
+/* A power glitch due on this sensor: back to its power-on state, still acknowledging. */
+static void mpu_glitch(mpu_t *m)
+{
+    for (int i = 0; i < n_faults; i++) {
+        fault_t *f = &faults[i];
+        if (f->kind == FAULT_SLEEP && f->addr == m->addr && !f->done && sim_seconds() >= f->t0) {
+            f->done = 1;
+            fprintf(logf, "fault sleep 0x%02x %llu\n", m->addr, (unsigned long long)avr->cycle);
+            mpu_reset(m, m->regs[0x75]);
+        }
+    }
 }
 
 static void mpu_ack(mpu_t *m, uint8_t addr8)
@@ -228,6 +342,7 @@ static void mpu_twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
     if (msg & TWI_COND_START) {
         m->selected = 0;
         if ((v.u.twi.addr >> 1) == m->addr) {
+            mpu_glitch(m);
             int nack = fault_active(FAULT_NACK, m->addr) || fault_active(FAULT_STUCK, 0);
             if (nack != m->nacking) {
                 fprintf(logf, "fault nack 0x%02x %s %llu\n", m->addr, nack ? "on" : "off",
@@ -264,7 +379,14 @@ static void mpu_twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
             if (reg == 0x6B && (v.u.twi.data & 0x80)) { /* DEVICE_RESET */
                 mpu_reset(m, m->regs[0x75]);
             } else if (reg != 0x75 && reg != 0x3A && !(reg >= 0x3B && reg <= 0x40)) {
+                int was_asleep = (m->regs[0x6B] & 0x40) != 0;
                 m->regs[reg] = v.u.twi.data;
+                /* Woken, or its rate set: the sample clock starts again from here. */
+                if ((reg == 0x6B && was_asleep && !(v.u.twi.data & 0x40)) || reg == 0x19 ||
+                    reg == 0x1A) {
+                    m->clock_ref = avr->cycle;
+                    m->k_shown = -1;
+                }
             }
             m->ptr = (uint8_t)((m->ptr + 1) & 0x7F);
         }
@@ -549,6 +671,11 @@ static int parse_fault(const char *spec)
         if (sscanf(spec, "stuck:%31[^:]:%31s", t0, t1) != 2)
             return -1;
         f->kind = FAULT_STUCK;
+    } else if (strcmp(kind, "sleep") == 0) {
+        if (sscanf(spec, "sleep:%x:%31s", &addr, t0) != 2)
+            return -1;
+        f->kind = FAULT_SLEEP;
+        strcpy(t1, "inf");
     } else if (strcmp(kind, "nack") == 0 || strcmp(kind, "oflow") == 0) {
         if (sscanf(spec + strlen(kind), ":%x:%31[^:]:%31s", &addr, t0, t1) != 3)
             return -1;
@@ -559,6 +686,7 @@ static int parse_fault(const char *spec)
     f->addr = (uint8_t)addr;
     f->t0 = parse_time(t0);
     f->t1 = parse_time(t1);
+    f->done = 0;
     n_faults++;
     return 0;
 }
@@ -568,8 +696,11 @@ static void usage(void)
     fprintf(stderr,
             "usage: tuktuk_sim [--feed FILE|-] [--seconds S] [--realtime] [--no-pty]\n"
             "                  [--uart-out FILE] [--log FILE] [--frame-times FILE]\n"
-            "                  [--fault nack:ADDR:T0:T1 | stuck:T0:T1 | oflow:ADDR:T0:T1]...\n"
-            "                  [--whoami ADDR:VALUE] [--profile-isr]\n"
+            "                  [--fault nack:ADDR:T0:T1 | stuck:T0:T1 | oflow:ADDR:T0:T1 |\n"
+            "                           sleep:ADDR:T]...\n"
+            "                  [--whoami ADDR:VALUE] [--part ADDR:6500] [--profile-isr]\n"
+            "                  [--clock ADDR:OFFSET[:PHASE_MS]]... [--feed-rate HZ]\n"
+            "                  [--feed-range G]\n"
             "                  [--poke ADDR:SIZE:VALUE@T]... FIRMWARE.elf\n");
     exit(2);
 }
@@ -580,6 +711,8 @@ int main(int argc, char **argv)
     double seconds = 0;
     int realtime = 0, use_pty = 1, profile_isr = 0;
     uint8_t whoami[2] = {0x68, 0x68};
+    int whoami_given[2] = {0, 0}, part6500[2] = {0, 0}, clocked[2] = {0, 0};
+    double offset[2] = {0, 0}, phase_ms[2] = {0, 0};
     logf = stderr;
 
     for (int i = 1; i < argc; i++) {
@@ -615,6 +748,30 @@ int main(int argc, char **argv)
             unsigned ad, wv;
             if (sscanf(val, "%x:%x", &ad, &wv) != 2 || (ad != 0x68 && ad != 0x69)) usage();
             whoami[ad - 0x68] = (uint8_t)wv;
+            whoami_given[ad - 0x68] = 1;
+            i++;
+        } else if (!strcmp(a, "--part") && val) {
+            unsigned ad;
+            if (sscanf(val, "%x:6500", &ad) != 1 || (ad != 0x68 && ad != 0x69)) usage();
+            part6500[ad - 0x68] = 1;
+            i++;
+        } else if (!strcmp(a, "--clock") && val) {
+            unsigned ad;
+            double off = 0, ph = 0;
+            int got = sscanf(val, "%x:%lf:%lf", &ad, &off, &ph);
+            if (got < 2 || (ad != 0x68 && ad != 0x69) || off <= -0.5 || off >= 0.5 || ph < 0)
+                usage();
+            clocked[ad - 0x68] = 1;
+            offset[ad - 0x68] = off;
+            phase_ms[ad - 0x68] = ph;
+            i++;
+        } else if (!strcmp(a, "--feed-rate") && val) {
+            feed_rate = atof(val);
+            if (!(feed_rate > 0)) usage();
+            i++;
+        } else if (!strcmp(a, "--feed-range") && val) {
+            feed_range = atoi(val);
+            if (feed_range != 2 && feed_range != 4 && feed_range != 8 && feed_range != 16) usage();
             i++;
         } else if (a[0] == '-') {
             usage();
@@ -657,8 +814,15 @@ int main(int argc, char **argv)
     avr->frequency = F_CPU_HZ;
     avr->log = 0;
 
-    mpu_attach(&mpus[0], 0x68, 0, whoami[0]);
-    mpu_attach(&mpus[1], 0x69, 3, whoami[1]);
+    for (int k = 0; k < 2; k++) {
+        if (part6500[k] && !whoami_given[k])
+            whoami[k] = 0x70;
+        mpu_attach(&mpus[k], (uint8_t)(0x68 + k), 3 * k, whoami[k]);
+        mpus[k].part6500 = part6500[k];
+        mpus[k].clocked = clocked[k];
+        mpus[k].offset = offset[k];
+        mpus[k].phase_s = phase_ms[k] / 1000.0;
+    }
 
     /* Wrap the TWI's TWCR write handler (stuck-bus fault). */
     twcr_write_orig = avr->io[AVR_DATA_TO_IO(TWCR_ADDR)].w.c;
@@ -774,14 +938,17 @@ int main(int argc, char **argv)
             "summary cycles %llu sim_seconds %.6f wall_seconds %.3f state %d uart_bytes %llu "
             "frames %llu pty_dropped %llu latches_seat %llu latches_diff %llu writes_seat %llu "
             "writes_diff %llu nacks_seat %llu nacks_diff %llu stuck_twcr_writes %llu "
-            "scl_falls %llu\n",
+            "scl_falls %llu accel_bw_seat %.2f accel_bw_diff %.2f accel_rate_seat %.1f "
+            "accel_rate_diff %.1f repeats_seat %llu repeats_diff %llu\n",
             (unsigned long long)avr->cycle, sim_seconds(), wall, state,
             (unsigned long long)uart_bytes, (unsigned long long)frames_seen,
             (unsigned long long)pty_dropped, (unsigned long long)mpus[0].latches,
             (unsigned long long)mpus[1].latches, (unsigned long long)mpus[0].writes,
             (unsigned long long)mpus[1].writes, (unsigned long long)mpus[0].nacks,
             (unsigned long long)mpus[1].nacks, (unsigned long long)stuck_dropped,
-            (unsigned long long)scl_falls);
+            (unsigned long long)scl_falls, mpu_bandwidth_hz(&mpus[0]), mpu_bandwidth_hz(&mpus[1]),
+            mpu_rate_hz(&mpus[0]), mpu_rate_hz(&mpus[1]), (unsigned long long)mpus[0].repeats,
+            (unsigned long long)mpus[1].repeats);
     fflush(logf);
     if (uart_out)
         fclose(uart_out);

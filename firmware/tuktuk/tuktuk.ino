@@ -1,78 +1,40 @@
 /*
  * tuktuk.ino - Arduino UNO firmware of the tuktuk field-test workbench.
  *
- * Two MPU-6050 on I2C (0x68 = seat, AD0 low; 0x69 = differential, AD0 high), an HC-05 on the
- * hardware UART at 115200 baud. A fixed sample clock (TT_RATE_HZ, default 250 Hz) reads both
- * sensors with one burst each (INT_STATUS + ACCEL_XOUT_H..ACCEL_ZOUT_L, 7 bytes) and sends one
- * binary sample frame per sample; a config frame at start and every 2 s lets the host scale the
- * counts; text frames carry messages. Wire protocol: firmware/protocol/tuktuk_protocol.h and the
- * team contract. Registers: InvenSense RM-MPU-6000A-00 rev 4.2; facts in
- * ../shared/spec/acquisition.md.
+ * Two MPU-6050 on I2C (0x68 = seat, AD0 low; 0x69 = differential, AD0 to 3.3 V), an HC-05 on
+ * the hardware UART at 115200 baud. The sensors sample at 1 kHz on their own clocks; a fixed
+ * sample clock (TT_RATE_HZ, default 250 Hz) reads both with one burst each (INT_STATUS +
+ * ACCEL_XOUT_H..ACCEL_ZOUT_L, 7 bytes) and sends one binary sample frame per sample, flagged
+ * when a sensor repeated its previous sample (no DATA_RDY) or clipped. Every 2 s (and at
+ * start) two sensor frames (part, range, registers read back), a config frame and the
+ * identification text go out, so a host that connects late still learns the settings.
+ * Wire protocol: firmware/protocol/tuktuk_protocol.h. Settings: tuktuk_config.h. Sensors and
+ * bus: tuktuk_mpu.{h,cpp}.
  *
  * Never blocks the sample clock: a frame is written only when Serial.availableForWrite() has
  * room for all of it, otherwise it is dropped and flagged (TT_FLAG_TX_DROPPED on the next frame
- * sent, and tx_dropped_total in the config frame). Wire.setWireTimeout() bounds every I2C
- * transaction, so a stuck bus is flagged (TT_FLAG_I2C_TIMEOUT) instead of hanging the UNO.
+ * sent, and tx_dropped_total in the config frame). A watchdog (250 ms) resets the UNO if the
+ * loop ever hangs (Optiboot starts the sketch again after a watchdog reset).
  *
  * Build: bash firmware/build.sh (Debian gcc-avr + arduino-core-avr, no arduino-cli), or the
  * Arduino IDE with the bundle that build.sh writes to firmware/build/ide/tuktuk/.
  */
 #include <Wire.h>
+#include <avr/wdt.h>
 
+#include "tuktuk_config.h"
+#include "tuktuk_mpu.h"
 #include "tuktuk_protocol.h"
-
-/* ---- settings (override with -D on the compiler command line) ------------------------- */
-#ifndef TT_RATE_HZ
-#define TT_RATE_HZ 250 /* sample clock (Hz); the line carries at most 480 frames/s */
-#endif
-#ifndef TT_RANGE_G
-#define TT_RANGE_G 4 /* accelerometer full scale: 2, 4, 8 or 16 g */
-#endif
-#ifndef TT_DLPF_CFG
-#define TT_DLPF_CFG 2 /* CONFIG.DLPF_CFG: 2 = 94 Hz accel bandwidth, 3.0 ms delay */
-#endif
-#ifndef TT_I2C_HZ
-#define TT_I2C_HZ 400000L /* MPU-6050 fast mode */
-#endif
-#ifndef TT_WIRE_TIMEOUT_US
-#define TT_WIRE_TIMEOUT_US 1000 /* a 7-byte burst takes ~0.25 ms at 400 kHz */
-#endif
-#ifndef TT_BAUD
-#define TT_BAUD 115200L /* HC-05 set with AT+UART=115200,0,0 (WIRING.md) */
-#endif
-
-#define TT_FW_MAJOR 1
-#define TT_FW_MINOR 0
-#define TT_FW_PATCH 0
 
 #define TT_PERIOD_US (1000000UL / TT_RATE_HZ)
 #define TT_STARVE_US 250000UL /* an extra frame waits at most this long for a free slot */
 #define TT_IDLE_GUARD_US 300 /* no config/text frame built closer than this to a sample */
 #define TT_TX_CAPACITY (SERIAL_TX_BUFFER_SIZE - 1) /* HardwareSerial's ring keeps one free */
-#define TT_CONFIG_PERIOD_US 2000000UL /* config frame every 2 s (team contract) */
-#define TT_REINIT_PERIOD_US 1000000UL /* retry a lost sensor once a second */
+#define TT_CONFIG_PERIOD_US 2000000UL /* sensor + config frames and the ident every 2 s */
+#define TT_RETRY_PERIOD_US 1000000UL /* retry a sensor that does not answer once a second */
 
-/* Sample rate = 1 kHz / (1 + SMPLRT_DIV) with the DLPF on (RM 4.2): the largest divider whose
- * rate is still >= the sample clock, so every read sees a fresh sample. */
-#define TT_SMPLRT_DIV ((1000 / TT_RATE_HZ) >= 1 ? (1000 / TT_RATE_HZ) - 1 : 0)
-#define TT_AFS_SEL (TT_RANGE_G == 2 ? 0 : TT_RANGE_G == 4 ? 1 : TT_RANGE_G == 8 ? 2 : 3)
-
-#if TT_RANGE_G != 2 && TT_RANGE_G != 4 && TT_RANGE_G != 8 && TT_RANGE_G != 16
-#error "TT_RANGE_G must be 2, 4, 8 or 16"
-#endif
-#if TT_RATE_HZ < 1 || TT_RATE_HZ > 1000
-#error "TT_RATE_HZ must be 1..1000 (the accelerometer samples at 1 kHz at most)"
-#endif
-
-/* ---- MPU-6050 registers (RM-MPU-6000A-00) ---------------------------------------------- */
-#define MPU_SMPLRT_DIV 0x19
-#define MPU_CONFIG 0x1A
-#define MPU_ACCEL_CONFIG 0x1C
-#define MPU_INT_STATUS 0x3A /* bit 4 FIFO_OFLOW_INT, bit 0 DATA_RDY_INT */
-#define MPU_ACCEL_XOUT_H 0x3B
-#define MPU_PWR_MGMT_1 0x6B /* resets to 0x40 (sleep); 0x01 = awake, PLL on X gyro */
-#define MPU_WHO_AM_I 0x75
-#define MPU_WHOAMI_VALUE 0x68
+#define TT_STR_(x) #x
+#define TT_STR(x) TT_STR_(x)
 
 /* Profiling marks for the simavr harness (GPIOR0 writes, one cycle, off by default). */
 #ifdef TT_PROFILE
@@ -81,174 +43,23 @@
 #define TT_MARK(n) ((void)0)
 #endif
 
-enum { SEAT = 0, DIFF = 1 };
-
-/* Pending text messages per sensor (bits). */
-enum { MSG_LOST = 1, MSG_BACK = 2, MSG_CLONE = 4, MSG_CONFIGURED = 8 };
-
-struct Sensor {
-    uint8_t addr;
-    uint8_t whoami; /* last WHO_AM_I read (0 until read) */
-    bool ok;        /* configured and answering */
-    bool was_ok;    /* has been ok before: a recovery is announced as "back" */
-    uint8_t msg;    /* pending message bits */
-};
-
-static Sensor sensors[2] = {{0x68, 0, false, false, 0}, {0x69, 0, false, false, 0}};
-
 static uint16_t seq;                /* seq of the next sample (counts every attempt) */
 static uint16_t tx_dropped_total;   /* frames dropped for lack of TX room (wraps) */
 static bool tx_dropped_pending;     /* a frame dropped since the last frame sent */
-static bool i2c_timeout_pending;    /* a Wire timeout since the last frame sent */
-static bool timeout_msg_pending;
 static uint32_t next_sample_us;
 static uint32_t next_config_us;
-static uint32_t next_reinit_us;
 static uint32_t last_timeout_msg_us;
-static bool config_pending;
+/* The periodic group still to send: 1 seat sensor frame, 2 diff sensor frame, 3 config
+ * frame, 4 identification text, 0 nothing. */
+static uint8_t group_stage;
 
 static uint8_t wire_buf[TT_WIRE_MAX];
 
 static const char NAME_SEAT[] PROGMEM = "seat";
 static const char NAME_DIFF[] PROGMEM = "diff";
-
-/* ---- I2C helpers -------------------------------------------------------------------------- */
-
-static bool bus_clear_needed; /* a Wire timeout happened: free the bus before the next retry */
-
-static void wire_start(void)
-{
-    Wire.begin();
-    Wire.setClock(TT_I2C_HZ);
-    /* Wire's timeout is off by default: without it a stuck bus hangs the UNO for good
-     * (acquisition.md). On a timeout the library resets the TWI (second argument). */
-    Wire.setWireTimeout(TT_WIRE_TIMEOUT_US, true);
-}
-
-/* Note a Wire timeout (the library already reset the TWI because of setWireTimeout(.., true)). */
-static bool wire_timed_out(void)
-{
-    if (Wire.getWireTimeoutFlag()) {
-        Wire.clearWireTimeoutFlag();
-        i2c_timeout_pending = true;
-        timeout_msg_pending = true;
-        bus_clear_needed = true;
-        return true;
-    }
-    return false;
-}
-
-/* Free a slave that holds SDA low (reset or brown-out in the middle of a byte): with the TWI
- * off, clock SCL up to 9 times until SDA is released, then a STOP, then the TWI again
- * (NXP UM10204 rev 7, 3.1.16 "Bus clear"). About 0.15 ms. */
-static void i2c_bus_clear(void)
-{
-    TWCR = 0; /* TWI off: SDA and SCL are plain pins */
-    pinMode(SDA, INPUT_PULLUP);
-    pinMode(SCL, INPUT_PULLUP);
-    for (uint8_t i = 0; i < 9 && digitalRead(SDA) == LOW; i++) {
-        digitalWrite(SCL, LOW); /* pull-up off first, so SCL is never driven high */
-        pinMode(SCL, OUTPUT);
-        delayMicroseconds(5);
-        pinMode(SCL, INPUT_PULLUP);
-        delayMicroseconds(5);
-    }
-    digitalWrite(SDA, LOW); /* STOP: SDA rises while SCL is high */
-    pinMode(SDA, OUTPUT);
-    delayMicroseconds(5);
-    pinMode(SDA, INPUT_PULLUP);
-    delayMicroseconds(5);
-    wire_start();
-}
-
-static bool mpu_write(uint8_t addr, uint8_t reg, uint8_t value)
-{
-    Wire.beginTransmission(addr);
-    Wire.write(reg);
-    Wire.write(value);
-    uint8_t err = Wire.endTransmission(true);
-    wire_timed_out();
-    return err == 0;
-}
-
-/* Read n bytes from reg on: write the register pointer, repeated start, read, stop. */
-static bool mpu_read(uint8_t addr, uint8_t reg, uint8_t *out, uint8_t n)
-{
-    Wire.beginTransmission(addr);
-    Wire.write(reg);
-    uint8_t err = Wire.endTransmission(false);
-    if (err != 0) {
-        /* A NACK in the write phase already sent STOP; a timeout reset the TWI. */
-        wire_timed_out();
-        return false;
-    }
-    uint8_t got = Wire.requestFrom(addr, n, (uint8_t) true);
-    if (wire_timed_out() || got != n) {
-        while (Wire.available())
-            Wire.read();
-        return false;
-    }
-    for (uint8_t i = 0; i < n; i++)
-        out[i] = (uint8_t)Wire.read();
-    return true;
-}
-
-/* WHO_AM_I, wake, rate divider, DLPF, range. Stops at the first failure so that a stuck bus
- * costs one Wire timeout, not five, inside a sample period. */
-static bool sensor_init(Sensor &s)
-{
-    uint8_t who;
-    if (!mpu_read(s.addr, MPU_WHO_AM_I, &who, 1))
-        return false;
-    if (who != MPU_WHOAMI_VALUE && who != s.whoami)
-        s.msg |= MSG_CLONE; /* clones read 0x98, 0x70, ...: warn (once per value), don't refuse */
-    s.whoami = who;
-    if (!mpu_write(s.addr, MPU_PWR_MGMT_1, 0x01))
-        return false;
-    if (!mpu_write(s.addr, MPU_SMPLRT_DIV, TT_SMPLRT_DIV))
-        return false;
-    if (!mpu_write(s.addr, MPU_CONFIG, TT_DLPF_CFG))
-        return false;
-    if (!mpu_write(s.addr, MPU_ACCEL_CONFIG, TT_AFS_SEL << 3))
-        return false;
-    return true;
-}
-
-/* One burst: INT_STATUS then the six accelerometer bytes (big-endian int16, RM 4.17): one
- * sampling instant. INT_STATUS.FIFO_OFLOW_INT (bit 4) is passed on as read; this firmware
- * reads the data registers directly and leaves the FIFO off, so on a genuine MPU-6050 the bit
- * stays 0 and a set bit points at a misconfigured or odd part. */
-static bool sensor_read(Sensor &s, int16_t xyz[3], bool *fifo_overflow)
-{
-    uint8_t b[7];
-    if (!mpu_read(s.addr, MPU_INT_STATUS, b, 7))
-        return false;
-    *fifo_overflow = (b[0] & 0x10) != 0;
-    for (uint8_t k = 0; k < 3; k++)
-        xyz[k] = (int16_t)(((uint16_t)b[1 + 2 * k] << 8) | b[2 + 2 * k]);
-    return true;
-}
-
-static void sensor_lost(Sensor &s)
-{
-    if (s.ok) {
-        s.ok = false;
-        s.msg = (uint8_t)((s.msg & ~(MSG_BACK | MSG_CONFIGURED)) | MSG_LOST);
-    }
-}
-
-static void sensor_try_init(Sensor &s)
-{
-    if (sensor_init(s)) {
-        s.ok = true;
-        s.msg = (uint8_t)((s.msg & ~MSG_LOST) | (s.was_ok ? MSG_BACK : MSG_CONFIGURED));
-        s.was_ok = true;
-        config_pending = true; /* WHO_AM_I may have changed: announce it */
-    } else if (!s.was_ok && !(s.msg & MSG_LOST)) {
-        s.msg |= MSG_LOST; /* never answered since boot: say so once */
-        s.was_ok = true;   /* later success reads as "back" */
-    }
-}
+static const char IDENT[] PROGMEM = "tuktuk fw " TT_FW_TEXT " " TT_STR(TT_RATE_HZ)
+    " Hz seat " TT_STR(TT_RANGE_SEAT_G) " g diff " TT_STR(TT_RANGE_DIFF_G) " g dlpf "
+    TT_STR(TT_DLPF_CFG);
 
 /* ---- frames ------------------------------------------------------------------------------- */
 
@@ -267,7 +78,7 @@ static size_t build_config(void)
     c.seq = seq;
     c.t_us = micros();
     c.rate_hz = TT_RATE_HZ;
-    c.range_g = TT_RANGE_G;
+    c.range_g = TT_RANGE_SEAT_G; /* the differential's range is in its sensor frame */
     c.dlpf_cfg = TT_DLPF_CFG;
     c.smplrt_div = TT_SMPLRT_DIV;
     c.fw_major = TT_FW_MAJOR;
@@ -277,6 +88,30 @@ static size_t build_config(void)
     c.whoami_diff = sensors[DIFF].whoami;
     c.tx_dropped_total = tx_dropped_total;
     return tt_build_config(wire_buf, &c);
+}
+
+static size_t build_sensor(uint8_t i)
+{
+    const Sensor &s = sensors[i];
+    tt_sensor f;
+    f.index = i;
+    f.addr = s.addr;
+    f.whoami = s.whoami;
+    f.part = s.part;
+    f.range_g = s.range_g;
+    f.state = (uint8_t)((s.ok ? TT_SENSOR_OK : 0) | (s.readback_ok ? TT_SENSOR_READBACK_OK : 0) |
+                        ((s.rb[REG_INT_ENABLE] & 1) ? TT_SENSOR_DATA_RDY : 0));
+    f.smplrt_div = s.rb[REG_SMPLRT_DIV];
+    f.config = s.rb[REG_CONFIG];
+    f.accel_config = s.rb[REG_ACCEL_CONFIG];
+    f.accel_config2 = s.rb[REG_ACCEL_CONFIG2];
+    f.int_enable = s.rb[REG_INT_ENABLE];
+    f.pwr_mgmt_1 = s.rb[REG_PWR_MGMT_1];
+    f.i2c_khz_10 = (uint8_t)(TT_I2C_HZ / 10000L);
+    f.duplicates = s.duplicates;
+    f.saturated = s.saturated;
+    f.lost = s.lost;
+    return tt_build_sensor(wire_buf, &f);
 }
 
 static char *put_P(char *p, const char *progmem_text)
@@ -301,8 +136,42 @@ static uint8_t msg_buf[TT_WIRE_MAX]; /* the next text frame, built once, sent wh
 static uint8_t msg_len;
 static uint8_t msg_sensor, msg_bit;
 
+/* The text of one pending message bit of sensor s (the first that is set, in this order). */
+static char *put_sensor_message(char *p, Sensor &s)
+{
+    if (s.msg & MSG_CLONE) {
+        msg_bit = MSG_CLONE;
+        p = put_P(p, PSTR(" WHO_AM_I "));
+        p = put_hex8(p, s.whoami);
+        return put_P(p, s.part == TT_PART_MPU6500 ? PSTR(": 6500 map, filter 0x1D")
+                                                  : PSTR(": clone? continuing"));
+    }
+    if (s.msg & MSG_READBACK) {
+        msg_bit = MSG_READBACK;
+        p = put_P(p, PSTR(" reg "));
+        p = put_hex8(p, s.bad_reg);
+        p = put_P(p, PSTR(" reads "));
+        p = put_hex8(p, s.bad_value);
+        return put_P(p, PSTR(": not as written"));
+    }
+    if (s.msg & MSG_STALE) {
+        msg_bit = MSG_STALE;
+        return put_P(p, PSTR(" stopped sampling (reset?): re-init"));
+    }
+    if (s.msg & MSG_LOST) {
+        msg_bit = MSG_LOST;
+        return put_P(p, PSTR(" not answering: retry 1/s"));
+    }
+    if (s.msg & MSG_BACK) {
+        msg_bit = MSG_BACK;
+        return put_P(p, PSTR(" back: reconfigured"));
+    }
+    msg_bit = MSG_CONFIGURED;
+    return put_P(p, PSTR(" configured"));
+}
+
 /* Build the next pending message into msg_buf (msg_len = 0 when nothing is pending). Texts stay
- * under 50 bytes so that a frame (text + 5) fits the TX ring beside a sample frame. */
+ * under 53 bytes so that a frame (text + 5) fits the TX ring once a sample frame drained. */
 static void build_message(void)
 {
     char text[TT_TEXT_MAX];
@@ -315,43 +184,45 @@ static void build_message(void)
         p = put_P(p, i == SEAT ? NAME_SEAT : NAME_DIFF);
         *p++ = ' ';
         p = put_hex8(p, s.addr);
-        if (s.msg & MSG_CLONE) {
-            msg_bit = MSG_CLONE;
-            p = put_P(p, PSTR(" WHO_AM_I "));
-            p = put_hex8(p, s.whoami);
-            p = put_P(p, PSTR(": clone? continuing"));
-        } else if (s.msg & MSG_LOST) {
-            msg_bit = MSG_LOST;
-            p = put_P(p, PSTR(" not answering: retry 1/s"));
-        } else if (s.msg & MSG_BACK) {
-            msg_bit = MSG_BACK;
-            p = put_P(p, PSTR(" back: reconfigured"));
-        } else {
-            msg_bit = MSG_CONFIGURED;
-            p = put_P(p, PSTR(" configured"));
-        }
+        p = put_sensor_message(p, s);
         msg_sensor = i;
         msg_len = (uint8_t)tt_build_text(msg_buf, text, (size_t)(p - text));
         return;
     }
     if (timeout_msg_pending) {
         msg_sensor = 0xFF;
-        p = put_P(p, PSTR("i2c timeout (bus stuck?): Wire reset"));
+        p = put_P(p, PSTR("i2c timeout (bus stuck?): bus cleared"));
         msg_len = (uint8_t)tt_build_text(msg_buf, text, (size_t)(p - text));
     }
 }
 
+static size_t build_ident(void)
+{
+    char text[TT_TEXT_MAX];
+    char *p = put_P(text, IDENT);
+    return tt_build_text(wire_buf, text, (size_t)(p - text));
+}
+
 /* May a frame of len bytes go now? Only if the TX ring holds it now AND, after what the line
- * drains before the next sample, still has room for that sample's frame: extra frames must
- * never cost a sample frame. The drain is estimated at 11 bit times per byte (95.5 us at
- * 115200), slower than the real 10 (85 us at the UNO's 117647 baud): a margin that also
- * covers simavr's UART, which times 11 bits per 8N1 byte. */
+ * drains before the next sample frame must be written, still has room for it: extra frames
+ * must never cost a sample frame. A sample frame that finds no room waits (sample_waiting)
+ * up to the next sample, so it must fit within half a period after its own sample: room for
+ * a 52-byte text even at 100 kHz, where the bursts take ~2 ms of the 4 ms. The drain is
+ * estimated at 11 bit times per byte (95.5 us at 115200), slower than the real 10 (85 us at
+ * the UNO's 117647 baud): a margin that also covers simavr's UART, which times 11 bits per
+ * 8N1 byte. */
+static uint8_t sample_buf[TT_WIRE_LEN]; /* a sample frame waiting for room in the TX ring */
+static bool sample_waiting;
+static uint8_t sample_waiting_flags;
+
 static bool room_for(uint8_t len, uint32_t now)
 {
+    if (sample_waiting)
+        return false; /* the line is behind already */
     int room = Serial.availableForWrite();
     if (room < len)
         return false;
-    int32_t until_sample = (int32_t)(next_sample_us - now);
+    int32_t until_sample = (int32_t)(next_sample_us - now) + (int32_t)(TT_PERIOD_US / 2);
     int32_t drained = until_sample > 0 ? until_sample / (int32_t)(11000000L / TT_BAUD + 1) : 0;
     int32_t queued_then = (int32_t)(TT_TX_CAPACITY - room) + len - drained;
     return queued_then + TT_WIRE_LEN <= TT_TX_CAPACITY;
@@ -375,31 +246,50 @@ static bool may_send(uint8_t len, uint32_t now)
         extra_wait_since = now;
         return false;
     }
-    if ((uint32_t)(now - extra_wait_since) >= TT_STARVE_US && Serial.availableForWrite() >= len) {
-        extra_waiting = false;
+    /* Still waiting afterwards: the rest of the periodic group follows as soon as it fits,
+     * not after another TT_STARVE_US each. */
+    if ((uint32_t)(now - extra_wait_since) >= TT_STARVE_US && Serial.availableForWrite() >= len)
         return true;
-    }
     return false;
 }
 
-/* Between samples: a config frame when due, else the next text frame, each only when
+/* The next frame of the periodic group (sensor frames, config, ident), if one is due and
+ * may go; true when the group still owns the line. */
+static bool send_group(uint32_t now)
+{
+    if (group_stage == 0 && (int32_t)(now - next_config_us) >= 0) {
+        group_stage = 1;
+        next_config_us += TT_CONFIG_PERIOD_US;
+    }
+    if (group_stage == 0)
+        return false;
+    /* The ident text is the longest frame of the group: 5 + its length. */
+    uint8_t len = group_stage == 4 ? (uint8_t)(5 + strlen_P(IDENT)) : TT_WIRE_LEN;
+    if (!may_send(len, now))
+        return true;
+    if (group_stage <= 2)
+        Serial.write(wire_buf, build_sensor((uint8_t)(group_stage - 1)));
+    else if (group_stage == 3)
+        Serial.write(wire_buf, build_config());
+    else
+        Serial.write(wire_buf, build_ident());
+    group_stage = group_stage == 4 ? 0 : (uint8_t)(group_stage + 1);
+    return true;
+}
+
+/* Between samples: the periodic group when due, else the next text frame, each only when
  * may_send() says so (checked before building, never waiting). */
 static void send_pending(uint32_t now)
 {
+    if (sample_waiting && send_now(sample_buf, TT_WIRE_LEN)) {
+        sample_waiting = false;
+        return;
+    }
     /* Building a frame takes ~0.1 ms: not when the next sample is due sooner (clock jitter). */
     if ((int32_t)(next_sample_us - now) < TT_IDLE_GUARD_US)
         return;
-    if (!config_pending && (int32_t)(now - next_config_us) >= 0) {
-        config_pending = true;
-        next_config_us += TT_CONFIG_PERIOD_US;
-    }
-    if (config_pending) {
-        if (!may_send(TT_WIRE_LEN, now))
-            return;
-        Serial.write(wire_buf, build_config());
-        config_pending = false;
+    if (send_group(now))
         return;
-    }
     if (msg_len == 0) {
         if (timeout_msg_pending && (uint32_t)(now - last_timeout_msg_us) < TT_CONFIG_PERIOD_US)
             timeout_msg_pending = false; /* at most one timeout message per 2 s */
@@ -425,23 +315,37 @@ static void take_sample(void)
 {
     int16_t seat[3] = {0, 0, 0}, diff[3] = {0, 0, 0};
     int16_t *xyz[2] = {seat, diff};
+    static const uint8_t OK[2] = {TT_FLAG_SEAT_OK, TT_FLAG_DIFF_OK};
+    static const uint8_t OFLOW[2] = {TT_FLAG_SEAT_FIFO_OVERFLOW, TT_FLAG_DIFF_FIFO_OVERFLOW};
     uint8_t flags = 0;
+    uint8_t timeouts_before = wire_timeouts;
+    if (sample_waiting) {
+        /* The previous frame never found room: dropped, and its flags carried on. */
+        sample_waiting = false;
+        tx_dropped_pending = true;
+        tx_dropped_total++;
+        if (sample_waiting_flags & TT_FLAG_I2C_TIMEOUT)
+            i2c_timeout_pending = true;
+    }
     TT_MARK(1);
-    /* The frame's time: micros() just before the seat burst; the seat's registers are latched
-     * ~0.06 ms later and the differential's ~0.28 ms later (simavr profile, 400 kHz). */
+    /* The frame's time: micros() just before the seat burst; at 100 kHz the seat's registers
+     * are latched ~0.2 ms later and the differential's ~1.15 ms later (simavr profile). */
     uint32_t t_us = micros();
     for (uint8_t i = 0; i < 2; i++) {
         Sensor &s = sensors[i];
         if (s.ok) {
-            bool oflow = false;
-            if (sensor_read(s, xyz[i], &oflow)) {
-                flags |= (uint8_t)((i == SEAT ? TT_FLAG_SEAT_OK : TT_FLAG_DIFF_OK) |
-                                   (oflow ? (i == SEAT ? TT_FLAG_SEAT_FIFO_OVERFLOW
-                                                       : TT_FLAG_DIFF_FIFO_OVERFLOW)
-                                          : 0));
+            if (wire_timeouts != timeouts_before) {
+                sensor_skip(s); /* the bus just timed out: not a second timeout this period */
             } else {
-                xyz[i][0] = xyz[i][1] = xyz[i][2] = 0;
-                sensor_lost(s);
+                uint8_t r = sensor_read(s, xyz[i]);
+                if (r & READ_OK)
+                    flags |= OK[i];
+                if (r & READ_FIFO_OVERFLOW)
+                    flags |= OFLOW[i];
+                if (r & READ_DUPLICATE)
+                    flags |= TT_FLAG_DUPLICATE;
+                if (r & READ_SATURATED)
+                    flags |= TT_FLAG_SATURATED;
             }
         }
         TT_MARK(2 + i);
@@ -450,17 +354,57 @@ static void take_sample(void)
         flags |= TT_FLAG_TX_DROPPED;
     if (i2c_timeout_pending)
         flags |= TT_FLAG_I2C_TIMEOUT;
-    size_t len = tt_build_sample(wire_buf, seq, t_us, seat, diff, flags);
+    size_t len = tt_build_sample(sample_buf, seq, t_us, seat, diff, flags);
     TT_MARK(4);
-    if (send_now(wire_buf, len)) {
-        tx_dropped_pending = false;
-        i2c_timeout_pending = false;
-    } else {
-        tx_dropped_pending = true;
-        tx_dropped_total++;
+    /* The pending flags go with this frame; they come back if it is dropped. */
+    tx_dropped_pending = false;
+    i2c_timeout_pending = false;
+    if (!send_now(sample_buf, len)) {
+        sample_waiting = true;
+        sample_waiting_flags = flags;
     }
     TT_MARK(5);
     seq++;
+}
+
+static void sensor_became_ok(Sensor &s)
+{
+    s.ok = true;
+    s.fails = s.stale = 0;
+    s.msg = (uint8_t)((s.msg & ~(MSG_LOST | MSG_STALE)) | (s.was_ok ? MSG_BACK : MSG_CONFIGURED));
+    s.was_ok = true;
+    if (group_stage == 0)
+        group_stage = 1; /* WHO_AM_I and the registers read back may have changed: announce */
+}
+
+static void sensor_init_failed(Sensor &s, uint32_t now)
+{
+    s.init_step = 0;
+    s.next_retry_us = now + TT_RETRY_PERIOD_US;
+    if (!s.was_ok && !(s.msg & MSG_LOST)) {
+        s.msg |= MSG_LOST; /* never answered since boot: say so once */
+        s.was_ok = true;   /* later success reads as "back" */
+    }
+}
+
+/* Re-initialise a sensor that is not ok: one init step per sample period (a register written
+ * and read back, ~0.7 ms at 100 kHz), right after the sample so it has most of the period;
+ * the first retry comes at once, later ones once a second. */
+static void service_sensors(uint32_t now)
+{
+    for (uint8_t i = 0; i < 2; i++) {
+        Sensor &s = sensors[i];
+        if (s.ok || (int32_t)(now - s.next_retry_us) < 0)
+            continue;
+        uint8_t r = sensor_init_step(s);
+        if (r == INIT_DONE) {
+            s.init_step = 0;
+            sensor_became_ok(s);
+        } else if (r == INIT_FAILED) {
+            sensor_init_failed(s, now);
+        }
+        return; /* at most one step per period */
+    }
 }
 
 #ifdef TT_PROFILE
@@ -486,6 +430,9 @@ static void profile_stages(void)
 
 void setup()
 {
+    /* Without a bootloader a watchdog reset leaves the watchdog running at 16 ms: off first. */
+    MCUSR = 0;
+    wdt_disable();
     Serial.begin(TT_BAUD);
     wire_start();
 #ifdef TT_PROFILE
@@ -495,35 +442,32 @@ void setup()
      * so the first frame after boot is read in sync. */
     Serial.write((uint8_t)0);
     delay(50); /* MPU-6050 start-up time after power-on (PS 6.3: 30 ms typ.) */
-    {
-        char text[48];
-        char *p = put_P(text, PSTR("tuktuk fw 1.0.0 rate "));
-        utoa(TT_RATE_HZ, p, 10);
-        p += strlen(p);
-        p = put_P(p, PSTR(" Hz range "));
-        utoa(TT_RANGE_G, p, 10);
-        p += strlen(p);
-        p = put_P(p, PSTR(" g dlpf "));
-        *p++ = (char)('0' + TT_DLPF_CFG);
-        size_t len = tt_build_text(wire_buf, text, (size_t)(p - text));
-        Serial.write(wire_buf, len); /* before the sample clock starts: may wait */
+    Serial.write(wire_buf, build_ident()); /* before the sample clock starts: may wait */
+    uint32_t now = micros();
+    for (uint8_t i = 0; i < 2; i++) {
+        Sensor &s = sensors[i];
+        if (sensor_init_all(s))
+            sensor_became_ok(s);
+        else
+            sensor_init_failed(s, now);
     }
     for (uint8_t i = 0; i < 2; i++)
-        sensor_try_init(sensors[i]);
+        Serial.write(wire_buf, build_sensor(i));
     Serial.write(wire_buf, build_config());
-    config_pending = false;
-    uint32_t now = micros();
+    group_stage = 0;
+    now = micros();
     next_sample_us = now + TT_PERIOD_US;
     next_config_us = now + TT_CONFIG_PERIOD_US;
-    next_reinit_us = now + TT_REINIT_PERIOD_US;
     last_timeout_msg_us = now - TT_CONFIG_PERIOD_US;
+    wdt_enable(WDTO_250MS);
 }
 
 void loop()
 {
+    wdt_reset();
     uint32_t now = micros();
     if ((int32_t)(now - next_sample_us) < 0) {
-        send_pending(now); /* idle time: config and text frames */
+        send_pending(now); /* idle time: the periodic group and text frames */
         return;
     }
     /* Deadline scheduling: the clock does not drift with the loop's own run time. After a
@@ -532,17 +476,5 @@ void loop()
     if ((int32_t)(now - next_sample_us) >= 0)
         next_sample_us = now + TT_PERIOD_US;
     take_sample();
-
-    /* Retry lost sensors at most once a second, right after a sample so the retry has most of
-     * the period; each retry stops at its first failure (one Wire timeout at worst). */
-    if ((int32_t)(now - next_reinit_us) >= 0) {
-        next_reinit_us = now + TT_REINIT_PERIOD_US;
-        if (bus_clear_needed) {
-            bus_clear_needed = false;
-            i2c_bus_clear();
-        }
-        for (uint8_t i = 0; i < 2; i++)
-            if (!sensors[i].ok)
-                sensor_try_init(sensors[i]);
-    }
+    service_sensors(micros());
 }

@@ -1,4 +1,6 @@
-"""Fixtures of the firmware tests: the toolchain gate, one build per session, simavr runs.
+"""Fixtures of the firmware tests: the toolchain gate, one build per session, simavr runs
+(``simulate``: one harness run of the real firmware with a known feed, decoded with the app's
+own decoder; ``build_variant``: the sketch rebuilt with other settings).
 
 The gate follows the team rule: a missing tool skips on a developer's machine and fails in CI
 (env CI=true), which installs gcc-avr, avr-libc, arduino-core-avr and libsimavr-dev.
@@ -12,7 +14,12 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
+from tuktuk_tui.sim.firmware import FirmwareSim, SimLog, parse_log
 
 REPO = Path(__file__).resolve().parents[2]
 FIRMWARE = REPO / "firmware"
@@ -95,3 +102,78 @@ def firmware_build() -> BuildResult:
     )
     assert proc.returncode == 0, f"build.sh failed:\n{proc.stdout}\n{proc.stderr}"
     return BuildResult(BUILD, proc.stdout + proc.stderr)
+
+
+# ---- harness runs ----------------------------------------------------------------------------
+
+F_CPU = 16_000_000
+RATE = 250
+RANGE_G = 4
+
+
+@dataclass(frozen=True)
+class Run:
+    """One harness run: the UART bytes, what the decoder made of them, and the harness log."""
+
+    uart: bytes
+    block: SampleBlock
+    decoder: FrameDecoder
+    log: SimLog
+    frame_cycles: np.ndarray
+    accel: np.ndarray  # injected accelerations (m/s²), row per feed row
+    feed: np.ndarray   # the counts fed (quantised accel)
+    log_text: str = ""
+
+
+def injected_accel(n: int, seed: int) -> np.ndarray:
+    """Accelerations with gravity, a body and a wheel mode and noise (m/s²), some beyond 4 g."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / RATE
+    a = rng.normal(0.0, 0.3, size=(n, 6))
+    a[:, 2] += P.G0 + 2.0 * np.sin(2 * np.pi * 1.1 * t)
+    a[:, 5] += P.G0 + 12.0 * np.sin(2 * np.pi * 10.5 * t)
+    a[:, 3] += 45.0 * (np.arange(n) % 97 == 0)  # rare spikes past +4 g: the sensor clips
+    return a
+
+
+def run_firmware(tmp: Path, seconds: float, faults=(), whoami=None, elf=None, seed=3, extra=(),
+             feed: np.ndarray | None = None, feed_range_g: int = RANGE_G, **sim_options) -> Run:
+    """Run the harness for ``seconds`` of simulated time; ``feed`` defaults to
+    :func:`injected_accel` quantised at ±``feed_range_g``. ``sim_options`` go to
+    :class:`FirmwareSim` (``clocks``, ``parts``, ``feed_range``)."""
+    n = int(seconds * RATE) + 50
+    accel = injected_accel(n, seed)
+    if feed is None:
+        feed = P.ms2_to_counts(accel, feed_range_g)  # round and clip, like the ADC
+    uart, log, times = tmp / "uart.bin", tmp / "log.txt", tmp / "frames.txt"
+    sim = FirmwareSim(elf, seconds=seconds, realtime=False, pty=False, feed=feed, faults=faults,
+                      whoami=whoami, uart_out=uart, log=log, frame_times=times,
+                      extra_args=extra, **sim_options)
+    with sim:
+        assert sim.wait(timeout=120) == 0
+    data = uart.read_bytes()
+    decoder = FrameDecoder()
+    block = decoder.feed(data)
+    cycles = np.array([int(v) for v in times.read_text().split()], dtype=np.int64)
+    text = log.read_text()
+    return Run(data, block, decoder, parse_log(text), cycles, accel, feed, text)
+
+
+def build_firmware_variant(firmware_dir: Path, name: str, defines: str) -> Path:
+    """``build.sh --sketch-only`` with TT_DEFINES (e.g. the old settings); returns the .elf."""
+    env = dict(os.environ, TT_NAME=name, TT_DEFINES=defines)
+    subprocess.run(["bash", str(firmware_dir / "build.sh"), "--sketch-only"], env=env, check=True,
+                   capture_output=True, timeout=300)
+    return firmware_dir / "build" / f"{name}.elf"
+
+
+@pytest.fixture(scope="session")
+def simulate(simavr):
+    """:func:`run_firmware`, once the harness is built (gate: libsimavr-dev)."""
+    return run_firmware
+
+
+@pytest.fixture(scope="session")
+def build_variant(simavr):
+    """:func:`build_firmware_variant`: the sketch with other -D settings."""
+    return build_firmware_variant

@@ -31,7 +31,8 @@ def test_firmware_builds_and_fits_the_uno(firmware_build):
     # The Arduino IDE bundle has the sketch and the protocol files side by side.
     bundle = firmware_build.build_dir / "ide" / "tuktuk"
     assert {p.name for p in bundle.iterdir()} >= {
-        "tuktuk.ino", "tuktuk_protocol.c", "tuktuk_protocol.h"
+        "tuktuk.ino", "tuktuk_config.h", "tuktuk_mpu.h", "tuktuk_mpu.cpp", "tuktuk_protocol.c",
+        "tuktuk_protocol.h"
     }
 
 
@@ -43,8 +44,10 @@ def test_sketch_uses_the_features_the_issue_asks_for(firmware_build, firmware_di
     ).stdout
     assert "twi_handleTimeout" in syms and "twi_timeout_us" in syms
     assert "HardwareSerial::availableForWrite" in syms
-    source = (firmware_dir / "tuktuk" / "tuktuk.ino").read_text()
-    assert "#define TT_RATE_HZ 250" in source
+    settings = (firmware_dir / "tuktuk" / "tuktuk_config.h").read_text()
+    assert "#define TT_RATE_HZ 250" in settings
+    # The sensors sample at 1 kHz and the bus runs at 100 kHz for the differential's cable.
+    assert "#define TT_SMPLRT_DIV 0" in settings and "#define TT_I2C_HZ 100000L" in settings
 
 
 def test_build_fails_when_the_ram_gate_is_not_met(avr_toolchain, firmware_dir):
@@ -56,6 +59,17 @@ def test_build_fails_when_the_ram_gate_is_not_met(avr_toolchain, firmware_dir):
     )
     assert proc.returncode != 0
     assert "leaves less than 2000 B RAM" in proc.stderr
+
+
+def test_build_refuses_a_bus_too_slow_for_the_sample_clock(avr_toolchain, firmware_dir):
+    """Two bursts at 100 kHz take ~1.9 ms: 500 Hz (2 ms) needs the 400 kHz bus."""
+    env = dict(os.environ, TT_NAME="tuktuk_slowbus", TT_DEFINES="-DTT_RATE_HZ=500")
+    proc = subprocess.run(
+        ["bash", str(firmware_dir / "build.sh"), "--sketch-only"], capture_output=True, text=True,
+        env=env, timeout=300,
+    )
+    assert proc.returncode != 0
+    assert "TT_I2C_HZ too slow for TT_RATE_HZ" in proc.stderr
 
 
 def test_build_fails_when_the_sketch_does_not_compile(avr_toolchain, firmware_dir):

@@ -48,6 +48,16 @@ def _config_line(v) -> str:
     )
 
 
+#: Sensor-frame fields in wire order, as the host tool's "sensor" command takes them.
+SENSOR_FIELDS = ("index", "addr", "whoami", "part", "range_g", "state", "smplrt_div", "config",
+                 "accel_config", "accel_config2", "int_enable", "pwr_mgmt_1", "i2c_khz_10",
+                 "duplicates", "saturated", "lost")
+
+
+def _sensor_line(v) -> str:
+    return "sensor " + " ".join(str(v[f]) for f in SENSOR_FIELDS)
+
+
 def test_crc_check_value_of_the_spec(firmware_build):
     """CRC-16/MCRF4XX check("123456789") = 0x6F91 (acquisition.md), from the C code."""
     assert _run(firmware_build.vectors_tool, ["crc " + b"123456789".hex()]) == ["6f91"]
@@ -71,6 +81,10 @@ def test_c_frames_match_the_vectors_byte_for_byte(firmware_build, vectors):
     assert _run(tool, ["text " + v["text"].encode().hex() for v in vectors["text"]]) == [
         v["wire"] for v in vectors["text"]
     ]
+    assert len(vectors["sensor"]) >= 10
+    assert _run(tool, [_sensor_line(v) for v in vectors["sensor"]]) == [
+        v["wire"] for v in vectors["sensor"]
+    ]
 
 
 def test_python_encoders_still_match_the_vectors(vectors):
@@ -86,6 +100,11 @@ def test_python_encoders_still_match_the_vectors(vectors):
         assert wire.hex() == v["wire"]
     for v in vectors["text"]:
         assert P.encode_text_frame(v["text"]).hex() == v["wire"]
+    for v in vectors["sensor"]:
+        sensor = P.SensorConfig(*(v[f] for f in SENSOR_FIELDS))
+        assert P.encode_sensor_frame(sensor).hex() == v["wire"]
+        payload = P.cobs_decode(bytes.fromhex(v["wire"])[:-1])[: P.PAYLOAD_LEN]
+        assert P.parse_sensor_payload(payload) == sensor
     for v in vectors["crc"]:
         assert f"{P.crc16_mcrf4xx(bytes.fromhex(v['data'])):04x}" == v["crc"]
     for v in vectors["cobs"]:
@@ -133,6 +152,44 @@ def test_random_frames_c_equals_python_and_the_decoder_reads_them_back(firmware_
                                                          + (np.array(t_us) < t0) * 2**32) * 1e-6,
                                atol=1e-9)
     assert dec.stats.crc_errors == dec.stats.length_errors == dec.stats.bytes_discarded == 0
+
+
+def test_sensor_frames_give_the_differential_its_own_range(firmware_build):
+    """C sensor frames before a config frame (as the firmware sends them): the decoder keeps
+    them with the config, scales the seat by the config's range and the differential by its
+    sensor frame's, counts the duplicate and saturated flags, and puts it all in as_dict()."""
+    seat = {"index": 0, "addr": 0x68, "whoami": 0x68, "part": 0, "range_g": 4, "state": 7,
+            "smplrt_div": 0, "config": 2, "accel_config": 0x08, "accel_config2": 0,
+            "int_enable": 1, "pwr_mgmt_1": 1, "i2c_khz_10": 10, "duplicates": 2,
+            "saturated": 1, "lost": 0}
+    diff = dict(seat, index=1, addr=0x69, whoami=0x70, part=1, range_g=16, accel_config=0x18,
+                accel_config2=2)
+    lines = [_sensor_line(seat), _sensor_line(diff), _config_line({
+        "seq": 0, "t_us": 1000, "rate_hz": 250, "range_g": 4, "dlpf_cfg": 2, "smplrt_div": 0,
+        "fw": [1, 1, 0], "whoami_seat": 0x68, "whoami_diff": 0x70, "tx_dropped_total": 0})]
+    counts = [(0, 0, 8192, 0, 0, 2048), (32767, 0, 8192, 0, 0, -32768), (1, 1, 1, 2, 2, 2)]
+    flags = [3, 3 | P.FLAG_SATURATED, 3 | P.FLAG_DUPLICATE]
+    for k, (c, f) in enumerate(zip(counts, flags)):
+        lines.append("sample {} {} {} {} {} {} {} {} {}".format(k, 4000 * (k + 1), *c, f))
+    stream = b"".join(bytes.fromhex(h) for h in _run(firmware_build.vectors_tool, lines))
+    dec = FrameDecoder()
+    block = dec.feed(stream)
+    assert len(block) == 3 and dec.stats.sensor_frames == 2 and dec.stats.crc_errors == 0
+    np.testing.assert_allclose(block.seat[0], [0, 0, P.G0], atol=1e-12)  # 8192 at ±4 g
+    np.testing.assert_allclose(block.diff[0], [0, 0, P.G0], atol=1e-12)  # 2048 at ±16 g
+    assert block.diff[1, 2] == -16 * P.G0
+    assert dec.stats.saturated_samples == 1 and dec.stats.duplicate_samples == 1
+    cfg = dec.config
+    assert cfg.range_g == 4 and cfg.range_diff_g == 16
+    manifest = cfg.as_dict()
+    assert (manifest["range_seat_g"], manifest["range_diff_g"]) == (4, 16)
+    assert manifest["sensors"]["diff"]["part"] == "MPU-6500 family"
+    assert manifest["sensors"]["diff"]["registers_read_back"]["accel_config2"] == "0x02"
+    assert manifest["sensors"]["seat"]["saturated"] == 1
+    # Later bursts (the decoder's small path) keep the differential's range.
+    later = dec.feed(P.encode_sample_frame(3, 16000, (0, 0, 8192), (0, 0, 2048), 3))
+    np.testing.assert_allclose(later.diff[0], [0, 0, P.G0], atol=1e-12)
+    np.testing.assert_allclose(later.seat[0], [0, 0, P.G0], atol=1e-12)
 
 
 def test_c_text_frames_decode_as_text(firmware_build):

@@ -8,7 +8,6 @@ tests check the firmware's bytes with the app's own decoder.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +16,7 @@ import serial
 
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
-from tuktuk_tui.sim.firmware import FirmwareSim, SimLog, parse_log
+from tuktuk_tui.sim.firmware import FirmwareSim, SimLog
 
 F_CPU = 16_000_000
 RATE = 250
@@ -25,59 +24,17 @@ RANGE_G = 4
 LSB_PER_G = 32768 / RANGE_G
 
 
-@dataclass(frozen=True)
-class Run:
-    """One harness run: the UART bytes, what the decoder made of them, and the harness log."""
-
-    uart: bytes
-    block: SampleBlock
-    decoder: FrameDecoder
-    log: SimLog
-    frame_cycles: np.ndarray
-    accel: np.ndarray  # injected accelerations (m/s²), row per feed row
-    feed: np.ndarray   # the counts fed (quantised accel)
-
-
-def _injected(n: int, seed: int) -> np.ndarray:
-    """Accelerations with gravity, a body and a wheel mode and noise (m/s²), some beyond 4 g."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(n) / RATE
-    a = rng.normal(0.0, 0.3, size=(n, 6))
-    a[:, 2] += P.G0 + 2.0 * np.sin(2 * np.pi * 1.1 * t)
-    a[:, 5] += P.G0 + 12.0 * np.sin(2 * np.pi * 10.5 * t)
-    a[:, 3] += 45.0 * (np.arange(n) % 97 == 0)  # rare spikes past +4 g: the sensor clips
-    return a
-
-
-def _simulate(tmp: Path, seconds: float, faults=(), whoami=None, elf=None, seed=3,
-              extra=()) -> Run:
-    n = int(seconds * RATE) + 50
-    accel = _injected(n, seed)
-    feed = P.ms2_to_counts(accel, RANGE_G)  # round and clip, like the MPU-6050's ADC
-    uart, log, times = tmp / "uart.bin", tmp / "log.txt", tmp / "frames.txt"
-    sim = FirmwareSim(elf, seconds=seconds, realtime=False, pty=False, feed=feed, faults=faults,
-                      whoami=whoami, uart_out=uart, log=log, frame_times=times,
-                      extra_args=extra)
-    with sim:
-        assert sim.wait(timeout=60) == 0
-    data = uart.read_bytes()
-    decoder = FrameDecoder()
-    block = decoder.feed(data)
-    cycles = np.array([int(v) for v in times.read_text().split()], dtype=np.int64)
-    return Run(data, block, decoder, parse_log(log.read_text()), cycles, accel, feed)
-
-
 @pytest.fixture(scope="module")
-def clean_run(simavr, tmp_path_factory) -> Run:
-    return _simulate(tmp_path_factory.mktemp("clean"), seconds=3.0)
+def clean_run(simulate, tmp_path_factory):
+    return simulate(tmp_path_factory.mktemp("clean"), seconds=3.0)
 
 
 FAULTS = ("oflow:0x68:0.3:0.5", "nack:0x69:0.6:1.2", "stuck:2.5:3.3")
 
 
 @pytest.fixture(scope="module")
-def fault_run(simavr, tmp_path_factory) -> Run:
-    return _simulate(tmp_path_factory.mktemp("faults"), seconds=4.5, faults=FAULTS,
+def fault_run(simulate, tmp_path_factory):
+    return simulate(tmp_path_factory.mktemp("faults"), seconds=4.5, faults=FAULTS,
                      whoami={0x69: 0x98})
 
 
@@ -88,7 +45,8 @@ def _writes(log: SimLog, addr: int) -> list[tuple[int, int]]:
 # ---- boot and configuration ------------------------------------------------------------------
 
 def test_boots_and_configures_both_sensors(clean_run):
-    expected = [(0x6B, 0x01), (0x19, 0x03), (0x1A, 0x02), (0x1C, 0x08)]  # wake, 250 Hz, 94 Hz, 4 g
+    # Wake, 1 kHz sampling, 94 Hz filter, ±4 g, DATA_RDY on.
+    expected = [(0x6B, 0x01), (0x19, 0x00), (0x1A, 0x02), (0x1C, 0x08), (0x38, 0x01)]
     for addr in (0x68, 0x69):
         assert _writes(clean_run.log, addr) == expected
         first_write = min(c for a, _, _, c in clean_run.log.writes if a == addr)
@@ -96,11 +54,17 @@ def test_boots_and_configures_both_sensors(clean_run):
         assert clean_run.log.latches[addr][0, 1] > first_write
     cfg = clean_run.decoder.config
     assert cfg is not None
-    assert (cfg.rate_hz, cfg.range_g, cfg.dlpf_cfg, cfg.smplrt_div) == (250, 4, 2, 3)
+    assert (cfg.rate_hz, cfg.range_g, cfg.dlpf_cfg, cfg.smplrt_div) == (250, 4, 2, 0)
     assert (cfg.whoami_seat, cfg.whoami_diff, cfg.protocol_version) == (0x68, 0x68, 1)
-    assert cfg.firmware == "1.0.0"
+    assert cfg.firmware == "1.1.0"
+    # What each sensor's registers read back after they were written.
+    for sensor in cfg.sensors:
+        assert (sensor.whoami, sensor.part, sensor.range_g) == (0x68, P.PART_MPU6050, 4)
+        assert sensor.state == P.SENSOR_OK | P.SENSOR_READBACK_OK | P.SENSOR_DATA_RDY
+        assert (sensor.pwr_mgmt_1, sensor.smplrt_div, sensor.config, sensor.accel_config,
+                sensor.int_enable, sensor.i2c_khz_10) == (0x01, 0, 2, 0x08, 0x01, 10)
     texts = clean_run.block.texts
-    assert texts[0] == "tuktuk fw 1.0.0 rate 250 Hz range 4 g dlpf 2"
+    assert texts[0] == "tuktuk fw 1.1.0 250 Hz seat 4 g diff 4 g dlpf 2"
     assert "seat 0x68 configured" in texts and "diff 0x69 configured" in texts
 
 
@@ -108,11 +72,15 @@ def test_decoder_accepts_every_frame(clean_run):
     delimiters = clean_run.uart.count(0)
     stats = clean_run.decoder.stats
     # One leading 0x00 at boot (an empty segment), then frames only.
-    assert stats.frames + stats.config_frames + stats.text_frames == delimiters - 1
+    assert (stats.frames + stats.config_frames + stats.text_frames + stats.sensor_frames
+            == delimiters - 1)
     assert stats.crc_errors == stats.length_errors == stats.resyncs == 0
     assert stats.bytes_discarded == stats.lost_frames == stats.unknown_type == 0
-    # Config frames at start and every 2 s: in 3 s, t = 0 and t = 2 s.
-    assert stats.config_frames == 2
+    # Config frames (each after the two sensor frames) at start and every 2 s: t = 0 and 2 s;
+    # the identification text with each, for a host that connects late.
+    assert stats.config_frames == 2 and stats.sensor_frames == 4
+    ident = "tuktuk fw 1.1.0 250 Hz seat 4 g diff 4 g dlpf 2"
+    assert clean_run.block.texts.count(ident) == 2
     assert clean_run.decoder.stats.tx_dropped_total == 0
 
 
@@ -132,8 +100,10 @@ def test_streams_at_the_configured_rate_within_1_percent_of_simulated_time(clean
     assert abs(slope - 1) < 0.01
     # Fixed clock: every period 4 ms, jitter only from interrupts (< 20 us).
     assert np.max(np.abs(np.diff(block.t) - 1 / RATE)) < 20e-6
-    # Frames leave the UART at the sample rate as well (harness cycle of each delimiter).
-    sample_frames = clean_run.frame_cycles[-n // 2:]
+    # Sample frames leave the UART at the sample rate as well (harness cycle of each delimiter).
+    kinds = np.array([P.cobs_decode(seg)[0] if seg else 0
+                      for seg in clean_run.uart.split(b"\x00")[:-1]])
+    sample_frames = clean_run.frame_cycles[kinds == P.FRAME_SAMPLE][-n // 2:]
     rate_line = (len(sample_frames) - 1) * F_CPU / (sample_frames[-1] - sample_frames[0])
     assert abs(rate_line / RATE - 1) < 0.01
 
@@ -153,7 +123,10 @@ def test_decoded_accelerations_equal_the_injected_ones_after_quantisation(clean_
     half_lsb = 0.5 / LSB_PER_G * P.G0
     assert np.all(np.abs(decoded - injected)[inside] <= half_lsb + 1e-9)
     assert (~inside).sum() > 0 and np.all(np.abs(decoded[~inside]) >= full_scale - 1e-9)
-    assert np.all(block.flags == P.FLAG_SEAT_OK | P.FLAG_DIFF_OK)
+    # Every sample fresh (no duplicate flag); the clipped ones, and only those, flagged.
+    clipped = ((block.counts == 32767) | (block.counts == -32768)).any(axis=1)
+    assert clipped.sum() > 0
+    np.testing.assert_array_equal(block.flags, np.where(clipped, 3 | P.FLAG_SATURATED, 3))
     assert clean_run.log.summary["scl_falls"] == 0
 
 
@@ -195,10 +168,10 @@ def test_a_nacking_sensor_is_flagged_and_reconfigured_when_it_returns(fault_run)
     rows = block.counts[ok_after, 3:]
     k0 = int(np.flatnonzero((fault_run.feed[:, 3:] == rows[0]).all(axis=1))[0])
     np.testing.assert_array_equal(rows, fault_run.feed[k0 : k0 + len(rows), 3:])
-    # Reconfigured as at boot: the same four writes again after the fault.
+    # Reconfigured as at boot: the same five writes again after the fault.
     nack_end = 1.2 * F_CPU
     again = [(reg, v) for a, reg, v, c in log.writes if a == 0x69 and nack_end < c < 2.5 * F_CPU]
-    assert again == [(0x6B, 0x01), (0x19, 0x03), (0x1A, 0x02), (0x1C, 0x08)]
+    assert again == [(0x6B, 0x01), (0x19, 0x00), (0x1A, 0x02), (0x1C, 0x08), (0x38, 0x01)]
     texts = " | ".join(block.texts)
     assert "diff 0x69 not answering" in texts and "diff 0x69 back: reconfigured" in texts
 
@@ -212,13 +185,19 @@ def test_a_stuck_bus_is_flagged_and_the_firmware_recovers(fault_run):
     # The timeout is flagged on the frame that hit it (or the next one sent).
     first = np.flatnonzero(t >= 2.5 - 1 / RATE)[0]
     assert np.any(block.flags[first : first + 3] & P.FLAG_I2C_TIMEOUT)
-    assert "i2c timeout (bus stuck?): Wire reset" in block.texts
+    assert "i2c timeout (bus stuck?): bus cleared" in block.texts
     after = (t > 3.3 + 1.05) & (t < 4.5)
     assert after.sum() > 0
     assert np.all(block.flags[after] & (P.FLAG_SEAT_OK | P.FLAG_DIFF_OK) == 3)
     assert fault_run.log.summary["stuck_twcr_writes"] > 0
-    # The retry inside the fault found SDA held low and clocked SCL 9 times (bus clear).
-    assert fault_run.log.summary["scl_falls"] == 9
+    # Each timeout is followed at once by a bus clear that finds SDA held low and clocks SCL
+    # 9 times: 3 failed samples (one timeout each, the other sensor skipped), then one retry
+    # per sensor inside the fault.
+    falls = int(fault_run.log.summary["scl_falls"])
+    assert falls % 9 == 0 and 3 * 9 <= falls <= 6 * 9, falls
+    first_fall = min(int(line.split()[1]) for line in fault_run.log_text.splitlines()
+                     if line.startswith("scl_fall"))
+    assert 2.5 * F_CPU < first_fall < (2.5 + 1.5 / RATE) * F_CPU  # right after the timeout
 
 
 def test_fifo_overflow_and_clone_whoami_are_reported(fault_run):
@@ -241,7 +220,9 @@ def test_uart_on_a_pty_reads_like_the_hc05(simavr, tmp_path):
     """pyserial opens the harness's pty like /dev/rfcomm0 and receives intact frames that are
     exactly the firmware's bytes (a contiguous part of the UART stream)."""
     uart = tmp_path / "uart.bin"
-    feed = P.ms2_to_counts(_injected(800, 5), RANGE_G)
+    rng = np.random.default_rng(5)
+    feed = P.ms2_to_counts(rng.normal(0.0, 2.0, size=(800, 6)) + [0, 0, P.G0, 0, 0, P.G0],
+                           RANGE_G)
     # Real time, as the HC-05 delivers it (and a slow reader cannot fall behind the harness).
     sim = FirmwareSim(seconds=2.0, realtime=True, pty=True, feed=feed, uart_out=uart)
     received = bytearray()
@@ -312,18 +293,15 @@ def test_module_entry_prints_the_pty_and_rejects_a_bad_fault(simavr, repo_dir):
     assert bad.stderr.count("\n") == 1 and "bad firmware fault 'nack:0x70:1:2'" in bad.stderr
 
 
-def test_the_sample_clock_is_set_by_one_define(simavr, firmware_dir, tmp_path):
-    """Rebuilt with -DTT_RATE_HZ=100 (and ±8 g): SMPLRT_DIV 9, ACCEL_CONFIG 0x10, 100 frames/s."""
-    import os
-    import subprocess
-
-    env = dict(os.environ, TT_NAME="tuktuk_test_100", TT_DEFINES="-DTT_RATE_HZ=100 -DTT_RANGE_G=8")
-    subprocess.run(["bash", str(firmware_dir / "build.sh"), "--sketch-only"], env=env, check=True,
-                   capture_output=True, timeout=300)
-    run = _simulate(tmp_path, 1.5, elf=firmware_dir / "build" / "tuktuk_test_100.elf")
-    assert _writes(run.log, 0x68) == [(0x6B, 0x01), (0x19, 9), (0x1A, 0x02), (0x1C, 0x10)]
+def test_the_sample_clock_is_set_by_one_define(simulate, build_variant, firmware_dir, tmp_path):
+    """Rebuilt with -DTT_RATE_HZ=100 (and ±8 g): the sensors still sample at 1 kHz
+    (SMPLRT_DIV 0), ACCEL_CONFIG 0x10, 100 frames/s."""
+    elf = build_variant(firmware_dir, "tuktuk_test_100", "-DTT_RATE_HZ=100 -DTT_RANGE_G=8")
+    run = simulate(tmp_path, 1.5, elf=elf)
+    assert _writes(run.log, 0x68) == [(0x6B, 0x01), (0x19, 0), (0x1A, 0x02), (0x1C, 0x10),
+                                      (0x38, 0x01)]
     cfg = run.decoder.config
-    assert (cfg.rate_hz, cfg.smplrt_div, cfg.range_g) == (100, 9, 8)
+    assert (cfg.rate_hz, cfg.smplrt_div, cfg.range_g, cfg.range_diff_g) == (100, 0, 8, 8)
     assert np.allclose(np.diff(run.block.t), 0.01, atol=20e-6)
     np.testing.assert_allclose(run.block.seat, run.feed[: len(run.block), :3] / 4096 * P.G0,
                                atol=1e-9)
@@ -357,14 +335,15 @@ def test_tuktuk_record_records_the_firmware_like_an_hc05(simavr, repo_dir, tmp_p
     import sys
 
     tuktuk = [sys.executable, "-m", "tuktuk_tui"]
-    sim = subprocess.Popen(tuktuk + ["simulate", "--firmware", "--duration", "8"],
+    sim = subprocess.Popen(tuktuk + ["simulate", "--firmware", "--duration", "14"],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                            cwd=repo_dir)
     try:
         port = sim.stdout.readline().strip()
         assert port.startswith("/dev/pts/"), sim.stderr.read()
         rec = subprocess.run(
-            tuktuk + ["record", "--port", port, "--duration", "3", "--root", str(tmp_path),
+            # 6 s: even at half real time (a busy machine) past the config frame at 2 s.
+            tuktuk + ["record", "--port", port, "--duration", "6", "--root", str(tmp_path),
                       "--session", "fw", "--json"],
             capture_output=True, text=True, timeout=60, cwd=repo_dir,
         )
@@ -377,7 +356,7 @@ def test_tuktuk_record_records_the_firmware_like_an_hc05(simavr, repo_dir, tmp_p
     (folder,) = [p for p in tmp_path.iterdir() if p.is_dir()]
     manifest = json.loads((folder / "manifest.json").read_text())
     text = json.dumps(manifest)
-    assert "250" in text and "1.0.0" in text  # the firmware's config frame reached the manifest
+    assert "250" in text and "1.1.0" in text  # the firmware's config frame reached the manifest
     rows = (folder / "samples.csv").read_text().splitlines()
     assert rows[0].startswith("seq,t_s,seat_x")
     assert len(rows) - 1 > 1.5 * RATE
@@ -402,9 +381,9 @@ def test_simulate_firmware_rejects_options_that_the_firmware_fixes(repo_dir):
         assert proc.stderr.count("\n") == 1 and words in proc.stderr
 
 
-def test_no_sensor_at_all_still_streams_flagged_frames(simavr, tmp_path):
+def test_no_sensor_at_all_still_streams_flagged_frames(simulate, tmp_path):
     """Both sensors missing from power-up: the clock runs, every frame says so."""
-    run = _simulate(tmp_path, 1.3, faults=("nack:0x68:0:inf", "nack:0x69:0:inf"))
+    run = simulate(tmp_path, 1.3, faults=("nack:0x68:0:inf", "nack:0x69:0:inf"))
     block = run.block
     assert abs(len(block) - 1.25 * RATE) < 10
     np.testing.assert_array_equal(block.seq, np.arange(len(block)))
@@ -417,17 +396,13 @@ def test_no_sensor_at_all_still_streams_flagged_frames(simavr, tmp_path):
 
 
 def test_a_full_tx_buffer_drops_and_flags_frames_without_blocking_the_clock(
-        simavr, firmware_dir, tmp_path):
+        simulate, build_variant, firmware_dir, tmp_path):
     """At 500 Hz the line (446 frames/s in simavr) cannot carry every frame: the firmware
     drops the ones that do not fit, flags the next frame sent, counts them in the config
     frame, and its sample clock stays exactly 2 ms."""
-    import os
-    import subprocess
-
-    env = dict(os.environ, TT_NAME="tuktuk_test_500", TT_DEFINES="-DTT_RATE_HZ=500")
-    subprocess.run(["bash", str(firmware_dir / "build.sh"), "--sketch-only"], env=env, check=True,
-                   capture_output=True, timeout=300)
-    run = _simulate(tmp_path, 2.5, elf=firmware_dir / "build" / "tuktuk_test_500.elf")
+    # Two bursts per 2 ms need the 400 kHz bus (build.sh refuses 500 Hz at 100 kHz).
+    elf = build_variant(firmware_dir, "tuktuk_test_500", "-DTT_RATE_HZ=500 -DTT_I2C_HZ=400000L")
+    run = simulate(tmp_path, 2.5, elf=elf)
     block, dec = run.block, run.decoder
     gaps = np.diff(block.seq)
     assert gaps.min() >= 1 and (gaps > 1).sum() > 20
@@ -438,10 +413,12 @@ def test_a_full_tx_buffer_drops_and_flags_frames_without_blocking_the_clock(
     np.testing.assert_array_equal(dropped_flag, after_gap)
     # The config frame at 2 s counts the drops before it (wrapping u16 counter).
     cfg = dec.config
-    assert cfg.rate_hz == 500 and cfg.smplrt_div == 1
+    assert cfg.rate_hz == 500 and cfg.smplrt_div == 0
     assert cfg.seq > 900  # the periodic one, sent although the line is saturated
     attempted = int(cfg.seq - block.seq[0])
-    assert cfg.tx_dropped_total == attempted - int((block.seq < cfg.seq).sum())
+    # (The last sample frame before it may still be waiting for room then: not counted yet.)
+    missing = attempted - int((block.seq < cfg.seq).sum())
+    assert missing - 1 <= cfg.tx_dropped_total <= missing
     # Every frame that was sent is intact.
     assert dec.stats.crc_errors == dec.stats.length_errors == dec.stats.bytes_discarded == 0
 
@@ -461,14 +438,14 @@ def _symbol(elf: Path, prefix: str) -> int:
     raise AssertionError(f"{prefix} not in {elf}")
 
 
-def test_micros_and_seq_wrap_without_a_hiccup(simavr, tmp_path):
+def test_micros_and_seq_wrap_without_a_hiccup(simavr, simulate, tmp_path):
     """micros() (u32, 71.6 min) and seq (u16, 262 s at 250 Hz) brought near their wrap during
     boot: the clock, the config period and the decoder's unwrapping all carry on across it."""
     elf = simavr.elf
     overflow = _symbol(elf, "timer0_overflow_count")  # micros = (overflows * 256 + TCNT0) * 4
     seq = _symbol(elf, "_ZL3seq")
     start_us = 2**32 - 1_000_000
-    run = _simulate(tmp_path, 3.2, extra=[
+    run = simulate(tmp_path, 3.2, extra=[
         "--poke", f"{overflow:x}:4:{start_us // 1024}@0.02",
         "--poke", f"{seq:x}:2:{65536 - 200}@0.02",
     ])

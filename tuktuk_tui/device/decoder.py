@@ -42,22 +42,27 @@ from tuktuk_tui.device.protocol import (
     ENCODED_LEN,
     FLAG_DIFF_FIFO_OVERFLOW,
     FLAG_DIFF_OK,
+    FLAG_DUPLICATE,
     FLAG_I2C_TIMEOUT,
+    FLAG_SATURATED,
     FLAG_SEAT_FIFO_OVERFLOW,
     FLAG_SEAT_OK,
     FRAME_CONFIG,
     FRAME_LEN,
     FRAME_SAMPLE,
+    FRAME_SENSOR,
     FRAME_TEXT,
     G0,
     PAYLOAD_LEN,
     SAMPLE_DTYPE,
     TEXT_MAX,
     DeviceConfig,
+    SensorConfig,
     cobs_decode,
     crc16_mcrf4xx,
     crc16_rows,
     parse_config_payload,
+    parse_sensor_payload,
 )
 
 __all__ = ["SampleBlock", "SeqGap", "DecoderStats", "FrameDecoder", "decode_bytes",
@@ -258,6 +263,10 @@ class DecoderStats:
     #: Frames flagged with a FIFO overflow (either sensor) or an I2C timeout.
     fifo_overflows: int = 0
     i2c_timeouts: int = 0
+    #: Sensor frames; frames flagged as repeating a sensor's previous sample, or clipped.
+    sensor_frames: int = 0
+    duplicate_samples: int = 0
+    saturated_samples: int = 0
 
     def as_dict(self) -> dict[str, int]:
         """Plain-dict copy (a snapshot, safe to hand to another thread)."""
@@ -301,6 +310,10 @@ class FrameDecoder:
         self.config: DeviceConfig | None = None
         self._range_g = int(range_g)
         self._rate_hz = float(rate_hz)
+        # The differential's own range from its sensor frame (None: the config frame's).
+        # Compiled into the firmware, so it holds for the whole stream it arrives in.
+        self._diff_range_g: int | None = None
+        self._sensors: dict[int, "SensorConfig"] = {}
         self._pending = b""
         self._synced = False
         self._last_seq16: int | None = None
@@ -521,6 +534,7 @@ class FrameDecoder:
             scale = (G0 * np.array(ranges) / 32768.0)[:, None]
         else:
             scale = G0 * float(self._range_g) / 32768.0
+        dscale = scale if self._diff_range_g is None else G0 * float(self._diff_range_g) / 32768.0
         flags = rec["flags"].copy()
         if flags.tobytes().count(FLAG_SEAT_OK | FLAG_DIFF_OK) != n:
             flag_list = flags.tolist()
@@ -529,10 +543,12 @@ class FrameDecoder:
             stats.fifo_overflows += sum(
                 1 for f in flag_list if f & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW))
             stats.i2c_timeouts += sum(1 for f in flag_list if f & FLAG_I2C_TIMEOUT)
+            stats.duplicate_samples += sum(1 for f in flag_list if f & FLAG_DUPLICATE)
+            stats.saturated_samples += sum(1 for f in flag_list if f & FLAG_SATURATED)
         counts = rec["counts"].copy()
         return SampleBlock._trusted(
             seq, np.array(times, dtype=np.float64) / 1e6,  # exact: times < 2**53 µs
-            counts[:, :3] * scale, counts[:, 3:] * scale, flags, counts, (), tuple(gaps))
+            counts[:, :3] * scale, counts[:, 3:] * dscale, flags, counts, (), tuple(gaps))
 
     # -- the vectorised path --------------------------------------------------------------
     def _decode_segments(self, arr, buf, starts, lengths, first_unsynced) -> SampleBlock:
@@ -555,6 +571,7 @@ class FrameDecoder:
             valid_kind[fixed[fixed_ok & (kinds == FRAME_SAMPLE)]] = 1
             valid_kind[fixed[fixed_ok & (kinds == FRAME_CONFIG)]] = 2
             valid_kind[fixed[fixed_ok & (kinds == FRAME_TEXT)]] = 3
+            valid_kind[fixed[fixed_ok & (kinds == FRAME_SENSOR)]] = 4
         # Classify the rejects (the scalar path; rare on a healthy link).
         seg_bad = (valid_kind == 0) & (lengths > 0)
         texts: list[tuple[int, str]] = []
@@ -576,6 +593,18 @@ class FrameDecoder:
                 texts.append((s, frames[fixed_row, 1:PAYLOAD_LEN].tobytes().decode("ascii", "replace")))
                 stats.text_frames += 1
                 continue
+            elif kind == 4:
+                try:
+                    sensor = parse_sensor_payload(frames[fixed_row, :PAYLOAD_LEN].tobytes())
+                except ValueError:
+                    valid_kind[s] = 0
+                    kind = 0
+                else:
+                    stats.sensor_frames += 1
+                    self._sensors[sensor.index] = sensor
+                    if sensor.index == 1:
+                        self._diff_range_g = sensor.range_g
+                    continue
             segment = buf[start : start + length]
             cause, frame = self._classify_reject(segment, length, fixed_row)
             if first_unsynced and s == 0 and cause != "text":
@@ -666,7 +695,7 @@ class FrameDecoder:
             return "crc", b""
         if frame[0] == FRAME_TEXT:
             return "text", frame
-        if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG):
+        if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG, FRAME_SENSOR):
             return "type", b""
         return "length", b""  # a sample/config type with a wrong length or bad contents
 
@@ -674,6 +703,8 @@ class FrameDecoder:
         if configs:
             self._waiting = False  # the range is known from now on
         for _, cfg in configs:
+            if self._sensors:
+                cfg = replace(cfg, sensors=tuple(self._sensors[i] for i in sorted(self._sensors)))
             self.config = cfg
             self._range_g = cfg.range_g
             if cfg.rate_hz:
@@ -760,13 +791,16 @@ class FrameDecoder:
             stats.fifo_overflows += int(np.count_nonzero(
                 flags & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW)))
             stats.i2c_timeouts += int(np.count_nonzero(flags & FLAG_I2C_TIMEOUT))
+            stats.duplicate_samples += int(np.count_nonzero(flags & FLAG_DUPLICATE))
+            stats.saturated_samples += int(np.count_nonzero(flags & FLAG_SATURATED))
         counts = rec["counts"]
         scale = (G0 * ranges / 32768.0)[:, None]
+        dscale = scale if self._diff_range_g is None else G0 * float(self._diff_range_g) / 32768.0
         return SampleBlock(
             seq=seq.astype(np.int64),
             t=t,
             seat=counts[:, :3] * scale,
-            diff=counts[:, 3:] * scale,
+            diff=counts[:, 3:] * dscale,
             flags=rec["flags"].copy(),
             counts=counts.copy(),
             gaps=tuple(gaps),

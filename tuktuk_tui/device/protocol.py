@@ -17,6 +17,17 @@ Config frame (type 0x02, 20-byte payload)::
 
 Text frame (type 0x03): ``[0] 0x03`` then 1..64 ASCII bytes, then the CRC.
 
+Sensor frame (type 0x04, 20-byte payload; one per sensor, just before each config frame)::
+
+    [0] 0x04  [1] index u8 (0 seat, 1 differential)  [2] addr u8  [3] whoami u8
+    [4] part u8 (PART_*)  [5] range_g u8 (this sensor's full scale)  [6] state u8 (SENSOR_*)
+    [7] smplrt_div [8] config [9] accel_config [10] accel_config2 [11] int_enable
+    [12] pwr_mgmt_1 (registers as read back after writing)  [13] I2C clock / 10 kHz
+    [14] duplicates u16  [16] saturated u16  [18] lost u16 (totals, wrapping)  [20] crc u16
+
+A config frame's ``range_g`` is the seat's; the differential's may differ and is in its
+sensor frame.
+
 The CRC is CRC-16/MCRF4XX: polynomial 0x1021 reflected (0x8408), init 0xFFFF, no final xor,
 the AVR ``_crc_ccitt_update``; ``crc16_mcrf4xx(b"123456789") == 0x6F91``. It is *not*
 ``binascii.crc_hqx`` (that is CRC-16/XMODEM).
@@ -55,6 +66,17 @@ __all__ = [
     "FLAG_DIFF_FIFO_OVERFLOW",
     "FLAG_TX_DROPPED",
     "FLAG_I2C_TIMEOUT",
+    "FLAG_DUPLICATE",
+    "FLAG_SATURATED",
+    "FRAME_SENSOR",
+    "PART_MPU6050",
+    "PART_MPU6500",
+    "SENSOR_OK",
+    "SENSOR_READBACK_OK",
+    "SENSOR_DATA_RDY",
+    "SensorConfig",
+    "encode_sensor_frame",
+    "parse_sensor_payload",
     "RANGES_G",
     "WHOAMI_MPU6050",
     "ADDRESS_SEAT",
@@ -103,6 +125,20 @@ FLAG_SEAT_FIFO_OVERFLOW = 1 << 2
 FLAG_DIFF_FIFO_OVERFLOW = 1 << 3
 FLAG_TX_DROPPED = 1 << 4
 FLAG_I2C_TIMEOUT = 1 << 5
+#: A sensor's data registers were not updated since the previous read (INT_STATUS.DATA_RDY
+#: clear): its values repeat the previous sample.
+FLAG_DUPLICATE = 1 << 6
+#: An axis of a sensor read its full-scale count (-32768 or 32767): clipped.
+FLAG_SATURATED = 1 << 7
+
+FRAME_SENSOR = 0x04
+#: Register maps (sensor frame byte 4): where the accelerometer filter lives.
+PART_MPU6050 = 0  # CONFIG 0x1A (RM-MPU-6000A 4.3)
+PART_MPU6500 = 1  # ACCEL_CONFIG2 0x1D (WHO_AM_I 0x70 family, RM-MPU-6500 4.7)
+#: Sensor frame state bits (byte 6).
+SENSOR_OK = 1 << 0
+SENSOR_READBACK_OK = 1 << 1
+SENSOR_DATA_RDY = 1 << 2
 
 #: Accelerometer full-scale settings (ACCEL_CONFIG 0x1C bits 4:3), RM-MPU-6000A 4.5.
 RANGES_G = (2, 4, 8, 16)
@@ -115,7 +151,9 @@ LINE_RATE_BPS = BAUD_RATE // 10
 
 _SAMPLE_STRUCT = struct.Struct("<BHI6hB")
 _CONFIG_STRUCT = struct.Struct("<BHIHBBBBBBBBBH")
+_SENSOR_STRUCT = struct.Struct("<BBBBBBBBBBBBBBHHH")
 assert _SAMPLE_STRUCT.size == PAYLOAD_LEN and _CONFIG_STRUCT.size == PAYLOAD_LEN
+assert _SENSOR_STRUCT.size == PAYLOAD_LEN
 
 #: A numpy dtype matching the sample payload, for vectorised parsing.
 SAMPLE_DTYPE = np.dtype(
@@ -383,6 +421,76 @@ def encode_text_frame(text: str | bytes) -> bytes:
 
 
 @dataclass(frozen=True)
+class SensorConfig:
+    """One sensor as its sensor frame reports it: the part and its registers read back."""
+
+    index: int
+    addr: int
+    whoami: int
+    part: int
+    range_g: int
+    state: int
+    smplrt_div: int
+    config: int
+    accel_config: int
+    accel_config2: int
+    int_enable: int
+    pwr_mgmt_1: int
+    i2c_khz_10: int
+    duplicates: int
+    saturated: int
+    lost: int
+
+    @property
+    def name(self) -> str:
+        """``"seat"`` or ``"diff"``."""
+        return "seat" if self.index == 0 else "diff"
+
+    def as_dict(self) -> dict:
+        """Plain-JSON form for a manifest (registers as hex strings)."""
+        return {
+            "addr": f"0x{self.addr:02X}",
+            "whoami": f"0x{self.whoami:02X}",
+            "part": "MPU-6500 family" if self.part == PART_MPU6500 else "MPU-6050",
+            "range_g": self.range_g,
+            "ok": bool(self.state & SENSOR_OK),
+            "readback_ok": bool(self.state & SENSOR_READBACK_OK),
+            "duplicates_flagged": bool(self.state & SENSOR_DATA_RDY),
+            "registers_read_back": {
+                name: f"0x{getattr(self, name):02X}"
+                for name in ("smplrt_div", "config", "accel_config", "accel_config2",
+                             "int_enable", "pwr_mgmt_1")
+            },
+            "i2c_hz": self.i2c_khz_10 * 10_000,
+            "duplicates": self.duplicates,
+            "saturated": self.saturated,
+            "lost": self.lost,
+        }
+
+
+def encode_sensor_frame(sensor: SensorConfig) -> bytes:
+    """One sensor frame (24 bytes on the wire) exactly as the firmware sends it."""
+    s = sensor
+    payload = _SENSOR_STRUCT.pack(
+        FRAME_SENSOR, s.index, s.addr, s.whoami, s.part, s.range_g, s.state, s.smplrt_div,
+        s.config, s.accel_config, s.accel_config2, s.int_enable, s.pwr_mgmt_1, s.i2c_khz_10,
+        s.duplicates & 0xFFFF, s.saturated & 0xFFFF, s.lost & 0xFFFF,
+    )
+    return _frame(payload)
+
+
+def parse_sensor_payload(payload: bytes) -> SensorConfig:
+    """Parse a 20-byte sensor payload (type byte included); ``ValueError`` if it is not one."""
+    if len(payload) != PAYLOAD_LEN or payload[0] != FRAME_SENSOR:
+        raise ValueError("not a sensor payload")
+    fields = _SENSOR_STRUCT.unpack(payload)[1:]
+    sensor = SensorConfig(*fields)
+    if sensor.index not in (0, 1) or sensor.range_g not in RANGES_G:
+        raise ValueError(f"sensor frame announces sensor {sensor.index} at {sensor.range_g} g")
+    return sensor
+
+
+@dataclass(frozen=True)
 class DeviceConfig:
     """The device's settings as announced by a config frame (acquisition.md)."""
 
@@ -397,6 +505,16 @@ class DeviceConfig:
     whoami_seat: int
     whoami_diff: int
     tx_dropped_total: int
+    #: The latest sensor frames (seat, differential) when the firmware sends them.
+    sensors: tuple[SensorConfig, ...] = ()
+
+    @property
+    def range_diff_g(self) -> int:
+        """The differential's full scale: its sensor frame's, else the config frame's."""
+        for sensor in self.sensors:
+            if sensor.index == 1:
+                return sensor.range_g
+        return self.range_g
 
     @property
     def firmware(self) -> str:
@@ -415,6 +533,8 @@ class DeviceConfig:
             "whoami_seat": f"0x{self.whoami_seat:02X}",
             "whoami_diff": f"0x{self.whoami_diff:02X}",
             "tx_dropped_total": self.tx_dropped_total,
+            **({"range_seat_g": self.range_g, "range_diff_g": self.range_diff_g,
+                "sensors": {s.name: s.as_dict() for s in self.sensors}} if self.sensors else {}),
         }
 
 

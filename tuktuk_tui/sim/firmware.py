@@ -6,8 +6,13 @@ from the virtual tuk-tuk's sensor model through a pipe. The firmware's UART0 app
 pseudo-terminal that the app, ``tuktuk record`` or pyserial open exactly like the HC-05's
 ``/dev/rfcomm0``. Used by ``tuktuk simulate --firmware``.
 
-The harness serves feed row *n* to the *n*-th burst read of each sensor, so with the
-firmware's sample clock the feed is consumed at the configured rate (250 Hz by default).
+By default the harness serves feed row *n* to the *n*-th burst read of each sensor, so with
+the firmware's sample clock the feed is consumed at the configured rate (250 Hz by default).
+With ``clocks`` a sensor samples on its own oscillator instead (its rate set by SMPLRT_DIV,
+off by a fraction), keeps its last sample between updates and raises DATA_RDY only for a
+new one, as the real part does; ``parts`` gives a sensor the MPU-6500 register map,
+``faults`` can put one to sleep (a power glitch), and ``feed_range`` makes each sensor
+convert and saturate the feed at its own ACCEL_CONFIG range.
 
 Examples
 --------
@@ -26,7 +31,6 @@ import signal
 import subprocess
 import sys
 import threading
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
@@ -34,6 +38,7 @@ import numpy as np
 
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.device.protocol import G0, lsb_per_g
+from tuktuk_tui.sim.firmware_log import SimLog, parse_log
 
 __all__ = [
     "FIRMWARE_RANGE_G",
@@ -57,15 +62,17 @@ FIRMWARE_RANGE_G = 4
 _TIME = r"(?:\d+(?:\.\d*)?|\.\d+)"
 _FAULT_RE = re.compile(
     rf"(?:nack|oflow):0x6[89]:{_TIME}:(?:{_TIME}|inf)|stuck:{_TIME}:(?:{_TIME}|inf)"
+    rf"|sleep:0x6[89]:{_TIME}"
 )
 
-_SOURCES = ("tuktuk/tuktuk.ino", "protocol/tuktuk_protocol.c", "protocol/tuktuk_protocol.h",
+_SOURCES = ("tuktuk/tuktuk.ino", "tuktuk/tuktuk_config.h", "tuktuk/tuktuk_mpu.h",
+            "tuktuk/tuktuk_mpu.cpp", "protocol/tuktuk_protocol.c", "protocol/tuktuk_protocol.h",
             "sim/tuktuk_sim.c", "build.sh")
 
 
 def firmware_dir() -> Path:
     """The repository's ``firmware/`` folder (the app must run from a source checkout)."""
-    path = Path(__file__).resolve().parents[1] / "firmware"
+    path = Path(__file__).resolve().parents[2] / "firmware"
     if not (path / "build.sh").is_file():
         raise InputError(
             f"firmware sources not found at {path}; run from a git checkout of tuktuk"
@@ -156,45 +163,6 @@ def feed_chunks(
         start += chunk
 
 
-@dataclass(frozen=True)
-class SimLog:
-    """The harness's event log, parsed (cycles at 16 MHz)."""
-
-    writes: tuple[tuple[int, int, int, int], ...]  # (addr, reg, value, cycle)
-    latches: dict[int, np.ndarray]                 # addr -> (n, 2) [row, cycle]
-    faults: tuple[str, ...]
-    profile: dict[str, dict[str, float]]
-    summary: dict[str, float] = field(default_factory=dict)
-
-
-def parse_log(text: str) -> SimLog:
-    """Parse the ``--log`` output of ``tuktuk_sim`` (see firmware/sim/tuktuk_sim.c)."""
-    writes: list[tuple[int, int, int, int]] = []
-    latches: dict[int, list[tuple[int, int]]] = {0x68: [], 0x69: []}
-    faults: list[str] = []
-    profile: dict[str, dict[str, float]] = {}
-    summary: dict[str, float] = {}
-    for line in text.splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        if parts[0] == "write":
-            writes.append((int(parts[1], 16), int(parts[2], 16), int(parts[3], 16), int(parts[4])))
-        elif parts[0] == "latch":
-            latches[int(parts[1], 16)].append((int(parts[2]), int(parts[3])))
-        elif parts[0] == "fault":
-            faults.append(" ".join(parts[1:]))
-        elif parts[0] == "profile":
-            profile[parts[1]] = {parts[i]: float(parts[i + 1]) for i in range(2, len(parts) - 1, 2)}
-        elif parts[0] == "summary":
-            summary = {parts[i]: float(parts[i + 1]) for i in range(1, len(parts) - 1, 2)}
-    return SimLog(
-        tuple(writes),
-        {a: np.array(v, dtype=np.int64).reshape(-1, 2) for a, v in latches.items()},
-        tuple(faults), profile, summary,
-    )
-
-
 class FirmwareSim:
     """The harness as a subprocess: the firmware on a pty, fed by a thread.
 
@@ -209,9 +177,20 @@ class FirmwareSim:
     feed : (n, 6) int16 array, optional
         Fixed sample feed; default: an endless feed from :func:`feed_chunks`.
     faults : sequence of str
-        Harness fault specs: ``nack:0x69:1.0:2.0``, ``stuck:2.5:3.0``, ``oflow:0x68:0:1``.
+        Harness fault specs: ``nack:0x69:1.0:2.0``, ``stuck:2.5:3.0``, ``oflow:0x68:0:1``,
+        ``sleep:0x69:1.5`` (a power glitch: asleep at 1.5 s, still acknowledging).
     whoami : dict, optional
         WHO_AM_I per address, e.g. ``{0x69: 0x98}`` (a clone).
+    clocks : dict, optional
+        Sensors on their own sample clock: address -> frequency offset (``0.01`` = 1 % fast),
+        or (offset, phase in ms).
+    parts : dict, optional
+        Register map per address: ``{0x69: "6500"}`` (MPU-6500 family, WHO_AM_I 0x70).
+    feed_range : int, optional
+        The feed's counts are at ±feed_range g; each sensor converts them to its own range
+        and saturates. Default: passed through unchanged.
+    feed_rate : float
+        Feed rows per second of simulated time, for sensors on their own clock.
     pty : bool
         Expose UART0 on a pty (else only ``uart_out``).
     uart_out, log, frame_times : path, optional
@@ -240,13 +219,27 @@ class FirmwareSim:
         road_class: str = "C",
         preset: str = "field-soft",
         extra_args: Sequence[str] = (),
+        clocks: dict[int, float | tuple[float, float]] | None = None,
+        parts: dict[int, str] | None = None,
+        feed_range: int | None = None,
+        feed_rate: float = FIRMWARE_RATE_HZ,
     ) -> None:
         for spec in faults:  # bad input first, before any build
             if not _FAULT_RE.fullmatch(spec):
                 raise InputError(
-                    f"bad firmware fault {spec!r}: use nack:0x69:1.0:2.0, stuck:2.5:3.0 or "
-                    "oflow:0x68:0:1 (address, start and end in simulated seconds, end may be inf)"
+                    f"bad firmware fault {spec!r}: use nack:0x69:1.0:2.0, stuck:2.5:3.0, "
+                    "oflow:0x68:0:1 (address, start and end in simulated seconds, end may be inf) "
+                    "or sleep:0x69:1.5 (address, time)"
                 )
+        for addr, offset in (clocks or {}).items():
+            off = offset[0] if isinstance(offset, tuple) else offset
+            if addr not in (0x68, 0x69) or not -0.5 < off < 0.5:
+                raise InputError(f"bad sensor clock {addr:#x}:{off}: address 0x68 or 0x69, "
+                                 "offset a fraction within ±0.5 (0.01 = 1 % fast)")
+        for addr, part in (parts or {}).items():
+            if addr not in (0x68, 0x69) or part != "6500":
+                raise InputError(f"bad sensor part {addr:#x}:{part}: only '6500' (the MPU-6500 "
+                                 "register map) at 0x68 or 0x69")
         build = ensure_built()
         self.elf = Path(elf) if elf is not None else build / "tuktuk.elf"
         if not self.elf.is_file():
@@ -274,6 +267,15 @@ class FirmwareSim:
             args += ["--fault", spec]
         for addr, value in (whoami or {}).items():
             args += ["--whoami", f"0x{addr:02x}:0x{value:02x}"]
+        for addr, offset in (clocks or {}).items():
+            off, phase = offset if isinstance(offset, tuple) else (offset, 0.0)
+            args += ["--clock", f"0x{addr:02x}:{off:.9f}:{phase:.6f}"]
+        for addr, part in (parts or {}).items():
+            args += ["--part", f"0x{addr:02x}:{part}"]
+        if feed_range is not None:
+            args += ["--feed-range", str(int(feed_range))]
+        if clocks:
+            args += ["--feed-rate", f"{float(feed_rate):.6f}"]
         args += list(extra_args)
         args.append(str(self.elf))
         self.args = args
