@@ -36,6 +36,8 @@
  *                             and SDA (PC4) reads low; the firmware's bus-clear SCL pulses on
  *                             PC5 are counted ("scl_fall" lines, summary scl_falls)
  *   --fault oflow:ADDR:T0:T1  INT_STATUS.FIFO_OFLOW_INT (bit 4) reads 1
+ *   --fault glitch:ADDR:T0:T1 the sensor does not acknowledge (noise on its cable) but keeps
+ *                             its state
  *   --fault sleep:ADDR:T      a power glitch at T: the sensor resets to its power-on state
  *                             (asleep, registers cleared) but keeps acknowledging
  *
@@ -75,6 +77,7 @@
 #define F_CPU_HZ 16000000u
 #define TWCR_ADDR 0xBC  /* ATmega328P data-space address of TWCR */
 #define GPIOR0_ADDR 0x3E
+#define WDTCSR_ADDR 0x60 /* watchdog control: WDE bit 3, WDP3 bit 5, WDP2..0 bits 2..0 */
 #define MAX_FAULTS 16
 #define PTY_RING 4096   /* bytes held while nobody reads the pty (~0.35 s at 250 Hz) */
 
@@ -151,7 +154,7 @@ static void feed_trim(feed_t *fd, uint64_t keep_from)
 }
 
 /* ---- faults -------------------------------------------------------------------------------- */
-typedef enum { FAULT_NACK, FAULT_STUCK, FAULT_OFLOW, FAULT_SLEEP } fault_kind;
+typedef enum { FAULT_NACK, FAULT_STUCK, FAULT_OFLOW, FAULT_SLEEP, FAULT_GLITCH } fault_kind;
 typedef struct {
     fault_kind kind;
     uint8_t addr;
@@ -190,6 +193,7 @@ typedef struct {
     uint64_t row_next; /* the lowest feed row this sensor may still need */
     uint64_t writes, nacks;
     int nacking;     /* for logging fault edges */
+    int power_lost;  /* a nack or stuck fault (not a glitch) during the current nacking */
     int part6500;    /* MPU-6500 register map */
     int clocked;     /* own sample clock (--clock) */
     double offset, phase_s;
@@ -343,14 +347,20 @@ static void mpu_twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
         m->selected = 0;
         if ((v.u.twi.addr >> 1) == m->addr) {
             mpu_glitch(m);
-            int nack = fault_active(FAULT_NACK, m->addr) || fault_active(FAULT_STUCK, 0);
+            int power = fault_active(FAULT_NACK, m->addr) || fault_active(FAULT_STUCK, 0);
+            int nack = power || fault_active(FAULT_GLITCH, m->addr);
+            if (power)
+                m->power_lost = 1;
             if (nack != m->nacking) {
                 fprintf(logf, "fault nack 0x%02x %s %llu\n", m->addr, nack ? "on" : "off",
                         (unsigned long long)avr->cycle);
                 /* A sensor that stopped answering lost its power or its wires: when it
-                 * answers again it is in its power-on state (asleep, registers reset). */
-                if (!nack && fault_active(FAULT_NACK, m->addr) == 0)
+                 * answers again it is in its power-on state (asleep, registers reset). A
+                 * glitch (noise on the cable) costs the transfers only. */
+                if (!nack && m->power_lost)
                     mpu_reset(m, m->regs[0x75]);
+                if (!nack)
+                    m->power_lost = 0;
                 m->nacking = nack;
             }
             if (nack) {
@@ -676,10 +686,11 @@ static int parse_fault(const char *spec)
             return -1;
         f->kind = FAULT_SLEEP;
         strcpy(t1, "inf");
-    } else if (strcmp(kind, "nack") == 0 || strcmp(kind, "oflow") == 0) {
+    } else if (strcmp(kind, "nack") == 0 || strcmp(kind, "oflow") == 0 ||
+               strcmp(kind, "glitch") == 0) {
         if (sscanf(spec + strlen(kind), ":%x:%31[^:]:%31s", &addr, t0, t1) != 3)
             return -1;
-        f->kind = kind[0] == 'n' ? FAULT_NACK : FAULT_OFLOW;
+        f->kind = kind[0] == 'n' ? FAULT_NACK : kind[0] == 'o' ? FAULT_OFLOW : FAULT_GLITCH;
     } else {
         return -1;
     }
@@ -697,7 +708,7 @@ static void usage(void)
             "usage: tuktuk_sim [--feed FILE|-] [--seconds S] [--realtime] [--no-pty]\n"
             "                  [--uart-out FILE] [--log FILE] [--frame-times FILE]\n"
             "                  [--fault nack:ADDR:T0:T1 | stuck:T0:T1 | oflow:ADDR:T0:T1 |\n"
-            "                           sleep:ADDR:T]...\n"
+            "                           sleep:ADDR:T | glitch:ADDR:T0:T1]...\n"
             "                  [--whoami ADDR:VALUE] [--part ADDR:6500] [--profile-isr]\n"
             "                  [--clock ADDR:OFFSET[:PHASE_MS]]... [--feed-rate HZ]\n"
             "                  [--feed-range G]\n"
@@ -939,7 +950,7 @@ int main(int argc, char **argv)
             "frames %llu pty_dropped %llu latches_seat %llu latches_diff %llu writes_seat %llu "
             "writes_diff %llu nacks_seat %llu nacks_diff %llu stuck_twcr_writes %llu "
             "scl_falls %llu accel_bw_seat %.2f accel_bw_diff %.2f accel_rate_seat %.1f "
-            "accel_rate_diff %.1f repeats_seat %llu repeats_diff %llu\n",
+            "accel_rate_diff %.1f repeats_seat %llu repeats_diff %llu wdtcsr %u\n",
             (unsigned long long)avr->cycle, sim_seconds(), wall, state,
             (unsigned long long)uart_bytes, (unsigned long long)frames_seen,
             (unsigned long long)pty_dropped, (unsigned long long)mpus[0].latches,
@@ -948,7 +959,7 @@ int main(int argc, char **argv)
             (unsigned long long)mpus[1].nacks, (unsigned long long)stuck_dropped,
             (unsigned long long)scl_falls, mpu_bandwidth_hz(&mpus[0]), mpu_bandwidth_hz(&mpus[1]),
             mpu_rate_hz(&mpus[0]), mpu_rate_hz(&mpus[1]), (unsigned long long)mpus[0].repeats,
-            (unsigned long long)mpus[1].repeats);
+            (unsigned long long)mpus[1].repeats, (unsigned)avr->data[WDTCSR_ADDR]);
     fflush(logf);
     if (uart_out)
         fclose(uart_out);

@@ -61,7 +61,7 @@ FIRMWARE_RANGE_G = 4
 
 _TIME = r"(?:\d+(?:\.\d*)?|\.\d+)"
 _FAULT_RE = re.compile(
-    rf"(?:nack|oflow):0x6[89]:{_TIME}:(?:{_TIME}|inf)|stuck:{_TIME}:(?:{_TIME}|inf)"
+    rf"(?:nack|oflow|glitch):0x6[89]:{_TIME}:(?:{_TIME}|inf)|stuck:{_TIME}:(?:{_TIME}|inf)"
     rf"|sleep:0x6[89]:{_TIME}"
 )
 
@@ -178,7 +178,8 @@ class FirmwareSim:
         Fixed sample feed; default: an endless feed from :func:`feed_chunks`.
     faults : sequence of str
         Harness fault specs: ``nack:0x69:1.0:2.0``, ``stuck:2.5:3.0``, ``oflow:0x68:0:1``,
-        ``sleep:0x69:1.5`` (a power glitch: asleep at 1.5 s, still acknowledging).
+        ``sleep:0x69:1.5`` (a power glitch: asleep at 1.5 s, still acknowledging),
+        ``glitch:0x69:1.0:1.005`` (no acknowledge, state kept: noise on the cable).
     whoami : dict, optional
         WHO_AM_I per address, e.g. ``{0x69: 0x98}`` (a clone).
     clocks : dict, optional
