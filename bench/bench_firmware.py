@@ -47,7 +47,8 @@ def _harness(elf: Path, seconds: float, extra: list[str], tmp: Path) -> tuple[st
 
 def _build_rate(rate: int) -> Path:
     name = f"tuktuk_bench_{rate}"
-    env = dict(os.environ, TT_NAME=name, TT_DEFINES=f"-DTT_RATE_HZ={rate}")
+    # Above ~315 Hz two bursts need the 400 kHz bus (build.sh refuses them at 100 kHz).
+    env = dict(os.environ, TT_NAME=name, TT_DEFINES=f"-DTT_RATE_HZ={rate} -DTT_I2C_HZ=400000L")
     subprocess.run(["bash", str(REPO / "firmware" / "build.sh"), "--sketch-only"], env=env,
                    check=True, capture_output=True)
     return REPO / "firmware" / "build" / f"{name}.elf"

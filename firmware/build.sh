@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build the tuktuk UNO firmware without arduino-cli, from Debian's gcc-avr, avr-libc and
 # arduino-core-avr 1.8.7 (flags of that core's platform.txt and boards.txt, board "uno"), plus
-# the host programs: the protocol vectors tool and the simavr harness (issue 7).
+# the host programs: the protocol vectors tool and the simavr harness.
 #
 #   bash firmware/build.sh            # build/tuktuk.{elf,hex}, tuktuk_profile.elf, host tools
 #   TT_DEFINES="-DTT_RATE_HZ=480" TT_NAME=tuktuk_480 bash firmware/build.sh --sketch-only
@@ -36,7 +36,7 @@ common="-mmcu=atmega328p -DF_CPU=16000000L -DARDUINO=10807 -DARDUINO_AVR_UNO -DA
 incs="-I$core -I$variant -I$wire -I$wire/utility -I$here/protocol"
 cflags="-c -g -Os -Wall -std=gnu11 -ffunction-sections -fdata-sections -flto -fno-fat-lto-objects $common"
 cxxflags="-c -g -Os -Wall -std=gnu++11 -fpermissive -fno-exceptions -ffunction-sections -fdata-sections -fno-threadsafe-statics -Wno-error=narrowing -flto $common"
-# gcc-avr 5.4 lacks DECIMAL_DIG in <float.h> for WString.cpp (acquisition.md, pitfall).
+# gcc-avr 5.4 lacks DECIMAL_DIG in <float.h> for WString.cpp.
 core_extra="-w -DDECIMAL_DIG=__DECIMAL_DIG__"
 
 # ---- the Arduino core + Wire, archived once per flag set -------------------------------------

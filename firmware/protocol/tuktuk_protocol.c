@@ -2,7 +2,7 @@
  * tuktuk_protocol.c - CRC-16/MCRF4XX, COBS and the frame builders (see tuktuk_protocol.h).
  *
  * On the AVR the CRC step is avr-libc's _crc_ccitt_update (util/crc16.h), which *is*
- * CRC-16/MCRF4XX when started at 0xFFFF (acquisition.md, wire format); on the host the same
+ * CRC-16/MCRF4XX when started at 0xFFFF; on the host the same
  * reflected-polynomial step is written out in C. The host test checks both give 0x6F91.
  */
 #include "tuktuk_protocol.h"

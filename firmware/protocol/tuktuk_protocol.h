@@ -3,7 +3,7 @@
  * (avr-gcc) and the host test program (gcc).
  *
  * Every frame on the wire is COBS(payload + crc16_le(payload)) followed by one 0x00 byte
- * (team contract "Wire protocol"; ../shared/spec/acquisition.md "A wire format that fits").
+ * (team contract "Wire protocol").
  * The CRC is CRC-16/MCRF4XX: poly 0x1021 reflected (0x8408), init 0xFFFF, no final xor;
  * check("123456789") = 0x6F91. All multi-byte fields are little-endian.
  *

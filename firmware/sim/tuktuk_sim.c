@@ -1,6 +1,6 @@
 /*
  * tuktuk_sim.c - run the real tuktuk UNO firmware (.elf) in simavr with two virtual MPU-6050
- * on its I2C bus and its UART0 on a pseudo-terminal, like the HC-05 (issue 7).
+ * on its I2C bus and its UART0 on a pseudo-terminal, like the HC-05.
  *
  * Written against the libsimavr 1.6 API (Debian libsimavr-dev): the TWI master raises
  * messages on its TWI_IRQ_OUTPUT (START+address, WRITE, READ, STOP) and a slave answers on

@@ -1,5 +1,5 @@
 """firmware/build.sh builds the UNO sketch from Debian's packages, reports its size and gates
-on the UNO's limits (issue 3, "Firmware": CI fails when the sketch does not build or fit)."""
+on the UNO's limits (CI fails when the sketch does not build or fit)."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def test_firmware_builds_and_fits_the_uno(firmware_build):
     }
 
 
-def test_sketch_uses_the_features_the_issue_asks_for(firmware_build, firmware_dir):
+def test_sketch_links_the_wire_timeout_and_non_blocking_serial(firmware_build, firmware_dir):
     """The linked firmware holds the Wire timeout machinery and availableForWrite (LTO inlines
     setWireTimeout itself; the stuck-bus simulation test shows it is switched on)."""
     syms = subprocess.run(

@@ -59,7 +59,7 @@ def _sensor_line(v) -> str:
 
 
 def test_crc_check_value_of_the_spec(firmware_build):
-    """CRC-16/MCRF4XX check("123456789") = 0x6F91 (acquisition.md), from the C code."""
+    """CRC-16/MCRF4XX check("123456789") = 0x6F91 (its catalogue check value), from the C code."""
     assert _run(firmware_build.vectors_tool, ["crc " + b"123456789".hex()]) == ["6f91"]
 
 

@@ -1,4 +1,4 @@
-"""The exact UNO firmware in simavr with two virtual MPU-6050s (issue 7).
+"""The exact UNO firmware in simavr with two virtual MPU-6050s.
 
 Each scenario runs the harness once (a few simulated seconds, faster than real time) on the
 same ``tuktuk.elf`` that build.sh makes for the board, feeding known accelerations, and the

@@ -1,4 +1,4 @@
-"""The real UNO firmware in the loop: simavr with two virtual MPU-6050s (issue 7).
+"""The real UNO firmware in the loop: simavr with two virtual MPU-6050s.
 
 Builds ``firmware/`` if needed (``bash firmware/build.sh``), starts the harness
 ``firmware/build/tuktuk_sim`` on the built ``tuktuk.elf`` and feeds it raw accelerometer counts
@@ -40,22 +40,11 @@ from tuktuk_tui.errors import InputError
 from tuktuk_tui.device.protocol import G0, lsb_per_g
 from tuktuk_tui.sim.firmware_log import SimLog, parse_log
 
-__all__ = [
-    "FIRMWARE_RANGE_G",
-    "FIRMWARE_RATE_HZ",
-    "SimLog",
-    "FirmwareSim",
-    "firmware_dir",
-    "ensure_built",
-    "fallback_counts",
-    "feed_chunks",
-    "parse_log",
-    "run",
-    "run_from_args",
-    "main",
-]
+__all__ = ["FIRMWARE_RANGE_G", "FIRMWARE_RATE_HZ", "SimLog", "FirmwareSim", "firmware_dir",
+           "ensure_built", "fallback_counts", "feed_chunks", "parse_log", "run", "run_from_args",
+           "main"]
 
-#: The firmware's defaults (firmware/tuktuk/tuktuk.ino TT_RATE_HZ, TT_RANGE_G).
+#: The firmware's defaults (firmware/tuktuk/tuktuk_config.h TT_RATE_HZ, TT_RANGE_G).
 FIRMWARE_RATE_HZ = 250
 FIRMWARE_RANGE_G = 4
 
@@ -119,8 +108,8 @@ def fallback_counts(
 
     Seat: gravity on z plus a 1.2 Hz body bounce (0.8 m/s²); differential: gravity plus an
     11 Hz wheel hop (3 m/s²) and broadband road noise; both with MPU-6050 noise (≈ 0.04 m/s²
-    r.m.s., acquisition.md), quantised and clipped like the sensor. Row k is a pure function of
-    (seed, k), so chunks join seamlessly.
+    r.m.s.: 400 µg/√Hz over 94 Hz), quantised and clipped like the sensor. Row k is a pure
+    function of (seed, k), so chunks join seamlessly.
     """
     k = np.arange(start, start + n, dtype=np.float64)
     t = k / rate_hz
@@ -457,7 +446,8 @@ def run_from_args(args) -> int:
         if getattr(args, name, None):
             raise InputError(
                 f"--{name.replace('_', '-')} is not available with --firmware; use "
-                "--firmware-fault nack:0x69:T0:T1, stuck:T0:T1 or oflow:0x68:T0:T1"
+                "--firmware-fault nack:0x69:T0:T1, glitch:0x69:T0:T1, sleep:0x69:T, stuck:T0:T1 "
+                "or oflow:0x68:T0:T1"
             )
     if getattr(args, "start_seq", 0):
         raise InputError("--start-seq is not available with --firmware (the firmware starts at 0)")
@@ -485,7 +475,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--speed", type=float, default=30.0, help="driving speed, km/h")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--fault", action="append", default=[],
-                        help="nack:ADDR:T0:T1, stuck:T0:T1 or oflow:ADDR:T0:T1 (seconds)")
+                        help="nack:ADDR:T0:T1, glitch:ADDR:T0:T1, sleep:ADDR:T, stuck:T0:T1 or "
+                        "oflow:ADDR:T0:T1 (seconds)")
     parser.add_argument("--link", metavar="PATH", help="keep a symlink PATH to the pty")
     parser.add_argument("--out", metavar="FILE", help="UART bytes to FILE (needs --duration)")
     args = parser.parse_args(argv)
