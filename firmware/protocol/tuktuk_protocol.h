@@ -68,9 +68,9 @@ typedef struct tt_config {
     uint16_t seq;        /* seq of the next sample */
     uint32_t t_us;       /* micros() when built */
     uint16_t rate_hz;
-    uint8_t range_g;     /* 2, 4, 8 or 16 */
+    uint8_t range_g;     /* 2, 4, 8 or 16: the seat's (the differential's is in its sensor frame) */
     uint8_t dlpf_cfg;
-    uint8_t smplrt_div;
+    uint8_t smplrt_div;  /* 0: the sensors sample at 1 kHz, duplicates flagged by DATA_RDY */
     uint8_t fw_major, fw_minor, fw_patch;
     uint8_t whoami_seat, whoami_diff;
     uint16_t tx_dropped_total; /* wraps */

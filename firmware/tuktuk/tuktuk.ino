@@ -328,8 +328,10 @@ static void take_sample(void)
             i2c_timeout_pending = true;
     }
     TT_MARK(1);
-    /* The frame's time: micros() just before the seat burst; at 100 kHz the seat's registers
-     * are latched ~0.2 ms later and the differential's ~1.15 ms later (simavr profile). */
+    /* The frame's time: micros() just before the seat burst. At 100 kHz the seat's registers
+     * are latched ~0.3 ms later and the differential's ~1.25 ms later (bus time: 2 + 1 bytes
+     * before each read phase, 10 per burst); simavr, whose TWI ignores the bus clock, shows
+     * 0.06 and 0.29 ms. Each sensor's data are then up to 1 ms older (its own 1 kHz clock). */
     uint32_t t_us = micros();
     for (uint8_t i = 0; i < 2; i++) {
         Sensor &s = sensors[i];
