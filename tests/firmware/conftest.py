@@ -167,6 +167,25 @@ def build_firmware_variant(firmware_dir: Path, name: str, defines: str) -> Path:
     return firmware_dir / "build" / f"{name}.elf"
 
 
+def elf_symbol(elf: Path, prefix: str) -> int:
+    """Data-space address of a variable (LTO may suffix its name: _ZL3seq.lto_priv.51)."""
+    out = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=True).stdout
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) != 3:  # undefined symbols have no address
+            continue
+        addr, _kind, name = parts
+        if name == prefix or name.startswith(prefix + "."):
+            return int(addr, 16)
+    raise AssertionError(f"{prefix} not in {elf}")
+
+
+@pytest.fixture(scope="session")
+def symbol():
+    """:func:`elf_symbol`: a variable's data-space address in a built .elf (for --poke)."""
+    return elf_symbol
+
+
 @pytest.fixture(scope="session")
 def simulate(simavr):
     """:func:`run_firmware`, once the harness is built (gate: libsimavr-dev)."""

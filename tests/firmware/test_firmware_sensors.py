@@ -176,10 +176,23 @@ def test_each_sensor_has_its_own_range_and_clipped_samples_are_flagged(
     assert run.decoder.stats.saturated_samples == hit.sum()
 
 
-def test_the_watchdog_runs_at_250_ms(simulate, tmp_path):
-    """WDTCSR at the end of a run: WDE set, prescaler WDP2 (250 ms), never fired (one boot)."""
-    run = simulate(tmp_path, 0.6)
-    wdtcsr = int(run.log.summary["wdtcsr"])
-    assert wdtcsr & 0x08 and (wdtcsr & 0x27) == 0x04
-    assert run.block.texts.count("tuktuk fw 1.1.0 250 Hz seat 4 g diff 4 g dlpf 2") == 1
-    np.testing.assert_array_equal(run.block.seq, np.arange(len(run.block)))
+def test_the_watchdog_restarts_a_hung_firmware(simavr, simulate, symbol, tmp_path):
+    """A hang: the Wire timeout switched off (poked to 0 at 1.0 s) and the bus stuck at 1.2 s,
+    so the TWI wait loop never ends. The 250 ms watchdog resets the UNO: the line is silent
+    for ~0.25 s, then the firmware boots again and streams (a restart for the decoder)."""
+    timeout_us = symbol(simavr.elf, "twi_timeout_us")
+    run = simulate(tmp_path, 2.5, faults=("stuck:1.2:1.3",),
+                   extra=["--poke", f"{timeout_us:x}:4:0@1.0"])
+    assert int(run.log.summary["wdtcsr"]) == 0x0C  # WDE, WDP2: 250 ms, on again after boot
+    times = run.frame_cycles / F_CPU
+    silence = np.diff(times)
+    longest = int(np.argmax(silence))
+    assert 1.19 < times[longest] < 1.21  # the last frame before the hang
+    assert 0.25 <= silence[longest] < 0.30
+    ident = "tuktuk fw 1.1.0 250 Hz seat 4 g diff 4 g dlpf 2"
+    assert run.block.texts.count(ident) == 2  # boot, the reboot (no periodic one in between)
+    assert run.decoder.stats.restarts == 1 and run.decoder.stats.crc_errors == 0
+    for addr in (0x68, 0x69):  # configured at boot and again after the reset
+        assert len([w for w in run.log.writes if w[0] == addr]) == 10
+    after = times[-1] - times[longest + 1]
+    assert after > 0.9 and len(run.block) > (1.2 + 0.9) * RATE

@@ -8,7 +8,6 @@ tests check the firmware's bytes with the app's own decoder.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -423,27 +422,12 @@ def test_a_full_tx_buffer_drops_and_flags_frames_without_blocking_the_clock(
     assert dec.stats.crc_errors == dec.stats.length_errors == dec.stats.bytes_discarded == 0
 
 
-def _symbol(elf: Path, prefix: str) -> int:
-    """Data-space address of a variable (LTO may suffix its name: _ZL3seq.lto_priv.51)."""
-    import subprocess
-
-    out = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=True).stdout
-    for line in out.splitlines():
-        parts = line.split()
-        if len(parts) != 3:  # undefined symbols have no address
-            continue
-        addr, _kind, name = parts
-        if name == prefix or name.startswith(prefix + "."):
-            return int(addr, 16)
-    raise AssertionError(f"{prefix} not in {elf}")
-
-
-def test_micros_and_seq_wrap_without_a_hiccup(simavr, simulate, tmp_path):
+def test_micros_and_seq_wrap_without_a_hiccup(simavr, simulate, symbol, tmp_path):
     """micros() (u32, 71.6 min) and seq (u16, 262 s at 250 Hz) brought near their wrap during
     boot: the clock, the config period and the decoder's unwrapping all carry on across it."""
     elf = simavr.elf
-    overflow = _symbol(elf, "timer0_overflow_count")  # micros = (overflows * 256 + TCNT0) * 4
-    seq = _symbol(elf, "_ZL3seq")
+    overflow = symbol(elf, "timer0_overflow_count")  # micros = (overflows * 256 + TCNT0) * 4
+    seq = symbol(elf, "_ZL3seq")
     start_us = 2**32 - 1_000_000
     run = simulate(tmp_path, 3.2, extra=[
         "--poke", f"{overflow:x}:4:{start_us // 1024}@0.02",
