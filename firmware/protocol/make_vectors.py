@@ -16,6 +16,7 @@ import random
 from pathlib import Path
 
 from tuktuk_tui.device import protocol as P
+from tuktuk_tui.device.sensor_frame import SensorConfig, encode_sensor_frame
 
 __all__ = ["build_vectors", "main"]
 
@@ -24,6 +25,24 @@ _OUT = Path(__file__).with_name("vectors.json")
 _SENSOR_FIELDS = ("index", "addr", "whoami", "part", "range_g", "state", "smplrt_div", "config",
                   "accel_config", "accel_config2", "int_enable", "pwr_mgmt_1", "i2c_khz_10",
                   "duplicates", "saturated", "lost")
+
+
+def _sensor_cases(rng: random.Random) -> list[SensorConfig]:
+    """Sensor frames: a 6050 seat, a 6500 differential at 16 g with wrapped counters, a part
+    that never answered, a clone left asleep, then seeded random ones."""
+    sensors = [
+        SensorConfig(0, 0x68, 0x68, P.PART_MPU6050, 4, 7, 0, 2, 0x08, 0, 1, 1, 10, 0, 0, 0),
+        SensorConfig(1, 0x69, 0x70, P.PART_MPU6500, 16, 7, 0, 2, 0x18, 2, 1, 1, 10, 65535,
+                       256, 1),
+        SensorConfig(1, 0x69, 0x00, P.PART_MPU6050, 8, 0, 0, 0, 0, 0, 0, 0, 40, 0, 0, 0),
+        SensorConfig(0, 0x68, 0x98, P.PART_MPU6050, 2, 5, 3, 2, 0x00, 0, 1, 0x40, 10, 9, 0, 3),
+    ]
+    for _ in range(8):
+        sensors.append(SensorConfig(
+            rng.randrange(2), rng.choice([0x68, 0x69]), rng.randrange(256), rng.randrange(2),
+            rng.choice(P.RANGES_G), rng.randrange(8), *(rng.randrange(256) for _ in range(7)),
+            *(rng.randrange(65536) for _ in range(3))))
+    return sensors
 
 
 def build_vectors(seed: int = 20261212) -> dict:
@@ -65,19 +84,7 @@ def build_vectors(seed: int = 20261212) -> dict:
         "tuktuk fw 1.1.0 250 Hz seat 4 g diff 16 g dlpf 2",
         "diff 0x69 stopped sampling (reset?): re-init",
     ]
-    # Drawn after the texts, so the older vectors stay as they were.
-    sensors = [
-        P.SensorConfig(0, 0x68, 0x68, P.PART_MPU6050, 4, 7, 0, 2, 0x08, 0, 1, 1, 10, 0, 0, 0),
-        P.SensorConfig(1, 0x69, 0x70, P.PART_MPU6500, 16, 7, 0, 2, 0x18, 2, 1, 1, 10, 65535,
-                       256, 1),
-        P.SensorConfig(1, 0x69, 0x00, P.PART_MPU6050, 8, 0, 0, 0, 0, 0, 0, 0, 40, 0, 0, 0),
-        P.SensorConfig(0, 0x68, 0x98, P.PART_MPU6050, 2, 5, 3, 2, 0x00, 0, 1, 0x40, 10, 9, 0, 3),
-    ]
-    for _ in range(8):
-        sensors.append(P.SensorConfig(
-            rng.randrange(2), rng.choice([0x68, 0x69]), rng.randrange(256), rng.randrange(2),
-            rng.choice(P.RANGES_G), rng.randrange(8), *(rng.randrange(256) for _ in range(7)),
-            *(rng.randrange(65536) for _ in range(3))))
+    sensors = _sensor_cases(rng)  # drawn after the texts: the older vectors stay as they were
     crc_inputs = [b"123456789", b"", b"\x00", b"\xff" * 20, bytes(range(1, 40))]
     cobs_cases = [  # (input, expected): the worked examples of Cheshire & Baker's COBS paper
         (b"\x00", b"\x01\x01"),
@@ -111,7 +118,7 @@ def build_vectors(seed: int = 20261212) -> dict:
         )
     for sensor in sensors:
         entry = {f: getattr(sensor, f) for f in _SENSOR_FIELDS}
-        entry["wire"] = P.encode_sensor_frame(sensor).hex()
+        entry["wire"] = encode_sensor_frame(sensor).hex()
         out["sensor"].append(entry)
     for text in texts:
         out["text"].append({"text": text, "wire": P.encode_text_frame(text).hex()})

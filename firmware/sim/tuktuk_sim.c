@@ -716,6 +716,8 @@ static void usage(void)
     exit(2);
 }
 
+/* Longer than 80 lines: the option parser, the wiring of the virtual parts to the simulated
+ * UNO and the run loop, one straight sequence with no branch worth its own function. */
 int main(int argc, char **argv)
 {
     const char *elf = NULL, *feed_path = NULL, *log_path = NULL;

@@ -18,6 +18,11 @@ import pytest
 
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.device.decoder import FrameDecoder
+from tuktuk_tui.device.sensor_frame import (
+    SensorConfig,
+    encode_sensor_frame,
+    parse_sensor_payload,
+)
 
 
 def _run(tool, lines: list[str]) -> list[str]:
@@ -101,10 +106,10 @@ def test_python_encoders_still_match_the_vectors(vectors):
     for v in vectors["text"]:
         assert P.encode_text_frame(v["text"]).hex() == v["wire"]
     for v in vectors["sensor"]:
-        sensor = P.SensorConfig(*(v[f] for f in SENSOR_FIELDS))
-        assert P.encode_sensor_frame(sensor).hex() == v["wire"]
+        sensor = SensorConfig(*(v[f] for f in SENSOR_FIELDS))
+        assert encode_sensor_frame(sensor).hex() == v["wire"]
         payload = P.cobs_decode(bytes.fromhex(v["wire"])[:-1])[: P.PAYLOAD_LEN]
-        assert P.parse_sensor_payload(payload) == sensor
+        assert parse_sensor_payload(payload) == sensor
     for v in vectors["crc"]:
         assert f"{P.crc16_mcrf4xx(bytes.fromhex(v['data'])):04x}" == v["crc"]
     for v in vectors["cobs"]:

@@ -196,3 +196,18 @@ def test_the_watchdog_restarts_a_hung_firmware(simavr, simulate, symbol, tmp_pat
         assert len([w for w in run.log.writes if w[0] == addr]) == 10
     after = times[-1] - times[longest + 1]
     assert after > 0.9 and len(run.block) > (1.2 + 0.9) * RATE
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"clocks": {0x70: 0.01}}, "bad sensor clock 0x70"),
+    ({"clocks": {0x69: 0.6}}, "offset a fraction within ±0.5"),
+    ({"parts": {0x69: "9250"}}, "only '6500'"),
+    ({"faults": ("sleep:0x69",)}, "sleep:0x69:1.5 (address, time)"),
+])
+def test_bad_sensor_options_are_one_clear_error(options, words):
+    from tuktuk_tui.errors import InputError
+    from tuktuk_tui.sim.firmware import FirmwareSim
+
+    with pytest.raises(InputError) as err:
+        FirmwareSim(seconds=1.0, realtime=False, pty=False, **options)
+    assert words in str(err.value) and "\n" not in str(err.value)

@@ -57,13 +57,12 @@ from tuktuk_tui.device.protocol import (
     SAMPLE_DTYPE,
     TEXT_MAX,
     DeviceConfig,
-    SensorConfig,
     cobs_decode,
     crc16_mcrf4xx,
     crc16_rows,
     parse_config_payload,
-    parse_sensor_payload,
 )
+from tuktuk_tui.device.sensor_frame import SensorConfig, parse_sensor_payload
 
 __all__ = ["SampleBlock", "SeqGap", "DecoderStats", "FrameDecoder", "decode_bytes",
            "RESTART_REASON"]

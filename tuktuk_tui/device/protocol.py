@@ -26,7 +26,7 @@ Sensor frame (type 0x04, 20-byte payload; one per sensor, just before each confi
     [14] duplicates u16  [16] saturated u16  [18] lost u16 (totals, wrapping)  [20] crc u16
 
 A config frame's ``range_g`` is the seat's; the differential's may differ and is in its
-sensor frame.
+sensor frame (parsed by :mod:`tuktuk_tui.device.sensor_frame`).
 
 The CRC is CRC-16/MCRF4XX: polynomial 0x1021 reflected (0x8408), init 0xFFFF, no final xor,
 the AVR ``_crc_ccitt_update``; ``crc16_mcrf4xx(b"123456789") == 0x6F91``. It is *not*
@@ -74,9 +74,6 @@ __all__ = [
     "SENSOR_OK",
     "SENSOR_READBACK_OK",
     "SENSOR_DATA_RDY",
-    "SensorConfig",
-    "encode_sensor_frame",
-    "parse_sensor_payload",
     "RANGES_G",
     "WHOAMI_MPU6050",
     "ADDRESS_SEAT",
@@ -151,9 +148,7 @@ LINE_RATE_BPS = BAUD_RATE // 10
 
 _SAMPLE_STRUCT = struct.Struct("<BHI6hB")
 _CONFIG_STRUCT = struct.Struct("<BHIHBBBBBBBBBH")
-_SENSOR_STRUCT = struct.Struct("<BBBBBBBBBBBBBBHHH")
 assert _SAMPLE_STRUCT.size == PAYLOAD_LEN and _CONFIG_STRUCT.size == PAYLOAD_LEN
-assert _SENSOR_STRUCT.size == PAYLOAD_LEN
 
 #: A numpy dtype matching the sample payload, for vectorised parsing.
 SAMPLE_DTYPE = np.dtype(
@@ -421,76 +416,6 @@ def encode_text_frame(text: str | bytes) -> bytes:
 
 
 @dataclass(frozen=True)
-class SensorConfig:
-    """One sensor as its sensor frame reports it: the part and its registers read back."""
-
-    index: int
-    addr: int
-    whoami: int
-    part: int
-    range_g: int
-    state: int
-    smplrt_div: int
-    config: int
-    accel_config: int
-    accel_config2: int
-    int_enable: int
-    pwr_mgmt_1: int
-    i2c_khz_10: int
-    duplicates: int
-    saturated: int
-    lost: int
-
-    @property
-    def name(self) -> str:
-        """``"seat"`` or ``"diff"``."""
-        return "seat" if self.index == 0 else "diff"
-
-    def as_dict(self) -> dict:
-        """Plain-JSON form for a manifest (registers as hex strings)."""
-        return {
-            "addr": f"0x{self.addr:02X}",
-            "whoami": f"0x{self.whoami:02X}",
-            "part": "MPU-6500 family" if self.part == PART_MPU6500 else "MPU-6050",
-            "range_g": self.range_g,
-            "ok": bool(self.state & SENSOR_OK),
-            "readback_ok": bool(self.state & SENSOR_READBACK_OK),
-            "duplicates_flagged": bool(self.state & SENSOR_DATA_RDY),
-            "registers_read_back": {
-                name: f"0x{getattr(self, name):02X}"
-                for name in ("smplrt_div", "config", "accel_config", "accel_config2",
-                             "int_enable", "pwr_mgmt_1")
-            },
-            "i2c_hz": self.i2c_khz_10 * 10_000,
-            "duplicates": self.duplicates,
-            "saturated": self.saturated,
-            "lost": self.lost,
-        }
-
-
-def encode_sensor_frame(sensor: SensorConfig) -> bytes:
-    """One sensor frame (24 bytes on the wire) exactly as the firmware sends it."""
-    s = sensor
-    payload = _SENSOR_STRUCT.pack(
-        FRAME_SENSOR, s.index, s.addr, s.whoami, s.part, s.range_g, s.state, s.smplrt_div,
-        s.config, s.accel_config, s.accel_config2, s.int_enable, s.pwr_mgmt_1, s.i2c_khz_10,
-        s.duplicates & 0xFFFF, s.saturated & 0xFFFF, s.lost & 0xFFFF,
-    )
-    return _frame(payload)
-
-
-def parse_sensor_payload(payload: bytes) -> SensorConfig:
-    """Parse a 20-byte sensor payload (type byte included); ``ValueError`` if it is not one."""
-    if len(payload) != PAYLOAD_LEN or payload[0] != FRAME_SENSOR:
-        raise ValueError("not a sensor payload")
-    fields = _SENSOR_STRUCT.unpack(payload)[1:]
-    sensor = SensorConfig(*fields)
-    if sensor.index not in (0, 1) or sensor.range_g not in RANGES_G:
-        raise ValueError(f"sensor frame announces sensor {sensor.index} at {sensor.range_g} g")
-    return sensor
-
-
-@dataclass(frozen=True)
 class DeviceConfig:
     """The device's settings as announced by a config frame (acquisition.md)."""
 
@@ -505,8 +430,9 @@ class DeviceConfig:
     whoami_seat: int
     whoami_diff: int
     tx_dropped_total: int
-    #: The latest sensor frames (seat, differential) when the firmware sends them.
-    sensors: tuple[SensorConfig, ...] = ()
+    #: The latest sensor frames (seat, differential) when the firmware sends them
+    #: (:class:`tuktuk_tui.device.sensor_frame.SensorConfig`).
+    sensors: tuple = ()
 
     @property
     def range_diff_g(self) -> int:

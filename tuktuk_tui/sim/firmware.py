@@ -152,6 +152,26 @@ def feed_chunks(
         start += chunk
 
 
+def _check_options(faults: Sequence[str], clocks: dict | None, parts: dict | None) -> None:
+    """Raise :class:`InputError` (one line) for a bad fault spec, sensor clock or part."""
+    for spec in faults:
+        if not _FAULT_RE.fullmatch(spec):
+            raise InputError(
+                f"bad firmware fault {spec!r}: use nack:0x69:1.0:2.0, stuck:2.5:3.0, "
+                "oflow:0x68:0:1 (address, start and end in simulated seconds, end may be inf) "
+                "or sleep:0x69:1.5 (address, time)"
+            )
+    for addr, offset in (clocks or {}).items():
+        off = offset[0] if isinstance(offset, tuple) else offset
+        if addr not in (0x68, 0x69) or not -0.5 < off < 0.5:
+            raise InputError(f"bad sensor clock {addr:#x}:{off}: address 0x68 or 0x69, "
+                             "offset a fraction within ±0.5 (0.01 = 1 % fast)")
+    for addr, part in (parts or {}).items():
+        if addr not in (0x68, 0x69) or part != "6500":
+            raise InputError(f"bad sensor part {addr:#x}:{part}: only '6500' (the MPU-6500 "
+                             "register map) at 0x68 or 0x69")
+
+
 class FirmwareSim:
     """The harness as a subprocess: the firmware on a pty, fed by a thread.
 
@@ -214,22 +234,7 @@ class FirmwareSim:
         feed_range: int | None = None,
         feed_rate: float = FIRMWARE_RATE_HZ,
     ) -> None:
-        for spec in faults:  # bad input first, before any build
-            if not _FAULT_RE.fullmatch(spec):
-                raise InputError(
-                    f"bad firmware fault {spec!r}: use nack:0x69:1.0:2.0, stuck:2.5:3.0, "
-                    "oflow:0x68:0:1 (address, start and end in simulated seconds, end may be inf) "
-                    "or sleep:0x69:1.5 (address, time)"
-                )
-        for addr, offset in (clocks or {}).items():
-            off = offset[0] if isinstance(offset, tuple) else offset
-            if addr not in (0x68, 0x69) or not -0.5 < off < 0.5:
-                raise InputError(f"bad sensor clock {addr:#x}:{off}: address 0x68 or 0x69, "
-                                 "offset a fraction within ±0.5 (0.01 = 1 % fast)")
-        for addr, part in (parts or {}).items():
-            if addr not in (0x68, 0x69) or part != "6500":
-                raise InputError(f"bad sensor part {addr:#x}:{part}: only '6500' (the MPU-6500 "
-                                 "register map) at 0x68 or 0x69")
+        _check_options(faults, clocks, parts)  # bad input first, before any build
         build = ensure_built()
         self.elf = Path(elf) if elf is not None else build / "tuktuk.elf"
         if not self.elf.is_file():
