@@ -2,7 +2,7 @@
  * tuktuk_protocol.c - CRC-16/MCRF4XX, COBS and the frame builders (see tuktuk_protocol.h).
  *
  * On the AVR the CRC step is avr-libc's _crc_ccitt_update (util/crc16.h), which *is*
- * CRC-16/MCRF4XX when started at 0xFFFF (acquisition.md, wire format); on the host the same
+ * CRC-16/MCRF4XX when started at 0xFFFF; on the host the same
  * reflected-polynomial step is written out in C. The host test checks both give 0x6F91.
  */
 #include "tuktuk_protocol.h"
@@ -109,6 +109,29 @@ size_t tt_build_config(uint8_t *out, const tt_config *cfg)
     p[16] = cfg->whoami_seat;
     p[17] = cfg->whoami_diff;
     tt_put_u16(p + 18, cfg->tx_dropped_total);
+    return tt_frame_finish(p, TT_PAYLOAD_LEN, out);
+}
+
+size_t tt_build_sensor(uint8_t *out, const tt_sensor *s)
+{
+    uint8_t p[TT_PAYLOAD_LEN + 2];
+    p[0] = TT_FRAME_SENSOR;
+    p[1] = s->index;
+    p[2] = s->addr;
+    p[3] = s->whoami;
+    p[4] = s->part;
+    p[5] = s->range_g;
+    p[6] = s->state;
+    p[7] = s->smplrt_div;
+    p[8] = s->config;
+    p[9] = s->accel_config;
+    p[10] = s->accel_config2;
+    p[11] = s->int_enable;
+    p[12] = s->pwr_mgmt_1;
+    p[13] = s->i2c_khz_10;
+    tt_put_u16(p + 14, s->duplicates);
+    tt_put_u16(p + 16, s->saturated);
+    tt_put_u16(p + 18, s->lost);
     return tt_frame_finish(p, TT_PAYLOAD_LEN, out);
 }
 

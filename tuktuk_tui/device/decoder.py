@@ -40,6 +40,7 @@ from tuktuk_tui.device.protocol import (
     FRAME_CONFIG,
     FRAME_LEN,
     FRAME_SAMPLE,
+    FRAME_SENSOR,
     FRAME_TEXT,
     DEFAULT_RATE_HZ,
     G0,
@@ -53,6 +54,7 @@ from tuktuk_tui.device.protocol import (
     parse_config_payload,
 )
 from tuktuk_tui.device.samples import DecoderStats, SampleBlock, SeqGap
+from tuktuk_tui.device.sensor_frame import SensorConfig, parse_sensor_payload
 from tuktuk_tui.device.small_path import SMALL_MAX, feed_small
 
 __all__ = ["SampleBlock", "SeqGap", "DecoderStats", "FrameDecoder", "decode_bytes",
@@ -108,6 +110,10 @@ class FrameDecoder:
         self.config: DeviceConfig | None = None
         self._range_g = int(range_g)
         self._rate_hz = float(rate_hz)
+        # The differential's own range from its sensor frame (None: the config frame's).
+        # Compiled into the firmware, so it holds for the whole stream it arrives in.
+        self._diff_range_g: int | None = None
+        self._sensors: dict[int, SensorConfig] = {}
         self._pending = b""
         self._synced = False
         self._last_seq16: int | None = None
@@ -121,6 +127,13 @@ class FrameDecoder:
     def range_g(self) -> int:
         """Full-scale range currently used for scaling."""
         return self._range_g
+
+    def diff_scale(self, scale):
+        """The differential's m/s² per count: its own range once its sensor frame came, else
+        the seat's ``scale`` (the config frame's range)."""
+        if self._diff_range_g is None:
+            return scale
+        return G0 * float(self._diff_range_g) / 32768.0
 
     def note_outage(self, seconds: float) -> None:
         """Tell the decoder the link was down for about ``seconds`` (host clock).
@@ -203,6 +216,7 @@ class FrameDecoder:
             valid_kind[fixed[fixed_ok & (kinds == FRAME_SAMPLE)]] = 1
             valid_kind[fixed[fixed_ok & (kinds == FRAME_CONFIG)]] = 2
             valid_kind[fixed[fixed_ok & (kinds == FRAME_TEXT)]] = 3
+            valid_kind[fixed[fixed_ok & (kinds == FRAME_SENSOR)]] = 4
         texts, configs = self._scalar_segments(buf, frames, fixed, starts, lengths, valid_kind,
                                                first_unsynced)
         stats.config_frames += len(configs)
@@ -271,6 +285,18 @@ class FrameDecoder:
                 texts.append((s, frames[fixed_row, 1:PAYLOAD_LEN].tobytes().decode("ascii", "replace")))
                 stats.text_frames += 1
                 continue
+            elif kind == 4:
+                try:
+                    sensor = parse_sensor_payload(frames[fixed_row, :PAYLOAD_LEN].tobytes())
+                except ValueError:
+                    valid_kind[s] = 0
+                    kind = 0
+                else:
+                    stats.sensor_frames += 1
+                    self._sensors[sensor.index] = sensor
+                    if sensor.index == 1:
+                        self._diff_range_g = sensor.range_g
+                    continue
             segment = buf[start : start + length]
             cause, frame = self._classify_reject(segment, length, fixed_row)
             if first_unsynced and s == 0 and cause != "text":
@@ -331,7 +357,7 @@ class FrameDecoder:
             return "crc", b""
         if frame[0] == FRAME_TEXT:
             return "text", frame
-        if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG):
+        if frame[0] not in (FRAME_SAMPLE, FRAME_CONFIG, FRAME_SENSOR):
             return "type", b""
         return "length", b""  # a sample/config type with a wrong length or bad contents
 
@@ -339,6 +365,8 @@ class FrameDecoder:
         if configs:
             self._waiting = False  # the range is known from now on
         for _, cfg in configs:
+            if self._sensors:
+                cfg = replace(cfg, sensors=tuple(self._sensors[i] for i in sorted(self._sensors)))
             self.config = cfg
             self._range_g = cfg.range_g
             if cfg.rate_hz:
@@ -428,7 +456,7 @@ class FrameDecoder:
             seq=seq.astype(np.int64),
             t=t,
             seat=counts[:, :3] * scale,
-            diff=counts[:, 3:] * scale,
+            diff=counts[:, 3:] * self.diff_scale(scale),
             flags=rec["flags"].copy(),
             counts=counts.copy(),
             gaps=tuple(gaps),

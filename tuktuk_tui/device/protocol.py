@@ -19,6 +19,17 @@ Config frame (type 0x02, 20-byte payload)::
 
 Text frame (type 0x03): ``[0] 0x03`` then 1..64 ASCII bytes, then the CRC.
 
+Sensor frame (type 0x04, 20-byte payload; one per sensor, just before each config frame)::
+
+    [0] 0x04  [1] index u8 (0 seat, 1 differential)  [2] addr u8  [3] whoami u8
+    [4] part u8 (PART_*)  [5] range_g u8 (this sensor's full scale)  [6] state u8 (SENSOR_*)
+    [7] smplrt_div [8] config [9] accel_config [10] accel_config2 [11] int_enable
+    [12] pwr_mgmt_1 (registers as read back after writing)  [13] I2C clock / 10 kHz
+    [14] duplicates u16  [16] saturated u16  [18] lost u16 (totals, wrapping)  [20] crc u16
+
+A config frame's ``range_g`` is the seat's; the differential's may differ and is in its
+sensor frame (parsed by :mod:`tuktuk_tui.device.sensor_frame`).
+
 The CRC is CRC-16/MCRF4XX: polynomial 0x1021 reflected (0x8408), init 0xFFFF, no final xor,
 the AVR ``_crc_ccitt_update``; ``crc16_mcrf4xx(b"123456789") == 0x6F91``. It is *not*
 ``binascii.crc_hqx`` (that is CRC-16/XMODEM).
@@ -57,6 +68,14 @@ __all__ = [
     "FLAG_DIFF_FIFO_OVERFLOW",
     "FLAG_TX_DROPPED",
     "FLAG_I2C_TIMEOUT",
+    "FLAG_DUPLICATE",
+    "FLAG_SATURATED",
+    "FRAME_SENSOR",
+    "PART_MPU6050",
+    "PART_MPU6500",
+    "SENSOR_OK",
+    "SENSOR_READBACK_OK",
+    "SENSOR_DATA_RDY",
     "RANGES_G",
     "WHOAMI_MPU6050",
     "ADDRESS_SEAT",
@@ -106,6 +125,20 @@ FLAG_SEAT_FIFO_OVERFLOW = 1 << 2
 FLAG_DIFF_FIFO_OVERFLOW = 1 << 3
 FLAG_TX_DROPPED = 1 << 4
 FLAG_I2C_TIMEOUT = 1 << 5
+#: A sensor's data registers were not updated since the previous read (INT_STATUS.DATA_RDY
+#: clear): its values repeat the previous sample.
+FLAG_DUPLICATE = 1 << 6
+#: An axis of a sensor read its full-scale count (-32768 or 32767): clipped.
+FLAG_SATURATED = 1 << 7
+
+FRAME_SENSOR = 0x04
+#: Register maps (sensor frame byte 4): where the accelerometer filter lives.
+PART_MPU6050 = 0  # CONFIG 0x1A (RM-MPU-6000A 4.3)
+PART_MPU6500 = 1  # ACCEL_CONFIG2 0x1D (WHO_AM_I 0x70 family, RM-MPU-6500 4.7)
+#: Sensor frame state bits (byte 6).
+SENSOR_OK = 1 << 0
+SENSOR_READBACK_OK = 1 << 1
+SENSOR_DATA_RDY = 1 << 2
 
 #: Accelerometer full-scale settings (ACCEL_CONFIG 0x1C bits 4:3), RM-MPU-6000A 4.5.
 RANGES_G = (2, 4, 8, 16)
@@ -403,6 +436,17 @@ class DeviceConfig:
     whoami_seat: int
     whoami_diff: int
     tx_dropped_total: int
+    #: The latest sensor frames (seat, differential) when the firmware sends them
+    #: (:class:`tuktuk_tui.device.sensor_frame.SensorConfig`).
+    sensors: tuple = ()
+
+    @property
+    def range_diff_g(self) -> int:
+        """The differential's full scale: its sensor frame's, else the config frame's."""
+        for sensor in self.sensors:
+            if sensor.index == 1:
+                return sensor.range_g
+        return self.range_g
 
     @property
     def firmware(self) -> str:
@@ -421,6 +465,8 @@ class DeviceConfig:
             "whoami_seat": f"0x{self.whoami_seat:02X}",
             "whoami_diff": f"0x{self.whoami_diff:02X}",
             "tx_dropped_total": self.tx_dropped_total,
+            **({"range_seat_g": self.range_g, "range_diff_g": self.range_diff_g,
+                "sensors": {s.name: s.as_dict() for s in self.sensors}} if self.sensors else {}),
         }
 
 

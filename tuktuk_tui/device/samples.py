@@ -14,7 +14,8 @@ from typing import Iterable
 
 import numpy as np
 
-from tuktuk_tui.device.protocol import (FLAG_DIFF_FIFO_OVERFLOW, FLAG_DIFF_OK, FLAG_I2C_TIMEOUT,
+from tuktuk_tui.device.protocol import (FLAG_DIFF_FIFO_OVERFLOW, FLAG_DIFF_OK, FLAG_DUPLICATE,
+                                        FLAG_I2C_TIMEOUT, FLAG_SATURATED,
                                         FLAG_SEAT_FIFO_OVERFLOW, FLAG_SEAT_OK)
 
 __all__ = ["SeqGap", "SampleBlock", "DecoderStats"]
@@ -147,9 +148,14 @@ class DecoderStats:
     #: Frames flagged with a FIFO overflow (either sensor) or an I2C timeout.
     fifo_overflows: int = 0
     i2c_timeouts: int = 0
+    #: Sensor frames; frames flagged as repeating a sensor's previous sample, or clipped.
+    sensor_frames: int = 0
+    duplicate_samples: int = 0
+    saturated_samples: int = 0
 
     def count_flags(self, flags: np.ndarray) -> None:
-        """Count the sensor flags of decoded samples (missing sensor, FIFO overflow, I2C)."""
+        """Count the sensor flags of decoded samples (missing sensor, FIFO overflow, I2C,
+        a repeated sample, a clipped one)."""
         ok = FLAG_SEAT_OK | FLAG_DIFF_OK
         if flags.tobytes().count(ok) == flags.shape[0]:
             return  # the healthy case: every sample has both sensors and no fault bit
@@ -158,6 +164,8 @@ class DecoderStats:
         self.fifo_overflows += int(np.count_nonzero(
             flags & (FLAG_SEAT_FIFO_OVERFLOW | FLAG_DIFF_FIFO_OVERFLOW)))
         self.i2c_timeouts += int(np.count_nonzero(flags & FLAG_I2C_TIMEOUT))
+        self.duplicate_samples += int(np.count_nonzero(flags & FLAG_DUPLICATE))
+        self.saturated_samples += int(np.count_nonzero(flags & FLAG_SATURATED))
 
     def as_dict(self) -> dict[str, int]:
         """Plain-dict copy (a snapshot, safe to hand to another thread)."""

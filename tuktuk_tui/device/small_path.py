@@ -140,7 +140,7 @@ def feed_small(dec, buf: bytes) -> SampleBlock | None:
     counts = rec["counts"].copy()
     return SampleBlock._trusted(
         seq, np.array(times, dtype=np.float64) / 1e6,  # exact: times < 2**53 µs
-        counts[:, :3] * scale, counts[:, 3:] * scale, flags, counts, (), tuple(gaps))
+        counts[:, :3] * scale, counts[:, 3:] * dec.diff_scale(scale), flags, counts, (), tuple(gaps))
 
 
 def _frames(buf: bytes):
