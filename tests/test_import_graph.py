@@ -13,8 +13,6 @@ from tests.support.source import import_graph
 # Being cut: the report model and its builder; the plan/route screens that call the live one.
 KNOWN_CIRCLES = {
     frozenset({"analysis.report", "analysis.report_build"}),
-    frozenset({"tuktuk_tui.ui.screens.live", "tuktuk_tui.ui.screens.plan",
-               "tuktuk_tui.ui.screens.route"}),
 }
 
 

@@ -15,27 +15,17 @@ MAX_FUNCTION_LINES = 80
 
 # Being split by the branches that own them (see the team's ownership table).
 LONG_MODULES = {
-    "tuktuk_tui/bundle/writer.py",
-    "tuktuk_tui/device/decoder.py",
     "tuktuk_tui/recording/importer.py",
     "tuktuk_tui/recording/session.py",
-    "tuktuk_tui/sim/virtual.py",
     "analysis/preprocess.py",
     "analysis/report.py",
     "analysis/report_build.py",
 }
 LONG_FUNCTIONS = {
-    "tuktuk_tui/bundle/writer.py::_blocks",
     "tuktuk_tui/bundle/writer.py::load_recording",
     "tuktuk_tui/cli/analyze.py::_table",
-    "tuktuk_tui/cli/record.py::run",
-    "tuktuk_tui/device/decoder.py::_feed_small",
-    "tuktuk_tui/device/decoder.py::_decode_segments",
-    "tuktuk_tui/device/decoder.py::_samples",
     "tuktuk_tui/recording/importer.py::load_text",
     "tuktuk_tui/recording/session.py::create",
-    "tuktuk_tui/sim/virtual.py::make_demo",
-    "tuktuk_tui/sim/virtual.py::next_bytes",
     "analysis/evaluation.py::evaluate_record",
     "analysis/preprocess.py::prepare",
     "analysis/report.py::from_arrays",

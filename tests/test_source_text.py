@@ -26,16 +26,12 @@ SKIP_PARTS = {"build", "__pycache__", "__snapshots__"}
 HISTORY = re.compile(
     r"(?i:\bissues? #?\d+|\bthis session\b|\bcommit [0-9a-f]{7,})|\b" + "Q" + r"A\b"
     # a commit id: 7-40 lower-case hex digits with at least one letter and one digit
-    r"|\b(?=[0-9a-f]*[a-f])(?=[0-9a-f]*\d)[0-9a-f]{7,40}\b")
+    r"|(?<![-\w])(?=[0-9a-f]*[a-f])(?=[0-9a-f]*\d)[0-9a-f]{7,40}(?![-\w])")
 OUTSIDE = re.compile(r"\.\./shared\b(?!/realdata)|\bshared/(?!realdata)\w|(?<![\w/])spec/\w"
                      r"|\b(?:DESIGN|STYLE|acquisition|paper)\.md\b")
 
 # Owned by other branches, which are removing this text from them.
 KNOWN = {
-    "firmware/WIRING.md", "firmware/build.sh", "firmware/protocol/tuktuk_protocol.c",
-    "firmware/protocol/tuktuk_protocol.h", "firmware/sim/tuktuk_sim.c",
-    "firmware/tuktuk/tuktuk.ino", "tests/firmware/test_firmware_build.py",
-    "tests/firmware/test_firmware_protocol.py", "tests/firmware/test_firmware_sim.py",
     "analysis/preprocess.py", "analysis/report.py", "analysis/spectra.py",
 }
 
@@ -57,7 +53,7 @@ def _offences(rel: str) -> list[str]:
 
 
 def _owned_by_others(rel: str) -> bool:
-    return rel in KNOWN or rel.startswith("tuktuk_tui/")
+    return rel in KNOWN
 
 
 def test_no_history_and_no_pointer_outside_the_repository():
@@ -82,6 +78,7 @@ def test_the_check_sees_history_and_outside_pointers(line):
 @pytest.mark.parametrize("line", [
     "ISO 2631-1 clause 6.3.1 (paper eq. 35)", "../shared/realdata is absent: skipped",
     "0x1D0F is the CRC's initial value", "a session folder holds samples.csv",
+    'SPP_UUID = "00001101-0000-1000-8000-00805f9b34fb"',
 ])
 def test_the_check_leaves_facts_alone(line):
     assert not (HISTORY.search(line) or OUTSIDE.search(line))

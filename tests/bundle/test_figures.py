@@ -15,8 +15,8 @@ from tests.support.hostile_session import ROUTE, write_hostile_session
 
 from analysis.iso2631 import COMFORT_BANDS  # noqa: E402
 from tuktuk_tui.bundle.comfort_figures import route_order  # noqa: E402
-from tuktuk_tui.bundle.figures import (COLUMN_IN, DOUBLE_COLUMN_IN, figure_style,  # noqa: E402
-                                       report_figures)
+from tuktuk_tui.bundle.figures import COLUMN_IN, DOUBLE_COLUMN_IN, figure_style  # noqa: E402
+from tuktuk_tui.bundle.report_figures import report_figures  # noqa: E402
 from tuktuk_tui.bundle.writer import make_report  # noqa: E402
 
 

@@ -36,3 +36,6 @@ async def test_enter_right_after_typing_connects_the_typed_path(options, pty_tuk
                        f"the live screen (status: {app.screen.query_one('#connect-status').content})"
                        if isinstance(app.screen, ConnectScreen) else "the live screen")
         assert app.screen.port == sim.port
+        # Let the live screen finish mounting before the app exits: Textual's Header sets its
+        # title in a callback queued at mount, which fails if the screen is torn down first.
+        await pilot.pause()

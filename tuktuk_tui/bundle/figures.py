@@ -22,8 +22,8 @@ from dataclasses import dataclass
 from typing import Callable, Iterator
 
 __all__ = [
-    "FIG_DPI", "COLUMN_IN", "DOUBLE_COLUMN_IN", "RenderedFigure", "report_figure_makers",
-    "render_figures", "data_figure", "png_bytes", "svg_bytes", "pdf_bytes", "new_figure", "figure_style",
+    "FIG_DPI", "COLUMN_IN", "DOUBLE_COLUMN_IN", "RenderedFigure",
+    "data_figure", "png_bytes", "svg_bytes", "pdf_bytes", "new_figure", "figure_style",
     "SPEED_COLOURS", "log_ticks", "finite", "plain_label",
 ]
 
@@ -113,41 +113,6 @@ def pdf_bytes(fig) -> bytes:
         fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None,
                                                  "Producer": None, "Creator": None})
     return buf.getvalue()
-
-
-def report_figure_makers() -> dict[str, Callable]:
-    """The report's figures in document order: name -> function(report) -> Figure or None."""
-    from tuktuk_tui.bundle import comfort_figures, model_figures, spectra_figures
-
-    return {
-        "comfort": comfort_figures.comfort_figure,
-        "segments": comfort_figures.segments_figure,
-        "psd": spectra_figures.psd_figure,
-        "transmissibility": spectra_figures.transmissibility_figure,
-        "modal": model_figures.modal_figure,
-        "tuning": model_figures.tuning_figure,
-    }
-
-
-def report_figures(report) -> dict:
-    """The report's matplotlib figures that it has data for (name -> Figure)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    out = {}
-    with figure_style():
-        for name, make in report_figure_makers().items():
-            fig = make(report)
-            if fig is not None:
-                FigureCanvasAgg(fig)
-                out[name] = fig
-    return out
-
-
-def render_figures(report, *, pdf: bool = False) -> dict[str, RenderedFigure]:
-    """Every figure the report has data for, as PNG and SVG (and PDF) bytes, by name."""
-    return {name: RenderedFigure(name, png_bytes(fig), svg_bytes(fig),
-                                 pdf_bytes(fig) if pdf else None)
-            for name, fig in report_figures(report).items()}
 
 
 def data_figure(data):

@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from tuktuk_tui.bundle.document import render_html, render_markdown
-from tuktuk_tui.bundle.figures import render_figures
+from tuktuk_tui.bundle.report_figures import render_figures
 from tuktuk_tui.bundle.tables import report_tables, table_csv
 from tuktuk_tui.errors import InputError
 

@@ -1,7 +1,7 @@
 """The ``tuktuk`` command line: one entry point, one module per subcommand.
 
 ``tuktuk`` alone starts the field-test app; ``tuktuk COMMAND --help`` describes each
-subcommand. Exit codes follow DESIGN.md: 0 ok, 1 failure, 2 bad input. Bad input is one
+subcommand. Exit codes: 0 ok, 1 failure, 2 bad input. Bad input is one
 line on stderr (what is wrong, what to do), never a traceback.
 """
 

@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the rate the test plan expects (default 250, the firmware's)")
     parser.add_argument("--baud", type=int, default=115200, help="baud rate (default 115200)")
     parser.add_argument("--session", default=None, metavar="DIR",
-                        help="store the verdict in this session folder's manifest")
+                        help="store the verdict in the manifest of this recording's folder")
     parser.add_argument("--json", action="store_true", help="the full check as JSON on stdout")
 
 
@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from tuktuk_tui.device.link import LinkError
-    from tuktuk_tui.sim.virtual import DEFAULT_RATE_HZ
+    from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
     from tuktuk_tui.device.rig_check import listen
     from tuktuk_tui.errors import InputError
 

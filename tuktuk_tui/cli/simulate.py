@@ -87,35 +87,16 @@ def _achievable_rates() -> tuple[int, ...]:
 def run(args: argparse.Namespace) -> int:
     """Build the model and stream it."""
     import json
-    import math
     import signal
     import sys
 
     from tuktuk_tui.errors import InputError
     from tuktuk_tui.sim.faults import parse_faults
-    from tuktuk_tui.sim.pty import check_link_path, run_pty
-    from tuktuk_tui.sim.rates import check_rate
+    from tuktuk_tui.sim.pty import run_pty
     from tuktuk_tui.sim.stream import FirmwareStream, write_stream
     from tuktuk_tui.sim.vehicle import VirtualTukTuk
 
-    # Checked for both branches; NaN and inf pass a plain "< 0" test. The rate first, so that
-    # --firmware refuses an impossible rate with the same line as the virtual tuk-tuk.
-    args.rate = check_rate(args.rate)  # 250.0 is 250; 250.5 is refused
-    if not (math.isfinite(args.speed) and args.speed >= 0):
-        raise InputError("--speed must be 0 or positive (km/h)")
-    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
-        raise InputError("--duration must be positive (seconds); leave it out to run until "
-                         "Ctrl-C")
-    if not 0 <= args.start_seq <= 0xFFFF:
-        raise InputError(f"--start-seq {args.start_seq}: the firmware's seq is a u16 (0..65535)")
-    if args.start_micros is not None and not 0 <= args.start_micros <= 0xFFFFFFFF:
-        raise InputError(f"--start-micros {args.start_micros}: micros() is a u32 "
-                         "(0..4294967295)")
-    if args.link:
-        check_link_path(args.link)
-    if args.firmware and args.sensor_fault:
-        raise InputError("--sensor-fault is for the virtual tuk-tuk; the firmware simulator "
-                         "takes --firmware-fault")
+    _check_args(args)
     if args.firmware:  # the real firmware on simavr: tuktuk_tui/sim/firmware.py
         from tuktuk_tui.sim.firmware import run_from_args
 
@@ -165,6 +146,34 @@ def run(args: argparse.Namespace) -> int:
               f"{dropped} dropped ({detail}; unread = nobody was reading the port), "
               f"{summary['corrupted_bytes']} bytes corrupted", file=sys.stderr)
     return 0
+
+
+def _check_args(args: argparse.Namespace) -> None:
+    """Refuse impossible options in one line (InputError), for the model and the firmware alike."""
+    import math
+
+    from tuktuk_tui.errors import InputError
+    from tuktuk_tui.sim.pty import check_link_path
+    from tuktuk_tui.sim.rates import check_rate
+
+    # Checked for both branches; NaN and inf pass a plain "< 0" test. The rate first, so that
+    # --firmware refuses an impossible rate with the same line as the virtual tuk-tuk.
+    args.rate = check_rate(args.rate)  # 250.0 is 250; 250.5 is refused
+    if not (math.isfinite(args.speed) and args.speed >= 0):
+        raise InputError("--speed must be 0 or positive (km/h)")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise InputError("--duration must be positive (seconds); leave it out to run until "
+                         "Ctrl-C")
+    if not 0 <= args.start_seq <= 0xFFFF:
+        raise InputError(f"--start-seq {args.start_seq}: the firmware's seq is a u16 (0..65535)")
+    if args.start_micros is not None and not 0 <= args.start_micros <= 0xFFFFFFFF:
+        raise InputError(f"--start-micros {args.start_micros}: micros() is a u32 "
+                         "(0..4294967295)")
+    if args.link:
+        check_link_path(args.link)
+    if args.firmware and args.sensor_fault:
+        raise InputError("--sensor-fault is for the virtual tuk-tuk; the firmware simulator "
+                         "takes --firmware-fault")
 
 
 def _follow_speed_commands(model) -> None:

@@ -177,6 +177,17 @@ def _drop(out: Path, files: list) -> None:
             pass
 
 
+def _make_catalog_folder(root: Path, out: Path) -> None:
+    """Create the catalog folder, refusing the recordings folder itself or a session in it."""
+    if out.resolve() == root.resolve() or (out / "manifest.json").exists():
+        raise InputError(f"--out {out}: that is the recordings folder or a session; choose "
+                         "another folder for the catalog")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot create it ({exc.strerror})") from exc
+
+
 def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None = None,
                   rehash: bool = False) -> BuildResult:
     """Write or update the catalog of every session folder under ``recordings``.
@@ -199,13 +210,7 @@ def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None =
     root, out = Path(recordings), Path(out)
     if not root.is_dir():
         raise InputError(f"{root}: no such folder; give the folder that holds the recordings")
-    if out.resolve() == root.resolve() or (out / "manifest.json").exists():
-        raise InputError(f"--out {out}: that is the recordings folder or a session; choose "
-                         "another folder for the catalog")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out {out}: cannot create it ({exc.strerror})") from exc
+    _make_catalog_folder(root, out)
     state = _load_state(out)
     known = state["sessions"]
     result = BuildResult()

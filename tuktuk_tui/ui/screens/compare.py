@@ -2,7 +2,7 @@
 
 The numbers are those of ``tuktuk compare`` (:func:`tuktuk_tui.cli.compare.compare_paths`:
 per-lap metrics, hierarchical bootstrap, verdicts, checks of the test), computed in a thread
-worker; this screen only renders them (DESIGN.md: the UI does no numerics). One table per
+worker; this screen only renders them (the UI does no numerics itself). One table per
 comparison: metric, speed, A, B, B − A, the 95 % interval and the verdict; above it the checks
 of the test itself and the method. ``n`` steps to the next comparison when more than two
 recordings were picked.
