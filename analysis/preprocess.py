@@ -163,14 +163,17 @@ def sampling_jitter(t) -> SamplingJitter:
                           int(np.sum(dt > 3 * med)), int(np.sum(dt <= 0)), irregular)
 
 
-def resample_uniform(t, values, fs: float, *, method: str = "cubic",
+def resample_uniform(t, values, fs: float, *, method: str = "pchip",
                      max_gap_s: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Interpolate ``values`` (n, k) at times ``t`` onto a uniform grid at ``fs``.
 
-    ``method="cubic"`` (default): a cubic spline through the samples; linear interpolation
-    attenuates like sinc²(f·dt) (measured: -3.2 % r.m.s. at 9.5 Hz, -5.8 % at 13 Hz with 3-12 ms
-    steps), the spline by < 0.1 % there; the spline can overshoot a sharp peak between samples.
-    ``method="linear"``: straight lines, never overshoots.
+    ``method="pchip"`` (default): piecewise cubic Hermite (monotone between samples), which
+    cannot overshoot the samples either side of an interval, so a run of lost frames or a
+    phone's batch hole is never filled with invented acceleration (a cubic spline across
+    3-12 lost frames raised a lap's Wk-weighted peak by 62 % and a_w by 1.9 %; PCHIP by
+    0.01 % and 0.35 %). ``method="cubic"``: a cubic spline, closest on a smooth signal sampled
+    densely but free to overshoot across holes. ``method="linear"``: straight lines, never
+    overshoots, attenuates like sinc²(f·dt).
 
     Rows with non-increasing time are dropped first (duplicated timestamps of batched loggers).
     With ``max_gap_s``, an interval longer than that is not interpolated: each stretch between such
@@ -179,8 +182,9 @@ def resample_uniform(t, values, fs: float, *, method: str = "cubic",
     """
     tt = np.asarray(t, dtype=float)
     v = np.asarray(values, dtype=float).reshape(len(tt), -1)
-    if method not in ("cubic", "linear"):
-        raise AnalysisInputError(f"unknown resampling method {method!r}; use cubic or linear")
+    if method not in ("cubic", "linear", "pchip"):
+        raise AnalysisInputError(f"unknown resampling method {method!r}; use pchip, cubic or "
+                                 "linear")
     inc = np.ones(len(tt), dtype=bool)
     inc[1:] = np.diff(tt) > 0
     if not np.all(inc):
@@ -203,6 +207,10 @@ def resample_uniform(t, values, fs: float, *, method: str = "cubic",
             from scipy.interpolate import CubicSpline
 
             vu = CubicSpline(ts, vs, axis=0)(tu)
+        elif method == "pchip" and ts.size >= 3:
+            from scipy.interpolate import PchipInterpolator
+
+            vu = PchipInterpolator(ts, vs, axis=0)(tu)
         else:
             vu = np.column_stack([np.interp(tu, ts, vs[:, j]) for j in range(vs.shape[1])])
         parts_t.append(tu)
@@ -214,7 +222,7 @@ def gap_threshold_s(fs: float) -> float:
     """Longest interval joined as if continuous, s: 10 sample intervals, at least 0.2 s.
 
     The same threshold :func:`prepare` cuts gaps at (a spline across a lost second would invent
-    vibration; DESIGN.md: gaps are never papered over).
+    vibration: gaps are never papered over).
     """
     return max(0.2, 10.0 / float(fs))
 
@@ -332,11 +340,15 @@ class PreparedRecord:
     trimmed_s: tuple[float, float]
     notes: tuple[str, ...]
     warnings: tuple[str, ...]
+    #: Rows of ``t`` where a new gap-free stretch starts (:func:`continuous_breaks` of the grid
+    #: and the recorded gaps): no weighting filter and no Welch segment runs across them.
+    breaks: tuple[int, ...] = ()
 
 
 def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float | None = None,
             end_s: float | None = None, drop_held: bool = True,
-            full_scale: float | None = None, min_duration_s: float = 1.0) -> PreparedRecord:
+            full_scale: float | None = None, min_duration_s: float = 1.0,
+            gaps=()) -> PreparedRecord:
     """Trim, de-hold, resample, check clipping and project gravity for one or more sensors.
 
     Parameters
@@ -356,6 +368,9 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         Sensor range in m/s², to detect clipping at the rail.
     min_duration_s : float
         Reject records shorter than this after trimming (1 s running r.m.s.).
+    gaps : sequence
+        Recorded gaps ``(t_start, t_end)`` (or objects with those attributes): the stretches
+        either side are never joined (:attr:`PreparedRecord.breaks`).
     """
     if not channels:
         raise AnalysisInputError("no acceleration columns to evaluate")
@@ -442,10 +457,10 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         fs_out = float(fs) if fs else native
         if jitter.irregular or jitter.n_gaps or (drop_held and held.fraction > 0.01) or fs:
             # Gaps longer than 10 sample intervals (and 0.2 s) are cut out, not interpolated:
-            # a spline across a lost second would invent vibration (DESIGN.md: gaps are never
+            # a spline across a lost second would invent vibration (gaps are never
             # papered over).
             max_gap = max(0.2, 10.0 / fs_out)
-            tu, vu = resample_uniform(tt, both, fs_out, max_gap_s=max_gap)
+            tu, vu = resample_uniform(tt, both, fs_out, max_gap_s=max_gap, method="pchip")
             long_gaps = np.diff(tt)[np.diff(tt) > max_gap]
             if long_gaps.size:
                 warnings.append(
@@ -457,8 +472,8 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
             msg = (f"sampling is irregular (dt median {1e3 * jitter.dt_median_s:.2f} ms, std "
                    f"{1e3 * jitter.dt_std_s:.2f} ms, 5-95 % {1e3 * jitter.dt_p5_s:.1f}-"
                    f"{1e3 * jitter.dt_p95_s:.1f} ms, max {1e3 * jitter.dt_max_s:.1f} ms"
-                   f"{f', {jitter.n_gaps} gaps' if jitter.n_gaps else ''}); resampled (cubic "
-                   f"spline) to a uniform {fs_out:g} Hz grid")
+                   f"{f', {jitter.n_gaps} gaps' if jitter.n_gaps else ''}); resampled (PCHIP, "
+                   f"no overshoot) to a uniform {fs_out:g} Hz grid")
             on_grid = jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s
             short = int(np.sum((dts > 1.5 * jitter.dt_median_s) & (dts <= max_gap)))
             if on_grid and not (drop_held and held.fraction > 0.01) and not fs:
@@ -467,12 +482,12 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
                 # long gaps are cut (above); the short ones are the only interpolated rows.
                 notes.append(f"sample clock regular (dt {1e3 * jitter.dt_median_s:.2f} ms); "
                              f"{short} short gap{'s' if short != 1 else ''} of lost frames "
-                             f"(up to {max_gap:g} s) interpolated by the cubic spline on the "
+                             f"(up to {max_gap:g} s) interpolated (PCHIP, no overshoot) on the "
                              f"uniform {fs_out:g} Hz grid")
             elif jitter.irregular or jitter.n_gaps:
                 warnings.append(msg)
             else:
-                notes.append(f"resampled (cubic spline) to a uniform {fs_out:g} Hz grid")
+                notes.append(f"resampled (PCHIP, no overshoot) to a uniform {fs_out:g} Hz grid")
         else:
             fs_out = 1.0 / jitter.dt_mean_s
             tu, vu = tt, both
@@ -509,7 +524,8 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
                      f"({gp.gravity_magnitude / G0:.3f} g), tilt {gp.tilt_deg:.1f}°, removed by "
                      f"projection on the measured vertical")
     return PreparedRecord(fs_out, tu, out_dyn, out_raw, grav, held, jitter, clip, resampled,
-                          (lo, float(tu[-1] - t0)), tuple(notes), tuple(warnings))
+                          (lo, float(tu[-1] - t0)), tuple(notes), tuple(warnings),
+                          continuous_breaks(tu, fs_out, gaps=gaps))
 
 
 def _nice_rate(rate: float) -> float:

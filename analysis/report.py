@@ -1,4 +1,4 @@
-"""Report objects: the pure, frozen result of evaluating one recording (issue 6).
+"""Report objects: the pure, frozen result of evaluating one recording.
 
 The same objects feed every view of a report: the app's reports view renders them, and
 ``tuktuk_tui.bundle.writer`` writes them as Markdown, HTML, JSON, CSV and PNG. Nothing here
@@ -6,7 +6,7 @@ does I/O; :class:`RecordingData` is the container of arrays that the app package
 a session folder (``tuktuk_tui.recording.session.Session``) and :func:`build_report` turns it into a
 :class:`Report`.
 
-Traceability (DESIGN.md, quality bars): every number in a report is a :class:`Value`, which
+Traceability: every number in a report is a :class:`Value`, which
 carries its :class:`Trace` -- which samples (time range and count, which sensor), which
 frequency weighting, and which clause or equation produced it.
 
@@ -51,8 +51,10 @@ __all__ = [
     "AXES",
     "Segment",
     "Lap",
+    "lap_label",
     "Gap",
     "RecordingData",
+    "EvaluatedRows",
     "Trace",
     "Value",
     "AxisComfort",
@@ -111,6 +113,22 @@ class Lap:
         """Length of the lap in seconds."""
         return self.t_end - self.t_start
 
+    @property
+    def label(self) -> str:
+        """How the field test names the lap, e.g. ``"30 km/h run 2"``."""
+        return lap_label(self.speed_kmh, self.run)
+
+
+def lap_label(speed_kmh: float, run: int) -> str:
+    """``"30 km/h run 2"``: the one spelling of a lap's speed and run.
+
+    Examples
+    --------
+    >>> lap_label(30.0, 2)
+    '30 km/h run 2'
+    """
+    return f"{speed_kmh:g} km/h run {run}"
+
 
 @dataclass(frozen=True)
 class Gap:
@@ -121,17 +139,72 @@ class Gap:
     lost_frames: int
 
 
+class _Rows:
+    """Row queries shared by the recorded rows and the evaluated rows (``t``, ``seat``, ``diff``)."""
+
+    t: np.ndarray
+    seat: np.ndarray
+    diff: np.ndarray | None
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples."""
+        return int(self.t.size)
+
+    @property
+    def duration_s(self) -> float:
+        """Time from the first to the last sample (s)."""
+        return round(float(self.t[-1] - self.t[0]), 9)
+
+    def seat_axes(self) -> tuple[str, ...]:
+        """Seat axes that hold data (a column of NaN was not recorded)."""
+        return tuple(a for i, a in enumerate(AXES) if not np.all(np.isnan(self.seat[:, i])))
+
+    def diff_axes(self) -> tuple[str, ...]:
+        """Differential axes that hold data (empty when there is no differential sensor)."""
+        if self.diff is None:
+            return ()
+        return tuple(a for i, a in enumerate(AXES) if not np.all(np.isnan(self.diff[:, i])))
+
+    def index_range(self, t_start: float, t_end: float) -> slice:
+        """The slice of samples with ``t_start <= t < t_end`` (a lap's or a segment's rows)."""
+        i0 = int(np.searchsorted(self.t, t_start, side="left"))
+        i1 = int(np.searchsorted(self.t, t_end, side="left"))
+        return slice(i0, i1)
+
+
 @dataclass(frozen=True, eq=False)
-class RecordingData:
+class EvaluatedRows(_Rows):
+    """The rows every number of a report is computed on: one preparation of the recording.
+
+    ``t`` is the uniform grid of :func:`analysis.preprocess.prepare` (it jumps over the gaps
+    cut out), ``seat`` and ``diff`` the dynamic acceleration in the gravity-aligned frame
+    (projected once for the whole recording; z vertical, gravity removed; a column that was
+    not recorded is all NaN), ``breaks`` the rows where a new gap-free stretch starts.
+    """
+
+    t: np.ndarray
+    seat: np.ndarray
+    diff: np.ndarray | None
+    fs: float
+    breaks: tuple[int, ...]
+    laps: tuple[Lap, ...]
+    gaps: tuple[Gap, ...]
+    name: str
+    range_g: float | None
+
+
+@dataclass(frozen=True, eq=False)
+class RecordingData(_Rows):
     """All the arrays and labels of one recording, in SI units.
 
     Attributes
     ----------
     t : ndarray, shape (n,)
-        Sample times in device seconds (unwrapped micros), strictly increasing.
+        Sample times as recorded (device seconds), strictly increasing.
     seat : ndarray, shape (n, 3)
-        Seat (sprung mass) acceleration x, y, z in m/s², z reading +1 g at rest. A column
-        that was not recorded is all NaN.
+        Seat (sprung mass) acceleration x, y, z in m/s² as recorded, z reading +1 g at rest.
+        A column that was not recorded is all NaN.
     diff : ndarray, shape (n, 3) or None
         Differential (unsprung mass) acceleration, same convention; None if absent.
     fs : float
@@ -139,7 +212,7 @@ class RecordingData:
     seq : ndarray or None
         Unwrapped sample sequence numbers (lost frames show as jumps).
     flags : ndarray or None
-        Per-sample flag byte (protocol bit0 seat_ok, bit1 diff_ok, ...).
+        Per-sample flag byte (sensor ok bits, FIFO overflow bits).
     laps, gaps
         The manifest's laps (with segments) and gaps.
     name : str
@@ -151,6 +224,9 @@ class RecordingData:
     problems : tuple of str
         Problems met while reading the recording (a truncated last line, ...): shown as
         report warnings.
+    evaluated : EvaluatedRows
+        The prepared rows (uniform grid, gravity projected once) the numbers come from; the
+        recorded rows above feed the data-quality section (lost frames, held samples, clipping).
     """
 
     t: np.ndarray
@@ -165,6 +241,7 @@ class RecordingData:
     range_g: float | None = None
     metadata: tuple[tuple[str, str], ...] = ()
     problems: tuple[str, ...] = ()
+    evaluated: EvaluatedRows | None = None
 
     @classmethod
     def from_arrays(
@@ -182,6 +259,7 @@ class RecordingData:
         range_g: float | None = None,
         metadata: Mapping[str, object] | None = None,
         problems: Iterable[str] = (),
+        prepared=None,
     ) -> "RecordingData":
         """Validate and freeze arrays into a :class:`RecordingData`.
 
@@ -195,6 +273,9 @@ class RecordingData:
             See the class attributes.
         metadata : mapping, optional
             Stored as sorted (key, str(value)) pairs so that the report is deterministic.
+        prepared : analysis.preprocess.PreparedRecord, optional
+            The recording's one preparation (channels ``"seat"`` and ``"diff"``); default:
+            :func:`analysis.preprocess.prepare` of the recorded rows.
 
         Raises
         ------
@@ -235,6 +316,10 @@ class RecordingData:
         for arr in (t_arr, seat_arr, diff_arr, seq_arr, flags_arr):
             if arr is not None:
                 arr.setflags(write=False)
+        laps_t = tuple(sorted(laps, key=lambda lap: (lap.t_start, lap.id)))
+        gaps_t = tuple(sorted(gaps, key=lambda g: g.t_start))
+        evaluated = _evaluated_rows(t_arr, seat_arr, diff_arr, prepared, laps_t, gaps_t, name,
+                                    range_g)
         meta = tuple(sorted((str(k), str(v)) for k, v in (metadata or {}).items()))
         return cls(
             t=t_arr,
@@ -243,39 +328,51 @@ class RecordingData:
             fs=float(fs),
             seq=seq_arr,
             flags=flags_arr,
-            laps=tuple(sorted(laps, key=lambda lap: (lap.t_start, lap.id))),
-            gaps=tuple(sorted(gaps, key=lambda g: g.t_start)),
+            laps=laps_t,
+            gaps=gaps_t,
             name=name,
             range_g=range_g,
             metadata=meta,
             problems=tuple(str(p) for p in problems),
+            evaluated=evaluated,
         )
 
-    @property
-    def n_samples(self) -> int:
-        """Number of samples."""
-        return int(self.t.size)
 
-    @property
-    def duration_s(self) -> float:
-        """Time from the first to the last sample (s)."""
-        return round(float(self.t[-1] - self.t[0]), 9)
+def _evaluated_rows(t, seat, diff, prepared, laps, gaps, name, range_g) -> EvaluatedRows:
+    """The recording prepared once (:func:`analysis.preprocess.prepare`), as report rows.
 
-    def seat_axes(self) -> tuple[str, ...]:
-        """Seat axes that hold data (a column of NaN was not recorded)."""
-        return tuple(a for i, a in enumerate(AXES) if not np.all(np.isnan(self.seat[:, i])))
+    A column that was not recorded (all NaN) is carried through the preparation as zeros (so
+    it adds nothing to the gravity vector) and is NaN again in the result; a sensor with no
+    recorded column is left out of the preparation.
+    """
+    from analysis.preprocess import prepare
 
-    def diff_axes(self) -> tuple[str, ...]:
-        """Differential axes that hold data (empty when there is no differential sensor)."""
-        if self.diff is None:
-            return ()
-        return tuple(a for i, a in enumerate(AXES) if not np.all(np.isnan(self.diff[:, i])))
-
-    def index_range(self, t_start: float, t_end: float) -> slice:
-        """The slice of samples with ``t_start <= t < t_end``."""
-        i0 = int(np.searchsorted(self.t, t_start, side="left"))
-        i1 = int(np.searchsorted(self.t, t_end, side="left"))
-        return slice(i0, i1)
+    sensors = {"seat": seat} if diff is None else {"seat": seat, "diff": diff}
+    missing = {k: np.all(np.isnan(a), axis=0) for k, a in sensors.items()}
+    if prepared is None:
+        for k, a in sensors.items():
+            if np.any(np.isnan(a[:, ~missing[k]])):
+                raise AnalysisInputError(f"{k}: some samples are missing (NaN) in a recorded "
+                                         "axis; remove those rows or the axis")
+        filled = {k: np.where(missing[k], 0.0, a) for k, a in sensors.items()
+                  if not np.all(missing[k])}
+        if not filled:
+            raise AnalysisInputError("neither sensor holds a recorded axis: nothing to evaluate")
+        prepared = prepare(filled, t=t, gaps=gaps, min_duration_s=0.0,
+                           full_scale=range_g * G0 if range_g else None)
+    out = {}
+    for k in sensors:
+        if k in prepared.channels:
+            a = np.array(prepared.channels[k], dtype=np.float64)
+            a[:, missing[k]] = np.nan
+        else:
+            a = np.full((prepared.t.size, 3), np.nan)
+        a.setflags(write=False)
+        out[k] = a
+    grid = np.array(prepared.t, dtype=np.float64)
+    grid.setflags(write=False)
+    return EvaluatedRows(grid, out["seat"], out.get("diff"), float(prepared.fs),
+                         tuple(prepared.breaks), laps, gaps, name, range_g)
 
 
 # --------------------------------------------------------------------------- numbers
@@ -382,7 +479,7 @@ class RunAgreement:
     """Agreement of repeated runs at one speed, over the lap or one segment.
 
     ``spread`` = (max − min) / mean of ``values``; ``flagged`` when it exceeds the threshold
-    (10 % by default, issue 6).
+    (10 % by default).
     """
 
     speed_kmh: float

@@ -27,6 +27,7 @@ from analysis.report import (
     ComfortRow,
     ComfortSection,
     DataQualitySection,
+    EvaluatedRows,
     ExposureRow,
     FileHash,
     Lap,
@@ -82,7 +83,7 @@ CLAUSES: dict[str, str] = {
 # --------------------------------------------------------------------------- helpers
 
 
-def _trace(data: RecordingData, sl: slice, sensor: str, weighting: str, clause: str) -> Trace:
+def _trace(data: EvaluatedRows, sl: slice, sensor: str, weighting: str, clause: str) -> Trace:
     n = max(0, sl.stop - sl.start)
     t0 = float(data.t[sl.start]) if n else NAN
     t1 = float(data.t[sl.stop - 1]) if n else NAN
@@ -116,7 +117,7 @@ def _stretch_label(stretch: _Stretch) -> str:
     return f"lap {stretch.lap.id} segment '{stretch.segment}'"
 
 
-def _stretches(data: RecordingData, settings: ReportSettings) -> list[_Stretch]:
+def _stretches(data: EvaluatedRows, settings: ReportSettings) -> list[_Stretch]:
     out = [_Stretch("recording", None, None, slice(0, data.n_samples))]
     for lap in data.laps:
         out.append(_Stretch("lap", lap, None, data.index_range(lap.t_start, lap.t_end)))
@@ -129,50 +130,19 @@ def _stretches(data: RecordingData, settings: ReportSettings) -> list[_Stretch]:
 # --------------------------------------------------------------------------- comfort
 
 
-def _seat_in_vertical_frame(seat: np.ndarray) -> np.ndarray:
-    """The whole recording's seat samples rotated so its measured gravity is +z, gravity removed.
-
-    Projected ONCE per recording: the sensor mount is fixed during a recording, and a vertical
-    measured per lap or segment tilts with the centripetal acceleration in curves. The same
-    projection as ``tuktuk analyze`` (:func:`analysis.preprocess.project_gravity` on the whole
-    recording), so a lap's a_w here equals ``tuktuk analyze --lap N``. Rows with a missing value
-    are left out of the mean and stay missing; with an axis not recorded at all the samples are
-    returned as recorded (the weightings remove the DC of gravity).
-    """
-    from analysis.preprocess import project_gravity
-
-    ok = np.all(np.isfinite(seat), axis=1)
-    if not np.any(ok):
-        return seat
-    if np.all(ok):
-        try:
-            return project_gravity(seat).acceleration
-        except AnalysisInputError:
-            return seat
-    try:
-        gp = project_gravity(seat[ok])
-    except AnalysisInputError:
-        return seat
-    out = seat @ gp.rotation.T
-    out[:, 2] -= gp.gravity_magnitude
-    return out
-
-
 @dataclass(frozen=True)
 class _Weighted:
-    """The seat in the vertical frame and each axis weighted once per continuous stretch."""
+    """The seat (vertical frame) and each axis weighted once per continuous stretch."""
 
     seat: np.ndarray
     axes: dict
     breaks: tuple[int, ...]
 
 
-def _weighted_seat(data: RecordingData, settings: ReportSettings) -> _Weighted:
+def _weighted_seat(data: EvaluatedRows, settings: ReportSettings) -> _Weighted:
     from analysis import iso2631
-    from analysis.preprocess import continuous_breaks
 
-    seat = _seat_in_vertical_frame(data.seat)
-    breaks = continuous_breaks(data.t, data.fs, seq=data.seq, gaps=data.gaps)
+    seat, breaks = data.seat, data.breaks
     axes = {}
     for axis in data.seat_axes():
         i = AXES.index(axis)
@@ -181,7 +151,7 @@ def _weighted_seat(data: RecordingData, settings: ReportSettings) -> _Weighted:
     return _Weighted(seat, axes, breaks)
 
 
-def _slice_note(data: RecordingData, w, sl: slice, where: str) -> str:
+def _slice_note(data: EvaluatedRows, w, sl: slice, where: str) -> str:
     """How a number was computed: which continuous stretch was weighted, sliced to what."""
     parts = [f"{data.t[a]:.1f}–{data.t[b - 1]:.1f} s" for a, b in w.stretches_in(sl)]
     if not parts:
@@ -410,7 +380,7 @@ def _comfort(data, settings) -> tuple[ComfortSection, list[str]]:
     )
 
 
-def _comfort_method(data: RecordingData, weighted: _Weighted, settings: ReportSettings) -> str:
+def _comfort_method(data: EvaluatedRows, weighted: _Weighted, settings: ReportSettings) -> str:
     """The comfort section's method text: projection once, weighting once per stretch, slices."""
     n = 1 + len(weighted.breaks)
     gaps = ("one continuous stretch (no gap longer than the cut threshold)" if n == 1 else
@@ -431,14 +401,14 @@ def _comfort_method(data: RecordingData, weighted: _Weighted, settings: ReportSe
 # --------------------------------------------------------------------------- spectra
 
 
-def _speed_groups(data: RecordingData) -> list[tuple[float | None, tuple[Lap, ...]]]:
+def _speed_groups(data: EvaluatedRows) -> list[tuple[float | None, tuple[Lap, ...]]]:
     if not data.laps:
         return [(None, ())]
     speeds = sorted({lap.speed_kmh for lap in data.laps})
     return [(s, tuple(lap for lap in data.laps if lap.speed_kmh == s)) for s in speeds]
 
 
-def _pieces(data: RecordingData, laps: tuple[Lap, ...], sensors: tuple[str, ...]):
+def _pieces(data: EvaluatedRows, laps: tuple[Lap, ...], sensors: tuple[str, ...]):
     """Gap-free pieces of the laps (the whole recording when there are none) for spectra.
 
     Each lap is its own stretch (laps are never joined end to end), cut at the recorded gaps
@@ -447,13 +417,12 @@ def _pieces(data: RecordingData, laps: tuple[Lap, ...], sensors: tuple[str, ...]
     missing. Returns a tuple of :class:`analysis.stretches.Piece`.
     """
     from analysis import stretches
-    from analysis.preprocess import continuous_breaks
 
     finite = np.ones(data.n_samples, bool)
     for sensor in sensors:
         arr = data.seat if sensor == "seat" else data.diff
         finite &= np.isfinite(arr[:, 2])
-    breaks = continuous_breaks(data.t, data.fs, seq=data.seq, gaps=data.gaps)
+    breaks = data.breaks
     if laps:
         ranges = [data.index_range(lap.t_start, lap.t_end) for lap in laps]
         labels = [f"lap {lap.id}" for lap in laps]
@@ -462,7 +431,7 @@ def _pieces(data: RecordingData, laps: tuple[Lap, ...], sensors: tuple[str, ...]
     return stretches.split_pieces(ranges, breaks=breaks, finite=finite, labels=labels, t=data.t)
 
 
-def _plan_trace(data: RecordingData, plan, sensor: str, clause: str) -> Trace:
+def _plan_trace(data: EvaluatedRows, plan, sensor: str, clause: str) -> Trace:
     """The samples a per-stretch estimate used: first to last row of its pieces, their count."""
     if not plan.used:
         return Trace(NAN, NAN, 0, sensor, "none", clause)
@@ -614,7 +583,7 @@ def _measured_range(spectra_section: SpectraSection, attr: str) -> tuple[tuple[f
 
 def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSection, list[str]]:
     """The paper's check (section III.C): model natural frequencies within 10 % of measured."""
-    from analysis import modal
+    from analysis import modal, quarter_car
     from analysis.parameters import QuarterCarParameters, quarter_car_preset
 
     warnings: list[str] = []
@@ -668,6 +637,10 @@ def _modal(data, settings, spectra_section: SpectraSection) -> tuple[ModalSectio
     trm = Trace(NAN, NAN, 0, "model", "none", CLAUSES["model_frequency"])
     for p in models:
         try:
+            if not min(quarter_car.modes(p).undamped_hz) > 0:
+                # A fit that ran into k_s -> 0 (seat and differential unrelated) has no body
+                # mode: the 10 % rule has nothing to compare.
+                raise AnalysisInputError("a natural frequency of the model is 0 Hz")
             vc = modal.validation_check(p, (body_range, wheel_range), tolerance=settings.modal_tolerance)
         except AnalysisInputError as exc:
             warnings.append(f"modal check of {p.name}: {exc}")
@@ -1010,17 +983,20 @@ def build(data: RecordingData, settings: ReportSettings, *, files: tuple[FileHas
     if not isinstance(data, RecordingData):
         raise AnalysisInputError("build_report needs a RecordingData; use RecordingData.from_arrays")
     warnings: list[str] = list(data.problems)
-    comfort, w = _comfort(data, settings)
+    # Every number comes from the recording's one preparation (uniform grid, gravity projected
+    # once); the recorded rows only feed the data-quality section.
+    rows = data.evaluated
+    comfort, w = _comfort(rows, settings)
     warnings += w
-    spectra_section, w = _spectra(data, settings)
+    spectra_section, w = _spectra(rows, settings)
     warnings += w
-    modal, w = _modal(data, settings, spectra_section)
+    modal, w = _modal(rows, settings, spectra_section)
     warnings += w
     # Why the fit did not run, for the validity table (it fits the laps' gap-free stretches,
     # not the whole recording's duration).
     not_identified = next((x.split(": ", 1)[1] for x in w
                            if x.startswith("identification not possible: ")), None)
-    tuning, w = _tuning(data, settings, modal)
+    tuning, w = _tuning(rows, settings, modal)
     warnings += w
     quality = _quality(data, settings, not_identified=not_identified)
     warnings += list(quality.warnings)

@@ -47,7 +47,7 @@ __all__ = [
     "transmissibility",
 ]
 
-#: Where the sprung (body) and unsprung (wheel) natural frequencies are looked for (issue 2).
+#: Where the sprung (body) and unsprung (wheel) natural frequencies are looked for.
 SPRUNG_BAND_HZ = (0.5, 3.0)
 UNSPRUNG_BAND_HZ = (5.0, 20.0)
 
@@ -321,8 +321,8 @@ class RunningWelch:
     The same estimate as :func:`welch_psd` over the same samples (Hann, 50 % overlap, mean
     removed per segment, fixed segment length ``fs / resolution_hz``), at the cost of the new
     segments only. Samples are placed by their sequence number: a gap (lost frames) or a
-    restart drops the unfinished segment, so no segment spans missing samples (DESIGN.md:
-    gaps are never papered over).
+    restart drops the unfinished segment, so no segment spans missing samples (gaps are never
+    papered over).
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Benchmark of the offline evaluation: 1,200 s, 250 Hz, two-sensor triaxial record.
 
 Writes the record to a temporary CSV (the tuktuk samples.csv columns), then times
-  load     - tuktuk_tui.recording.importer.load of that CSV (the reference: "merely loading the data"),
+  load     - tuktuk_tui.recording.importer.load_text of that CSV (the reference: "merely loading the data"),
   prepare  - analysis.preprocess.prepare (held samples, jitter, clipping, gravity projection),
   evaluate - analysis.evaluation.evaluate_record: ISO 2631-1 for both sensors (a_w, running r.m.s.
              linear + exponential, MTVV, VDV, CF, totals, comfort, health, A(8), MSDV), Welch PSD
@@ -24,7 +24,7 @@ from scipy import signal
 from analysis.evaluation import evaluate_record
 from analysis.preprocess import G0, prepare
 from analysis.weighting import digital_error_table, weight
-from tuktuk_tui.recording.importer import load
+from tuktuk_tui.recording.importer import load_text
 
 FS = 250.0
 SECONDS = 1200.0
@@ -61,7 +61,7 @@ def main() -> None:
         np.savetxt(path, data, delimiter=",", fmt=["%d", "%.6f"] + ["%.5f"] * 6 + ["%d"],
                    header="seq,t_s,seat_x,seat_y,seat_z,diff_x,diff_y,diff_z,flags", comments="")
         size_mb = os.path.getsize(path) / 1e6
-        t_load, rec = _best(lambda: load(path), repeat=2)
+        t_load, rec = _best(lambda: load_text(path), repeat=2)
     print(f"record: {SECONDS:.0f} s at {FS:g} Hz, two triaxial sensors, {t.size} rows, "
           f"CSV {size_mb:.1f} MB")
     t_prep, prep = _best(lambda: prepare(rec.channels, t=rec.t))
@@ -70,7 +70,7 @@ def main() -> None:
     t_w, _ = _best(lambda: weight(prep.channels["seat"][:, 2], prep.fs, "Wk"))
     total = t_prep + t_eval
     print(f"{'step':<44}{'time s':>9}{'/ load':>9}")
-    for label, v in (("load CSV (importer.load)", t_load),
+    for label, v in (("load CSV (importer.load_text)", t_load),
                      ("prepare (held, jitter, clipping, gravity)", t_prep),
                      ("evaluate_record (fft weighting)", t_eval),
                      ("evaluate_record (fitted IIR weighting)", t_iir),

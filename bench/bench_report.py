@@ -19,13 +19,13 @@ sys.path.insert(0, str(REPO / "tests" / "report"))
 from synth_report_data import write_session  # noqa: E402
 
 from analysis.report import build_report  # noqa: E402
-from tuktuk_tui.bundle.writer import (load_recording, recording_files,  # noqa: E402
-                                      write_bundle)
+from tuktuk_tui.bundle.writer import recording_files, write_bundle  # noqa: E402
+from tuktuk_tui.recording.loader import report_data  # noqa: E402
 
 
 def _time_report(folder: Path, out: Path) -> dict[str, float]:
     t0 = time.perf_counter()
-    data = load_recording(folder)
+    data = report_data(folder)
     files = recording_files(folder)
     t1 = time.perf_counter()
     report = build_report(data, files=files, tool_version="bench", generated_at="bench")

@@ -16,7 +16,8 @@ from analysis.evaluation import evaluate_record
 from analysis.preprocess import G0, prepare
 from tuktuk_tui.cli import main
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.recording.importer import load
+from tuktuk_tui.recording.importer import load_text
+from tuktuk_tui.recording.loader import open_recording
 
 FS = 100.0
 SECONDS = 40.0
@@ -99,12 +100,12 @@ def test_every_text_format_gives_the_same_numbers(tmp_path, capsys):
         assert doc["settings"]["filter_method"] == "fft"
     assert len(seen) == 8
     # The readers' decisions are reported.
-    r = load(tmp_path / "b.csv")
+    r = load_text(tmp_path / "b.csv")
     assert (r.separator, r.decimal, r.header, r.units) == (";", ",", True, "g")
     assert "clock" in r.time_source
-    r = load(tmp_path / "c.txt", range_g=2.0)
+    r = load_text(tmp_path / "c.txt", range_g=2.0)
     assert r.units == "counts" and "ms" in r.time_source and r.full_scale == pytest.approx(2 * G0)
-    r = load(tmp_path / "e.txt")
+    r = load_text(tmp_path / "e.txt")
     assert "dt column" in r.time_source and r.header is False
 
 
@@ -178,7 +179,7 @@ def test_two_sensor_session_with_lap(tmp_path, capsys):
     # The lap row is the same evaluation as analysing the lap alone.
     code, out, _ = _run([str(path), "--json", "--lap", "1"], capsys)
     alone = json.loads(out)["sensors"]["seat"]["iso"]["axes"][2]["weighted_rms"]
-    assert laps[0]["a_w_z"] == pytest.approx(alone, rel=1e-3)
+    assert laps[0]["a_w_z"] == alone
 
 
 def _short_id(v):
@@ -229,9 +230,9 @@ def test_bad_input_through_a_real_process(tmp_path):
     assert proc.stderr.count("\n") == 1 and "no such file" in proc.stderr
 
 
-def test_importer_raises_input_error_directly(tmp_path):
+def test_loader_raises_input_error_directly(tmp_path):
     with pytest.raises(InputError, match="units"):
-        load(tmp_path / "x.csv", units="furlongs")
+        open_recording(tmp_path / "x.csv", units="furlongs")
 
 
 # --- the two real recordings (../shared/realdata; skipped when absent) -----------------------
@@ -284,8 +285,8 @@ def test_fast_and_token_parsers_agree(tmp_path):
     t, acc = _signal(n=600)
     lines = ["t;x;y;z"] + [f"{ti:.3f};{a:.5f};{b:.5f};{c:.5f}".replace(".", ",")
                            for ti, (a, b, c) in zip(t, acc)]
-    fast = load(_write(tmp_path / "fast.csv", lines))
-    slow = load(_write(tmp_path / "slow.csv", lines + ["6,000;0,1"]))  # a truncated last row
+    fast = load_text(_write(tmp_path / "fast.csv", lines))
+    slow = load_text(_write(tmp_path / "slow.csv", lines + ["6,000;0,1"]))  # a truncated last row
     assert fast.metadata["parser"] == "numpy.loadtxt" and slow.metadata["parser"] == "tokens"
     assert "incomplete" in slow.notes[0]
     np.testing.assert_array_equal(fast.channels["accelerometer"], slow.channels["accelerometer"])

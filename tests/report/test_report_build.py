@@ -40,7 +40,8 @@ def test_recording_data_rejects_bad_arrays():
         RecordingData.from_arrays(t[::-1], np.zeros((10, 3)))
     with pytest.raises(AnalysisInputError, match="at least 2"):
         RecordingData.from_arrays(t[:1], np.zeros((1, 3)))
-    d = RecordingData.from_arrays(t, np.zeros((10, 3)), np.full((10, 3), np.nan))
+    seat = np.random.default_rng(1).normal(size=(10, 3)) + [0.0, 0.0, 9.81]
+    d = RecordingData.from_arrays(t, seat, np.full((10, 3), np.nan))
     assert d.diff is None and d.diff_axes() == ()
     assert not d.t.flags.writeable
 

@@ -60,9 +60,11 @@ def two_laps():
 def test_psd_and_transmissibility_are_the_laps_own_estimates_averaged(two_laps):
     data, report = two_laps
     s = report.spectra.speeds[0]
-    sls = [data.index_range(lap.t_start, lap.t_end) for lap in data.laps]
-    seat = [data.seat[sl, 2] for sl in sls]
-    dz = [data.diff[sl, 2] for sl in sls]
+    # The vertical of the recording's one preparation (gravity projected once).
+    rows = data.evaluated
+    sls = [rows.index_range(lap.t_start, lap.t_end) for lap in data.laps]
+    seat = [rows.seat[sl, 2] for sl in sls]
+    dz = [rows.diff[sl, 2] for sl in sls]
     # PSD at 0.1 Hz: 2500-sample segments, 1 + 7500 // 1250 = 7 per 40 s lap.
     f, g_seat, g_diff, _ = _per_lap(seat, dz, 2500)
     keep = f <= 50.0

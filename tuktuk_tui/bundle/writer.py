@@ -48,7 +48,6 @@ __all__ = [
     "render_figures",
     "write_bundle",
     "recording_files",
-    "load_recording",
     "make_report",
     "generated_at_now",
 ]
@@ -63,30 +62,11 @@ _FIG_DPI = 100
 # --------------------------------------------------------------------------- JSON
 
 
-def _jsonable(obj: Any) -> Any:
-    """Dataclasses → dicts, tuples → lists, NaN/inf → None (JSON has no NaN)."""
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: _jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(x) for x in obj]
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
-        return obj
-    if isinstance(obj, int):
-        return int(obj)
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    try:  # numpy scalars
-        as_float = float(obj)
-    except (TypeError, ValueError):
-        return str(obj)
-    return as_float if math.isfinite(as_float) else None
-
-
 def report_to_dict(report) -> dict:
     """The whole report as JSON-ready nested dicts (NaN becomes null)."""
-    return {"schema": "tuktuk-report/1", "report": _jsonable(report)}
+    from tuktuk_tui.jsonout import to_jsonable
+
+    return {"schema": "tuktuk-report/1", "report": to_jsonable(report)}
 
 
 # --------------------------------------------------------------------------- tables
@@ -1123,119 +1103,6 @@ def recording_files(folder: Path | str, *, exclude: Sequence[Path] = ()):
     return tuple(out)
 
 
-def load_recording(path: Path | str):
-    """Read a session folder into an :class:`analysis.report.RecordingData`.
-
-    Goes through ``tuktuk_tui.recording.session.Session`` (samples.csv, or raw.bin re-decoded).
-    Raises :class:`InputError` with one clear line for a missing folder, a folder that is
-    not a recording, a missing or corrupt manifest (a report needs the laps), or no samples.
-    Problems the session reader tolerates (a truncated last line) become report warnings.
-    """
-    import warnings
-
-    import numpy as np
-
-    from analysis.errors import AnalysisInputError
-    from analysis.report import Gap, Lap, RecordingData, Segment
-    from tuktuk_tui.recording import session as _session
-
-    folder = Path(path)
-    if not folder.exists():
-        raise InputError(f"no recording at {folder}; give a session folder (one with manifest.json)")
-    if not folder.is_dir():
-        raise InputError(f"{folder} is a file, not a recording; give the session folder that holds it")
-    with warnings.catch_warnings():
-        # The session reader warns about what it tolerates; the report lists it instead.
-        warnings.simplefilter("ignore", _session.SessionWarning)
-        sess = _session.Session.open(folder)
-        fatal = [p for p in sess.problems if _session.MANIFEST in p]
-        if fatal:
-            raise InputError(f"{folder}: {fatal[0].split(';')[0]}; a report needs the laps in a "
-                             f"valid {_session.MANIFEST} (restore it from a backup, or re-record)")
-        block = sess.samples()
-    manifest = sess.manifest
-    problems = list(dict.fromkeys(sess.problems))
-    if len(block) < 2:
-        raise InputError(f"{folder} holds {len(block)} samples; record for longer before a report")
-    t_sorted = np.sort(block.t)
-    span = float(t_sorted[-1] - t_sorted[0]) + float(np.median(np.diff(t_sorted)))
-    if not span >= 1.0:
-        # Nothing in a bundle could be evaluated (every table "not evaluated", exit 0 before).
-        raise InputError(f"{folder} holds {len(block)} samples ({span:.3g} s); a report needs at "
-                         "least 1 s (ISO 2631-1's 1 s running r.m.s.); record for longer")
-    t, seat, diff = block.t, block.seat.astype(float), block.diff.astype(float)
-    seq, flags = block.seq, block.flags
-    order = np.argsort(t, kind="stable")
-    keep = np.concatenate([[True], np.diff(t[order]) > 0])
-    if not np.all(order == np.arange(t.size)) or not np.all(keep):
-        dropped = int(np.count_nonzero(~keep))
-        problems.append("samples sorted by time" + (
-            f", {dropped} with repeated times dropped" if dropped else ""))
-        order = order[keep]
-        t, seat, diff, seq, flags = t[order], seat[order], diff[order], seq[order], flags[order]
-    # A sensor whose ok flag (protocol bit0 seat, bit1 diff) is never set was not there.
-    if flags.size and not np.any(flags & 0x01):
-        seat[:] = np.nan
-        problems.append("seat sensor flagged not ok in every sample: seat not recorded")
-    diff_present = bool(flags.size == 0 or np.any(flags & 0x02))
-    device = manifest.get("device") or {}
-    t_last = float(t[-1])
-    laps = []
-    for entry in manifest.get("laps", []):
-        try:
-            lap_id = int(entry["id"])
-            t0 = float(entry["t_start"])
-            t1 = entry.get("t_end")
-            if t1 is None:
-                t1 = t_last
-                problems.append(f"lap {lap_id} was never ended: it runs to the last sample")
-            segs = tuple(Segment(str(n), float(a), float(b) if math.isfinite(b) else float(t1))
-                         for n, a, b in sess.segment_ranges(lap_id))
-            dist = entry.get("distance_m")
-            laps.append(Lap(lap_id, float(entry.get("speed_kmh") or math.nan), int(entry.get("run") or 0),
-                            None if dist is None else float(dist), t0, float(t1), segs))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"{folder}: lap entry {entry!r:.80} in {_session.MANIFEST} is malformed "
-                             f"({type(exc).__name__}); fix it with the app's lap editor") from exc
-    gaps = []
-    for g in manifest.get("gaps", []):
-        try:
-            gaps.append(Gap(float(g["t_start"]), float(g["t_end"]), int(g.get("lost_frames", 0))))
-        except (KeyError, TypeError, ValueError):
-            problems.append(f"a gap entry in {_session.MANIFEST} is malformed and was skipped")
-    rate_hz = _manifest_number(device, "rate_hz", problems, "the rate is taken from the time stamps")
-    range_g = _manifest_number(device, "range_g", problems, "clipping at the rail is not checked")
-    meta = {k: manifest.get(k) for k in ("vehicle", "created", "notes", "status") if manifest.get(k)}
-    if device.get("firmware"):
-        meta["firmware"] = device["firmware"]
-    try:
-        return RecordingData.from_arrays(
-            t, seat, diff if diff_present else None,
-            fs=rate_hz,
-            seq=seq, flags=flags, laps=laps, gaps=gaps, name=folder.resolve().name,
-            range_g=range_g,
-            metadata=meta, problems=problems,
-        )
-    except AnalysisInputError as exc:
-        raise InputError(f"{folder}: {exc}") from exc
-
-
-def _manifest_number(device: dict, key: str, problems: list, consequence: str) -> float | None:
-    """A positive number from the manifest's device entry, or None with a problem noted."""
-    value = device.get(key)
-    if value is None or value == "":
-        return None
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = math.nan
-    if not (math.isfinite(number) and number > 0):
-        problems.append(f"device {key} {value!r} in manifest.json is not a positive number: "
-                        f"ignored, {consequence}")
-        return None
-    return number
-
-
 def generated_at_now() -> str:
     """The report's one timestamp: now in UTC, or ``SOURCE_DATE_EPOCH`` when set."""
     epoch = os.environ.get("SOURCE_DATE_EPOCH")
@@ -1254,7 +1121,9 @@ def make_report(path: Path | str, settings=None, *, generated_at: str | None = N
     from analysis.report import build_report
     from tuktuk_tui import __version__
 
-    data = load_recording(path)
+    from tuktuk_tui.recording.loader import report_data
+
+    data = report_data(path)
     files = recording_files(path)
     return build_report(
         data,

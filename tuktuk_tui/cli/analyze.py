@@ -26,11 +26,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import sys
 
-__all__ = ["add_arguments", "run", "analyze_path", "to_jsonable"]
+import numpy as np
+
+__all__ = ["add_arguments", "run", "analyze_path"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -64,9 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def analyze_path(args) -> dict:
     """Load, prepare and evaluate; return ``{"recording", "prepared", "evaluation"}``."""
     from analysis.evaluation import evaluate_record, spectrum_pieces
-    from analysis.preprocess import continuous_breaks, prepare
     from tuktuk_tui.errors import InputError
-    from tuktuk_tui.recording.importer import load
+    from tuktuk_tui.recording.loader import open_recording
 
     if args.daily_hours <= 0 or not math.isfinite(args.daily_hours):
         raise InputError("--daily-hours must be a positive number of hours")
@@ -81,152 +81,126 @@ def analyze_path(args) -> dict:
                              "the first sample (0 or more)")
     if args.start is not None and args.end is not None and args.end <= args.start:
         raise InputError(f"--end {args.end:g} is not after --start {args.start:g}")
-    rec = load(args.path, fs=args.fs, units=args.units, range_g=args.range_g, lap=args.lap,
-               whole=True)
-    whole_lap = rec.selection is not None
-    # --lap: the whole recording is prepared (one gravity projection, the mount is fixed) and
-    # weighted once per continuous stretch; the lap is a slice of it, as in the report.
-    prep = prepare(rec.channels, t=rec.t, fs=args.fs,
-                   start_s=None if whole_lap else args.start,
-                   end_s=None if whole_lap else args.end,
-                   drop_held=not args.keep_held, full_scale=rec.full_scale)
-    breaks = continuous_breaks(prep.t, prep.fs)
-    select = _lap_slice(rec, prep, args) if whole_lap else None
+    recording = open_recording(args.path, fs=args.fs, units=args.units, range_g=args.range_g,
+                               start_s=None if args.lap is not None else args.start,
+                               end_s=None if args.lap is not None else args.end,
+                               drop_held=not args.keep_held)
+    if args.lap is not None and recording.source.source_format != "tuktuk-session":
+        raise InputError("--lap only applies to tuktuk session folders")
+    prep, breaks = recording.prepared, recording.breaks
+    # --lap: the lap is a slice of the whole recording's one preparation (one gravity
+    # projection, the mount is fixed; weighted once per continuous stretch), as in the report.
+    select = _lap_slice(recording, args) if args.lap is not None else None
     # Spectra per gap-free stretch: the pieces between cut gaps (the resampled time axis jumps
     # over them), never joined end to end.
     pieces = spectrum_pieces(prep.t.size, select=select, breaks=breaks, t=prep.t,
-                             label=f"lap {args.lap}" if whole_lap else "the record")
+                             label=f"lap {args.lap}" if select is not None else "the record")
     ev = evaluate_record(prep.channels, prep.fs, filter_method=args.filter_method,
                          running_method=args.running, daily_exposure_h=args.daily_hours,
                          resolution_hz=args.resolution, select=select, breaks=breaks,
                          pieces=pieces)
-    laps = _lap_table(rec, prep, args, breaks) if rec.laps and args.lap is None else []
-    return {"recording": rec, "prepared": prep, "evaluation": ev, "laps": laps,
+    laps = _lap_table(recording, args) if recording.laps and args.lap is None else []
+    return {"recording": recording.source, "prepared": prep, "evaluation": ev, "laps": laps,
             "select": select, "breaks": breaks}
 
 
-def _lap_slice(rec, prep, args) -> slice:
-    """Rows of lap ``args.lap`` in the prepared whole recording (``--start/--end`` from its start)."""
-    import numpy as np
-
+def _lap_slice(recording, args) -> slice:
+    """Rows of lap ``args.lap`` in the prepared recording (``--start/--end`` from its start)."""
     from tuktuk_tui.errors import InputError
 
-    t_lap = rec.t[rec.selection]
-    t0, t1 = float(t_lap[0]), float(t_lap[-1])
-    lo = t0 + (args.start or 0.0)
-    hi = t1 if args.end is None else min(t1, t0 + args.end)
-    i0 = int(np.searchsorted(prep.t, lo - 1e-9, side="left"))
-    i1 = int(np.searchsorted(prep.t, hi + 1e-9, side="right"))
-    if i1 - i0 < 3:
-        raise InputError(f"lap {args.lap}: only {max(0, i1 - i0)} samples between t = {lo:g} s "
-                         f"and {hi:g} s; check --start/--end or the lap's times")
-    return slice(i0, i1)
+    lap = recording.lap(args.lap)
+    sl = recording.rows(lap)
+    t = recording.prepared.t
+    if sl.stop - sl.start >= 1 and (args.start is not None or args.end is not None):
+        t0 = float(t[sl.start])
+        lo = t0 + (args.start or 0.0)
+        hi = lap.t_end if args.end is None else min(lap.t_end, t0 + args.end)
+        i0 = max(sl.start, int(np.searchsorted(t, lo - 1e-9, side="left")))
+        i1 = min(sl.stop, int(np.searchsorted(t, hi + 1e-9, side="right")))
+        sl = slice(i0, max(i0, i1))
+    if sl.stop - sl.start < 3:
+        raise InputError(f"lap {args.lap}: only {max(0, sl.stop - sl.start)} samples between "
+                         f"t = {lap.t_start:g} s and {lap.t_end:g} s; check --start/--end or the "
+                         "lap's times")
+    return sl
 
 
-def _lap_table(rec, prep, args, breaks=()) -> list[dict]:
+def _lap_table(recording, args) -> list[dict]:
     """Per-lap seat evaluation of a session: slices of the whole recording, weighted once.
 
-    The whole recording is projected on its measured vertical and weighted once per continuous
-    stretch; each lap's numbers are taken over its rows, exactly as ``--lap N`` does, so a row
-    equals ``tuktuk analyze --lap N`` and the report's lap row (same samples, same projection,
-    same weighting, same slice).
+    Each lap's numbers are taken over its rows of the recording's one preparation, exactly as
+    ``--lap N`` and the report's lap row (same samples, same projection, same weighting, same
+    slice).
     """
-    import numpy as np
-
     from analysis.errors import AnalysisInputError
-    from analysis.evaluation import spectrum_pieces, stretch_peaks
-    from analysis.iso2631 import evaluate_triaxial, weight_continuous
+    from analysis.iso2631 import weight_continuous
 
+    prep, breaks = recording.prepared, recording.breaks
     seat = prep.channels.get("seat")
-    if seat is None or rec.t is None:
+    if seat is None:
         return []
     weighted = tuple(weight_continuous(seat[:, i], prep.fs, w, breaks=breaks,
                                        filter_method=args.filter_method)
                      for i, w in enumerate(("Wd", "Wd", "Wk")))
     rows = []
-    for lap in rec.laps:
-        t0 = lap.get("t_start")
-        t1 = lap.get("t_end") if lap.get("t_end") is not None else float("inf")
-        if t0 is None:
-            continue
-        i0 = int(np.searchsorted(prep.t, t0, side="left"))
-        i1 = int(np.searchsorted(prep.t, t1, side="left"))
-        sl = slice(i0, i1)
-        row = {"id": lap.get("id"), "speed_kmh": lap.get("speed_kmh"), "run": lap.get("run"),
-               "t_start": t0, "t_end": lap.get("t_end"), "n_samples": max(0, i1 - i0)}
-        trimmed = args.start is not None or args.end is not None
-        if trimmed and (t0 < prep.t[0] - 1.0 / prep.fs or t1 > prep.t[-1] + 1.0 / prep.fs):
-            # A lap cut by the trim is not the lap (it differed from --lap N, and a lap left
-            # out read "check the lap's times in the manifest").
+    trimmed = args.start is not None or args.end is not None
+    for lap in recording.laps:
+        sl = recording.rows(lap)
+        row = {"id": lap.id, "label": lap.label, "speed_kmh": lap.speed_kmh, "run": lap.run,
+               "t_start": lap.t_start, "t_end": lap.t_end,
+               "n_samples": max(0, sl.stop - sl.start)}
+        if trimmed and (lap.t_start < prep.t[0] - 1.0 / prep.fs
+                        or lap.t_end > prep.t[-1] + 1.0 / prep.fs):
+            # A lap cut by the trim is not the lap: it would differ from --lap N.
             row["error"] = (f"not wholly inside --start/--end (t = {prep.t[0]:.1f}-"
-                            f"{prep.t[-1]:.1f} s); use --lap {lap.get('id')} for the whole lap")
-            rows.append(row)
-            continue
-        if row["n_samples"] < 2:
-            row["error"] = (f"no samples between t = {t0:g} s and {lap.get('t_end')} s: the "
+                            f"{prep.t[-1]:.1f} s); use --lap {lap.id} for the whole lap")
+        elif row["n_samples"] < 2:
+            row["error"] = (f"no samples between t = {lap.t_start:g} s and {lap.t_end:g} s: the "
                             "lap lies in a gap of the recording, or its times in the manifest "
                             "are off")
-            rows.append(row)
-            continue
-        try:
-            iso = evaluate_triaxial(seat, prep.fs, filter_method=args.filter_method,
-                                    running_method=args.running,
-                                    daily_exposure_h=args.daily_hours, select=sl,
-                                    weighted=weighted)
-            # The lap's gap-free stretches: no Welch segment crosses a cut gap inside it.
-            pk, plan = stretch_peaks(seat[:, 2], prep.fs,
-                                     spectrum_pieces(prep.t.size, select=sl, breaks=breaks,
-                                                     t=prep.t, label=f"lap {lap.get('id')}"),
-                                     resolution_hz=args.resolution)
-        except AnalysisInputError as exc:
-            row["error"] = str(exc)
-            rows.append(row)
-            continue
-        z = iso.axis("z")
-        row.update(duration_s=z.duration_s, a_w_z=z.weighted_rms, mtvv_z=z.mtvv, vdv_z=z.vdv,
-                   peak_z=z.peak, crest_factor_z=z.crest_factor, a_v=iso.comfort.value,
-                   comfort=iso.comfort.label, comfort_bands=list(iso.comfort.bands),
-                   a8_per_hour=iso.exposure.a8_per_hour,
-                   sprung_hz=pk.sprung.frequency_hz if pk.sprung else None,
-                   unsprung_hz=pk.unsprung.frequency_hz if pk.unsprung else None,
-                   resolution_hz=pk.spectrum.resolution_hz,
-                   psd_segments=plan.n_segments, psd_nperseg=plan.nperseg,
-                   psd_stretches=len(plan.used),
-                   psd_skipped=[{"label": p.label, "n_samples": p.n_samples}
-                                for p in plan.skipped],
-                   spectrum=plan.describe(),
-                   method="weighted over the whole recording's continuous stretches, sliced "
-                          "to the lap")
+        else:
+            try:
+                row.update(_lap_numbers(seat, prep, breaks, sl, lap, weighted, args))
+            except AnalysisInputError as exc:
+                row["error"] = str(exc)
         rows.append(row)
     return rows
 
 
-def to_jsonable(obj, _depth: int = 0):
-    """Dataclasses → dicts of plain numbers; arrays longer than 16 are left out (use export)."""
-    import numpy as np
+def _lap_numbers(seat, prep, breaks, sl, lap, weighted, args) -> dict:
+    """ISO 2631-1 and peaks of one lap's slice (see :func:`_lap_table`)."""
+    from analysis.evaluation import spectrum_pieces, stretch_peaks
+    from analysis.iso2631 import evaluate_triaxial
 
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        out = {}
-        for f in dataclasses.fields(obj):
-            v = getattr(obj, f.name)
-            if isinstance(v, np.ndarray) and v.size > 16:
-                continue
-            out[f.name] = to_jsonable(v, _depth + 1)
-        return out
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v, _depth + 1) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v, _depth + 1) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (np.bool_, bool)):
-        return bool(obj)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    return obj
+    iso = evaluate_triaxial(seat, prep.fs, filter_method=args.filter_method,
+                            running_method=args.running, daily_exposure_h=args.daily_hours,
+                            select=sl, weighted=weighted)
+    # The lap's gap-free stretches: no Welch segment crosses a cut gap inside it.
+    pk, plan = stretch_peaks(seat[:, 2], prep.fs,
+                             spectrum_pieces(prep.t.size, select=sl, breaks=breaks, t=prep.t,
+                                             label=f"lap {lap.id}"),
+                             resolution_hz=args.resolution)
+    z = iso.axis("z")
+    return dict(duration_s=z.duration_s, a_w_z=z.weighted_rms, mtvv_z=z.mtvv, vdv_z=z.vdv,
+                peak_z=z.peak, crest_factor_z=z.crest_factor, a_v=iso.comfort.value,
+                comfort=iso.comfort.label, comfort_bands=list(iso.comfort.bands),
+                a8_per_hour=iso.exposure.a8_per_hour,
+                sprung_hz=pk.sprung.frequency_hz if pk.sprung else None,
+                unsprung_hz=pk.unsprung.frequency_hz if pk.unsprung else None,
+                resolution_hz=pk.spectrum.resolution_hz,
+                psd_segments=plan.n_segments, psd_nperseg=plan.nperseg,
+                psd_stretches=len(plan.used),
+                psd_skipped=[{"label": p.label, "n_samples": p.n_samples} for p in plan.skipped],
+                spectrum=plan.describe(),
+                method="weighted over the whole recording's continuous stretches, sliced to "
+                       "the lap")
+
+
+def to_jsonable(obj):
+    """:func:`tuktuk_tui.jsonout.to_jsonable`, arrays longer than 16 left out (use export)."""
+    from tuktuk_tui.jsonout import to_jsonable as plain
+
+    return plain(obj, max_array=16)
 
 
 def _json_report(res: dict, args) -> dict:
@@ -444,8 +418,9 @@ def run(args) -> int:
     """Run ``tuktuk analyze``."""
     res = analyze_path(args)
     if args.json:
-        json.dump(_json_report(res, args), sys.stdout, indent=1, ensure_ascii=False)
-        sys.stdout.write("\n")
+        from tuktuk_tui.jsonout import dumps
+
+        sys.stdout.write(dumps(_json_report(res, args), indent=1) + "\n")
     else:
         print(_table(res, args))
     return 0

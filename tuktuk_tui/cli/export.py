@@ -30,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
     import warnings
     from pathlib import Path
 
+    from tuktuk_tui.recording.manifest import lap_label
     from tuktuk_tui.recording.session import Session, SessionWarning
 
     with warnings.catch_warnings(record=True) as caught:
@@ -42,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
                                   "gaps": session.gaps}, indent=1))
             else:
                 for lap in laps:
-                    print(f"lap {lap['id']}: {lap['speed_kmh']:g} km/h run {lap['run']}, "
+                    print(f"lap {lap['id']}: {lap_label(lap['speed_kmh'], lap['run'])}, "
                           f"{lap['t_start']:.2f}–{lap['t_end'] if lap['t_end'] is None else round(lap['t_end'], 2)} s, "
                           f"{len(lap['segments'])} segments")
                     for name, t0, t1 in session.segment_ranges(lap["id"]):

@@ -26,7 +26,6 @@ examples:
 from __future__ import annotations
 
 import argparse
-import json
 import math
 
 from tuktuk_tui.errors import InputError
@@ -62,25 +61,14 @@ def _parse_hz(text: str) -> tuple[float, float]:
     return parts[0], parts[1]
 
 
-def field_pieces(rec):
-    """The gap-free stretches of a :class:`tuktuk_tui.recording.params_file.FieldRecord` (its rows).
-
-    Cut where the uniform grid jumps over a gap (:func:`analysis.preprocess.continuous_breaks`).
-    """
-    from analysis.evaluation import spectrum_pieces
-    from analysis.preprocess import continuous_breaks
-
-    breaks = () if rec.t is None else continuous_breaks(rec.t, rec.fs)
-    return spectrum_pieces(rec.seat_z.size, breaks=breaks, t=rec.t, label=rec.description)
-
-
 def build_report(args: argparse.Namespace):
     """The :class:`analysis.modal.ModalReport` for parsed arguments."""
     from analysis.errors import AnalysisInputError
     from analysis.identification import identify
     from analysis.modal import modal_report
     from analysis.evaluation import stretch_peaks
-    from tuktuk_tui.recording.params_file import load_field_record, load_parameters
+    from tuktuk_tui.recording.loader import open_recording
+    from tuktuk_tui.recording.params_file import load_parameters
 
     if not (0 < args.tolerance < 100):
         raise InputError(f"--tolerance {args.tolerance}: give a percentage between 0 and 100")
@@ -94,10 +82,10 @@ def build_report(args: argparse.Namespace):
         measured = _parse_hz(args.measured_hz)
         source = "--measured-hz"
     elif args.measured:
-        rec = load_field_record(args.measured, lap=args.lap)
-        # Welch segments inside each gap-free stretch (the grid jumps over the gaps cut out),
-        # as analyze and report: one estimate over the joined rows would straddle the gaps.
-        pieces = field_pieces(rec)
+        # The lap is a slice of the recording's one preparation; Welch segments lie inside each
+        # gap-free stretch, as in analyze and report.
+        rec = open_recording(args.measured).field_record(args.lap)
+        pieces = rec.pieces
         try:
             seat_nf, plan = stretch_peaks(rec.seat_z, rec.fs, pieces)
             body = seat_nf.sprung
@@ -203,15 +191,16 @@ def format_report(report, source: str, notes: list[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Print the modal report."""
-    from analysis.modal import modal_figures, report_to_dict
+    from analysis.modal import modal_figures
+    from tuktuk_tui.jsonout import dumps, to_jsonable
 
     report, source, notes = build_report(args)
     if args.json:
-        data = report_to_dict(report)
-        data["figures"] = report_to_dict(modal_figures(report))
+        data = to_jsonable(report)
+        data["figures"] = to_jsonable(modal_figures(report))
         data["source"] = source
         data["notes"] = list(data.get("notes", [])) + notes
-        print(json.dumps(data, indent=2, allow_nan=False))
+        print(dumps(data, indent=2))
     else:
         print(format_report(report, source, notes))
     return 0

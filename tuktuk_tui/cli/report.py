@@ -1,4 +1,4 @@
-"""Write a publishable report bundle of a recording (issue 6).
+"""Write a publishable report bundle of a recording.
 
 Evaluates a session folder -- comfort per lap and segment (ISO 2631-1), run agreement,
 driver exposure (A(8), EU action and limit values), spectra and transmissibility, the
@@ -60,9 +60,8 @@ def run(args: argparse.Namespace) -> int:
     """Build the report and write the bundle; 0 on success."""
     formats = _formats(args.format)
     recording = Path(args.recording)
-    import json
-
     from tuktuk_tui.bundle.writer import make_report, write_bundle
+    from tuktuk_tui.jsonout import dumps
 
     report = make_report(recording)
     out = Path(args.out) if args.out else Path.cwd() / f"{report.recording}-report"
@@ -70,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     flagged = [a for a in report.comfort.agreement if a.flagged]
     if args.json:
         print(
-            json.dumps(
+            dumps(
                 {
                     "recording": report.recording,
                     "out": str(out),

@@ -19,7 +19,6 @@ examples:
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
@@ -67,8 +66,8 @@ def build_report(args: argparse.Namespace):
     from analysis.road import iso8608_profile
     from analysis.tuning import tuning_report
     from analysis.stretches import longest_piece
-    from tuktuk_tui.cli.modal import field_pieces
-    from tuktuk_tui.recording.params_file import load_field_record, load_parameters
+    from tuktuk_tui.recording.loader import open_recording
+    from tuktuk_tui.recording.params_file import load_parameters
 
     params = load_parameters(args.params)
     band = _band(args.band)
@@ -79,13 +78,13 @@ def build_report(args: argparse.Namespace):
     settle = 10.0
     try:
         if args.recording:
-            rec = load_field_record(args.recording, lap=args.lap)
+            rec = open_recording(args.recording).field_record(args.lap)
             speed = args.speed or rec.speed_kmh or 30.0
             road = iso8608_profile(args.road, speed, LAP_M / (speed / 3.6) + settle, args.fs,
                                    seed=args.seed)
             # The time-domain simulation never runs across a gap (the grid jumps over it): the
             # longest gap-free stretch drives the model, as in the report's tuning section.
-            pieces = field_pieces(rec)
+            pieces = rec.pieces
             piece = longest_piece(pieces)
             wheel = rec.diff_z[piece.start:piece.stop]
             where = ("" if len(pieces) == 1 else
@@ -214,15 +213,15 @@ def write_plots(report, folder: str) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Print the tuning report (and write PNGs with --plots)."""
-    from analysis.modal import report_to_dict
+    from tuktuk_tui.jsonout import dumps, to_jsonable
 
     report, source = build_report(args)
     paths = write_plots(report, args.plots) if args.plots else []
     if args.json:
-        data = report_to_dict(report)
+        data = to_jsonable(report)
         data["source"] = source
         data["plots"] = paths
-        print(json.dumps(data, allow_nan=False))
+        print(dumps(data))
     else:
         print(format_report(report, source))
         for p in paths:

@@ -1,4 +1,4 @@
-"""Read accelerometer records: tuktuk session folders and text files written by other tools.
+"""Read accelerometer text files written by other tools (sessions: :mod:`.loader`).
 
 Text files: comma, semicolon, tab or space separated; with or without a header line (and blank or
 title lines before it); decimal commas; a trailing separator; CRLF. Time from a column in seconds
@@ -6,8 +6,8 @@ or milliseconds, a wall clock ``HH:MM:SS:mmm`` / ``HH:MM:SS.sss``, a per-row int
 (``dt`` in ms, like the bus-phone files), or a rate given with ``fs``. Units m/s², g or raw counts,
 detected from the gravity magnitude and always checked against it.
 
-The result, :class:`ImportedRecording`, is still raw (gravity in, possibly irregular): hand its
-``channels`` and ``t`` to :func:`analysis.preprocess.prepare`.
+The result, :class:`ImportedRecording`, is still raw (gravity in, possibly irregular):
+:func:`tuktuk_tui.recording.loader.open_recording` prepares it.
 
 Every problem a user can fix raises :class:`tuktuk_tui.errors.InputError` with one line that says
 what is wrong and what to do.
@@ -15,11 +15,8 @@ what is wrong and what to do.
 
 from __future__ import annotations
 
-import io
-import json
 import math
 import re
-import warnings as _warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,7 +24,7 @@ import numpy as np
 
 from tuktuk_tui.errors import InputError
 
-__all__ = ["G0", "UNITS", "ImportedRecording", "load", "load_session", "load_text"]
+__all__ = ["G0", "UNITS", "ImportedRecording", "check_gravity", "load_text"]
 
 G0 = 9.80665
 #: Accepted ``units`` values.
@@ -48,10 +45,7 @@ class ImportedRecording:
     time_source : how time was found ("t_s column", "clock column 'time'", "dt column (ms)", ...).
     full_scale : sensor range in m/s² if known (counts, session manifest, ``range_g``).
     columns : which file columns became which channel axes.
-    laps : lap entries of a tuktuk session (empty otherwise).
     notes : what the reader decided, in words.
-    selection : with ``load(..., lap=N, whole=True)``: boolean mask of lap N's rows in the
-        whole recording (None otherwise).
     """
 
     path: str
@@ -67,115 +61,8 @@ class ImportedRecording:
     separator: str | None
     decimal: str | None
     header: bool
-    laps: tuple = ()
     notes: tuple[str, ...] = ()
     metadata: dict = field(default_factory=dict)
-    selection: np.ndarray | None = field(default=None, repr=False)
-
-
-#: Files of a session folder: naming one of them means the session (its laps, its units).
-_SESSION_FILES = ("manifest.json", "samples.csv", "samples.csv.gz", "samples.csv.xz", "raw.bin",
-                  "raw.bin.gz", "raw.bin.xz")
-
-
-def load(path, *, fs: float | None = None, units: str | None = None,
-         range_g: float | None = None, lap: int | None = None,
-         whole: bool = False) -> ImportedRecording:
-    """Read a session folder or a text file (see the module docstring).
-
-    Parameters
-    ----------
-    path : str or Path
-        A tuktuk session folder (``manifest.json`` + ``samples.csv``), its ``samples.csv``, or any
-        delimited text file of acceleration.
-    fs : float, optional
-        Sample rate in Hz for files without a time column (overrides nothing else).
-    units : {"m/s^2", "g", "counts"}, optional
-        The file's units; detected from gravity when omitted, checked against it when given.
-    range_g : float, optional
-        Sensor range in g (for ``counts``, and to detect clipping at the rail).
-    lap : int, optional
-        Only this lap of a tuktuk session.
-    whole : bool
-        With ``lap``: read the whole recording and mark the lap's rows in
-        :attr:`ImportedRecording.selection` (the lap is then evaluated as a slice of the
-        recording weighted as a whole).
-    """
-    p = Path(path)
-    if units is not None and units not in UNITS:
-        raise InputError(f"unknown units {units!r}; use one of {', '.join(UNITS)}")
-    if fs is not None and not (math.isfinite(fs) and fs > 0):
-        raise InputError(f"--fs {fs!r} is not a positive sample rate in Hz")
-    if not p.exists():
-        raise InputError(f"{p}: no such file or folder; give a recording folder or a text file")
-    if p.is_dir() or (p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
-        return load_session(p if p.is_dir() else p.parent, lap=lap, range_g=range_g, whole=whole)
-    if lap is not None:
-        raise InputError("--lap only applies to tuktuk session folders")
-    return load_text(p, fs=fs, units=units, range_g=range_g)
-
-
-def load_session(path, *, lap: int | None = None, range_g: float | None = None,
-                 whole: bool = False) -> ImportedRecording:
-    """Read a tuktuk session folder through :class:`tuktuk_tui.recording.session.Session` (see :func:`load`)."""
-    from tuktuk_tui.recording.session import Session
-
-    p = Path(path)
-    with _warnings.catch_warnings(record=True) as caught:
-        _warnings.simplefilter("always")
-        session = Session.open(p)
-        block = session.samples(lap=None if whole else lap)
-        selection = None
-        if whole and lap is not None:
-            selection = session.selection_mask(np.asarray(block.t, dtype=float), lap=lap)
-    notes = [str(w.message) for w in caught]
-    if block.t.size == 0 or (selection is not None and not selection.any()):
-        raise InputError(f"{p}: the recording{' lap ' + str(lap) if lap is not None else ''} "
-                         f"holds no samples")
-    manifest = session.manifest
-    device = manifest.get("device") or {}
-    rg = range_g or device.get("range_g")
-    channels, cols = {}, {}
-    diff = np.asarray(block.diff, dtype=float)
-    flags = np.asarray(block.flags)
-    # Protocol flags: bit0 seat_ok, bit1 diff_ok. A sensor never ok was not there: its columns
-    # hold no measurement (the report reads them the same way).
-    seat_ok = bool(np.any(flags & 0x01)) if flags.size else True
-    diff_ok = bool(np.any(flags & 0x02)) if flags.size else True
-    if seat_ok:
-        channels["seat"] = np.asarray(block.seat, dtype=float)
-        cols["seat"] = ["seat_x", "seat_y", "seat_z"]
-    else:
-        notes.append("no seat sensor data (seat_ok never set): the differential is evaluated, "
-                     "which is not a seat position")
-    if diff_ok and np.any(diff != 0):
-        channels["diff"] = diff
-        cols["diff"] = ["diff_x", "diff_y", "diff_z"]
-    elif seat_ok:
-        notes.append("no differential sensor data (diff_ok never set): seat only")
-    if not channels:
-        raise InputError(f"{p}: neither sensor was recorded (seat_ok and diff_ok never set); "
-                         "check the wiring and record again")
-    t = np.asarray(block.t, dtype=float)
-    for name, arr in channels.items():
-        # A NaN read as "mean acceleration nan m/s² ... check --units" (the gravity check).
-        bad = int(np.sum(~np.isfinite(arr).all(axis=1)))
-        if bad:
-            raise InputError(f"{p}: {bad} rows of {name} samples are empty or NaN (first at "
-                             f"t = {t[~np.isfinite(arr).all(axis=1)][0]:.3f} s); samples.csv "
-                             "was edited or damaged: fix or remove those rows")
-    first = next(iter(channels))
-    _check_gravity(channels[first], "m/s^2", "session samples are m/s²")
-    return ImportedRecording(
-        path=str(p), source_format="tuktuk-session", channels=channels, t=t, fs=None,
-        units="m/s^2", units_source="tuktuk session (samples.csv is m/s²)",
-        time_source="t_s column (device micros, unwrapped)",
-        full_scale=float(rg) * G0 if rg else None, columns=cols, separator=",", decimal=".",
-        header=True, laps=tuple(manifest.get("laps") or ()), notes=tuple(notes),
-        metadata={"name": manifest.get("name"), "vehicle": manifest.get("vehicle"),
-                  "device": device, "lap": lap, "gaps": manifest.get("gaps") or []},
-        selection=selection,
-    )
 
 
 def _read_lines(p: Path) -> list[str]:
@@ -499,7 +386,7 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     scale = {"m/s^2": 1.0, "g": G0, "counts": G0 / (32768.0 / (rg or 2.0))}[units]
     for k in channels:
         channels[k] = channels[k] * scale
-    _check_gravity(channels[first_key], units, units_source)
+    check_gravity(channels[first_key], units, units_source)
     return ImportedRecording(
         path=str(p), source_format="text", channels=channels, t=t, fs=fs, units=units,
         units_source=units_source, time_source=time_source, full_scale=full_scale,
@@ -531,7 +418,11 @@ def _detect_units(acc: np.ndarray, hinted: str | None, range_g: float | None, p:
                      f"not 1 g in m/s², g or counts; give --units (and --range-g for counts)")
 
 
-def _check_gravity(acc: np.ndarray, units: str, how: str) -> None:
+def check_gravity(acc: np.ndarray, units: str, how: str) -> None:
+    """Refuse acceleration whose mean magnitude is not about 1 g (wrong units, or no gravity).
+
+    ``units`` and ``how`` (how the units were decided) name the suspect in the message.
+    """
     mag = _mean_magnitude(acc)
     if not (0.7 * G0 <= mag <= 1.3 * G0):
         raise InputError(

@@ -5,7 +5,7 @@ A session is a folder ``recordings/<YYYY-MM-DD>_<vehicle>_<name>/`` holding
 ``manifest.json``
     Vehicle, sensors and placement, device settings (rate, range, firmware), test plan, laps
     with speed and run, segment marks, gaps, notes, link statistics. Rewritten atomically
-    (temp file, fsync, rename, fsync of the folder: DESIGN.md "Contracts") on every change,
+    (temp file, fsync, rename, fsync of the folder) on every change,
     so it is never half-written.
 ``raw.bin``
     The byte log exactly as it came from the port, appended and flushed per chunk. The truth:
@@ -762,7 +762,7 @@ class Session:
         """fsync raw.bin and samples.csv when the last fsync is ≥ 1 s old (or ``force``).
 
         The recorder calls it on its own clock as well: a link that falls silent or drops
-        must not leave the last second in the page cache only (DESIGN.md "Contracts": a kill
+        must not leave the last second in the page cache only (a kill
         or power loss loses at most the last second).
         """
         if self._csv_fh is None:

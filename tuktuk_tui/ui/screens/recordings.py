@@ -17,6 +17,7 @@ from textual.message import Message
 from textual.widgets import DataTable, Header, Label
 
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.recording.manifest import lap_label
 from tuktuk_tui.ui.screens.base import WorkerScreen
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
@@ -220,7 +221,7 @@ class RecordingsScreen(WorkerScreen):
                     def relabel() -> None:
                         self._session(path).relabel_lap(lap_id, speed_kmh=speed, run=run)
                         self._changed(path)
-                        self.say(f"lap {lap_id} is now {speed:g} km/h run {run}")
+                        self.say(f"lap {lap_id} is now {lap_label(speed, run)}")
                         self._rescan_keeping_message()
                     self._guarded(relabel)
 

@@ -1,9 +1,9 @@
 """The reports view: comfort matrix, spectra, modal and tuning reports of one recording.
 
-The numbers are ``analysis.report`` objects built by the reports owner's
-:func:`tuktuk_tui.bundle.writer.make_report` path (load → hash → :func:`analysis.report.build_report`)
-in a thread worker with a progress bar; this screen only renders them (DESIGN.md: the UI does
-no numerics). Tables come from :func:`tuktuk_tui.bundle.writer.report_tables`, plots are drawn in
+The numbers are ``analysis.report`` objects built along the one loading path
+(:func:`tuktuk_tui.recording.loader.report_data` → hash → :func:`analysis.report.build_report`)
+in a thread worker with a progress bar; this screen only renders them (the UI does no
+numerics). Tables come from :func:`tuktuk_tui.bundle.writer.report_tables`, plots are drawn in
 the terminal with plotext from the report's spectra arrays.
 """
 
@@ -124,10 +124,11 @@ class ReportsScreen(WorkerScreen):
     def _build(self) -> None:
         from analysis.report import build_report
         from tuktuk_tui import __version__
-        from tuktuk_tui.bundle.writer import generated_at_now, load_recording, recording_files
+        from tuktuk_tui.bundle.writer import generated_at_now, recording_files
+        from tuktuk_tui.recording.loader import report_data
 
         self.post_message(self.Progressed(0, 3, "loading the recording…"))
-        data = load_recording(self.path)
+        data = report_data(self.path)
         self.post_message(self.Progressed(1, 3, "hashing the files…"))
         files = recording_files(self.path)
         self.post_message(self.Progressed(2, 3, "evaluating ISO 2631-1, spectra, modal, tuning…"))

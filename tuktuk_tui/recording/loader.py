@@ -1,0 +1,331 @@
+"""Open any recording into one object: the one road from a file to the numbers.
+
+:func:`open_recording` reads a tuktuk session folder (``manifest.json`` + ``samples.csv`` or
+``raw.bin``) or a text file written by another tool (:mod:`tuktuk_tui.recording.importer`)
+and prepares it ONCE with :func:`analysis.preprocess.prepare`: a uniform grid that jumps over
+the gaps it cuts out, gravity projected on the recording's measured vertical (the sensor
+mount is fixed during a recording; a vertical measured per lap would tilt with the
+centripetal acceleration in curves), and the rows where a new gap-free stretch starts. Every
+lap and segment is a slice of that preparation, for ``tuktuk analyze``, ``report``, ``modal``,
+``tune`` and the app's reports and recordings screens alike, so their numbers agree exactly.
+
+Every problem a user can fix raises :class:`tuktuk_tui.errors.InputError` with one line.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings as _warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from tuktuk_tui.device.protocol import FLAG_DIFF_OK, FLAG_SEAT_OK
+from tuktuk_tui.errors import InputError
+from tuktuk_tui.recording.importer import G0, UNITS, ImportedRecording, check_gravity, load_text
+from tuktuk_tui.recording.manifest import Gap, Lap, read_gaps, read_laps
+
+__all__ = ["Recording", "FieldRecord", "SensorInfo", "open_recording", "report_data",
+           "sensors_present"]
+
+#: Files of a session folder: naming one of them means the session (its laps, its units).
+_SESSION_FILES = ("manifest.json", "samples.csv", "samples.csv.gz", "samples.csv.xz", "raw.bin",
+                  "raw.bin.gz", "raw.bin.xz")
+
+
+@dataclass(frozen=True)
+class SensorInfo:
+    """One triaxial sensor of a recording: its name, full scale (g) if known, and columns."""
+
+    name: str
+    range_g: float | None
+    columns: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class FieldRecord:
+    """Vertical dynamic acceleration of seat and differential over a lap or the recording.
+
+    Slices of the recording's one preparation: ``pieces`` are its gap-free stretches (rows of
+    ``seat_z``), never joined across a gap.
+    """
+
+    fs: float
+    seat_z: np.ndarray = field(repr=False)
+    diff_z: np.ndarray = field(repr=False)
+    speed_kmh: float | None
+    description: str
+    notes: tuple[str, ...]
+    t: np.ndarray = field(repr=False)
+    pieces: tuple = ()
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """A recording as read and prepared once.
+
+    source : the rows as read (:class:`~tuktuk_tui.recording.importer.ImportedRecording`:
+        raw channels with gravity, time, units, columns).
+    prepared : :class:`analysis.preprocess.PreparedRecord` of the whole recording (uniform
+        grid, gravity-aligned dynamic acceleration, ``breaks``).
+    laps, gaps : the manifest's laps (with segments) and gaps; empty for other tools' files.
+    sensors : the sensors recorded; device : the manifest's device entry.
+    seq, flags : per recorded row (sessions only), for lost-frame and sensor checks.
+    problems : what the reader tolerated or left out, in words.
+    """
+
+    path: str
+    name: str
+    source: ImportedRecording
+    prepared: object
+    laps: tuple[Lap, ...]
+    gaps: tuple[Gap, ...]
+    sensors: tuple[SensorInfo, ...]
+    device: dict
+    problems: tuple[str, ...]
+    seq: np.ndarray | None = field(default=None, repr=False)
+    flags: np.ndarray | None = field(default=None, repr=False)
+    metadata: dict = field(default_factory=dict)
+    rate_hz: float | None = None
+
+    @property
+    def fs(self) -> float:
+        """Rate of the prepared grid, Hz."""
+        return float(self.prepared.fs)
+
+    @property
+    def breaks(self) -> tuple[int, ...]:
+        """Rows of the prepared grid where a new gap-free stretch starts."""
+        return tuple(self.prepared.breaks)
+
+    def lap(self, lap_id: int) -> Lap:
+        """The lap with this id, or :class:`InputError` naming the laps there are."""
+        for lap in self.laps:
+            if lap.id == lap_id:
+                return lap
+        ids = ", ".join(str(lap.id) for lap in self.laps) or "none"
+        raise InputError(f"{self.path}: no lap {lap_id}; laps: {ids}")
+
+    def rows(self, lap: Lap) -> slice:
+        """The prepared rows of a lap: ``t_start <= t < t_end`` on the grid."""
+        t = self.prepared.t
+        return slice(int(np.searchsorted(t, lap.t_start, side="left")),
+                     int(np.searchsorted(t, lap.t_end, side="left")))
+
+    def report_data(self):
+        """This recording as :class:`analysis.report.RecordingData` (same preparation)."""
+        from analysis.report import RecordingData
+
+        src = self.source
+        seat = src.channels.get("seat")
+        if seat is None:
+            seat = np.full((src.t.size, 3), np.nan)
+        range_g = self.sensors[0].range_g if self.sensors else None
+        return RecordingData.from_arrays(
+            src.t, seat, src.channels.get("diff"), fs=self.rate_hz, seq=self.seq, flags=self.flags,
+            laps=self.laps, gaps=self.gaps, name=self.name, range_g=range_g,
+            metadata=self.metadata, problems=self.problems, prepared=self.prepared)
+
+    def field_record(self, lap_id: int | None = None) -> FieldRecord:
+        """Seat z and differential z of a lap (or the whole recording) for modal and tune."""
+        from analysis.evaluation import spectrum_pieces
+
+        for sensor in ("seat", "diff"):
+            if sensor not in self.prepared.channels:
+                name = "differential" if sensor == "diff" else sensor
+                raise InputError(f"{self.path}: the {name} sensor was not recorded (its ok flag "
+                                 "is never set); the model needs both the seat and the "
+                                 "differential")
+        lap = None if lap_id is None else self.lap(lap_id)
+        sl = slice(0, self.prepared.t.size) if lap is None else self.rows(lap)
+        if sl.stop - sl.start < 10:
+            raise InputError(f"{self.path}: {'lap ' + str(lap_id) if lap else 'recording'} "
+                             "holds fewer than 10 samples")
+        desc = self.name + (f" lap {lap_id}" if lap is not None else "")
+        t = self.prepared.t[sl]
+        pieces = spectrum_pieces(t.size, breaks=tuple(b - sl.start for b in self.breaks
+                                                      if sl.start < b < sl.stop),
+                                 t=t, label=desc)
+        return FieldRecord(
+            fs=self.fs, seat_z=self.prepared.channels["seat"][sl, 2],
+            diff_z=self.prepared.channels["diff"][sl, 2],
+            speed_kmh=None if lap is None else lap.speed_kmh, description=desc,
+            notes=tuple(self.prepared.notes) + tuple(self.prepared.warnings) + self.problems,
+            t=t, pieces=pieces)
+
+
+def sensors_present(flags: np.ndarray) -> tuple[bool, bool]:
+    """(seat, differential) recorded: a sensor whose ok flag is never set was not there."""
+    f = np.asarray(flags)
+    if f.size == 0:
+        return True, True
+    return bool(np.any(f & FLAG_SEAT_OK)), bool(np.any(f & FLAG_DIFF_OK))
+
+
+def open_recording(path, *, fs: float | None = None, units: str | None = None,
+                   range_g: float | None = None, start_s: float | None = None,
+                   end_s: float | None = None, drop_held: bool = True,
+                   strict_manifest: bool = False) -> Recording:
+    """Read and prepare a recording (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        A session folder, one of its files, or a delimited text file of acceleration.
+    fs, units, range_g
+        For other tools' files: the rate when there is no time column (or to resample to),
+        the units (detected from gravity otherwise) and the sensor range in g.
+    start_s, end_s : float, optional
+        Keep only this part, seconds after the first sample (other tools' files).
+    drop_held : bool
+        Treat rows that repeat the previous row exactly as held, not as samples.
+    strict_manifest : bool
+        Refuse a session whose manifest had to be repaired (a report needs its laps).
+    """
+    from analysis.errors import AnalysisInputError
+    from analysis.preprocess import prepare
+
+    p = Path(path)
+    if units is not None and units not in UNITS:
+        raise InputError(f"unknown units {units!r}; use one of {', '.join(UNITS)}")
+    if fs is not None and not (math.isfinite(fs) and fs > 0):
+        raise InputError(f"--fs {fs!r} is not a positive sample rate in Hz")
+    if not p.exists():
+        raise InputError(f"{p}: no such file or folder; give a recording folder or a text file")
+    if p.is_dir() or (p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
+        rec = _read_session(p if p.is_dir() else p.parent, range_g, strict_manifest)
+    else:
+        src = load_text(p, fs=fs, units=units, range_g=range_g)
+        rec = Recording(path=str(p), name=p.name, source=src, prepared=None, laps=(), gaps=(),
+                        sensors=tuple(SensorInfo(k, src.full_scale / G0 if src.full_scale
+                                                 else None, tuple(src.columns.get(k, ())))
+                                      for k in src.channels),
+                        device={}, problems=())
+    src = rec.source
+    try:
+        prepared = prepare(src.channels, t=src.t, fs=fs, start_s=start_s, end_s=end_s,
+                           drop_held=drop_held, full_scale=src.full_scale, gaps=rec.gaps)
+    except AnalysisInputError as exc:
+        raise InputError(f"{p}: {exc}") from exc
+    return Recording(rec.path, rec.name, src, prepared, rec.laps, rec.gaps, rec.sensors,
+                     rec.device, rec.problems, rec.seq, rec.flags, rec.metadata, rec.rate_hz)
+
+
+def report_data(path):
+    """A session folder as :class:`analysis.report.RecordingData`, for a report.
+
+    Raises :class:`InputError` with one clear line for a missing folder, a file, a missing or
+    corrupt manifest (a report needs the laps), or too few samples. Problems the session
+    reader tolerates (a truncated last line) become report warnings.
+    """
+    from analysis.errors import AnalysisInputError
+
+    folder = Path(path)
+    if not folder.exists():
+        raise InputError(f"no recording at {folder}; give a session folder (one with manifest.json)")
+    if not folder.is_dir():
+        raise InputError(f"{folder} is a file, not a recording; give the session folder that "
+                         "holds it")
+    recording = open_recording(folder, strict_manifest=True)
+    try:
+        return recording.report_data()
+    except AnalysisInputError as exc:
+        raise InputError(f"{folder}: {exc}") from exc
+
+
+def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
+    """A session folder's rows, laps and gaps (not yet prepared)."""
+    from tuktuk_tui.recording.session import MANIFEST, Session
+
+    with _warnings.catch_warnings(record=True) as caught:
+        _warnings.simplefilter("always")
+        session = Session.open(p)
+        block = session.samples()
+    problems = list(dict.fromkeys(list(session.problems) + [str(w.message) for w in caught]))
+    if strict:
+        fatal = [x for x in session.problems if MANIFEST in x]
+        if fatal:
+            raise InputError(f"{p}: {fatal[0].split(';')[0]}; a report needs the laps in a "
+                             f"valid {MANIFEST} (restore it from a backup, or re-record)")
+    if block.t.size < 2:
+        raise InputError(f"{p}: the recording holds {block.t.size} samples; record for longer")
+    t, seat, diff = (np.asarray(block.t, float), np.asarray(block.seat, float),
+                     np.asarray(block.diff, float))
+    seq, flags = np.asarray(block.seq), np.asarray(block.flags)
+    order = np.argsort(t, kind="stable")
+    keep = np.concatenate([[True], np.diff(t[order]) > 0])
+    if not np.all(order == np.arange(t.size)) or not np.all(keep):
+        dropped = int(np.count_nonzero(~keep))
+        problems.append("samples sorted by time" + (
+            f", {dropped} with repeated times dropped" if dropped else ""))
+        order = order[keep]
+        t, seat, diff, seq, flags = t[order], seat[order], diff[order], seq[order], flags[order]
+    manifest = session.manifest
+    device = manifest.get("device") if isinstance(manifest.get("device"), dict) else {}
+    channels = _session_channels(p, t, seat, diff, flags, problems)
+    laps, lap_problems = read_laps(session.laps, t_last=float(t[-1]))
+    gaps, gap_problems = read_gaps(manifest.get("gaps"))
+    problems += lap_problems + gap_problems
+    rg = range_g or _device_number(device, "range_g", problems,
+                                   "clipping at the rail is not checked")
+    rate_hz = _device_number(device, "rate_hz", problems, "the rate is taken from the time stamps")
+    src = ImportedRecording(
+        path=str(p), source_format="tuktuk-session", channels=channels, t=t, fs=None,
+        units="m/s^2", units_source="tuktuk session (samples.csv is m/s²)",
+        time_source="t_s column (device micros, unwrapped)",
+        full_scale=float(rg) * G0 if rg else None,
+        columns={k: [f"{k}_{a}" for a in "xyz"] for k in channels}, separator=",",
+        decimal=".", header=True, notes=tuple(problems),
+        metadata={"name": manifest.get("name"), "vehicle": manifest.get("vehicle"),
+                  "device": device})
+    meta = {k: manifest.get(k) for k in ("vehicle", "created", "notes", "status")
+            if manifest.get(k)}
+    if device.get("firmware"):
+        meta["firmware"] = device["firmware"]
+    sensors = tuple(SensorInfo(k, float(rg) if rg else None, tuple(src.columns[k]))
+                    for k in channels)
+    return Recording(str(p), p.resolve().name, src, None, laps, gaps, sensors, dict(device),
+                     tuple(dict.fromkeys(problems)), seq, flags, meta, rate_hz)
+
+
+def _session_channels(p: Path, t, seat, diff, flags, problems: list) -> dict:
+    """The sensors a session recorded, checked for missing values and gravity."""
+    seat_ok, diff_ok = sensors_present(flags)
+    channels = {}
+    if seat_ok:
+        channels["seat"] = seat
+    else:
+        problems.append("no seat sensor data (seat_ok never set): the differential is "
+                        "evaluated, which is not a seat position")
+    if diff_ok and np.any(diff != 0):
+        channels["diff"] = diff
+    elif seat_ok:
+        problems.append("no differential sensor data (diff_ok never set): seat only")
+    if not channels:
+        raise InputError(f"{p}: neither sensor was recorded (seat_ok and diff_ok never set); "
+                         "check the wiring and record again")
+    for name, arr in channels.items():
+        bad_rows = ~np.isfinite(arr).all(axis=1)
+        if bad_rows.any():
+            raise InputError(f"{p}: {int(bad_rows.sum())} rows of {name} samples are empty or NaN "
+                             f"(first at t = {t[bad_rows][0]:.3f} s); samples.csv was edited or "
+                             "damaged: fix or remove those rows")
+    check_gravity(next(iter(channels.values())), "m/s^2", "session samples are m/s²")
+    return channels
+
+
+def _device_number(device: dict, key: str, problems: list, consequence: str) -> float | None:
+    """A positive number from the manifest's device entry, or None with a problem noted."""
+    value = device.get(key)
+    if value is None or value == "":
+        return None
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if not (math.isfinite(number) and number > 0):
+        problems.append(f"device {key} {value!r} in manifest.json is not a positive number: "
+                        f"ignored, {consequence}")
+        return None
+    return number

@@ -1,0 +1,65 @@
+"""The laps, segments and gaps of a session manifest, read once into frozen objects.
+
+A session's ``manifest.json`` lists laps (id, speed, run, start and end in device seconds,
+segment marks) and gaps (link losses). Every command and screen that evaluates a recording
+reads them through :func:`read_laps` and :func:`read_gaps`, so a lap is an
+:class:`analysis.report.Lap` everywhere and its label (``Lap.label``, "30 km/h run 2") has one
+spelling. The objects are defined in :mod:`analysis.report` because the pure report builder
+takes them as input; this module is where they are read.
+
+Examples
+--------
+>>> laps, problems = read_laps([{"id": 1, "speed_kmh": 30, "run": 2, "t_start": 5.0,
+...                              "t_end": 45.0, "segments": [{"name": "bump", "t": 20.0}]}],
+...                            t_last=60.0)
+>>> laps[0].label, laps[0].segments[0].t_end, problems
+('30 km/h run 2', 45.0, [])
+"""
+
+from __future__ import annotations
+
+import math
+
+from analysis.report import Gap, Lap, Segment, lap_label
+
+__all__ = ["Gap", "Lap", "Segment", "lap_label", "read_laps", "read_gaps"]
+
+
+def _segments(marks, t_end: float) -> tuple[Segment, ...]:
+    """Each mark runs to the next mark or to the lap's end."""
+    ordered = sorted(marks, key=lambda m: float(m["t"]))
+    return tuple(Segment(str(m["name"]), float(m["t"]),
+                         float(ordered[i + 1]["t"]) if i + 1 < len(ordered) else t_end)
+                 for i, m in enumerate(ordered))
+
+
+def read_laps(entries, *, t_last: float) -> tuple[tuple[Lap, ...], list[str]]:
+    """The manifest's lap entries as :class:`Lap` objects, and the problems found.
+
+    ``entries`` are lap dicts already checked for types by the session reader. A lap that was
+    never ended runs to ``t_last`` (the last sample), with a problem that says so.
+    """
+    laps, problems = [], []
+    for entry in entries:
+        t1 = entry.get("t_end")
+        if t1 is None:
+            t1 = t_last
+            problems.append(f"lap {entry['id']} was never ended: it runs to the last sample")
+        dist = entry.get("distance_m")
+        speed = entry.get("speed_kmh")
+        laps.append(Lap(int(entry["id"]), float(speed) if speed is not None else math.nan,
+                        int(entry.get("run") or 0), None if dist is None else float(dist),
+                        float(entry["t_start"]), float(t1),
+                        _segments(entry.get("segments") or (), float(t1))))
+    return tuple(sorted(laps, key=lambda lap: (lap.t_start, lap.id))), problems
+
+
+def read_gaps(entries) -> tuple[tuple[Gap, ...], list[str]]:
+    """The manifest's gap entries as :class:`Gap` objects; a malformed entry is skipped."""
+    gaps, problems = [], []
+    for g in entries or ():
+        try:
+            gaps.append(Gap(float(g["t_start"]), float(g["t_end"]), int(g.get("lost_frames", 0))))
+        except (KeyError, TypeError, ValueError, AttributeError):
+            problems.append("a gap entry in manifest.json is malformed and was skipped")
+    return tuple(sorted(gaps, key=lambda g: g.t_start)), problems
