@@ -10,7 +10,7 @@ r.m.s. takes each stretch's own FFT, and the ISO 2631-1 weighting runs per stret
 gets exactly the one-record estimate of :mod:`analysis.spectra`.
 
 Input is gravity-aligned dynamic acceleration on a uniform grid (x, y horizontal; z vertical), as
-produced by :func:`analysis.preprocess.prepare`. The seat is the evaluation position (ISO 2631-1
+produced by :func:`analysis.preparation.prepare`. The seat is the evaluation position (ISO 2631-1
 seat surface); the differential (unsprung) sensor is evaluated the same way for comparison, and
 the pair gives the transmissibility seat z / differential z.
 
@@ -239,6 +239,57 @@ def _skipped_warning(what: str, plan: stretches.SegmentPlan) -> str:
             + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in plan.skipped))
 
 
+def _sensor(name: str, whole: np.ndarray, fs: float, pcs, named: bool, warnings: list, *,
+            select, breaks, filter_method, running_method, daily_exposure_h, resolution_hz,
+            band_hz) -> SensorEvaluation:
+    """ISO 2631-1, PSD peaks and band r.m.s. of one sensor (its warnings appended)."""
+    iso = evaluate_triaxial(whole, fs, filter_method=filter_method,
+                            running_method=running_method, daily_exposure_h=daily_exposure_h,
+                            select=select, breaks=breaks)
+    # Welch segments inside each gap-free stretch: joining the stretches end to end would
+    # put a step and two unrelated signals into the segments that straddle a junction.
+    peaks, plan = stretch_peaks(whole[:, 2], fs, pcs, resolution_hz=resolution_hz)
+    band, band_left = stretch_band_rms(whole[:, 2], fs, pcs, band_hz)
+    if band_left:
+        warnings.append(f"{name}: band r.m.s.: {len(band_left)} gap-free stretches shorter "
+                        "than 8 samples left out: "
+                        + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in band_left))
+    for w in iso.warnings + peaks.warnings:
+        text = f"{name}: {w}" if named else w
+        if text not in warnings:
+            warnings.append(text)
+    return SensorEvaluation(name, iso, peaks, band, plan)
+
+
+def _transmissibility_summary(channels, fs, pcs, sensors, band_hz, notes: list,
+                              warnings: list) -> TransmissibilitySummary:
+    """Seat z / differential z over the gap-free stretches, and the numbers a report quotes."""
+    t_h, t_plan = stretch_transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
+                                           np.asarray(channels["seat"], dtype=float)[:, 2],
+                                           fs, pcs)
+    notes.append(f"transmissibility: {t_plan.describe()}")
+    if t_plan.skipped:
+        warnings.append(_skipped_warning("transmissibility", t_plan))
+    lo, hi = band_hz
+    sel = (t_h.frequency_hz >= lo) & (t_h.frequency_hz <= min(hi, fs / 2))
+    # Body bounce shows best on the seat, wheel hop on the differential.
+    seat_peaks = next(s.peaks for s in sensors if s.name == "seat")
+    diff_peaks = next(s.peaks for s in sensors if s.name == "diff")
+    i = np.flatnonzero(sel)[int(np.nanargmax(t_h.magnitude[sel]))]
+    return TransmissibilitySummary(
+        at_sprung=(_at(t_h, "sprung", seat_peaks.sprung.frequency_hz)
+                   if seat_peaks.sprung else None),
+        at_unsprung=(_at(t_h, "unsprung", diff_peaks.unsprung.frequency_hz)
+                     if diff_peaks.unsprung else None),
+        max_in_band=TransmissibilityAt("max", float(t_h.frequency_hz[i]),
+                                       float(t_h.magnitude[i]), float(t_h.coherence[i])),
+        mean_coherence=float(np.nanmean(t_h.coherence[sel])),
+        band_hz=(float(lo), float(hi)),
+        spectrum=t_h,
+        plan=t_plan,
+    )
+
+
 def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None = None,
                     filter_method: str = "fft", running_method: str = "linear",
                     daily_exposure_h: float = 8.0, resolution_hz: float = 0.1,
@@ -267,12 +318,9 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
     transmissibility_band_hz : tuple
         Band over which the transmissibility maximum and mean coherence are taken.
     select : slice, optional
-        Evaluate only these rows (a lap): the whole record is weighted once per continuous
-        stretch and the ISO 2631-1 numbers are taken over the slice (see
-        :func:`analysis.iso2631.evaluate_triaxial`); spectra use the slice's samples.
+        Only these rows (a lap): weighted as part of the whole record, numbers over the slice.
     breaks : sequence of int
-        Rows where a new continuous stretch starts (gaps); no weighting filter crosses them, and
-        no Welch segment of the spectra either.
+        Rows where a new continuous stretch starts: no filter or Welch segment crosses them.
     t : array_like, optional
         Row times (s), only to name the stretches in the notes by their times.
     pieces : sequence of analysis.stretches.Piece, optional
@@ -291,23 +339,11 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
     sensors = []
     warnings: list[str] = []
     for name in names:
-        whole = np.asarray(channels[name], dtype=float)
-        iso = evaluate_triaxial(whole, fs, filter_method=filter_method,
-                                running_method=running_method, daily_exposure_h=daily_exposure_h,
-                                select=select, breaks=breaks)
-        # Welch segments inside each gap-free stretch: joining the stretches end to end would
-        # put a step and two unrelated signals into the segments that straddle a junction.
-        peaks, plan = stretch_peaks(whole[:, 2], fs, pcs, resolution_hz=resolution_hz)
-        band, band_left = stretch_band_rms(whole[:, 2], fs, pcs, band_hz)
-        if band_left:
-            warnings.append(f"{name}: band r.m.s.: {len(band_left)} gap-free stretches shorter "
-                            "than 8 samples left out: "
-                            + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in band_left))
-        sensors.append(SensorEvaluation(name, iso, peaks, band, plan))
-        for w in iso.warnings + peaks.warnings:
-            text = w if len(names) == 1 else f"{name}: {w}"
-            if text not in warnings:
-                warnings.append(text)
+        sensors.append(_sensor(name, np.asarray(channels[name], dtype=float), fs, pcs,
+                               len(names) > 1, warnings, select=select, breaks=breaks,
+                               filter_method=filter_method, running_method=running_method,
+                               daily_exposure_h=daily_exposure_h, resolution_hz=resolution_hz,
+                               band_hz=band_hz))
     notes: list[str] = []
     # The sensors share their rows, hence the plan: one note for all of them.
     psd_plan = sensors[0].spectrum_plan
@@ -316,30 +352,8 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
         warnings.append(_skipped_warning("z PSD", psd_plan))
     trans = None
     if "seat" in channels and "diff" in channels:
-        t_h, t_plan = stretch_transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
-                                               np.asarray(channels["seat"], dtype=float)[:, 2],
-                                               fs, pcs)
-        notes.append(f"transmissibility: {t_plan.describe()}")
-        if t_plan.skipped:
-            warnings.append(_skipped_warning("transmissibility", t_plan))
-        lo, hi = transmissibility_band_hz
-        sel = (t_h.frequency_hz >= lo) & (t_h.frequency_hz <= min(hi, fs / 2))
-        # Body bounce shows best on the seat, wheel hop on the differential.
-        seat_peaks = next(s.peaks for s in sensors if s.name == "seat")
-        diff_peaks = next(s.peaks for s in sensors if s.name == "diff")
-        i = np.flatnonzero(sel)[int(np.nanargmax(t_h.magnitude[sel]))]
-        trans = TransmissibilitySummary(
-            at_sprung=(_at(t_h, "sprung", seat_peaks.sprung.frequency_hz)
-                       if seat_peaks.sprung else None),
-            at_unsprung=(_at(t_h, "unsprung", diff_peaks.unsprung.frequency_hz)
-                         if diff_peaks.unsprung else None),
-            max_in_band=TransmissibilityAt("max", float(t_h.frequency_hz[i]),
-                                           float(t_h.magnitude[i]), float(t_h.coherence[i])),
-            mean_coherence=float(np.nanmean(t_h.coherence[sel])),
-            band_hz=(float(lo), float(hi)),
-            spectrum=t_h,
-            plan=t_plan,
-        )
+        trans = _transmissibility_summary(channels, fs, pcs, sensors, transmissibility_band_hz,
+                                          notes, warnings)
     first = sensors[0].iso.axes[0]
     return RecordingEvaluation(
         fs=float(fs), duration_s=first.duration_s, n_samples=first.n_samples,

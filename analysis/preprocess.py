@@ -1,9 +1,9 @@
-"""Getting an accelerometer record ready for ISO 2631-1: gravity projection, held samples,
-irregular-sampling resampling, clipping, trimming.
+"""The steps that get an accelerometer record ready for ISO 2631-1: gravity projection, held
+samples, sampling jitter, resampling, gap breaks, clipping.
 
 Each step returns a frozen dataclass that says what it found (and therefore what it did), so the
 report can say "74 % of rows repeated the previous one; true rate 50 Hz" rather than quietly
-evaluating a staircase. :func:`prepare` runs the steps in the order that makes sense:
+evaluating a staircase. :func:`analysis.preparation.prepare` runs them in the order that makes sense:
 trim → held samples → resample to a uniform grid → clipping → gravity projection.
 
 Gravity is removed by rotating the sensor frame so that the measured mean acceleration (the
@@ -40,8 +40,6 @@ __all__ = [
     "continuous_breaks",
     "Clipping",
     "detect_clipping",
-    "PreparedRecord",
-    "prepare",
 ]
 
 #: Standard gravity, m/s² (ISO 80000-3).
@@ -221,7 +219,7 @@ def resample_uniform(t, values, fs: float, *, method: str = "pchip",
 def gap_threshold_s(fs: float) -> float:
     """Longest interval joined as if continuous, s: 10 sample intervals, at least 0.2 s.
 
-    The same threshold :func:`prepare` cuts gaps at (a spline across a lost second would invent
+    The same threshold :func:`analysis.preparation.prepare` cuts gaps at (a spline across a lost second would invent
     vibration: gaps are never papered over).
     """
     return max(0.2, 10.0 / float(fs))
@@ -316,219 +314,3 @@ def _flat_samples(at: np.ndarray) -> int:
     nb[1:] |= at[:-1]
     nb[:-1] |= at[1:]
     return int(np.sum(at & nb))
-
-
-@dataclass(frozen=True)
-class PreparedRecord:
-    """A record on a uniform grid, gravity removed, with everything that was found on the way.
-
-    channels : name → (n, 3) gravity-aligned dynamic acceleration (x, y horizontal; z vertical).
-    raw_channels : name → (n, 3) the same samples before the gravity projection (sensor frame).
-    gravity : name → GravityProjection (without the arrays' copies elsewhere).
-    notes : plain sentences of what was done; warnings : sentences a user must read.
-    """
-
-    fs: float
-    t: np.ndarray = field(repr=False)
-    channels: dict = field(repr=False)
-    raw_channels: dict = field(repr=False)
-    gravity: dict = field(repr=False)
-    held: HeldSamples | None
-    jitter: SamplingJitter | None
-    clipping: dict
-    resampled: bool
-    trimmed_s: tuple[float, float]
-    notes: tuple[str, ...]
-    warnings: tuple[str, ...]
-    #: Rows of ``t`` where a new gap-free stretch starts (:func:`continuous_breaks` of the grid
-    #: and the recorded gaps): no weighting filter and no Welch segment runs across them.
-    breaks: tuple[int, ...] = ()
-
-
-def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float | None = None,
-            end_s: float | None = None, drop_held: bool = True,
-            full_scale: float | None = None, min_duration_s: float = 1.0,
-            gaps=()) -> PreparedRecord:
-    """Trim, de-hold, resample, check clipping and project gravity for one or more sensors.
-
-    Parameters
-    ----------
-    channels : dict
-        Sensor name → (n, 3) acceleration in m/s², gravity included, all on the same rows.
-    t : array_like, optional
-        Time of each row in s. Needed unless ``fs`` is given (then rows are taken as uniform).
-    fs : float, optional
-        The sample rate if the rows are uniform (no time column), or the rate to resample to.
-    start_s, end_s : float, optional
-        Keep only ``start_s <= t - t[0] <= end_s``.
-    drop_held : bool
-        Treat rows that repeat the previous row in every channel as held, not as samples, when they
-        are more than 1 % of the rows (then the record is resampled at the true update rate).
-    full_scale : float, optional
-        Sensor range in m/s², to detect clipping at the rail.
-    min_duration_s : float
-        Reject records shorter than this after trimming (1 s running r.m.s.).
-    gaps : sequence
-        Recorded gaps ``(t_start, t_end)`` (or objects with those attributes): the stretches
-        either side are never joined (:attr:`PreparedRecord.breaks`).
-    """
-    if not channels:
-        raise AnalysisInputError("no acceleration columns to evaluate")
-    names = list(channels)
-    arrs = [np.asarray(channels[k], dtype=float) for k in names]
-    n = arrs[0].shape[0]
-    for k, a in zip(names, arrs):
-        if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] != n:
-            raise AnalysisInputError(f"{k}: expected (n, 3) acceleration like the others, "
-                                     f"got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            bad = int(np.sum(~np.isfinite(a)))
-            raise AnalysisInputError(f"{k}: {bad} values are NaN or empty; fix the file or trim "
-                                     f"with --start/--end")
-    if t is None:
-        if not fs:
-            raise AnalysisInputError("no time column and no sample rate: give the rate with --fs")
-        tt = np.arange(n) / float(fs)
-    else:
-        tt = np.asarray(t, dtype=float)
-        if tt.shape != (n,) or not np.all(np.isfinite(tt)):
-            raise AnalysisInputError("the time column has missing or non-numeric values")
-    notes: list[str] = []
-    warnings: list[str] = []
-    t0 = float(tt[0]) if n else 0.0
-    rel = tt - t0
-    lo = 0.0 if start_s is None else float(start_s)
-    # The latest time, not the last row's: a log whose clock steps back must not be cut short.
-    hi = float(rel.max()) if (end_s is None and n) else float(end_s if end_s is not None else 0)
-    sel = (rel >= lo - 1e-12) & (rel <= hi + 1e-12)
-    if start_s is not None or end_s is not None:
-        notes.append(f"trimmed to {lo:g}-{hi:g} s")
-    tt = tt[sel]
-    arrs = [a[sel] for a in arrs]
-    if tt.size < 3:
-        raise AnalysisInputError(f"only {tt.size} samples left (after trimming): nothing to "
-                                 f"evaluate; check --start/--end")
-    both = np.hstack(arrs)
-    held = detect_held_samples(both, tt)
-    if drop_held and held.fraction > 0.01:
-        if held.fraction > 0.2:
-            warnings.append(
-                f"{100 * held.fraction:.1f} % of rows repeat the previous row exactly "
-                f"(sample and hold): logged at {held.nominal_rate_hz:.1f} Hz, the sensor updated "
-                f"at about {held.true_rate_hz:.1f} Hz; evaluated at the true rate")
-        else:
-            notes.append(f"{100 * held.fraction:.1f} % of rows repeat the previous row exactly; "
-                         f"dropped as duplicates (true rate {held.true_rate_hz:.1f} Hz)")
-        tt, both = tt[held.keep], both[held.keep]
-        if tt.size < 3:
-            raise AnalysisInputError("the signal is constant (every row repeats the first): no "
-                                     "vibration was recorded; check the sensor or the columns")
-    jitter = sampling_jitter(tt)
-    resampled = False
-    if t is None and not (drop_held and held.fraction > 0.01):
-        fs_out = float(fs)
-        tu, vu = tt, both
-    else:
-        # The rate of distinct samples, gaps (> 3 median intervals) left out.
-        dts = np.diff(tt)
-        back = dts[dts < 0]
-        if back.size:
-            # A clock reset or several logs in one file; the resampler keeps time increasing.
-            warnings.append(f"the time column steps back {back.size} "
-                            f"time{'s' if back.size != 1 else ''} (largest "
-                            f"{-back.min():.3g} s back): rows earlier than a time already seen "
-                            f"are dropped; if the file joins several logs, split it")
-        if jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s:
-            # A sample clock with a few lost frames (CRC errors, a radio dropout): the intervals
-            # sit on the grid, and a lost frame or two is one 8 or 12 ms interval that would
-            # pull a mean down (250 Hz with 80 lost frames in 36,000 came out as 249 Hz and
-            # every row was re-interpolated); the grid's own interval is the median.
-            native = _nice_rate(1.0 / jitter.dt_median_s)
-        else:
-            native = _nice_rate(
-                1.0 / float(np.mean(dts[(dts > 0) & (dts <= 3 * jitter.dt_median_s)])))
-        if fs and fs < native / 1.02:
-            # The spline has no anti-alias filter: the bus file at --fs 20 (51 Hz) gave a_wx
-            # 0.328 instead of 0.279 m/s², power above 10 Hz folded into the band.
-            raise AnalysisInputError(
-                f"--fs {fs:g} Hz is below the record's own rate ({native:.4g} Hz): resampling "
-                f"down without an anti-alias filter would fold everything above {fs / 2:g} Hz "
-                f"into the band; leave --fs out, or give at least {native:.4g} Hz")
-        fs_out = float(fs) if fs else native
-        if jitter.irregular or jitter.n_gaps or (drop_held and held.fraction > 0.01) or fs:
-            # Gaps longer than 10 sample intervals (and 0.2 s) are cut out, not interpolated:
-            # a spline across a lost second would invent vibration (gaps are never
-            # papered over).
-            max_gap = max(0.2, 10.0 / fs_out)
-            tu, vu = resample_uniform(tt, both, fs_out, max_gap_s=max_gap, method="pchip")
-            long_gaps = np.diff(tt)[np.diff(tt) > max_gap]
-            if long_gaps.size:
-                warnings.append(
-                    f"{long_gaps.size} gaps longer than {max_gap:g} s ({long_gaps.sum():.2f} s in "
-                    f"all, longest {long_gaps.max():.2f} s) were cut out, not interpolated; the "
-                    f"time axis joins the stretches either side, the weighting and the "
-                    f"spectra run on each stretch separately")
-            resampled = True
-            msg = (f"sampling is irregular (dt median {1e3 * jitter.dt_median_s:.2f} ms, std "
-                   f"{1e3 * jitter.dt_std_s:.2f} ms, 5-95 % {1e3 * jitter.dt_p5_s:.1f}-"
-                   f"{1e3 * jitter.dt_p95_s:.1f} ms, max {1e3 * jitter.dt_max_s:.1f} ms"
-                   f"{f', {jitter.n_gaps} gaps' if jitter.n_gaps else ''}); resampled (PCHIP, "
-                   f"no overshoot) to a uniform {fs_out:g} Hz grid")
-            on_grid = jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s
-            short = int(np.sum((dts > 1.5 * jitter.dt_median_s) & (dts <= max_gap)))
-            if on_grid and not (drop_held and held.fraction > 0.01) and not fs:
-                # A regular clock that lost frames is not irregular sampling (a 250 Hz session
-                # with a link loss read "sampling is irregular ... 5-95 % 4.0-4.0 ms"): the
-                # long gaps are cut (above); the short ones are the only interpolated rows.
-                notes.append(f"sample clock regular (dt {1e3 * jitter.dt_median_s:.2f} ms); "
-                             f"{short} short gap{'s' if short != 1 else ''} of lost frames "
-                             f"(up to {max_gap:g} s) interpolated (PCHIP, no overshoot) on the "
-                             f"uniform {fs_out:g} Hz grid")
-            elif jitter.irregular or jitter.n_gaps:
-                warnings.append(msg)
-            else:
-                notes.append(f"resampled (PCHIP, no overshoot) to a uniform {fs_out:g} Hz grid")
-        else:
-            fs_out = 1.0 / jitter.dt_mean_s
-            tu, vu = tt, both
-    if fs_out < 5.0:
-        raise AnalysisInputError(
-            f"the sample rate comes out as {fs_out:.3g} Hz, far too slow for ride vibration; is the "
-            f"time column in other units (ms, µs)? give the rate with --fs")
-    if tu.size / fs_out < min_duration_s:
-        raise AnalysisInputError(
-            f"record is {tu.size / fs_out:.3g} s long; at least {min_duration_s:g} s is needed for "
-            f"the 1 s running r.m.s. (ISO 2631-1 6.3.1); use a longer record or wider --start/--end")
-    out_raw, out_dyn, grav, clip = {}, {}, {}, {}
-    for i, k in enumerate(names):
-        raw = vu[:, 3 * i:3 * i + 3]
-        c = detect_clipping(both[:, 3 * i:3 * i + 3], full_scale=full_scale)
-        clip[k] = c
-        for j, ax in enumerate("xyz"):
-            mx, mn = c.maximum[j], c.minimum[j]
-            if mx == mn and not c.clipped[j]:
-                warnings.append(f"{k} {ax}: constant {mx:.3f} m/s² in every sample: no signal "
-                                f"(a dead or unrecorded axis); its values are meaningless")
-            elif c.clipped[j]:
-                warnings.append(f"{k} {ax}: clipping: {max(c.n_at_max[j], c.n_at_min[j])} samples "
-                                f"at the extreme ({mx:.3f} / {mn:.3f} m/s²)")
-            elif c.near_range_g[j] is not None:
-                warnings.append(f"{k} {ax}: possible clipping: the peak "
-                                f"{max(abs(mx), abs(mn)):.3f} m/s² is just under a "
-                                f"±{c.near_range_g[j]:g} g range")
-        gp = project_gravity(raw)
-        grav[k] = gp
-        out_raw[k] = raw
-        out_dyn[k] = gp.acceleration
-        notes.append(f"{k}: gravity {gp.gravity_magnitude:.3f} m/s² "
-                     f"({gp.gravity_magnitude / G0:.3f} g), tilt {gp.tilt_deg:.1f}°, removed by "
-                     f"projection on the measured vertical")
-    return PreparedRecord(fs_out, tu, out_dyn, out_raw, grav, held, jitter, clip, resampled,
-                          (lo, float(tu[-1] - t0)), tuple(notes), tuple(warnings),
-                          continuous_breaks(tu, fs_out, gaps=gaps))
-
-
-def _nice_rate(rate: float) -> float:
-    """Round a measured rate to a whole Hz when it is within 2 % of one (50.3 → 50)."""
-    r = round(rate)
-    return float(r) if r > 0 and abs(rate - r) <= 0.02 * r else float(rate)

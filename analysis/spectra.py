@@ -1,6 +1,5 @@
 """Spectra of ride vibration: Welch PSD, FFT amplitude spectrum, sprung/unsprung natural-frequency
 peaks, band r.m.s., and seat/differential transmissibility (H1) with coherence.
-
 The paper reads the body (sprung, ≈ 1 Hz) and wheel (unsprung, ≈ 10 Hz) natural frequencies off
 the FFT of road data; :func:`natural_frequency_peaks` does that in the bands 0.5-3 Hz and 5-20 Hz
 and says how finely the frequency is resolved.

@@ -2,7 +2,7 @@
 
 Writes the record to a temporary CSV (the tuktuk samples.csv columns), then times
   load     - tuktuk_tui.recording.importer.load_text of that CSV (the reference: "merely loading the data"),
-  prepare  - analysis.preprocess.prepare (held samples, jitter, clipping, gravity projection),
+  prepare  - analysis.preparation.prepare (held samples, jitter, clipping, gravity projection),
   evaluate - analysis.evaluation.evaluate_record: ISO 2631-1 for both sensors (a_w, running r.m.s.
              linear + exponential, MTVV, VDV, CF, totals, comfort, health, A(8), MSDV), Welch PSD
              peaks, 4-8 Hz band r.m.s., H1 transmissibility with coherence,
@@ -22,7 +22,8 @@ import numpy as np
 from scipy import signal
 
 from analysis.evaluation import evaluate_record
-from analysis.preprocess import G0, prepare
+from analysis.preparation import prepare
+from analysis.preprocess import G0
 from analysis.weighting import digital_error_table, weight
 from tuktuk_tui.recording.importer import load_text
 

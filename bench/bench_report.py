@@ -33,9 +33,9 @@ def _time_report(folder: Path, out: Path) -> dict[str, float]:
     written = write_bundle(report, out, ("md", "html", "json"))
     t3 = time.perf_counter()
     from analysis.report import ReportSettings
-    from analysis.report_build import _comfort  # the comfort section alone (DESIGN.md bar: 2 s)
+    from analysis.report.comfort import _comfort  # the comfort section alone (target: 2 s)
 
-    _comfort(data, ReportSettings())
+    _comfort(data.evaluated, ReportSettings())
     t4 = time.perf_counter()
     return {"comfort": t4 - t3, "samples": data.n_samples, "duration_s": data.duration_s, "laps": len(data.laps),
             "load": t1 - t0, "build": t2 - t1, "write": t3 - t2, "total": t3 - t0,

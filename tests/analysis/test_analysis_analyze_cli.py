@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from analysis.evaluation import evaluate_record
-from analysis.preprocess import G0, prepare
+from analysis.preparation import prepare
+from analysis.preprocess import G0
 from tuktuk_tui.cli import main
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.recording.importer import load_text

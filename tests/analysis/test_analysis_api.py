@@ -9,8 +9,15 @@ import inspect
 
 import pytest
 
-MODULES = ["analysis.weighting", "analysis.iso2631", "analysis.spectra", "analysis.preprocess",
-           "analysis.evaluation", "tuktuk_tui.recording.importer", "tuktuk_tui.cli.analyze"]
+PURE = ["analysis.weighting", "analysis.iso2631", "analysis.spectra", "analysis.preprocess",
+        "analysis.preparation", "analysis.evaluation"]
+REPORT = ["analysis.report", "analysis.report.recording", "analysis.report.values",
+          "analysis.report.settings", "analysis.report.comfort", "analysis.report.spectra",
+          "analysis.report.modal", "analysis.report.tuning", "analysis.report.quality",
+          "analysis.report.provenance", "analysis.report.build"]
+LOADING = ["tuktuk_tui.recording.importer", "tuktuk_tui.recording.loader",
+           "tuktuk_tui.recording.manifest", "tuktuk_tui.jsonout", "tuktuk_tui.cli.analyze"]
+MODULES = PURE + REPORT + LOADING
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -27,14 +34,15 @@ def test_public_names_are_documented(name):
 
 
 def test_analysis_modules_stay_pure():
-    for name in MODULES[:5]:
+    for name in PURE:
         src = inspect.getsource(importlib.import_module(name))
         for bad in ("import textual", "import serial", "tuktuk_tui", "matplotlib", "plotext",
                     "open("):
             assert bad not in src, (name, bad)
 
 
-@pytest.mark.parametrize("name", MODULES[:5])
+@pytest.mark.parametrize("name", PURE + ["analysis.report", "tuktuk_tui.recording.manifest",
+                                          "tuktuk_tui.jsonout"])
 def test_docstring_examples_hold(name):
     import doctest
 

@@ -10,11 +10,11 @@ from numpy.testing import assert_allclose
 
 from analysis.errors import AnalysisInputError
 from analysis.iso2631 import evaluate_triaxial
+from analysis.preparation import prepare
 from analysis.preprocess import (
     G0,
     detect_clipping,
     detect_held_samples,
-    prepare,
     project_gravity,
     resample_uniform,
     sampling_jitter,

@@ -47,7 +47,8 @@ def test_welch_refuses_a_resolution_that_is_not_positive(resolution):
 
 
 def test_a_constant_axis_is_no_signal_not_clipping():
-    from analysis.preprocess import detect_clipping, prepare
+    from analysis.preparation import prepare
+    from analysis.preprocess import detect_clipping
 
     t = np.arange(3000) / 100.0
     acc = np.column_stack([np.zeros_like(t), 0.1 * np.sin(t), G0 + np.sin(2 * np.pi * 1.2 * t)])
@@ -63,7 +64,7 @@ def test_a_constant_axis_is_no_signal_not_clipping():
 
 
 def test_a_clock_that_steps_back_keeps_the_rate_and_the_first_log():
-    from analysis.preprocess import prepare
+    from analysis.preparation import prepare
 
     fs = 100.0
     t1 = np.arange(3000) / fs          # 30 s log ...

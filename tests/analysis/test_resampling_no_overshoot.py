@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from analysis.iso2631 import evaluate_triaxial
-from analysis.preprocess import prepare, resample_uniform
+from analysis.preparation import prepare
+from analysis.preprocess import resample_uniform
 
 FS = 250.0
 G0 = 9.80665

@@ -104,7 +104,7 @@ def test_analyze_lap_and_report_give_identical_numbers_on_every_lap(session, cap
 
 def test_modal_and_tune_read_the_recordings_one_preparation(session, capsys):
     from analysis.evaluation import stretch_peaks
-    from analysis.preprocess import prepare
+    from analysis.preparation import prepare
     from tuktuk_tui.recording.loader import open_recording, report_data
 
     recording = open_recording(session)

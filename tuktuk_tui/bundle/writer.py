@@ -216,7 +216,7 @@ def _spectra_table(report) -> Table:
         )
         for s in report.spectra.speeds
     )
-    # The method is each speed's trace clause (report_build.SPECTRA_METHOD): per gap-free
+    # The method is each speed's trace clause (analysis.report.SPECTRA_METHOD): per gap-free
     # stretch, never across a lap junction; shown whole so the caption says how, not just what.
     methods = list(dict.fromkeys(s.trace.clause for s in report.spectra.speeds if s.trace.clause))
     return Table(

@@ -319,6 +319,61 @@ def _hours(h: float) -> str:
     return f"{h:.1f} h" if h < 100 else f"{h:.0f} h"
 
 
+def _sensor_lines(s, ev, args) -> list[str]:
+    """The table of one sensor: clause 6 per axis, totals, exposure, peaks, band r.m.s."""
+    out = []
+    iso = s.iso
+    role = ("for comparison, not a seat" if s.name == "diff"
+            else "evaluation position" if s.name == ev.evaluation_sensor else "for comparison")
+    out.append("")
+    out.append(f"ISO 2631-1 {s.name} ({role})")
+    rows = [
+        ("weighting", [a.weighting for a in iso.axes], None),
+        ("a_w (m/s²)", [a.weighted_rms for a in iso.axes], 3),
+        (f"MTVV (m/s², {args.running} 1 s)", [a.mtvv for a in iso.axes], 3),
+        ("VDV (m/s^1.75)", [a.vdv for a in iso.axes], 3),
+        ("peak |a_w| (m/s²)", [a.peak for a in iso.axes], 3),
+        ("crest factor", [a.crest_factor for a in iso.axes], 2),
+        ("MTVV/a_w (>1.5)", [a.mtvv_ratio for a in iso.axes], 2),
+        ("VDV/(a_w T^¼) (>1.75)", [a.vdv_ratio for a in iso.axes], 2),
+        ("additional methods", ["yes" if a.additional_methods_needed else "no"
+                                for a in iso.axes], None),
+    ]
+    out.append(f"  {'':<26}{'x':>9}{'y':>9}{'z':>9}")
+    for label, vals, d in rows:
+        cells = "".join(f"{(v if d is None else _fmt(v, d)):>9}" for v in vals)
+        out.append(f"  {label:<26}{cells}")
+    c = iso.comfort
+    also = [b for b in c.bands if b != c.label]
+    out.append(f"  a_v comfort (k 1,1,1): {c.value:.3f} m/s² → {c.label}"
+               + (f" (overlaps: {', '.join(also)})" if also else ""))
+    out.append(f"  a_v health  (k 1.4,1.4,1): {iso.health_total.value:.3f} m/s²; "
+               f"VDV total {iso.vdv_total.value:.2f} m/s^1.75")
+    out.append(f"  health ({iso.health.daily_exposure_h:g} h/day): {iso.health.text}")
+    e = iso.exposure
+    out.append(f"  A(8) ({e.daily_exposure_h:g} h/day): {e.a8:.3f} m/s² ({e.dominant_axis}); "
+               f"per hour of driving {e.a8_per_hour:.3f} m/s²")
+    out.append(f"  EU 2002/44/EC: action 0.5 m/s² after {_hours(e.hours_to_action)}/day, "
+               f"limit 1.15 after {_hours(e.hours_to_limit)}/day; VDV action 9.1 after "
+               f"{_hours(e.hours_to_vdv_action)}, limit 21 after {_hours(e.hours_to_vdv_limit)}")
+    out.append(f"  MSDV (Wf, z): {iso.msdv.msdv:.3f} m/s^1.5")
+    pk = s.peaks
+    res_hz = pk.spectrum.resolution_hz
+
+    def _peak(p):
+        return "-" if p is None else f"{p.frequency_hz:.2f} Hz (±{res_hz / 2:.2f})"
+
+    plan = s.spectrum_plan
+    out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz, {_segments(plan)}): "
+               f"sprung {_peak(pk.sprung)}, unsprung {_peak(pk.unsprung)}")
+    n_pc = len(ev.pieces)
+    each = f", each of {n_pc} gap-free stretches its own FFT" if n_pc > 1 else ""
+    out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted"
+               f"{each}): "
+               f"{s.band.rms:.3f} m/s² ({100 * s.band.fraction_of_power:.0f} % of the power)")
+    return out
+
+
 def _table(res: dict, args) -> str:
     rec, prep, ev = res["recording"], res["prepared"], res["evaluation"]
     out = []
@@ -338,55 +393,7 @@ def _table(res: dict, args) -> str:
     for w in list(prep.warnings) + list(ev.warnings):
         out.append(f"  WARNING: {w}")
     for s in ev.sensors:
-        iso = s.iso
-        role = ("for comparison, not a seat" if s.name == "diff"
-                else "evaluation position" if s.name == ev.evaluation_sensor else "for comparison")
-        out.append("")
-        out.append(f"ISO 2631-1 {s.name} ({role})")
-        rows = [
-            ("weighting", [a.weighting for a in iso.axes], None),
-            ("a_w (m/s²)", [a.weighted_rms for a in iso.axes], 3),
-            (f"MTVV (m/s², {args.running} 1 s)", [a.mtvv for a in iso.axes], 3),
-            ("VDV (m/s^1.75)", [a.vdv for a in iso.axes], 3),
-            ("peak |a_w| (m/s²)", [a.peak for a in iso.axes], 3),
-            ("crest factor", [a.crest_factor for a in iso.axes], 2),
-            ("MTVV/a_w (>1.5)", [a.mtvv_ratio for a in iso.axes], 2),
-            ("VDV/(a_w T^¼) (>1.75)", [a.vdv_ratio for a in iso.axes], 2),
-            ("additional methods", ["yes" if a.additional_methods_needed else "no"
-                                    for a in iso.axes], None),
-        ]
-        out.append(f"  {'':<26}{'x':>9}{'y':>9}{'z':>9}")
-        for label, vals, d in rows:
-            cells = "".join(f"{(v if d is None else _fmt(v, d)):>9}" for v in vals)
-            out.append(f"  {label:<26}{cells}")
-        c = iso.comfort
-        also = [b for b in c.bands if b != c.label]
-        out.append(f"  a_v comfort (k 1,1,1): {c.value:.3f} m/s² → {c.label}"
-                   + (f" (overlaps: {', '.join(also)})" if also else ""))
-        out.append(f"  a_v health  (k 1.4,1.4,1): {iso.health_total.value:.3f} m/s²; "
-                   f"VDV total {iso.vdv_total.value:.2f} m/s^1.75")
-        out.append(f"  health ({iso.health.daily_exposure_h:g} h/day): {iso.health.text}")
-        e = iso.exposure
-        out.append(f"  A(8) ({e.daily_exposure_h:g} h/day): {e.a8:.3f} m/s² ({e.dominant_axis}); "
-                   f"per hour of driving {e.a8_per_hour:.3f} m/s²")
-        out.append(f"  EU 2002/44/EC: action 0.5 m/s² after {_hours(e.hours_to_action)}/day, "
-                   f"limit 1.15 after {_hours(e.hours_to_limit)}/day; VDV action 9.1 after "
-                   f"{_hours(e.hours_to_vdv_action)}, limit 21 after {_hours(e.hours_to_vdv_limit)}")
-        out.append(f"  MSDV (Wf, z): {iso.msdv.msdv:.3f} m/s^1.5")
-        pk = s.peaks
-        res_hz = pk.spectrum.resolution_hz
-
-        def _peak(p):
-            return "-" if p is None else f"{p.frequency_hz:.2f} Hz (±{res_hz / 2:.2f})"
-
-        plan = s.spectrum_plan
-        out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz, {_segments(plan)}): "
-                   f"sprung {_peak(pk.sprung)}, unsprung {_peak(pk.unsprung)}")
-        n_pc = len(ev.pieces)
-        each = f", each of {n_pc} gap-free stretches its own FFT" if n_pc > 1 else ""
-        out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted"
-                   f"{each}): "
-                   f"{s.band.rms:.3f} m/s² ({100 * s.band.fraction_of_power:.0f} % of the power)")
+        out.extend(_sensor_lines(s, ev, args))
     t = ev.transmissibility
     if t is not None:
         out.append("")

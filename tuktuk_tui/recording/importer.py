@@ -66,7 +66,14 @@ class ImportedRecording:
 
 
 def _read_lines(p: Path) -> list[str]:
+    import stat
+
     try:
+        mode = p.stat().st_mode
+        if not stat.S_ISREG(mode):
+            # A FIFO or a device would block the read (or never end): not a recording.
+            raise InputError(f"{p}: not a regular file (a pipe or a device); save the data to "
+                             "a file first")
         raw = p.read_bytes()
     except OSError as exc:
         raise InputError(f"{p}: cannot read ({exc.strerror}); check the path and permissions") from exc
@@ -77,6 +84,9 @@ def _read_lines(p: Path) -> list[str]:
             raw = gzip.decompress(raw)
         except OSError as exc:
             raise InputError(f"{p}: damaged gzip file ({exc})") from exc
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        # UTF-16 with its byte-order mark (Windows "Unicode" text): not binary.
+        return [ln.strip() for ln in raw.decode("utf-16").splitlines()]
     if b"\x00" in raw[:4096]:
         raise InputError(f"{p}: looks binary, not a text file of numbers; export it as CSV first")
     try:
@@ -113,8 +123,9 @@ def _clock_seconds(tokens: list[str]) -> np.ndarray:
         h, mi, s, sep, frac = m.groups()
         sub = 0.0
         if frac:
-            # HH:MM:SS:mmm (Physics Toolbox) is milliseconds; HH:MM:SS.fff a decimal fraction.
-            sub = int(frac) / 1000.0 if sep == ":" else float("0." + frac)
+            # The last field is the decimal fraction of the second whatever its digit count
+            # and separator: Physics Toolbox writes HH:MM:SS:mmm (3 digits) or :ffff (4).
+            sub = float("0." + frac)
         out[i] = int(h) * 3600 + int(mi) * 60 + int(s) + sub
     wrap = np.diff(out) < -12 * 3600  # past midnight
     if wrap.any():
@@ -269,14 +280,44 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     if not lines:
         raise InputError(f"{p}: the file is empty; nothing to analyse")
     tab = _Table(lines, p)
-    sep, decimal, width, names, header = tab.sep, tab.decimal, tab.width, tab.names, tab.header
+    sep, decimal, names, header = tab.sep, tab.decimal, tab.names, tab.header
     notes = list(tab.notes)
-    empty, is_clock = tab.empty, tab.is_clock
-    n_rows = tab.n_rows
+    empty, n_rows = tab.empty, tab.n_rows
     if n_rows < 3:
         raise InputError(f"{p}: only {n_rows} data rows; too short to analyse")
+    groups, time_idx, time_kind = _columns(tab, p, notes)
+    channels, used = _channels(tab, groups, p)
+    t, time_source = _time_axis(tab, time_idx, time_kind, fs, p, notes)
+    first_key = next(iter(channels))
+    hinted = _units_from_names(names) if header else None
+    full_scale = range_g * G0 if range_g else None
+    if units is None:
+        units, units_source, rg = _detect_units(channels[first_key], hinted, range_g, p)
+        if units == "counts" and full_scale is None:
+            full_scale = rg * G0
+    else:
+        units_source = "--units"
+        rg = range_g or 2.0
+        if units == "counts" and full_scale is None:
+            full_scale = rg * G0
+    scale = {"m/s^2": 1.0, "g": G0, "counts": G0 / (32768.0 / (rg or 2.0))}[units]
+    for k in channels:
+        channels[k] = channels[k] * scale
+    check_gravity(channels[first_key], units, units_source)
+    return ImportedRecording(
+        path=str(p), source_format="text", channels=channels, t=t, fs=fs, units=units,
+        units_source=units_source, time_source=time_source, full_scale=full_scale,
+        columns=used, separator={None: "whitespace", "\t": "tab"}.get(sep, sep), decimal=decimal,
+        header=header, notes=tuple(notes),
+        metadata={"rows": n_rows, "columns": names, "empty_columns": empty,
+                  "parser": tab.parser},
+    )
 
-    # --- which columns are acceleration, which is time -----------------------------------
+
+def _columns(tab: "_Table", p: Path, notes: list) -> tuple[list, int | None, str | None]:
+    """Which columns are acceleration (``(prefix, [x, y, z])`` groups) and which is time."""
+    width, names, header = tab.width, tab.names, tab.header
+    empty, is_clock = tab.empty, tab.is_clock
     groups = _axis_groups(names) if header else []
     time_idx: int | None = None
     time_kind: str | None = None
@@ -318,7 +359,12 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
             if len(acc_cols) > 3:
                 notes.append(f"{len(acc_cols) - 3} further numeric columns ignored "
                              f"(no header to say what they are)")
-    # --- build the arrays ------------------------------------------------------------------
+    return groups, time_idx, time_kind
+
+
+def _channels(tab: "_Table", groups: list, p: Path) -> tuple[dict, dict]:
+    """The acceleration arrays of the groups (seat and diff, or the first triplet)."""
+    names, empty = tab.names, tab.empty
     channels: dict[str, np.ndarray] = {}
     used: dict[str, list[str]] = {}
     sensor_names = [g[0] for g in groups]
@@ -339,14 +385,19 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         used[key] = [names[i] for i in idx]
         if not two:
             break  # one sensor: the first triplet
-    # --- time ------------------------------------------------------------------------------
+    return channels, used
+
+
+def _time_axis(tab: "_Table", time_idx, time_kind, fs, p: Path, notes: list):
+    """``(t, time_source)``: the time of each row in s (None when the rate comes from fs)."""
+    names = tab.names
     t = None
     time_source = ""
     if time_idx is not None:
         tname = names[time_idx]
         if time_kind == "clock":
             t = _clock_seconds(tab.tokens(time_idx))
-            time_source = f"clock column {tname!r} (HH:MM:SS)"
+            time_source = f"clock column {tname!r} (HH:MM:SS, decimal fraction of the second)"
         else:
             tv = tab.floats(time_idx)
             if not np.all(np.isfinite(tv)):
@@ -370,31 +421,23 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         time_source = f"--fs {fs:g} Hz (no time column)"
     else:
         raise InputError(f"{p}: no time column found; give the sample rate with --fs HZ")
-    # --- units -----------------------------------------------------------------------------
-    first_key = next(iter(channels))
-    hinted = _units_from_names(names) if header else None
-    full_scale = range_g * G0 if range_g else None
-    if units is None:
-        units, units_source, rg = _detect_units(channels[first_key], hinted, range_g, p)
-        if units == "counts" and full_scale is None:
-            full_scale = rg * G0
-    else:
-        units_source = "--units"
-        rg = range_g or 2.0
-        if units == "counts" and full_scale is None:
-            full_scale = rg * G0
-    scale = {"m/s^2": 1.0, "g": G0, "counts": G0 / (32768.0 / (rg or 2.0))}[units]
-    for k in channels:
-        channels[k] = channels[k] * scale
-    check_gravity(channels[first_key], units, units_source)
-    return ImportedRecording(
-        path=str(p), source_format="text", channels=channels, t=t, fs=fs, units=units,
-        units_source=units_source, time_source=time_source, full_scale=full_scale,
-        columns=used, separator={None: "whitespace", "\t": "tab"}.get(sep, sep), decimal=decimal,
-        header=header, notes=tuple(notes),
-        metadata={"rows": n_rows, "columns": names, "empty_columns": empty,
-                  "parser": tab.parser},
-    )
+    if t is not None:
+        _check_time_steps(t, names[time_idx], p)
+    return t, time_source
+
+
+def _check_time_steps(t: np.ndarray, name: str, p: Path) -> None:
+    """Refuse a time column that steps back on many rows: it was read wrongly, not joined.
+
+    A log that joins a few recordings steps back a few times (the preparation drops what
+    overlaps, with a warning); a clock read in the wrong format steps back on a large share
+    of the rows, and dropping them would evaluate a tenth of the file at a tenth of its rate.
+    """
+    back = int(np.count_nonzero(np.diff(t) < 0))
+    if back > max(3, 0.01 * t.size):
+        raise InputError(f"{p}: the time column {name!r} steps back on {back} of {t.size} rows "
+                         f"({100 * back / t.size:.0f} %): its format was not understood; check "
+                         "it, or leave it out and give the rate with --fs")
 
 
 def _mean_magnitude(acc: np.ndarray) -> float:

@@ -2,7 +2,7 @@
 
 :func:`open_recording` reads a tuktuk session folder (``manifest.json`` + ``samples.csv`` or
 ``raw.bin``) or a text file written by another tool (:mod:`tuktuk_tui.recording.importer`)
-and prepares it ONCE with :func:`analysis.preprocess.prepare`: a uniform grid that jumps over
+and prepares it ONCE with :func:`analysis.preparation.prepare`: a uniform grid that jumps over
 the gaps it cuts out, gravity projected on the recording's measured vertical (the sensor
 mount is fixed during a recording; a vertical measured per lap would tilt with the
 centripetal acceleration in curves), and the rows where a new gap-free stretch starts. Every
@@ -67,7 +67,7 @@ class Recording:
 
     source : the rows as read (:class:`~tuktuk_tui.recording.importer.ImportedRecording`:
         raw channels with gravity, time, units, columns).
-    prepared : :class:`analysis.preprocess.PreparedRecord` of the whole recording (uniform
+    prepared : :class:`analysis.preparation.PreparedRecord` of the whole recording (uniform
         grid, gravity-aligned dynamic acceleration, ``breaks``).
     laps, gaps : the manifest's laps (with segments) and gaps; empty for other tools' files.
     sensors : the sensors recorded; device : the manifest's device entry.
@@ -104,6 +104,11 @@ class Recording:
         for lap in self.laps:
             if lap.id == lap_id:
                 return lap
+        lost = next((p for p in self.problems if p.startswith("manifest.json")), None)
+        if lost and not self.laps:
+            # "laps: none" would send the user looking for a lap that was never recorded.
+            raise InputError(f"{self.path}: no lap {lap_id}: {lost}; without --lap the whole "
+                             "recording is used")
         ids = ", ".join(str(lap.id) for lap in self.laps) or "none"
         raise InputError(f"{self.path}: no lap {lap_id}; laps: {ids}")
 
@@ -184,7 +189,7 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
         Refuse a session whose manifest had to be repaired (a report needs its laps).
     """
     from analysis.errors import AnalysisInputError
-    from analysis.preprocess import prepare
+    from analysis.preparation import prepare
 
     p = Path(path)
     if units is not None and units not in UNITS:
@@ -203,6 +208,7 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
                                       for k in src.channels),
                         device={}, problems=())
     src = rec.source
+    _check_full_scale(src.channels, src.t, src.full_scale, p)
     try:
         prepared = prepare(src.channels, t=src.t, fs=fs, start_s=start_s, end_s=end_s,
                            drop_held=drop_held, full_scale=src.full_scale, gaps=rec.gaps)
@@ -263,12 +269,12 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
         t, seat, diff, seq, flags = t[order], seat[order], diff[order], seq[order], flags[order]
     manifest = session.manifest
     device = manifest.get("device") if isinstance(manifest.get("device"), dict) else {}
-    channels = _session_channels(p, t, seat, diff, flags, problems)
+    rg = range_g or _device_number(device, "range_g", problems,
+                                   "clipping at the rail is not checked")
+    channels = _session_channels(p, t, seat, diff, flags, problems, rg)
     laps, lap_problems = read_laps(session.laps, t_last=float(t[-1]))
     gaps, gap_problems = read_gaps(manifest.get("gaps"))
     problems += lap_problems + gap_problems
-    rg = range_g or _device_number(device, "range_g", problems,
-                                   "clipping at the rail is not checked")
     rate_hz = _device_number(device, "rate_hz", problems, "the rate is taken from the time stamps")
     src = ImportedRecording(
         path=str(p), source_format="tuktuk-session", channels=channels, t=t, fs=None,
@@ -289,8 +295,8 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
                      tuple(dict.fromkeys(problems)), seq, flags, meta, rate_hz)
 
 
-def _session_channels(p: Path, t, seat, diff, flags, problems: list) -> dict:
-    """The sensors a session recorded, checked for missing values and gravity."""
+def _session_channels(p: Path, t, seat, diff, flags, problems: list, range_g) -> dict:
+    """The sensors a session recorded, checked for missing values, full scale and gravity."""
     seat_ok, diff_ok = sensors_present(flags)
     channels = {}
     if seat_ok:
@@ -311,8 +317,31 @@ def _session_channels(p: Path, t, seat, diff, flags, problems: list) -> dict:
             raise InputError(f"{p}: {int(bad_rows.sum())} rows of {name} samples are empty or NaN "
                              f"(first at t = {t[bad_rows][0]:.3f} s); samples.csv was edited or "
                              "damaged: fix or remove those rows")
+    _check_full_scale(channels, t, float(range_g) * G0 if range_g else None, p)
     check_gravity(next(iter(channels.values())), "m/s^2", "session samples are m/s²")
     return channels
+
+
+def _check_full_scale(channels: dict, t, full_scale: float | None, p: Path) -> None:
+    """Refuse values a sensor of the known full scale cannot have produced (damaged data).
+
+    Every command reads through here, so ``analyze``, ``report``, ``modal`` and ``tune`` refuse
+    the same file with the same line. A sensor cannot report more than its full scale; twice
+    that leaves room for a wrong range in the manifest or a calibration factor, and a value
+    beyond it is not a measurement (values at the rail are clipping, reported as such).
+    """
+    if not full_scale:
+        return
+    for name, arr in channels.items():
+        bad = np.abs(arr) > 2.0 * full_scale
+        if bad.any():
+            rows = bad.any(axis=1)
+            first = "" if t is None else f", first at t = {t[rows][0]:.3f} s"
+            raise InputError(
+                f"{p}: {int(bad.sum())} {name} values beyond the sensor's "
+                f"±{full_scale / G0:g} g full scale (largest {np.abs(arr).max():.3g} m/s²"
+                f"{first}): the recording is damaged; remove those rows, or give the right "
+                "range")
 
 
 def _device_number(device: dict, key: str, problems: list, consequence: str) -> float | None:

@@ -175,6 +175,23 @@ def _atomic_write_json(path: Path, data: dict) -> None:
     _fsync_dir(path.parent)
 
 
+#: More laps than any field day holds: a manifest listing more is refused, not evaluated.
+MAX_LAPS = 1000
+#: A manifest is a few kilobytes; one larger than this is not a tuktuk manifest.
+MAX_MANIFEST_BYTES = 8 * 1024 * 1024
+
+
+def _manifest_text(path: Path) -> str:
+    """The manifest's text: UTF-8 (with or without the BOM Windows editors add) or UTF-16."""
+    if path.stat().st_size > MAX_MANIFEST_BYTES:
+        raise InputError(f"{path}: {path.stat().st_size / 1e6:.0f} MB, too large to be a tuktuk "
+                         "manifest (a few kB); check the file")
+    raw = path.read_bytes()
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        return raw.decode("utf-16")
+    return raw.decode("utf-8-sig")
+
+
 def _is_time(value) -> bool:
     """A finite number (not a bool), as a lap's times and speed must be."""
     return (isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -484,14 +501,20 @@ class Session:
         replaces = None
         if manifest_path.is_file():
             try:
-                manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+                manifest = json.loads(_manifest_text(manifest_path))
                 if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
                     problems.append(f"{MANIFEST} is not a tuktuk session manifest")
                     manifest = None
+            except RecursionError:
+                raise InputError(f"{manifest_path}: nested too deep to be a tuktuk manifest; "
+                                 "restore it from a backup") from None
             except (ValueError, UnicodeDecodeError) as exc:
                 problems.append(f"{MANIFEST} is damaged ({type(exc).__name__}); laps and labels "
                                 "are lost, samples are read")
                 manifest = None
+            if manifest is not None and len(manifest.get("laps") or ()) > MAX_LAPS:
+                raise InputError(f"{manifest_path}: {len(manifest['laps'])} laps, more than a "
+                                 f"field test holds (at most {MAX_LAPS}); check the file")
             if manifest is None:
                 replaces = manifest_path
         else:
