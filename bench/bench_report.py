@@ -1,4 +1,4 @@
-"""Benchmark of ``tuktuk report``: load + build + write the whole bundle.
+"""Benchmark of ``tuktuk report`` (issue 6): load + build + write the whole bundle.
 
 Targets: the demo recording's report in <= 10 s; a 1,200 s, 250 Hz, two-sensor recording's in
 <= 20 s. Prints the time of each stage and the ratio to the target. Not a timed test.
@@ -14,18 +14,18 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "tests" / "report"))
 
-from tests.support.synth_report import write_session  # noqa: E402
+from synth_report_data import write_session  # noqa: E402
 
 from analysis.report import build_report  # noqa: E402
-from tuktuk_tui.bundle.writer import (load_recording, recording_files,  # noqa: E402
-                                      write_bundle)
+from tuktuk_tui.bundle.writer import recording_files, write_bundle  # noqa: E402
+from tuktuk_tui.recording.loader import report_data  # noqa: E402
 
 
 def _time_report(folder: Path, out: Path) -> dict[str, float]:
     t0 = time.perf_counter()
-    data = load_recording(folder)
+    data = report_data(folder)
     files = recording_files(folder)
     t1 = time.perf_counter()
     report = build_report(data, files=files, tool_version="bench", generated_at="bench")
@@ -33,9 +33,9 @@ def _time_report(folder: Path, out: Path) -> dict[str, float]:
     written = write_bundle(report, out, ("md", "html", "json"))
     t3 = time.perf_counter()
     from analysis.report import ReportSettings
-    from analysis.report_build import _comfort  # the comfort section alone (target: 2 s)
+    from analysis.report.comfort import _comfort  # the comfort section alone (target: 2 s)
 
-    _comfort(data, ReportSettings())
+    _comfort(data.evaluated, ReportSettings())
     t4 = time.perf_counter()
     return {"comfort": t4 - t3, "samples": data.n_samples, "duration_s": data.duration_s, "laps": len(data.laps),
             "load": t1 - t0, "build": t2 - t1, "write": t3 - t2, "total": t3 - t0,

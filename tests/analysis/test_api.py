@@ -15,7 +15,8 @@ import pytest
 import analysis
 
 ANALYSIS = sorted(m.name for m in pkgutil.walk_packages(analysis.__path__, "analysis."))
-MODULES = ANALYSIS + ["tuktuk_tui.recording.importer", "tuktuk_tui.cli.analyze"]
+MODULES = ANALYSIS + ["tuktuk_tui.recording.importer", "tuktuk_tui.recording.loader",
+                      "tuktuk_tui.recording.manifest", "tuktuk_tui.jsonout", "tuktuk_tui.cli.analyze"]
 UI_OR_IO = {"textual", "serial", "tuktuk_tui", "matplotlib", "plotext", "textual_plotext"}
 
 

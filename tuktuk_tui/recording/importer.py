@@ -1,4 +1,4 @@
-"""Read accelerometer records: tuktuk session folders and text files written by other tools.
+"""Read accelerometer text files written by other tools (sessions: :mod:`.loader`).
 
 Text files: comma, semicolon, tab or space separated; with or without a header line (and blank or
 title lines before it); decimal commas; a trailing separator; CRLF. Time from a column in seconds
@@ -6,8 +6,8 @@ or milliseconds, a wall clock ``HH:MM:SS:mmm`` / ``HH:MM:SS.sss``, a per-row int
 (``dt`` in ms, like the bus-phone files), or a rate given with ``fs``. Units m/s², g or raw counts,
 detected from the gravity magnitude and always checked against it.
 
-The result, :class:`ImportedRecording`, is still raw (gravity in, possibly irregular): hand its
-``channels`` and ``t`` to :func:`analysis.preprocess.prepare`.
+The result, :class:`ImportedRecording`, is still raw (gravity in, possibly irregular):
+:func:`tuktuk_tui.recording.loader.open_recording` prepares it.
 
 Every problem a user can fix raises :class:`tuktuk_tui.errors.InputError` with one line that says
 what is wrong and what to do.
@@ -15,11 +15,8 @@ what is wrong and what to do.
 
 from __future__ import annotations
 
-import io
-import json
 import math
 import re
-import warnings as _warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,7 +24,7 @@ import numpy as np
 
 from tuktuk_tui.errors import InputError
 
-__all__ = ["G0", "UNITS", "ImportedRecording", "load", "load_session", "load_text"]
+__all__ = ["G0", "UNITS", "ImportedRecording", "check_gravity", "load_text"]
 
 G0 = 9.80665
 #: Accepted ``units`` values.
@@ -48,10 +45,7 @@ class ImportedRecording:
     time_source : how time was found ("t_s column", "clock column 'time'", "dt column (ms)", ...).
     full_scale : sensor range in m/s² if known (counts, session manifest, ``range_g``).
     columns : which file columns became which channel axes.
-    laps : lap entries of a tuktuk session (empty otherwise).
     notes : what the reader decided, in words.
-    selection : with ``load(..., lap=N, whole=True)``: boolean mask of lap N's rows in the
-        whole recording (None otherwise).
     """
 
     path: str
@@ -67,119 +61,19 @@ class ImportedRecording:
     separator: str | None
     decimal: str | None
     header: bool
-    laps: tuple = ()
     notes: tuple[str, ...] = ()
     metadata: dict = field(default_factory=dict)
-    selection: np.ndarray | None = field(default=None, repr=False)
-
-
-#: Files of a session folder: naming one of them means the session (its laps, its units).
-_SESSION_FILES = ("manifest.json", "samples.csv", "samples.csv.gz", "samples.csv.xz", "raw.bin",
-                  "raw.bin.gz", "raw.bin.xz")
-
-
-def load(path, *, fs: float | None = None, units: str | None = None,
-         range_g: float | None = None, lap: int | None = None,
-         whole: bool = False) -> ImportedRecording:
-    """Read a session folder or a text file (see the module docstring).
-
-    Parameters
-    ----------
-    path : str or Path
-        A tuktuk session folder (``manifest.json`` + ``samples.csv``), its ``samples.csv``, or any
-        delimited text file of acceleration.
-    fs : float, optional
-        Sample rate in Hz for files without a time column (overrides nothing else).
-    units : {"m/s^2", "g", "counts"}, optional
-        The file's units; detected from gravity when omitted, checked against it when given.
-    range_g : float, optional
-        Sensor range in g (for ``counts``, and to detect clipping at the rail).
-    lap : int, optional
-        Only this lap of a tuktuk session.
-    whole : bool
-        With ``lap``: read the whole recording and mark the lap's rows in
-        :attr:`ImportedRecording.selection` (the lap is then evaluated as a slice of the
-        recording weighted as a whole).
-    """
-    p = Path(path)
-    if units is not None and units not in UNITS:
-        raise InputError(f"unknown units {units!r}; use one of {', '.join(UNITS)}")
-    if fs is not None and not (math.isfinite(fs) and fs > 0):
-        raise InputError(f"--fs {fs!r} is not a positive sample rate in Hz")
-    if not p.exists():
-        raise InputError(f"{p}: no such file or folder; give a recording folder or a text file")
-    if p.is_dir() or (p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
-        return load_session(p if p.is_dir() else p.parent, lap=lap, range_g=range_g, whole=whole)
-    if lap is not None:
-        raise InputError("--lap only applies to tuktuk session folders")
-    return load_text(p, fs=fs, units=units, range_g=range_g)
-
-
-def load_session(path, *, lap: int | None = None, range_g: float | None = None,
-                 whole: bool = False) -> ImportedRecording:
-    """Read a tuktuk session folder through :class:`tuktuk_tui.recording.session.Session` (see :func:`load`)."""
-    from tuktuk_tui.recording.session import Session
-
-    p = Path(path)
-    with _warnings.catch_warnings(record=True) as caught:
-        _warnings.simplefilter("always")
-        session = Session.open(p)
-        block = session.samples(lap=None if whole else lap)
-        selection = None
-        if whole and lap is not None:
-            selection = session.selection_mask(np.asarray(block.t, dtype=float), lap=lap)
-    notes = [str(w.message) for w in caught]
-    if block.t.size == 0 or (selection is not None and not selection.any()):
-        raise InputError(f"{p}: the recording{' lap ' + str(lap) if lap is not None else ''} "
-                         f"holds no samples")
-    manifest = session.manifest
-    device = manifest.get("device") or {}
-    rg = range_g or device.get("range_g")
-    channels, cols = {}, {}
-    diff = np.asarray(block.diff, dtype=float)
-    flags = np.asarray(block.flags)
-    # Protocol flags: bit0 seat_ok, bit1 diff_ok. A sensor never ok was not there: its columns
-    # hold no measurement (the report reads them the same way).
-    seat_ok = bool(np.any(flags & 0x01)) if flags.size else True
-    diff_ok = bool(np.any(flags & 0x02)) if flags.size else True
-    if seat_ok:
-        channels["seat"] = np.asarray(block.seat, dtype=float)
-        cols["seat"] = ["seat_x", "seat_y", "seat_z"]
-    else:
-        notes.append("no seat sensor data (seat_ok never set): the differential is evaluated, "
-                     "which is not a seat position")
-    if diff_ok and np.any(diff != 0):
-        channels["diff"] = diff
-        cols["diff"] = ["diff_x", "diff_y", "diff_z"]
-    elif seat_ok:
-        notes.append("no differential sensor data (diff_ok never set): seat only")
-    if not channels:
-        raise InputError(f"{p}: neither sensor was recorded (seat_ok and diff_ok never set); "
-                         "check the wiring and record again")
-    t = np.asarray(block.t, dtype=float)
-    for name, arr in channels.items():
-        # A NaN read as "mean acceleration nan m/s² ... check --units" (the gravity check).
-        bad = int(np.sum(~np.isfinite(arr).all(axis=1)))
-        if bad:
-            raise InputError(f"{p}: {bad} rows of {name} samples are empty or NaN (first at "
-                             f"t = {t[~np.isfinite(arr).all(axis=1)][0]:.3f} s); samples.csv "
-                             "was edited or damaged: fix or remove those rows")
-    first = next(iter(channels))
-    _check_gravity(channels[first], "m/s^2", "session samples are m/s²")
-    return ImportedRecording(
-        path=str(p), source_format="tuktuk-session", channels=channels, t=t, fs=None,
-        units="m/s^2", units_source="tuktuk session (samples.csv is m/s²)",
-        time_source="t_s column (device micros, unwrapped)",
-        full_scale=float(rg) * G0 if rg else None, columns=cols, separator=",", decimal=".",
-        header=True, laps=tuple(manifest.get("laps") or ()), notes=tuple(notes),
-        metadata={"name": manifest.get("name"), "vehicle": manifest.get("vehicle"),
-                  "device": device, "lap": lap, "gaps": manifest.get("gaps") or []},
-        selection=selection,
-    )
 
 
 def _read_lines(p: Path) -> list[str]:
+    import stat
+
     try:
+        mode = p.stat().st_mode
+        if not stat.S_ISREG(mode):
+            # A FIFO or a device would block the read (or never end): not a recording.
+            raise InputError(f"{p}: not a regular file (a pipe or a device); save the data to "
+                             "a file first")
         raw = p.read_bytes()
     except OSError as exc:
         raise InputError(f"{p}: cannot read ({exc.strerror}); check the path and permissions") from exc
@@ -190,6 +84,9 @@ def _read_lines(p: Path) -> list[str]:
             raw = gzip.decompress(raw)
         except OSError as exc:
             raise InputError(f"{p}: damaged gzip file ({exc})") from exc
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        # UTF-16 with its byte-order mark (Windows "Unicode" text): not binary.
+        return [ln.strip() for ln in raw.decode("utf-16").splitlines()]
     if b"\x00" in raw[:4096]:
         raise InputError(f"{p}: looks binary, not a text file of numbers; export it as CSV first")
     try:
@@ -226,8 +123,9 @@ def _clock_seconds(tokens: list[str]) -> np.ndarray:
         h, mi, s, sep, frac = m.groups()
         sub = 0.0
         if frac:
-            # HH:MM:SS:mmm (Physics Toolbox) is milliseconds; HH:MM:SS.fff a decimal fraction.
-            sub = int(frac) / 1000.0 if sep == ":" else float("0." + frac)
+            # The last field is the decimal fraction of the second whatever its digit count
+            # and separator: Physics Toolbox writes HH:MM:SS:mmm (3 digits) or :ffff (4).
+            sub = float("0." + frac)
         out[i] = int(h) * 3600 + int(mi) * 60 + int(s) + sub
     wrap = np.diff(out) < -12 * 3600  # past midnight
     if wrap.any():
@@ -382,14 +280,44 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     if not lines:
         raise InputError(f"{p}: the file is empty; nothing to analyse")
     tab = _Table(lines, p)
-    sep, decimal, width, names, header = tab.sep, tab.decimal, tab.width, tab.names, tab.header
+    sep, decimal, names, header = tab.sep, tab.decimal, tab.names, tab.header
     notes = list(tab.notes)
-    empty, is_clock = tab.empty, tab.is_clock
-    n_rows = tab.n_rows
+    empty, n_rows = tab.empty, tab.n_rows
     if n_rows < 3:
         raise InputError(f"{p}: only {n_rows} data rows; too short to analyse")
+    groups, time_idx, time_kind = _columns(tab, p, notes)
+    channels, used = _channels(tab, groups, p)
+    t, time_source = _time_axis(tab, time_idx, time_kind, fs, p, notes)
+    first_key = next(iter(channels))
+    hinted = _units_from_names(names) if header else None
+    full_scale = range_g * G0 if range_g else None
+    if units is None:
+        units, units_source, rg = _detect_units(channels[first_key], hinted, range_g, p)
+        if units == "counts" and full_scale is None:
+            full_scale = rg * G0
+    else:
+        units_source = "--units"
+        rg = range_g or 2.0
+        if units == "counts" and full_scale is None:
+            full_scale = rg * G0
+    scale = {"m/s^2": 1.0, "g": G0, "counts": G0 / (32768.0 / (rg or 2.0))}[units]
+    for k in channels:
+        channels[k] = channels[k] * scale
+    check_gravity(channels[first_key], units, units_source)
+    return ImportedRecording(
+        path=str(p), source_format="text", channels=channels, t=t, fs=fs, units=units,
+        units_source=units_source, time_source=time_source, full_scale=full_scale,
+        columns=used, separator={None: "whitespace", "\t": "tab"}.get(sep, sep), decimal=decimal,
+        header=header, notes=tuple(notes),
+        metadata={"rows": n_rows, "columns": names, "empty_columns": empty,
+                  "parser": tab.parser},
+    )
 
-    # --- which columns are acceleration, which is time -----------------------------------
+
+def _columns(tab: "_Table", p: Path, notes: list) -> tuple[list, int | None, str | None]:
+    """Which columns are acceleration (``(prefix, [x, y, z])`` groups) and which is time."""
+    width, names, header = tab.width, tab.names, tab.header
+    empty, is_clock = tab.empty, tab.is_clock
     groups = _axis_groups(names) if header else []
     time_idx: int | None = None
     time_kind: str | None = None
@@ -431,7 +359,12 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
             if len(acc_cols) > 3:
                 notes.append(f"{len(acc_cols) - 3} further numeric columns ignored "
                              f"(no header to say what they are)")
-    # --- build the arrays ------------------------------------------------------------------
+    return groups, time_idx, time_kind
+
+
+def _channels(tab: "_Table", groups: list, p: Path) -> tuple[dict, dict]:
+    """The acceleration arrays of the groups (seat and diff, or the first triplet)."""
+    names, empty = tab.names, tab.empty
     channels: dict[str, np.ndarray] = {}
     used: dict[str, list[str]] = {}
     sensor_names = [g[0] for g in groups]
@@ -452,14 +385,19 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         used[key] = [names[i] for i in idx]
         if not two:
             break  # one sensor: the first triplet
-    # --- time ------------------------------------------------------------------------------
+    return channels, used
+
+
+def _time_axis(tab: "_Table", time_idx, time_kind, fs, p: Path, notes: list):
+    """``(t, time_source)``: the time of each row in s (None when the rate comes from fs)."""
+    names = tab.names
     t = None
     time_source = ""
     if time_idx is not None:
         tname = names[time_idx]
         if time_kind == "clock":
             t = _clock_seconds(tab.tokens(time_idx))
-            time_source = f"clock column {tname!r} (HH:MM:SS)"
+            time_source = f"clock column {tname!r} (HH:MM:SS, decimal fraction of the second)"
         else:
             tv = tab.floats(time_idx)
             if not np.all(np.isfinite(tv)):
@@ -483,31 +421,23 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         time_source = f"--fs {fs:g} Hz (no time column)"
     else:
         raise InputError(f"{p}: no time column found; give the sample rate with --fs HZ")
-    # --- units -----------------------------------------------------------------------------
-    first_key = next(iter(channels))
-    hinted = _units_from_names(names) if header else None
-    full_scale = range_g * G0 if range_g else None
-    if units is None:
-        units, units_source, rg = _detect_units(channels[first_key], hinted, range_g, p)
-        if units == "counts" and full_scale is None:
-            full_scale = rg * G0
-    else:
-        units_source = "--units"
-        rg = range_g or 2.0
-        if units == "counts" and full_scale is None:
-            full_scale = rg * G0
-    scale = {"m/s^2": 1.0, "g": G0, "counts": G0 / (32768.0 / (rg or 2.0))}[units]
-    for k in channels:
-        channels[k] = channels[k] * scale
-    _check_gravity(channels[first_key], units, units_source)
-    return ImportedRecording(
-        path=str(p), source_format="text", channels=channels, t=t, fs=fs, units=units,
-        units_source=units_source, time_source=time_source, full_scale=full_scale,
-        columns=used, separator={None: "whitespace", "\t": "tab"}.get(sep, sep), decimal=decimal,
-        header=header, notes=tuple(notes),
-        metadata={"rows": n_rows, "columns": names, "empty_columns": empty,
-                  "parser": tab.parser},
-    )
+    if t is not None:
+        _check_time_steps(t, names[time_idx], p)
+    return t, time_source
+
+
+def _check_time_steps(t: np.ndarray, name: str, p: Path) -> None:
+    """Refuse a time column that steps back on many rows: it was read wrongly, not joined.
+
+    A log that joins a few recordings steps back a few times (the preparation drops what
+    overlaps, with a warning); a clock read in the wrong format steps back on a large share
+    of the rows, and dropping them would evaluate a tenth of the file at a tenth of its rate.
+    """
+    back = int(np.count_nonzero(np.diff(t) < 0))
+    if back > max(3, 0.01 * t.size):
+        raise InputError(f"{p}: the time column {name!r} steps back on {back} of {t.size} rows "
+                         f"({100 * back / t.size:.0f} %): its format was not understood; check "
+                         "it, or leave it out and give the rate with --fs")
 
 
 def _mean_magnitude(acc: np.ndarray) -> float:
@@ -531,7 +461,11 @@ def _detect_units(acc: np.ndarray, hinted: str | None, range_g: float | None, p:
                      f"not 1 g in m/s², g or counts; give --units (and --range-g for counts)")
 
 
-def _check_gravity(acc: np.ndarray, units: str, how: str) -> None:
+def check_gravity(acc: np.ndarray, units: str, how: str) -> None:
+    """Refuse acceleration whose mean magnitude is not about 1 g (wrong units, or no gravity).
+
+    ``units`` and ``how`` (how the units were decided) name the suspect in the message.
+    """
     mag = _mean_magnitude(acc)
     if not (0.7 * G0 <= mag <= 1.3 * G0):
         raise InputError(
