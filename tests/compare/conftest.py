@@ -57,3 +57,15 @@ def metrics_of():
         return cache[key]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def catalog(study, tmp_path_factory):
+    """The catalog of all 50 study sessions (built once per test session)."""
+    from tuktuk_tui.recording.catalog import build_catalog
+
+    out = tmp_path_factory.mktemp("catalog")
+    res = build_catalog(study["root"], out, jobs=2)
+    assert res.failed == []
+    assert len(res.added) == 50
+    return out

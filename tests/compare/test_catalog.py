@@ -8,23 +8,10 @@ import io
 import json
 import shutil
 
-import pytest
 
 from tuktuk_tui.cli import main
 
 from .conftest import PAIRED_SEEDS
-
-
-@pytest.fixture(scope="module")
-def catalog(study, tmp_path_factory):
-    """The catalog of all 50 study sessions (built once for this module)."""
-    from tuktuk_tui.recording.catalog import build_catalog
-
-    out = tmp_path_factory.mktemp("catalog")
-    res = build_catalog(study["root"], out, jobs=2)
-    assert res.failed == []
-    assert len(res.added) == 50
-    return out
 
 
 def _query(capsys, catalog, sql, *flags):

@@ -9,6 +9,7 @@ from textual.widgets import DataTable, Label, Static
 
 from tuktuk_tui.ui.app import AppOptions, TuktukApp
 from tuktuk_tui.ui.screens.compare import COLUMNS, CompareScreen
+from tuktuk_tui.ui.screens.recordings import RecordingsScreen
 
 from .conftest import PAIRED_SEEDS
 
@@ -55,3 +56,41 @@ async def test_compare_view_says_why_it_could_not_compare(study, tmp_path):
         await _wait(pilot, lambda: "could not compare" in str(message.render()), what="error")
         # The path's brackets are shown as typed, not taken as markup.
         assert "[b]gone" in str(message.render())
+
+
+async def test_recordings_list_marks_two_and_compares_them(study):
+    soft, hard = study["paired"][PAIRED_SEEDS[0]]
+    app = TuktukApp(AppOptions(recordings_dir=study["root"], disk_free=lambda _p: 10 ** 10))
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = RecordingsScreen(study["root"])
+        await app.push_screen(screen)
+        await _wait(pilot, lambda: screen.sessions, what="the sessions")
+        await pilot.press("c")  # nothing marked: the line says what to do
+        assert "mark two or more" in str(screen.query_one("#recordings-message", Label).render())
+        table = screen.query_one("#sessions", DataTable)
+        for path in (soft, hard):
+            row = [p for p, _ in screen.sessions].index(path)
+            table.move_cursor(row=row)
+            await pilot.press("space")
+        assert screen.marked == [soft, hard]
+        assert str(table.get_cell_at((row, 0))).startswith("[2] ")  # shown literally
+        await pilot.press("c")
+        await _wait(pilot, lambda: isinstance(app.screen, CompareScreen), what="the compare view")
+        assert app.screen.paths[:2] == [soft, hard]
+
+
+async def test_recordings_list_filters_by_the_catalog(study, catalog):
+    soft = study["paired"][PAIRED_SEEDS[0]][0]
+    app = TuktukApp(AppOptions(recordings_dir=study["root"], disk_free=lambda _p: 10 ** 10))
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = RecordingsScreen(study["root"])
+        await app.push_screen(screen)
+        await _wait(pilot, lambda: len(screen.sessions) == 50, what="the 50 sessions")
+        await pilot.press("slash")
+        await pilot.press(*f"vehicle=SOFT-{PAIRED_SEEDS[0]} catalog={catalog}")
+        await pilot.press("enter")
+        await _wait(pilot, lambda: len(screen.sessions) == 1, what="the filtered list")
+        assert screen.sessions[0][0] == soft
+        await pilot.press("slash")
+        await pilot.press("enter")  # an empty filter shows every recording again
+        await _wait(pilot, lambda: len(screen.sessions) == 50, what="every session again")

@@ -108,7 +108,7 @@ def test_bad_input_is_one_line_exit_2(study, tmp_path, capsys):
     assert "at least two recordings" in capsys.readouterr().err
     assert main(["compare", str(soft), str(tmp_path / "nope")]) == 2
     err = capsys.readouterr().err
-    assert "no recording at" in err and "Traceback" not in err
+    assert "no such file or folder" in err and "Traceback" not in err
     assert main(["compare", str(soft), str(soft)]) == 2
     bad = tmp_path / "tune.json"
     bad.write_text("{not json")

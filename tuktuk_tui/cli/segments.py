@@ -131,9 +131,16 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
 
     This is the one place the road commands read a recording.
     """
-    from tuktuk_tui.recording.importer import load
+    from tuktuk_tui.recording.loader import open_recording
 
-    rec = load(path)
+    opened = open_recording(path)
+    # The rows as read (gravity in: the segment finder reads the grade from its tilt), and the
+    # manifest's laps as the one loader read them (an open lap already runs to the last sample).
+    rec = opened.source
+    manifest_laps = [{"id": x.id, "speed_kmh": x.speed_kmh, "run": x.run, "t_start": x.t_start,
+                      "t_end": x.t_end,
+                      "segments": [{"name": sg.name, "t": sg.t_start} for sg in x.segments]}
+                     for x in opened.laps]
     seat, diff = rec.channels.get("seat"), rec.channels.get("diff")
     t = (np.arange(next(iter(rec.channels.values())).shape[0]) / float(rec.fs) if rec.t is None
          else np.asarray(rec.t, dtype=float))
@@ -154,14 +161,14 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     end = float(t[-1]) + 1.0 / fs
     # An open lap (the recording stopped inside it) runs to the last sample.
     laps = [{**x, "t_end": end if x.get("t_end") is None else x["t_end"]}
-            for x in rec.laps if x.get("t_start") is not None] or [
+            for x in manifest_laps if x.get("t_start") is not None] or [
         {"id": None, "t_start": float(t[0]), "t_end": end}]
     if lap is not None:
-        if rec.laps == ():
+        if not manifest_laps:
             raise InputError("--lap only applies to tuktuk session folders")
         laps = [x for x in laps if x.get("id") == lap]
         if not laps:
-            ids = ", ".join(str(x.get("id")) for x in rec.laps)
+            ids = ", ".join(str(x.get("id")) for x in manifest_laps)
             raise InputError(f"{path}: no lap {lap}; the laps are {ids}")
     out = []
     for x in laps:

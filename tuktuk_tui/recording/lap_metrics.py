@@ -100,13 +100,14 @@ def lap_metrics(path) -> RecordingMetrics:
     from analysis.evaluation import spectrum_pieces, stretch_band_rms, stretch_peaks
     from analysis.compare_checks import ROAD_BAND_HZ
     from analysis.iso2631 import weight_continuous
-    from analysis.preprocess import continuous_breaks, prepare
-    from tuktuk_tui.recording.importer import load_session
+    from tuktuk_tui.recording.loader import open_recording
 
-    rec = load_session(path)
-    prep = prepare(rec.channels, t=rec.t, full_scale=rec.full_scale)
+    # The one loader: gravity projected once for the recording, its gap-free stretches
+    # (``breaks``) from the grid and the manifest's gaps; every lap and segment is a slice.
+    rec = open_recording(path)
+    prep = rec.prepared
     fs, t = prep.fs, prep.t
-    breaks = continuous_breaks(t, fs)
+    breaks = rec.breaks
     seat, diff = prep.channels.get("seat"), prep.channels.get("diff")
     if seat is None:
         from tuktuk_tui.errors import InputError
@@ -116,17 +117,13 @@ def lap_metrics(path) -> RecordingMetrics:
                      for i, w in enumerate(("Wd", "Wd", "Wk")))
     laps, segments, all_pieces, names = [], [], [], []
     for lap in rec.laps:
-        t0, t1 = lap.get("t_start"), lap.get("t_end")
-        if t0 is None or t1 is None:
-            continue
-        sl = _rows(t, t0, t1)
-        row = {"lap": int(lap["id"]), "speed_kmh": float(lap["speed_kmh"]),
-               "run": int(lap.get("run") or 0), "t_start": float(t0), "t_end": float(t1),
-               "error": None}
+        sl = rec.rows(lap)
+        row = {"lap": int(lap.id), "speed_kmh": float(lap.speed_kmh), "run": int(lap.run or 0),
+               "t_start": float(lap.t_start), "t_end": float(lap.t_end), "error": None}
         row.update(_nan_row(LAP_COLUMNS))
         try:
             row.update(_iso_row(seat, fs, weighted, sl))
-            pcs = spectrum_pieces(t.size, select=sl, breaks=breaks, t=t, label=f"lap {lap['id']}")
+            pcs = spectrum_pieces(t.size, select=sl, breaks=breaks, t=t, label=f"lap {lap.id}")
             all_pieces.extend(pcs)
             body, _ = stretch_peaks(seat[:, 2], fs, pcs)
             row["peak_resolution_hz"] = body.spectrum.resolution_hz
@@ -157,11 +154,8 @@ def _segment_rows(lap, row, t, seat, fs, weighted, names: list) -> list:
     from analysis.errors import AnalysisInputError
 
     out = []
-    marks = sorted(lap.get("segments") or (), key=lambda s: s["t"])
-    for i, mark in enumerate(marks):
-        s0 = float(mark["t"])
-        s1 = float(marks[i + 1]["t"]) if i + 1 < len(marks) else float(lap["t_end"])
-        name = str(mark["name"])
+    for i, segment in enumerate(lap.segments):
+        s0, s1, name = float(segment.t_start), float(segment.t_end), str(segment.name)
         if name not in names:
             names.append(name)
         seg = {"lap": row["lap"], "speed_kmh": row["speed_kmh"], "run": row["run"],
@@ -202,7 +196,7 @@ def _identify(seat, diff, fs, pieces, laps) -> dict:
 
 
 def _session_facts(rec, prep, laps) -> dict:
-    meta = rec.metadata
+    meta = rec.source.metadata
     device = meta.get("device") or {}
     manifest = _manifest(rec.path)
     stats = manifest.get("stats") or {}
@@ -216,8 +210,8 @@ def _session_facts(rec, prep, laps) -> dict:
         "fs_hz": float(prep.fs), "duration_s": float(prep.t[-1] - prep.t[0]),
         "n_laps": len(laps), "frames": int(manifest.get("frames") or 0),
         "lost_frames": int(stats.get("lost_frames") or stats.get("frames_lost") or 0),
-        "gaps": len(meta.get("gaps") or ()), "resampled": bool(prep.resampled),
-        "warnings": list(prep.warnings) + list(rec.notes),
+        "gaps": len(rec.gaps), "resampled": bool(prep.resampled),
+        "warnings": list(prep.warnings) + list(rec.problems),
     }
 
 

@@ -1,4 +1,5 @@
-"""The recordings screen: sessions on disk and their laps; open, relabel, export CSV, delete.
+"""The recordings screen: sessions on disk and their laps; open, relabel, export CSV, delete;
+mark two or more and compare them; filter the list by the catalog (vehicle, date, setup).
 
 Listing uses :func:`tuktuk_tui.recording.session.list_sessions`; every change goes through
 :class:`tuktuk_tui.recording.session.Session`, whose manifest writes are atomic (acquisition contract), so
@@ -13,6 +14,7 @@ from pathlib import Path
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
+from textual.coordinate import Coordinate
 from textual.message import Message
 from textual.widgets import DataTable, Header, Label
 
@@ -21,7 +23,7 @@ from tuktuk_tui.recording.manifest import lap_label
 from tuktuk_tui.ui.screens.base import WorkerScreen
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
-__all__ = ["RecordingsScreen", "parse_lap_label"]
+__all__ = ["RecordingsScreen", "parse_lap_label", "parse_filter"]
 
 
 def parse_lap_label(text: str) -> tuple[float, int]:
@@ -50,9 +52,13 @@ class RecordingsScreen(WorkerScreen):
         Binding("x", "export_csv", "Export CSV"),
         Binding("D,delete", "delete", "Delete"),
         Binding("r", "rescan", "Rescan"),
+        Binding("space", "mark", "Mark"),
+        Binding("c", "compare", "Compare"),
+        Binding("slash", "filter", "Filter"),
         Binding("escape", "back", "Back"),
     ]
-    """``n``/``m`` act on the highlighted lap/segment row of the lower table."""
+    """``n``/``m`` act on the highlighted lap/segment row of the lower table; ``space`` marks a
+    session for ``c`` (compare), ``/`` filters the list by the catalog."""
 
     class SessionsListed(Message):
         """The scan of the recordings folder finished."""
@@ -60,6 +66,14 @@ class RecordingsScreen(WorkerScreen):
         def __init__(self, sessions: list[tuple[Path, dict]]) -> None:
             super().__init__()
             self.sessions = sessions
+
+    class Filtered(Message):
+        """The catalog answered a filter: the session folder names to show."""
+
+        def __init__(self, names: set[str], text: str) -> None:
+            super().__init__()
+            self.names = names
+            self.text = text
 
     class Exported(Message):
         """A CSV was written."""
@@ -75,6 +89,8 @@ class RecordingsScreen(WorkerScreen):
         self.sessions: list[tuple[Path, dict]] = []
         self.lap_rows: list[tuple[int, int | None]] = []  # (lap id, segment index or None)
         self._quiet_rescan = False  # the next listing keeps the message of the action before
+        self.marked: list[Path] = []  # the sessions ``c`` compares, in the order marked
+        self.shown: set[str] | None = None  # folder names the catalog filter keeps (None: all)
 
     def compose(self) -> ComposeResult:
         """Sessions, laps, message."""
@@ -112,13 +128,14 @@ class RecordingsScreen(WorkerScreen):
 
     def on_recordings_screen_sessions_listed(self, message: SessionsListed) -> None:
         """Fill the sessions table."""
-        self.sessions = message.sessions
+        self.sessions = [s for s in message.sessions
+                         if self.shown is None or s[0].name in self.shown]
         table = self.query_one("#sessions", DataTable)
         cursor = table.cursor_row
         table.clear()
         for path, summary in self.sessions:
             duration = summary.get("duration_s")
-            table.add_row(path.name + (" (damaged)" if summary.get("error") else ""),
+            table.add_row(self._session_name(path, summary),
                           str(summary["laps"]),
                           "" if duration is None else f"{float(duration):.0f} s",
                           str(summary.get("created", ""))[:19])
@@ -130,6 +147,11 @@ class RecordingsScreen(WorkerScreen):
         else:
             self.say(f"{len(self.sessions)} recording(s)" if self.sessions else
                      f"no recordings in {self.root} yet: connect and press r or l to record")
+
+    def _session_name(self, path: Path, summary: dict) -> str:
+        """The session column: the folder name, damaged and compare marks beside it."""
+        mark = f"[{self.marked.index(path) + 1}] " if path in self.marked else ""
+        return mark + path.name + (" (damaged)" if summary.get("error") else "")
 
     def selected(self) -> tuple[Path, dict]:
         """The highlighted session's folder and manifest; InputError when there is none."""
@@ -310,6 +332,62 @@ class RecordingsScreen(WorkerScreen):
             self.app.push_screen(ConfirmDialog(f"Delete recording {path.name} for good?"), done)
         self._guarded(ask)
 
+    def action_mark(self) -> None:
+        """Mark (or unmark) the highlighted session for the compare view."""
+        def mark() -> None:
+            path, _ = self.selected()
+            if path in self.marked:
+                self.marked.remove(path)
+            else:
+                self.marked.append(path)
+            table = self.query_one("#sessions", DataTable)
+            for row, (p, summary) in enumerate(self.sessions):
+                table.update_cell_at(Coordinate(row, 0), self._session_name(p, summary))
+            self.say(f"{len(self.marked)} marked" + (": c compares them, the first is the "
+                     "reference" if len(self.marked) > 1 else ": mark one more to compare"))
+        self._guarded(mark)
+
+    def action_compare(self) -> None:
+        """Compare the marked sessions (the first marked is the reference)."""
+        if len(self.marked) < 2:
+            self.say("mark two or more recordings with space, then c compares them")
+            self.app.bell()
+            return
+        from tuktuk_tui.ui.screens.compare import CompareScreen
+
+        self.app.push_screen(CompareScreen(list(self.marked)))
+
+    def action_filter(self) -> None:
+        """Ask for vehicle / date / setup and list only the sessions the catalog matches."""
+        from tuktuk_tui.ui.dialogs.prompt import PromptDialog
+
+        def done(text: str | None) -> None:
+            if text is None:
+                return
+            if not text.strip():
+                self.shown = None
+                self.action_rescan()
+                return
+            self._guarded(lambda: self._filter(text, *parse_filter(text, self.root)))
+
+        self.app.push_screen(PromptDialog(
+            "Filter by the catalog", "", validate=lambda t: t.strip() and parse_filter(t, self.root),
+            hint="vehicle=… date=YYYY-MM-DD setup=… [catalog=DIR]; empty: all"), done)
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="filter")
+    def _filter(self, text: str, catalog: Path, fields: dict) -> None:
+        from tuktuk_tui.recording.catalog import catalog_filter
+
+        self.post_message(self.Filtered(catalog_filter(catalog, **fields), text))
+
+    def on_recordings_screen_filtered(self, message: Filtered) -> None:
+        """Show only the sessions the filter kept."""
+        self.shown = message.names
+        self._quiet_rescan = True
+        self.say(f"{len(message.names)} recording(s) match {message.text.strip()} "
+                 "(/ then enter on an empty line shows all)")
+        self.action_rescan()
+
     def action_back(self) -> None:
         """Back."""
         self.dismiss(None)
@@ -347,6 +425,28 @@ class RecordingsScreen(WorkerScreen):
         silently put the old labels back.
         """
         return self.recording_now(path) or _session(path)
+
+
+def parse_filter(text: str, root: Path | None) -> tuple[Path, dict]:
+    """``"vehicle=tuk 7 date=2026-01-05"`` → (catalog folder, fields); InputError otherwise.
+
+    The catalog is ``catalog=DIR``, else ``<recordings>/catalog`` or ``./catalog`` where one
+    exists (``tuktuk catalog build`` writes it).
+    """
+    import re
+
+    keys = ("vehicle", "date", "setup", "catalog")
+    parts = re.split(r"\s*\b(" + "|".join(keys) + r")=", " " + text.strip())
+    if parts[0].strip():
+        raise InputError(f"'{parts[0].strip()}': write vehicle=…, date=…, setup=… (catalog=DIR)")
+    fields = {k: v.strip() for k, v in zip(parts[1::2], parts[2::2]) if v.strip()}
+    folder = fields.pop("catalog", None)
+    candidates = [Path(folder)] if folder else [p for p in (Path(root or ".") / "catalog",
+                                                             Path("catalog")) if p.is_dir()]
+    if not candidates:
+        raise InputError("no catalog here: build one with `tuktuk catalog build RECORDINGS "
+                         "--out RECORDINGS/catalog`, or give catalog=DIR")
+    return candidates[0], fields
 
 
 def _session(path: Path):
