@@ -1,4 +1,4 @@
-"""Benchmark of ``tuktuk report`` (issue 6): load + build + write the whole bundle.
+"""Benchmark of ``tuktuk report``: load + build + write the whole bundle.
 
 Targets: the demo recording's report in <= 10 s; a 1,200 s, 250 Hz, two-sensor recording's in
 <= 20 s. Prints the time of each stage and the ratio to the target. Not a timed test.

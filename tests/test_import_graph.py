@@ -10,10 +10,8 @@ from __future__ import annotations
 
 from tests.support.source import import_graph
 
-# Being cut: the report model and its builder; the plan/route screens that call the live one.
-KNOWN_CIRCLES = {
-    frozenset({"analysis.report", "analysis.report_build"}),
-}
+# Import circles that still exist (none; an entry must go once its circle is cut).
+KNOWN_CIRCLES: set[frozenset[str]] = set()
 
 
 def circles(graph: dict[str, set[str]]) -> list[frozenset[str]]:

@@ -15,23 +15,10 @@ MAX_FUNCTION_LINES = 80
 
 # Being split by the branches that own them (see the team's ownership table).
 LONG_MODULES = {
-    "tuktuk_tui/recording/importer.py",
     "tuktuk_tui/recording/session.py",
-    "analysis/preprocess.py",
-    "analysis/report.py",
-    "analysis/report_build.py",
 }
 LONG_FUNCTIONS = {
-    "tuktuk_tui/bundle/writer.py::load_recording",
-    "tuktuk_tui/cli/analyze.py::_table",
-    "tuktuk_tui/recording/importer.py::load_text",
     "tuktuk_tui/recording/session.py::create",
-    "analysis/evaluation.py::evaluate_record",
-    "analysis/preprocess.py::prepare",
-    "analysis/report.py::from_arrays",
-    "analysis/report_build.py::_speed_spectrum",
-    "analysis/report_build.py::_tuning",
-    "analysis/report_build.py::_quality",
 }
 
 

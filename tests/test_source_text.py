@@ -30,10 +30,8 @@ HISTORY = re.compile(
 OUTSIDE = re.compile(r"\.\./shared\b(?!/realdata)|\bshared/(?!realdata)\w|(?<![\w/])spec/\w"
                      r"|\b(?:DESIGN|STYLE|acquisition|paper)\.md\b")
 
-# Owned by other branches, which are removing this text from them.
-KNOWN = {
-    "analysis/preprocess.py", "analysis/report.py", "analysis/spectra.py",
-}
+# Files that still carry such text (none today; an entry must go once it is clean).
+KNOWN: set[str] = set()
 
 
 def _files() -> list[str]:

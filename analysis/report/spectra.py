@@ -114,6 +114,16 @@ SPECTRA_METHOD = ("Welch, Hann, 50 % overlap, each segment's mean removed; segme
                   "segment is left out and listed in the warnings")
 
 
+def _peak_value(name: str, peak, trace, how: str, warnings) -> Value:
+    """A spectrum peak as a report value: its frequency with the resolution (or the band-edge
+    caveat) and how the spectrum was made, or, without a peak, why there is none."""
+    if peak is None:
+        return _invalid(name, "Hz", trace, "; ".join(tuple(warnings) + (how,)))
+    note = ("at the band edge: a slope, not a resonance" if peak.at_band_edge
+            else f"resolution {peak.resolution_hz:.3g} Hz")
+    return _value(name, peak.frequency_hz, "Hz", trace, note + "; " + how)
+
+
 def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[str]]:
     from analysis import stretches
 
@@ -128,13 +138,7 @@ def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[st
     keep = nf.spectrum.frequency_hz <= fmax
     freq = nf.spectrum.frequency_hz[keep]
     psd_seat = nf.spectrum.psd[keep]
-    sp = nf.sprung
-    how_seat = plan_seat.describe()
-    sprung = (_value("sprung_peak_hz", sp.frequency_hz, "Hz", tr_seat,
-                     ("at the band edge: a slope, not a resonance" if sp.at_band_edge else
-                      f"resolution {sp.resolution_hz:.3g} Hz") + "; " + how_seat)
-              if sp is not None else _invalid("sprung_peak_hz", "Hz", tr_seat,
-                                              "; ".join(nf.warnings + (how_seat,))))
+    sprung = _peak_value("sprung_peak_hz", nf.sprung, tr_seat, plan_seat.describe(), nf.warnings)
     psd_diff: tuple[float, ...] = ()
     t_f: tuple[float, ...] = ()
     t_mag: tuple[float, ...] = ()
@@ -151,13 +155,8 @@ def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[st
         psd_diff = tuple(float(v) for v in nfd.spectrum.psd[:len(freq)]) \
             if plan_diff.nperseg == plan_seat.nperseg else tuple(
                 float(v) for v in np.interp(freq, nfd.spectrum.frequency_hz, nfd.spectrum.psd))
-        up = nfd.unsprung
-        how_diff = plan_diff.describe()
-        unsprung = (_value("unsprung_peak_hz", up.frequency_hz, "Hz", tr_diff,
-                           ("at the band edge: a slope, not a resonance" if up.at_band_edge else
-                            f"resolution {up.resolution_hz:.3g} Hz") + "; " + how_diff)
-                    if up is not None else _invalid("unsprung_peak_hz", "Hz", tr_diff,
-                                                    "; ".join(nfd.warnings + (how_diff,))))
+        unsprung = _peak_value("unsprung_peak_hz", nfd.unsprung, tr_diff, plan_diff.describe(),
+                               nfd.warnings)
         st = stretches.transmissibility(data.diff[:, 2], data.seat[:, 2], data.fs,
                                         _pieces(data, laps, ("seat", "diff")),
                                         resolution_hz=settings.transmissibility_resolution_hz)

@@ -377,7 +377,7 @@ class Session:
         #: Problems met while opening or reading (also emitted as :class:`SessionWarning`).
         self.problems: list[str] = list(problems or [])
         self.closed = False
-        #: An unreadable manifest.json this session's first save would replace (see _save).
+        #: An unreadable manifest.json that this recording's first save would replace (see _save).
         self._replaces: Path | None = None
         #: Decoder statistics of the last :meth:`redecode`.
         self.last_decoder_stats: dict[str, int] = {}
@@ -742,7 +742,7 @@ class Session:
     # -- recording ----------------------------------------------------------------------------
     @property
     def recording(self) -> bool:
-        """Whether this session has open files for appending."""
+        """Whether this recording has open files for appending."""
         return self._raw_fh is not None
 
     def write_raw(self, data: bytes) -> None:
