@@ -1,4 +1,20 @@
 """Build a :class:`Report` from a :class:`~analysis.report.recording.RecordingData`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(4000) / 200.0
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> data = RecordingData.from_arrays(t, seat, fs=200.0, name="demo",
+...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 20.0),))
+>>> report = build_report(data)
+>>> report.title, report.n_samples, report.duration_s
+('Ride comfort report: demo', 4000, 19.995)
+>>> report.tuning.available, report.tuning.reason
+(False, 'needs the seat z and differential z axes')
 """
 
 from __future__ import annotations

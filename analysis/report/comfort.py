@@ -1,5 +1,21 @@
 """The comfort section: ISO 2631-1 per recording, lap and segment (slices of the
 recording weighted once per gap-free stretch), repeated-run agreement, daily exposure.
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(4000) / 200.0
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> data = RecordingData.from_arrays(t, seat, fs=200.0, name="demo",
+...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 20.0),))
+>>> lap = build_report(data).comfort.laps()[0]
+>>> [(a.axis, a.weighting, round(a.a_w.value, 3)) for a in lap.axes]
+[('x', 'Wd', 0.126), ('y', 'Wd', 0.047), ('z', 'Wk', 0.173)]
+>>> round(lap.a_v.value, 3), lap.label
+(0.219, 'not uncomfortable')
 """
 
 from __future__ import annotations

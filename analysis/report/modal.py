@@ -1,5 +1,25 @@
 """The modal section: the paper's 10 % check of model against measured natural
 frequencies, and the suspension identified from the transmissibility.
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(6000) / 100.0
+>>> road = np.random.default_rng(0).standard_normal(t.size)
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> diff = np.column_stack([0.1 * road, 0.1 * road,
+...                         G0 + np.sin(2 * np.pi * 10.0 * t) + 0.3 * road])
+>>> data = RecordingData.from_arrays(t, seat, diff, fs=100.0, name="demo",
+...                                  laps=(Lap(1, 30.0, 1, 500.0, 0.0, 60.0),))
+>>> modal = build_report(data).modal
+>>> body = [c for c in modal.checks if c.model == "field"][0]
+>>> body.mode, body.measured_hz.value, body.passed
+('body (sprung)', 1.5, False)
+>>> modal.verdict
+'the 10 % rule: normal FAILS (worst: body (sprung) -88 %); field FAILS (worst: body (sprung) -25 %)'
 """
 
 from __future__ import annotations

@@ -1,4 +1,20 @@
 """The provenance section: files and their hashes, versions, settings, clauses.
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(4000) / 200.0
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> data = RecordingData.from_arrays(t, seat, fs=200.0, name="demo",
+...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 20.0),))
+>>> prov = build_report(data, files=(FileHash("samples.csv", 3, "ab"),)).provenance
+>>> prov.recording, prov.files[0].name
+('demo', 'samples.csv')
+>>> prov.recording_sha256
+'154a27b131be40c066a563f5792d50a5ebb2305ada7744cf39f42acf1fdf19d1'
 """
 
 from __future__ import annotations

@@ -1,5 +1,22 @@
 """The data-quality section: rate, jitter, lost frames, clipping and held samples of the
 recorded rows, and which metrics are valid.
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(4000) / 200.0
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> seq = np.arange(4000) + np.where(t >= 10.0, 5, 0)
+>>> data = RecordingData.from_arrays(t, seat, fs=200.0, name="demo", seq=seq,
+...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 20.0),))
+>>> quality = build_report(data).data_quality
+>>> quality.fs_measured, quality.seat_axes, quality.diff_axes
+(200.0, ('x', 'y', 'z'), ())
+>>> [(q.lap_id, q.n_samples, q.lost_frames) for q in quality.laps]
+[(None, 4000, 5), (1, 4000, 5)]
 """
 
 from __future__ import annotations

@@ -1,4 +1,11 @@
 """The choices that change a report's numbers.
+
+Examples
+--------
+>>> dict(ReportSettings(zeta=0.25).items())["zeta"]
+'0.25'
+>>> [name for name, _ in ReportSettings().items()][:3]
+['agreement_threshold', 'modal_tolerance', 'model_presets']
 """
 
 from __future__ import annotations

@@ -1,5 +1,21 @@
 """The spectra section: PSD peaks and transmissibility per speed, Welch over segments
 inside each gap-free stretch of the laps (never across a lap junction or a gap).
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(4000) / 200.0
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> data = RecordingData.from_arrays(t, seat, fs=200.0, name="demo",
+...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 20.0),))
+>>> speed = build_report(data).spectra.speeds[0]
+>>> speed.speed_kmh, round(speed.sprung_peak_hz.value, 2)
+(30.0, 1.5)
+>>> speed.unsprung_peak_hz.valid, speed.unsprung_peak_hz.note
+(False, 'differential z not recorded')
 """
 
 from __future__ import annotations

@@ -1,5 +1,25 @@
 """The tuning section: original against recommended suspension, driven by the
 recorded differential acceleration.
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(6000) / 100.0
+>>> road = np.random.default_rng(0).standard_normal(t.size)
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> diff = np.column_stack([0.1 * road, 0.1 * road,
+...                         G0 + np.sin(2 * np.pi * 10.0 * t) + 0.3 * road])
+>>> data = RecordingData.from_arrays(t, seat, diff, fs=100.0, name="demo",
+...                                  laps=(Lap(1, 30.0, 1, 500.0, 0.0, 60.0),))
+>>> tuning = build_report(data).tuning
+>>> [(v.name, round(v.value, 2)) for v in tuning.recommended if v.name in ("m_s", "xi_s")]
+[('m_s', 350.0), ('xi_s', 0.3)]
+>>> row = tuning.rows[0]
+>>> row.lap_id, round(row.original_a_w.value, 3), round(row.recommended_a_w.value, 3)
+(1, 0.073, 0.066)
 """
 
 from __future__ import annotations

@@ -1,5 +1,21 @@
 """Numbers with their origin: :class:`Trace` (which samples, weighting, clause) and
 :class:`Value`, and the clause behind each kind of number.
+
+Examples
+--------
+>>> import numpy as np
+>>> from analysis.report.build import build_report
+>>> from analysis.report.recording import G0, Lap, RecordingData
+>>> t = np.arange(4000) / 200.0
+>>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
+...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
+>>> data = RecordingData.from_arrays(t, seat, fs=200.0, name="demo",
+...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 20.0),))
+>>> a_v = build_report(data).comfort.laps()[0].a_v
+>>> a_v.name, round(a_v.value, 3), a_v.unit
+('a_v', 0.219, 'm/s²')
+>>> a_v.trace.n_samples, a_v.trace.weighting, a_v.trace.clause == CLAUSES["a_v"]
+(4000, 'Wd x, Wd y, Wk z', True)
 """
 
 from __future__ import annotations

@@ -20,6 +20,7 @@ from tuktuk_tui.acquire.reader import Acquisition
 from tuktuk_tui.cli import main
 from tuktuk_tui.device.decoder import FrameDecoder
 from tuktuk_tui.device.link import Backoff, LinkError, SerialLink
+from tuktuk_tui.acquire import events as ev
 
 HC05 = "98:D3:31:F5:12:34"
 URL = f"bt://{HC05}"
@@ -97,13 +98,13 @@ def test_acquisition_reconnects_along_the_same_path_after_a_link_loss(bluez, sim
     acq = Acquisition(URL, on_event=events.append, backoff=Backoff(0.05, 0.2))
     acq.start()
     try:
-        assert _wait(lambda: any(e.kind == "reconnected" for e in events), 40.0), \
-            [e.kind for e in events]
+        assert _wait(lambda: any(isinstance(e, ev.LinkReconnected) for e in events), 40.0), \
+            [type(e).__name__ for e in events]
         total = acq.ring.total
         assert _wait(lambda: acq.ring.total > total + 200, 20.0)  # streaming again
     finally:
         acq.stop()
-    assert "lost" in [e.kind for e in events]
+    assert any(isinstance(e, ev.LinkLost) for e in events)
 
 
 def test_unpaired_unknown_module_is_a_link_error_with_the_fallback(bluez):

@@ -12,6 +12,8 @@ from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.device.link import PortInfo
 from tuktuk_tui.ui.screens.live import LiveScreen
 
+from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
+
 from tests.support import wait_for
 
 PORTS = [
@@ -62,6 +64,11 @@ def test_snapshot_live_in_a_lap_high_contrast(snap_compare, options, replay_feed
         await pilot.press("l", "space", "space")
         feed.acquisition.advance(2)
         app.screen.redraw()
+        # The spectrum average restarts with the lap; its worker runs about once a second, so
+        # wait until the plot shows the restart rather than the spectrum from before the lap.
+        plot = app.screen.query_one(SpectrumPlot)
+        await wait_for(pilot, lambda: plot.caption.startswith("waiting"),
+                       what="the spectrum to restart with the lap")
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
