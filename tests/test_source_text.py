@@ -19,7 +19,7 @@ import pytest
 from tests.support.tools import REPO
 
 ROOTS = ("tuktuk_tui", "analysis", "tests", "bench", "docs", "firmware")
-TOP_FILES = ("README.md",)
+TOP_FILES = ("README.md", ".ci/run", "pyproject.toml")
 SUFFIXES = {".py", ".md", ".c", ".h", ".ino", ".sh", ".tcss", ".txt"}
 SKIP_PARTS = {"build", "__pycache__", "__snapshots__"}
 
