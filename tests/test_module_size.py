@@ -13,13 +13,9 @@ from tests.support.tools import REPO
 MAX_MODULE_LINES = 500
 MAX_FUNCTION_LINES = 80
 
-# Being split by the branches that own them (see the team's ownership table).
-LONG_MODULES = {
-    "tuktuk_tui/recording/session.py",
-}
-LONG_FUNCTIONS = {
-    "tuktuk_tui/recording/session.py::create",
-}
+# Modules and functions over the limits that are still being split (none).
+LONG_MODULES: set[str] = set()
+LONG_FUNCTIONS: set[str] = set()
 
 
 def _module_lengths() -> dict[str, int]:

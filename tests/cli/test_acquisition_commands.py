@@ -190,7 +190,7 @@ def test_simulate_never_overwrites_a_file_at_the_link_path(tmp_path, capsys):
     assert precious.read_text() == "field notes\n" and not precious.is_symlink()
 
 
-def test_ctrl_c_while_waiting_for_the_port_leaves_no_folder(tmp_path, wait):
+def test_ctrl_c_while_waiting_for_the_port_leaves_no_folder(tmp_path):
     import signal
 
     root = tmp_path / "rec"

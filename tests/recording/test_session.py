@@ -13,8 +13,10 @@ from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.device import protocol as P
 from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.recording.session import (CSV_HEADER, DiskFullError, Session, SessionWarning,
-                                list_sessions, read_samples_csv)
+from tuktuk_tui.recording.folder import DiskFullError
+from tuktuk_tui.recording.listing import list_sessions
+from tuktuk_tui.recording.samples_csv import CSV_HEADER, read_samples_csv
+from tuktuk_tui.recording.session import Session, SessionWarning
 
 from tests.support import wait_until
 
@@ -238,7 +240,8 @@ def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
             data, _ = _bytes(80, start=k * 80, seed=k)
             link.write(data)
             k += 1
-            time.sleep(0.005)
+            # Pace on the reader: the next chunk goes once this one is decoded (and written).
+            wait_until(lambda: acq.ring.total >= k * 80, timeout=15.0, what=f"chunk {k} decoded")
         assert any(isinstance(e, ev.DiskFull) for e in events), [type(e).__name__ for e in events]
         assert acq.session is None  # recording stopped by itself
         before = acq.ring.total
@@ -289,3 +292,30 @@ def test_a_session_that_cannot_start_on_a_full_disk_leaves_no_folder(tmp_path):
         assert list_sessions(mnt) == []
     finally:
         subprocess.run(["umount", str(mnt)], check=False)
+
+
+def test_every_public_name_of_session_is_its_home_object():
+    import importlib
+
+    from tuktuk_tui.recording import session
+
+    homes = ("folder", "listing", "manifest_file", "samples_csv")
+    for name in session.__all__:
+        obj = getattr(session, name)
+        home = next((h for h in homes
+                     if name in importlib.import_module(f"tuktuk_tui.recording.{h}").__all__),
+                    None)
+        if name in ("Session", "SessionWarning"):
+            assert home is None and obj.__module__ == session.__name__
+        else:
+            assert home is not None, f"{name} has no home module"
+            assert getattr(importlib.import_module(f"tuktuk_tui.recording.{home}"), name) is obj
+
+
+@pytest.mark.parametrize("module", ["folder", "samples_csv", "manifest_file", "listing"])
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(f"tuktuk_tui.recording.{module}"))
+    assert result.attempted > 0 and result.failed == 0

@@ -40,7 +40,8 @@ from tuktuk_tui.device.link import LinkLost as LinkLostError
 from tuktuk_tui.device.protocol import BAUD_RATE, WHOAMI_MPU6050
 from tuktuk_tui.device.text_decoder import AutoDecoder
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.recording.session import DiskFullError, Session
+from tuktuk_tui.recording.folder import DiskFullError
+from tuktuk_tui.recording.session import Session
 
 __all__ = ["AcquisitionEvent", "Acquisition"]
 

@@ -42,7 +42,7 @@ def _status(stats, elapsed: float, name: str) -> str:
 
 def _discard_empty(folder: Path, root: Path | None) -> None:
     """Remove a session folder that recorded nothing (and ``root`` if made for it)."""
-    from tuktuk_tui.recording.session import RAW
+    from tuktuk_tui.recording.folder import RAW
 
     if (folder / RAW).is_file() and (folder / RAW).stat().st_size:
         return  # bytes arrived after all: keep them

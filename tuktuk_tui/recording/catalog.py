@@ -204,7 +204,7 @@ def build_catalog(recordings: str | Path, out: str | Path, *, jobs: int | None =
         Hash every session's files, also those whose sizes and modification times are as
         catalogued (default: only those that changed on disk are read).
     """
-    from tuktuk_tui.recording.session import list_sessions
+    from tuktuk_tui.recording.listing import list_sessions
 
     start = time.perf_counter()
     root, out = Path(recordings), Path(out)

@@ -242,7 +242,8 @@ def report_data(path):
 
 def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
     """A session folder's rows, laps and gaps (not yet prepared)."""
-    from tuktuk_tui.recording.session import MANIFEST, Session
+    from tuktuk_tui.recording.folder import MANIFEST
+    from tuktuk_tui.recording.session import Session
 
     with _warnings.catch_warnings(record=True) as caught:
         _warnings.simplefilter("always")

@@ -38,25 +38,29 @@ Examples
 
 from __future__ import annotations
 
-import datetime as _dt
-import errno
-import gzip
-import io
 import json
 import lzma
 import os
-import re
 import threading
 import time
 import warnings
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
-import numpy as np
 
 from tuktuk_tui.device.decoder import RESTART_REASON, FrameDecoder, SampleBlock
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.recording.export import export_csv
+from tuktuk_tui.recording.folder import (FORMAT, MANIFEST, RAW, SAMPLES, DiskFullError,
+                                         atomic_write_json, data_files, is_enospc,
+                                         make_folder, now_iso, open_read, read_partial,
+                                         remove_new_folder, slug)
+from tuktuk_tui.recording.laps import LapEditing
+from tuktuk_tui.recording.listing import SessionInfo, list_sessions
+from tuktuk_tui.recording.manifest_file import (MAX_LAPS, MAX_MANIFEST_BYTES, new_manifest,
+                                                placeholder_manifest, read_manifest)
+from tuktuk_tui.recording.samples_csv import (CSV_HEADER, read_samples_csv, select_samples,
+                                              write_samples_csv)
 
 __all__ = [
     "MANIFEST",
@@ -64,6 +68,8 @@ __all__ = [
     "SAMPLES",
     "CSV_HEADER",
     "FORMAT",
+    "MAX_LAPS",
+    "MAX_MANIFEST_BYTES",
     "DiskFullError",
     "SessionWarning",
     "Session",
@@ -73,292 +79,15 @@ __all__ = [
     "read_samples_csv",
 ]
 
-MANIFEST = "manifest.json"
-RAW = "raw.bin"
-SAMPLES = "samples.csv"
-CSV_HEADER = "seq,t_s,seat_x,seat_y,seat_z,diff_x,diff_y,diff_z,flags"
-FORMAT = "tuktuk-session"
-_FORMAT_VERSION = 1
-# 1e-5 m/s² keeps every count recoverable (1 LSB = 6e-4 m/s² at ±2 g); t to the microsecond.
-_ROW_FMT = "%d,%.6f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d"
 _FSYNC_EVERY_S = 1.0
 _PROGRESS_EVERY_S = 5.0
-#: Compressed forms read transparently (a shipped recording; the recorder writes plain files).
-_COMPRESSED = (".gz", ".xz")
-
-
-class DiskFullError(InputError):
-    """The disk (or quota) is full: recording stopped, everything written before is intact."""
 
 
 class SessionWarning(UserWarning):
     """A recording opened with a problem (truncated line, missing manifest, ...)."""
 
 
-@dataclass(frozen=True)
-class SessionInfo:
-    """One entry of :func:`list_sessions`: enough for a recordings list, no samples read."""
-
-    path: Path
-    name: str
-    vehicle: str
-    created: str
-    status: str
-    laps: int
-    duration_s: float | None
-    size_bytes: int
-    error: str = ""
-
-
-def _now_iso() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat().replace(
-        "+00:00", "Z")
-
-
-def _slug(text: str) -> str:
-    slug = re.sub(r"[^A-Za-z0-9._-]+", "-", text.strip()).strip("-.")
-    return slug or "session"
-
-
-def _is_enospc(exc: OSError) -> bool:
-    return exc.errno in (errno.ENOSPC, errno.EDQUOT)
-
-
-def _fsync_dir(path: Path) -> None:
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:  # pragma: no cover - platforms without directory fds
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover
-        pass
-    finally:
-        os.close(fd)
-
-
-def _remove_new_folder(path: Path) -> None:
-    """Remove a session folder that :meth:`Session.create` made but could not start.
-
-    Only the files ``create`` itself writes are removed, so a folder that somehow holds
-    anything else is left alone rather than deleted with it.
-    """
-    for child in list(path.iterdir()) if path.is_dir() else []:
-        if child.name in (MANIFEST, RAW, SAMPLES) or child.name.startswith(f".{MANIFEST}."):
-            _unlink_quietly(child)
-    try:
-        path.rmdir()
-    except OSError:
-        pass  # not empty (someone else's file) or already gone: keep it
-
-
-def _atomic_write_json(path: Path, data: dict) -> None:
-    """Write-temp, fsync, rename, fsync the folder: the file is old or new, never half."""
-    text = json.dumps(data, indent=1, sort_keys=False) + "\n"
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except OSError as exc:
-        _unlink_quietly(tmp)
-        if _is_enospc(exc):
-            raise DiskFullError(
-                f"disk full while saving {path.name} in {path.parent}; free space — the previous "
-                "manifest and all samples written so far are intact") from exc
-        # A vanished or read-only folder (a pulled USB stick, a remount after an I/O error):
-        # an InputError, so the recorder reports it instead of its thread dying.
-        raise InputError(f"cannot save {path.name} in {path.parent}: "
-                         f"{exc.strerror or exc}") from exc
-    _fsync_dir(path.parent)
-
-
-#: More laps than any field day holds: a manifest listing more is refused, not evaluated.
-MAX_LAPS = 1000
-#: A manifest is a few kilobytes; one larger than this is not a tuktuk manifest.
-MAX_MANIFEST_BYTES = 8 * 1024 * 1024
-
-
-def _manifest_text(path: Path) -> str:
-    """The manifest's text: UTF-8 (with or without the BOM Windows editors add) or UTF-16."""
-    if path.stat().st_size > MAX_MANIFEST_BYTES:
-        raise InputError(f"{path}: {path.stat().st_size / 1e6:.0f} MB, too large to be a tuktuk "
-                         "manifest (a few kB); check the file")
-    raw = path.read_bytes()
-    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        return raw.decode("utf-16")
-    return raw.decode("utf-8-sig")
-
-
-def _is_time(value) -> bool:
-    """A finite number (not a bool), as a lap's times and speed must be."""
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and bool(np.isfinite(value)))
-
-
-def _checked_laps(laps) -> tuple[list, list[str], list]:
-    """The well-formed lap entries of a manifest, one problem per entry left out, and the
-    entries left out as they were.
-
-    A hand-edited or foreign manifest with ``"laps": "x"``, a lap without ``t_start`` or a
-    segment mark without a time made analyze, export and tune end in an internal error
-    (exit 1); the entries that cannot be used are left out with a problem instead. They are
-    kept (``laps_left_out``) so that a later save (a relabel in the app) does not delete
-    what someone may still repair by hand.
-    """
-    if not isinstance(laps, list):
-        return [], [f"{MANIFEST}: 'laps' is not a list ({type(laps).__name__}); no laps are "
-                    "used (restore manifest.json from a backup)"], [laps]
-    good, problems, left_out = [], [], []
-    for entry in laps:
-        ok = (isinstance(entry, dict) and isinstance(entry.get("id"), int)
-              and not isinstance(entry.get("id"), bool) and _is_time(entry.get("t_start"))
-              and (entry.get("t_end") is None or _is_time(entry.get("t_end")))
-              and _is_time(entry.get("speed_kmh")) and isinstance(entry.get("run", 0), int)
-              and isinstance(entry.get("segments", []), list)
-              and all(isinstance(m, dict) and isinstance(m.get("name"), str)
-                      and _is_time(m.get("t")) for m in entry.get("segments", [])))
-        if ok:
-            entry.setdefault("segments", [])
-            entry.setdefault("run", 0)
-            good.append(entry)
-        else:
-            left_out.append(entry)
-            problems.append(f"{MANIFEST}: lap entry {str(entry)[:60]} is malformed (id, "
-                            "speed_kmh, t_start, t_end and segment times must be numbers) and "
-                            "is left out (kept in laps_left_out)")
-    return good, problems, left_out
-
-
-def _unlink_quietly(path: Path) -> None:
-    """Remove a temp file after a failed write; it may never have been created."""
-    try:
-        path.unlink()
-    except OSError:
-        pass
-
-
-def write_samples_csv(fh, block: SampleBlock, extra: Iterable[str] | None = None) -> int:
-    """Append ``block`` as samples.csv rows to a text file; return the number of rows.
-
-    ``extra`` adds one preformatted suffix per row (e.g. ``",3,left curve 1"`` for exports).
-    """
-    n = len(block)
-    if n == 0:
-        return 0
-    table = np.empty((n, 9))
-    table[:, 0] = block.seq
-    table[:, 1] = block.t
-    table[:, 2:5] = block.seat
-    table[:, 5:8] = block.diff
-    table[:, 8] = block.flags
-    rows = table.tolist()
-    fmt = _ROW_FMT
-    if extra is None:
-        fh.write("".join(fmt % tuple(r) + "\n" for r in rows))
-    else:
-        fh.write("".join(fmt % tuple(r) + e + "\n" for r, e in zip(rows, extra)))
-    return n
-
-
-def _parse_rows(lines: list[str], source: str, problems: list[str]) -> np.ndarray:
-    """Parse CSV rows of 9 numbers; fast path with loadtxt, slow path skipping bad lines."""
-    if not lines:
-        return np.zeros((0, 9))
-    try:
-        table = np.loadtxt(io.StringIO("\n".join(lines)), delimiter=",", ndmin=2)
-        if table.shape[1] == 9:
-            return table
-    except ValueError:
-        pass
-    good = []
-    bad = 0
-    for line in lines:
-        parts = line.split(",")
-        if len(parts) != 9:
-            bad += 1
-            continue
-        try:
-            good.append([float(p) for p in parts])
-        except ValueError:
-            bad += 1
-    if bad:
-        problems.append(f"{source}: skipped {bad} malformed line(s)")
-    return np.array(good, dtype=float).reshape(-1, 9)
-
-
-def read_samples_csv(path: Path, problems: list[str] | None = None) -> SampleBlock:
-    """Read a samples.csv(.xz/.gz) into a :class:`SampleBlock`, tolerating a truncated last line.
-
-    Problems found (a truncated last line, malformed rows) are appended to ``problems``.
-    """
-    problems = [] if problems is None else problems
-    path = Path(path)
-    try:
-        with _open_read(path) as fh:
-            raw = fh.read()
-    except (EOFError, lzma.LZMAError):
-        # A compressed file cut short: read what decompresses.
-        raw = _read_partial(path)
-        problems.append(f"{path.name}: compressed file is truncated; read up to the damage")
-    text = raw.decode("utf-8", "replace")
-    if text and not text.endswith("\n"):
-        cut = text.rfind("\n")
-        tail = text[cut + 1 :]
-        text = text[: cut + 1]
-        problems.append(f"{path.name}: dropped a truncated last line ({len(tail)} bytes) — "
-                        "the recording was interrupted while writing")
-    lines = text.splitlines()
-    if lines and lines[0].strip().startswith("seq"):
-        header = lines.pop(0).strip()
-        if header != CSV_HEADER:
-            raise InputError(f"{path}: unexpected header {header[:60]!r}; expected {CSV_HEADER!r}")
-    table = _parse_rows([ln for ln in lines if ln.strip()], path.name, problems)
-    return SampleBlock(
-        seq=table[:, 0].astype(np.int64),
-        t=table[:, 1].copy(),
-        seat=table[:, 2:5].copy(),
-        diff=table[:, 5:8].copy(),
-        flags=table[:, 8].astype(np.uint8),
-    )
-
-
-def _open_read(path: Path):
-    """Open a data file for reading bytes, decompressing ``.gz`` and ``.xz`` transparently."""
-    if path.suffix == ".gz":
-        return gzip.open(path, "rb")
-    if path.suffix == ".xz":
-        return lzma.open(path, "rb")
-    return open(path, "rb")
-
-
-def _data_files(base: str) -> tuple[str, ...]:
-    return (base,) + tuple(base + ext for ext in _COMPRESSED)
-
-
-def _read_partial(path: Path) -> bytes:
-    """What decompresses of a ``.gz``/``.xz`` file cut short (a copy that was interrupted)."""
-    import zlib
-
-    if path.suffix == ".xz":
-        dec = lzma.LZMADecompressor()
-        error: type[Exception] = lzma.LZMAError
-    else:
-        dec = zlib.decompressobj(16 + zlib.MAX_WBITS)
-        error = zlib.error
-    out = bytearray()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 16), b""):
-            try:
-                out += dec.decompress(chunk)
-            except error:
-                break
-    return bytes(out)
-
-
-class Session:
+class Session(LapEditing):
     """A recording folder: create and record, or open, relabel, read and export.
 
     Use :meth:`create` or :meth:`open`, not the constructor. The lap and gap methods save the
@@ -419,69 +148,13 @@ class Session:
             manifest (a tool that writes the data files itself, e.g. the demo generator).
         """
         root = Path(root)
-        created = created or _now_iso()
-        try:
-            root.mkdir(parents=True, exist_ok=True)
-            base = folder or f"{created[:10]}_{_slug(vehicle)}_{_slug(name)}"
-            path = root / base
-            k = 2
-            while path.exists():
-                if folder:
-                    raise InputError(f"{path} exists already; choose another name or remove it")
-                path = root / f"{base}-{k}"
-                k += 1
-            path.mkdir()
-        except OSError as exc:
-            if _is_enospc(exc):
-                raise DiskFullError(f"disk full: cannot create a session in {root}") from exc
-            raise InputError(f"cannot create a session folder in {root}: {exc.strerror}") from exc
-        manifest = {
-            "format": FORMAT,
-            "version": _FORMAT_VERSION,
-            "name": name,
-            "vehicle": vehicle,
-            "created": created,
-            "status": "recording",
-            "port": port,
-            "sensors": sensors if sensors is not None else {
-                "seat": {"address": "0x68", "placement": "passenger seat", "mass": "sprung",
-                         "axes": "z up, x forward"},
-                "diff": {"address": "0x69", "placement": "differential housing",
-                         "mass": "unsprung", "axes": "z up, x forward"},
-            },
-            "device": device or {},
-            "test_plan": test_plan if test_plan is not None else [],
-            "laps": [],
-            "gaps": [],
-            "notes": notes,
-            "stats": {},
-            "files": {"raw": RAW, "samples": SAMPLES},
-            "t_first": None,
-            "t_last": None,
-            "frames": 0,
-        }
-        session = cls(path, manifest)
-        try:
-            session._save()
-            if record:
-                session._raw_fh = open(path / RAW, "ab")
-                session._csv_fh = open(path / SAMPLES, "a", encoding="utf-8", newline="\n")
-                session._csv_fh.write(CSV_HEADER + "\n")
-                session._csv_fh.flush()
-        except (OSError, InputError) as exc:
-            # Nothing was recorded yet: leave no half-made folder behind (it would list as a
-            # damaged session), and say so rather than "earlier data intact".
-            session._close_files()
-            _remove_new_folder(path)
-            cause = exc.__cause__ if isinstance(exc, InputError) else exc
-            if isinstance(exc, DiskFullError) or (isinstance(cause, OSError)
-                                                  and _is_enospc(cause)):
-                raise DiskFullError(f"disk full: cannot start a session in {root}; free space "
-                                    "and try again (nothing was recorded)") from exc
-            if isinstance(exc, InputError):
-                raise
-            raise InputError(f"cannot start a session in {root}: "
-                             f"{exc.strerror or exc}") from exc
+        created = created or now_iso()
+        path = make_folder(root, folder or f"{created[:10]}_{slug(vehicle)}_{slug(name)}",
+                           exact=bool(folder))
+        session = cls(path, new_manifest(name, vehicle=vehicle, created=created,
+                                         sensors=sensors, test_plan=test_plan, notes=notes,
+                                         device=device, port=port))
+        session._start(root, record)
         return session
 
     @classmethod
@@ -497,54 +170,49 @@ class Session:
                              "makes them under recordings/)")
         problems: list[str] = []
         manifest_path = path / MANIFEST
-        manifest = None
-        replaces = None
+        manifest = replaces = None
         if manifest_path.is_file():
-            try:
-                manifest = json.loads(_manifest_text(manifest_path))
-                if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
-                    problems.append(f"{MANIFEST} is not a tuktuk session manifest")
-                    manifest = None
-            except RecursionError:
-                raise InputError(f"{manifest_path}: nested too deep to be a tuktuk manifest; "
-                                 "restore it from a backup") from None
-            except (ValueError, UnicodeDecodeError) as exc:
-                problems.append(f"{MANIFEST} is damaged ({type(exc).__name__}); laps and labels "
-                                "are lost, samples are read")
-                manifest = None
-            if manifest is not None and len(manifest.get("laps") or ()) > MAX_LAPS:
-                raise InputError(f"{manifest_path}: {len(manifest['laps'])} laps, more than a "
-                                 f"field test holds (at most {MAX_LAPS}); check the file")
-            if manifest is None:
-                replaces = manifest_path
+            manifest = read_manifest(manifest_path, problems)
+            # An unreadable manifest is kept beside the new one on the first save (see _save).
+            replaces = manifest_path if manifest is None else None
         else:
             problems.append(f"{MANIFEST} is missing; laps and labels unknown, samples are read")
-        has_data = any((path / f).is_file() for f in _data_files(SAMPLES) + _data_files(RAW))
+        has_data = any((path / f).is_file() for f in data_files(SAMPLES) + data_files(RAW))
         if manifest is None:
             if not has_data:
                 raise InputError(f"{path} is not a recording (no {MANIFEST}, {SAMPLES} or {RAW})")
-            manifest = {
-                "format": FORMAT, "version": _FORMAT_VERSION, "name": path.name,
-                "vehicle": "unknown", "created": "", "status": "damaged", "sensors": {},
-                "device": {}, "test_plan": [], "laps": [], "gaps": [], "notes": "",
-                "stats": {}, "files": {"raw": RAW, "samples": SAMPLES},
-                "t_first": None, "t_last": None, "frames": 0,
-            }
-        else:
-            for key, default in (("laps", []), ("gaps", []), ("device", {}), ("notes", "")):
-                manifest.setdefault(key, default)
-            manifest["laps"], bad, left_out = _checked_laps(manifest["laps"])
-            problems.extend(bad)
-            if left_out:
-                kept = manifest.get("laps_left_out")
-                manifest["laps_left_out"] = (kept if isinstance(kept, list) else []) + left_out
-            if not has_data:
-                problems.append("no samples.csv or raw.bin: the recording holds no data")
+            manifest = placeholder_manifest(path.name)
+        elif not has_data:
+            problems.append("no samples.csv or raw.bin: the recording holds no data")
         session = cls(path, manifest, problems=problems)
         session._replaces = replaces
         for p in problems:
             warnings.warn(f"{path.name}: {p}", SessionWarning, stacklevel=2)
         return session
+
+    def _start(self, root: Path, record: bool) -> None:
+        """Save the first manifest and open the data files; a failure leaves no folder."""
+        try:
+            self._save()
+            if record:
+                self._raw_fh = open(self.path / RAW, "ab")
+                self._csv_fh = open(self.path / SAMPLES, "a", encoding="utf-8", newline="\n")
+                self._csv_fh.write(CSV_HEADER + "\n")
+                self._csv_fh.flush()
+        except (OSError, InputError) as exc:
+            # Nothing was recorded yet: leave no half-made folder behind (it would list as a
+            # damaged session), and say so rather than "earlier data intact".
+            self._close_files()
+            remove_new_folder(self.path)
+            cause = exc.__cause__ if isinstance(exc, InputError) else exc
+            if isinstance(exc, DiskFullError) or (isinstance(cause, OSError)
+                                                  and is_enospc(cause)):
+                raise DiskFullError(f"disk full: cannot start a session in {root}; free space "
+                                    "and try again (nothing was recorded)") from exc
+            if isinstance(exc, InputError):
+                raise
+            raise InputError(f"cannot start a session in {root}: "
+                             f"{exc.strerror or exc}") from exc
 
     # -- manifest -----------------------------------------------------------------------------
     @property
@@ -577,7 +245,7 @@ class Session:
                 if self._replaces.is_file() and not keep.exists():
                     os.replace(self._replaces, keep)
                 self._replaces = None
-            _atomic_write_json(self.path / MANIFEST, self._manifest)
+            atomic_write_json(self.path / MANIFEST, self._manifest)
 
     def update(self, **fields: Any) -> None:
         """Set top-level manifest fields (``notes``, ``vehicle``, ``device``, ...) and save."""
@@ -587,157 +255,6 @@ class Session:
                     raise InputError(f"manifest field {key!r} is managed by the session")
                 self._manifest[key] = value
             self._save()
-
-    # -- laps and segments --------------------------------------------------------------------
-    def _lap(self, lap_id: int) -> dict:
-        for lap in self._manifest["laps"]:
-            if lap["id"] == lap_id:
-                return lap
-        lost = next((p for p in self.problems if p.startswith(MANIFEST)), None)
-        if lost and not self._manifest["laps"]:
-            # "laps: none" would send the user looking for a lap that was never recorded.
-            raise InputError(f"no lap {lap_id} in {self.name}: {lost}; without --lap the whole "
-                             "recording is used")
-        raise InputError(f"no lap {lap_id} in {self.name}; laps: "
-                         f"{', '.join(str(l['id']) for l in self._manifest['laps']) or 'none'}")
-
-    def open_lap(self) -> dict | None:
-        """The lap in progress (no ``t_end``), or ``None``."""
-        with self._lock:
-            for lap in reversed(self._manifest["laps"]):
-                if lap.get("t_end") is None:
-                    return json.loads(json.dumps(lap))
-        return None
-
-    def start_lap(self, speed_kmh: float, run: int, t: float, distance_m: float = 700.0) -> int:
-        """Start a lap at device time ``t``; return its id. Refused while a lap is open."""
-        if not (np.isfinite(speed_kmh) and speed_kmh > 0):
-            raise InputError(f"lap speed {speed_kmh!r} km/h: give a positive speed")
-        with self._lock:
-            if self.open_lap() is not None:
-                raise InputError("a lap is already running; end it first")
-            laps = self._manifest["laps"]
-            lap_id = max((lap["id"] for lap in laps), default=0) + 1
-            laps.append({
-                "id": lap_id, "speed_kmh": float(speed_kmh), "run": int(run),
-                "distance_m": float(distance_m), "t_start": float(t), "t_end": None,
-                "segments": [],
-            })
-            self._save()
-            return lap_id
-
-    def end_lap(self, t: float) -> dict:
-        """End the open lap at device time ``t``; return a copy of it."""
-        with self._lock:
-            lap = self.open_lap()
-            if lap is None:
-                raise InputError("no lap is running")
-            entry = self._lap(lap["id"])
-            if t < entry["t_start"]:
-                raise InputError(f"lap end {t:.3f} s is before its start {entry['t_start']:.3f} s")
-            entry["t_end"] = float(t)
-            self._save()
-            return json.loads(json.dumps(entry))
-
-    def mark_segment(self, name: str, t: float, note: str | None = None) -> None:
-        """The open lap enters segment ``name`` at device time ``t`` (``note``: e.g. "marked
-        during a gap", saved with the mark)."""
-        name = str(name).strip()
-        if not name:
-            raise InputError("a segment needs a name")
-        with self._lock:
-            lap = self.open_lap()
-            if lap is None:
-                raise InputError("segments are marked inside a lap; start a lap first")
-            entry = self._lap(lap["id"])
-            if t < entry["t_start"]:
-                raise InputError("a segment mark cannot come before its lap's start")
-            entry["segments"].append({"name": name, "t": float(t),
-                                      **({"note": str(note)} if note else {})})
-            self._save()
-
-    def undo_last_mark(self) -> dict | None:
-        """Remove the open lap's last segment mark (or the last lap's); return it or ``None``."""
-        with self._lock:
-            laps = self._manifest["laps"]
-            if not laps:
-                return None
-            lap = self._lap(self.open_lap()["id"]) if self.open_lap() else laps[-1]
-            if not lap["segments"]:
-                return None
-            removed = lap["segments"].pop()
-            self._save()
-            return removed
-
-    def relabel_lap(
-        self,
-        lap_id: int,
-        *,
-        speed_kmh: float | None = None,
-        run: int | None = None,
-        distance_m: float | None = None,
-        t_start: float | None = None,
-        t_end: float | None = None,
-        segments: list[dict] | None = None,
-    ) -> dict:
-        """Edit a lap afterwards (speed, run, distance, bounds, segment list); saved at once."""
-        with self._lock:
-            lap = self._lap(lap_id)
-            new = dict(lap)
-            if speed_kmh is not None:
-                if not speed_kmh > 0:
-                    raise InputError("lap speed must be positive")
-                new["speed_kmh"] = float(speed_kmh)
-            if run is not None:
-                new["run"] = int(run)
-            if distance_m is not None:
-                new["distance_m"] = float(distance_m)
-            if t_start is not None:
-                new["t_start"] = float(t_start)
-            if t_end is not None:
-                new["t_end"] = float(t_end)
-            if segments is not None:
-                new["segments"] = [{"name": str(s["name"]), "t": float(s["t"])} for s in segments]
-                new["segments"].sort(key=lambda s: s["t"])
-            if new["t_end"] is not None and new["t_end"] < new["t_start"]:
-                raise InputError("a lap cannot end before it starts")
-            lap.update(new)
-            self._save()
-            return json.loads(json.dumps(lap))
-
-    def rename_segment(self, lap_id: int, index: int, name: str) -> None:
-        """Rename segment mark ``index`` (0-based) of lap ``lap_id``."""
-        with self._lock:
-            lap = self._lap(lap_id)
-            if not 0 <= index < len(lap["segments"]):
-                raise InputError(f"lap {lap_id} has {len(lap['segments'])} segment marks")
-            lap["segments"][index]["name"] = str(name).strip()
-            self._save()
-
-    def delete_lap(self, lap_id: int) -> None:
-        """Remove a lap entry (the samples stay)."""
-        with self._lock:
-            lap = self._lap(lap_id)
-            self._manifest["laps"].remove(lap)
-            self._save()
-
-    def add_gap(self, t_start: float, t_end: float, lost_frames: int, reason: str = "") -> None:
-        """Record a gap in the data (link loss, silence, dropout) and save at once."""
-        with self._lock:
-            self._manifest["gaps"].append({
-                "t_start": float(t_start), "t_end": float(t_end),
-                "lost_frames": int(lost_frames), "reason": reason,
-            })
-            self._save()
-
-    def segment_ranges(self, lap_id: int) -> list[tuple[str, float, float]]:
-        """``(name, t_start, t_end)`` of each segment of a lap (ends at the next mark/lap end)."""
-        with self._lock:
-            lap = self._lap(lap_id)
-            marks = sorted(lap["segments"], key=lambda s: s["t"])
-            end = lap["t_end"] if lap["t_end"] is not None else float("inf")
-            return [(m["name"], m["t"], marks[i + 1]["t"] if i + 1 < len(marks) else end)
-                    for i, m in enumerate(marks)]
 
     # -- recording ----------------------------------------------------------------------------
     @property
@@ -811,7 +328,7 @@ class Session:
 
     def _fail(self, exc: OSError) -> None:
         self._close_files()
-        if _is_enospc(exc):
+        if is_enospc(exc):
             raise DiskFullError(
                 f"disk full while recording to {self.path}; recording stopped — everything "
                 "written before is intact; free space and start a new recording") from exc
@@ -853,7 +370,7 @@ class Session:
 
     # -- reading ------------------------------------------------------------------------------
     def _file(self, base: str) -> Path | None:
-        for candidate in (self.path / name for name in _data_files(base)):
+        for candidate in (self.path / name for name in data_files(base)):
             if candidate.is_file():
                 return candidate
         return None
@@ -879,37 +396,7 @@ class Session:
         if lap is None and segment is None:
             return block
         mask = self.selection_mask(block.t, lap=lap, segment=segment)
-        return _select(block, mask)
-
-    def selection_mask(self, t: np.ndarray, lap: int | None = None,
-                       segment: str | None = None) -> np.ndarray:
-        """Boolean mask of the samples at times ``t`` inside a lap and/or named segment."""
-        ranges = self.ranges(lap=lap, segment=segment)
-        mask = np.zeros(t.shape[0], bool)
-        for _, _, t0, t1 in ranges:
-            mask |= (t >= t0) & (t < t1)
-        return mask
-
-    def ranges(self, lap: int | None = None, segment: str | None = None
-               ) -> list[tuple[int, str, float, float]]:
-        """``(lap_id, segment_or_"", t_start, t_end)`` of the selected stretches."""
-        with self._lock:
-            laps = [self._lap(lap)] if lap is not None else list(self._manifest["laps"])
-        out = []
-        for entry in laps:
-            if segment is None:
-                end = entry["t_end"] if entry["t_end"] is not None else float("inf")
-                out.append((entry["id"], "", entry["t_start"], end))
-            else:
-                for name, t0, t1 in self.segment_ranges(entry["id"]):
-                    if name == segment:
-                        out.append((entry["id"], name, t0, t1))
-        if segment is not None and not out:
-            names = sorted({s["name"] for l in laps for s in l["segments"]})
-            raise InputError(f"no segment {segment!r} in {self.name}"
-                             f"{' lap ' + str(lap) if lap is not None else ''}; segments: "
-                             f"{', '.join(names) or 'none marked'}")
-        return out
+        return select_samples(block, mask)
 
     def redecode(self) -> SampleBlock:
         """Decode raw.bin (or raw.bin.xz/.gz) again from the first byte."""
@@ -924,14 +411,14 @@ class Session:
                                restart_outages_s=outages)
         blocks = []
         try:
-            with _open_read(raw_path) as fh:
+            with open_read(raw_path) as fh:
                 for chunk in iter(lambda: fh.read(1 << 20), b""):
                     blocks.append(decoder.feed(chunk))
         except (EOFError, lzma.LZMAError):
             # Start again on what decompresses (the stream decoder kept no partial state).
             decoder = FrameDecoder(range_g=range_g, wait_for_config=True, max_wait_s=1e9,
                                    restart_outages_s=outages)
-            blocks = [decoder.feed(_read_partial(raw_path))]
+            blocks = [decoder.feed(read_partial(raw_path))]
             problem = f"{raw_path.name} is truncated; decoded up to the damage"
             if problem not in self.problems:
                 self.problems.append(problem)
@@ -943,80 +430,9 @@ class Session:
     def export_csv(self, out: str | Path, lap: int | None = None,
                    segment: str | None = None) -> int:
         """Write samples (all, a lap or a segment) to ``out`` as CSV with ``lap,segment``
-        columns; return the number of rows. Written to a temp file, then renamed."""
-        out = Path(out)
-        self._refuse_own_file(out)
-        block = self.samples()
-        if len(block) == 0:
-            # A header-only CSV and exit 0 looked like a successful export.
-            raise InputError(f"{self.path} holds no samples; nothing to export")
-        if lap is None and segment is None:
-            stretches = self.ranges() if self._manifest["laps"] else []
-            if not stretches:
-                stretches = [(0, "", -np.inf, np.inf)]
-        else:
-            stretches = self.ranges(lap=lap, segment=segment)
-        tmp = out.with_name(f".{out.name}.tmp")
-        total = 0
-        try:
-            with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(CSV_HEADER + ",lap,segment\n")
-                if lap is None and segment is None:
-                    # Everything, each sample labelled with its lap/segment (empty between laps).
-                    labels = self._labels(block.t)
-                    total = write_samples_csv(fh, block, labels)
-                else:
-                    for lap_id, name, t0, t1 in stretches:
-                        mask = (block.t >= t0) & (block.t < t1)
-                        part = _select(block, mask)
-                        if name:
-                            suffix = [f",{lap_id},{_csv_label(name)}"] * len(part)
-                        else:
-                            suffix = self._labels(part.t, only_lap=lap_id)
-                        total += write_samples_csv(fh, part, suffix)
-            if total == 0 and (lap is not None or segment is not None):
-                # A header-only file and exit 0 looked like a successful export.
-                _unlink_quietly(tmp)
-                what = " ".join(x for x in (f"lap {lap}" if lap is not None else "",
-                                            f"segment {segment!r}" if segment else "") if x)
-                raise InputError(f"{what} of {self.name} holds no samples (it lies in a gap "
-                                 "of the recording, or its times are off); nothing exported")
-            os.replace(tmp, out)
-        except OSError as exc:
-            _unlink_quietly(tmp)
-            if _is_enospc(exc):
-                raise DiskFullError(f"disk full writing {out}; nothing was exported") from exc
-            raise InputError(f"cannot write {out}: {exc.strerror or exc}") from exc
-        return total
-
-    def _refuse_own_file(self, out: Path) -> None:
-        """An export never replaces a file of the recording itself (nothing recorded is lost;
-        a plain samples.csv next to samples.csv.xz would also change what the session reads)."""
-        target = out.resolve()
-        folder = target.parent
-        # This recording's folder, or any other session folder (it has a manifest).
-        if folder != self.path.resolve() and not (folder / MANIFEST).is_file():
-            return
-        own = set(_data_files(SAMPLES) + _data_files(RAW) + (MANIFEST,))
-        if target.name in own or target.exists():
-            raise InputError(f"{out} is a file of the recording {folder.name}; export to "
-                             "another name or folder (e.g. --out lap1.csv)")
-
-    def _labels(self, t: np.ndarray, only_lap: int | None = None) -> list[str]:
-        lap_col = np.zeros(t.shape[0], np.int64)
-        seg_idx = np.full(t.shape[0], -1, np.int64)
-        names: list[str] = []
-        for entry in self.laps:
-            if only_lap is not None and entry["id"] != only_lap:
-                continue
-            end = entry["t_end"] if entry["t_end"] is not None else float("inf")
-            inside = (t >= entry["t_start"]) & (t < end)
-            lap_col[inside] = entry["id"]
-            for name, t0, t1 in self.segment_ranges(entry["id"]):
-                names.append(_csv_label(name))
-                seg_idx[(t >= t0) & (t < t1)] = len(names) - 1
-        return [f",{l if l else ''},{names[s] if s >= 0 else ''}"
-                for l, s in zip(lap_col.tolist(), seg_idx.tolist())]
+        columns; return the number of rows. Written to a temp file, then renamed (see
+        :func:`tuktuk_tui.recording.export.export_csv`)."""
+        return export_csv(self, out, lap=lap, segment=segment)
 
     def duration_s(self) -> float | None:
         """Seconds between the first and last sample according to the manifest."""
@@ -1034,47 +450,3 @@ class Session:
 
     def __repr__(self) -> str:
         return f"Session({str(self.path)!r})"
-
-
-def _csv_label(name: str) -> str:
-    """A segment name as one CSV field: quoted, and neutralised for spreadsheets."""
-    from tuktuk_tui.csv_cells import csv_field
-
-    return csv_field(re.sub(r"[\r\n]+", " ", name))
-
-
-def _select(block: SampleBlock, mask: np.ndarray) -> SampleBlock:
-    return SampleBlock(block.seq[mask], block.t[mask], block.seat[mask], block.diff[mask],
-                       block.flags[mask])
-
-
-def list_sessions(root: str | Path) -> list[SessionInfo]:
-    """Session folders under ``root``, newest first; damaged ones listed with ``error``."""
-    root = Path(root)
-    if not root.is_dir():
-        return []
-    out = []
-    for path in sorted(root.iterdir()):
-        if not path.is_dir():
-            continue
-        files = [path / f for f in (MANIFEST,) + _data_files(SAMPLES) + _data_files(RAW)]
-        if not any(f.is_file() for f in files):
-            continue
-        size = sum(f.stat().st_size for f in path.iterdir() if f.is_file())
-        try:
-            m = json.loads((path / MANIFEST).read_text(encoding="utf-8"))
-            if m.get("format") != FORMAT:
-                raise ValueError("not a tuktuk manifest")
-            t0, t1 = m.get("t_first"), m.get("t_last")
-            out.append(SessionInfo(
-                path=path, name=str(m.get("name", path.name)), vehicle=str(m.get("vehicle", "")),
-                created=str(m.get("created", "")), status=str(m.get("status", "")),
-                laps=len(m.get("laps", [])),
-                duration_s=(t1 - t0) if t0 is not None and t1 is not None else None,
-                size_bytes=size))
-        except (OSError, ValueError, TypeError, AttributeError) as exc:
-            out.append(SessionInfo(path, path.name, "", "", "damaged", 0, None, size,
-                                   error=f"manifest unreadable ({type(exc).__name__}); opens "
-                                         "with samples only"))
-    out.sort(key=lambda s: (s.created, s.path.name), reverse=True)
-    return out

@@ -108,7 +108,8 @@ def _write_data(folder: Path, raw: bytes, block, compress: bool) -> str:
     """Write the byte stream and the decoded samples; return the files' suffix."""
     import io
 
-    from tuktuk_tui.recording.session import CSV_HEADER, RAW, SAMPLES, write_samples_csv
+    from tuktuk_tui.recording.folder import RAW, SAMPLES
+    from tuktuk_tui.recording.samples_csv import CSV_HEADER, write_samples_csv
 
     # xz (stdlib lzma) keeps both files of the full 250 Hz plan under 5 MB (about 4.1 MB;
     # gzip makes 6 MB, plain files 12.9 MB). The session reads .xz transparently.

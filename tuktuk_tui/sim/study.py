@@ -62,7 +62,9 @@ def make_study_session(root: str | Path, *, preset: str = "field-soft", seed: in
         Standing time before the first and after the last lap.
     """
     from tuktuk_tui.device.decoder import FrameDecoder
-    from tuktuk_tui.recording.session import CSV_HEADER, RAW, SAMPLES, Session, write_samples_csv
+    from tuktuk_tui.recording.folder import RAW, SAMPLES
+    from tuktuk_tui.recording.samples_csv import CSV_HEADER, write_samples_csv
+    from tuktuk_tui.recording.session import Session
 
     setup = setup or preset
     tuk = VirtualTukTuk(0.0, road_class, seed, rate_hz, range_g, preset=preset,

@@ -1,7 +1,7 @@
 """The recordings screen: sessions on disk and their laps; open, relabel, export CSV, delete;
 mark two or more and compare them; filter the list by the catalog (vehicle, date, setup).
 
-Listing uses :func:`tuktuk_tui.recording.session.list_sessions`; every change goes through
+Listing uses :func:`tuktuk_tui.recording.listing.list_sessions`; every change goes through
 :class:`tuktuk_tui.recording.session.Session`, whose manifest writes are atomic (acquisition contract), so
 a relabel interrupted by a crash never corrupts a recording. Delete asks first (``y``/``n``).
 """
@@ -457,7 +457,7 @@ def _session(path: Path):
 
 def _list(root: Path) -> list[tuple[Path, dict]]:
     """(folder, summary) per session, newest first; the summary comes from ``list_sessions``."""
-    from tuktuk_tui.recording.session import list_sessions
+    from tuktuk_tui.recording.listing import list_sessions
 
     return [(info.path, {"laps": info.laps, "duration_s": info.duration_s,
                          "created": info.created, "status": info.status, "error": info.error})
