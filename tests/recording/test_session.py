@@ -218,7 +218,8 @@ def test_disk_full_is_clear_and_keeps_earlier_data(tmp_path):
             r.update(notes=big)
         assert Session.open(s.path).laps[0]["id"] == lap
     finally:
-        subprocess.run(["umount", str(mnt)], check=False)
+        # lazy: a file the test still holds open must not keep the small disk mounted
+        subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
 def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
@@ -255,7 +256,8 @@ def test_acquisition_reports_disk_full_and_keeps_streaming(tmp_path):
             block = Session.open(session.path).samples()
         assert len(block) > 500 and np.all(np.diff(block.seq) == 1)
     finally:
-        subprocess.run(["umount", str(mnt)], check=False)
+        # lazy: a file the test still holds open must not keep the small disk mounted
+        subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
 def test_truncated_compressed_files_open_with_warning(tmp_path):
@@ -291,7 +293,8 @@ def test_a_session_that_cannot_start_on_a_full_disk_leaves_no_folder(tmp_path):
         assert sorted(p.name for p in mnt.iterdir()) == ["filler"]
         assert list_sessions(mnt) == []
     finally:
-        subprocess.run(["umount", str(mnt)], check=False)
+        # lazy: a file the test still holds open must not keep the small disk mounted
+        subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
 def test_every_public_name_of_session_is_its_home_object():

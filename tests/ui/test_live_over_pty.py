@@ -129,7 +129,7 @@ async def test_full_disk_stops_recording_and_the_live_view_goes_on(options, pty_
         manifest = json.loads((folder / "manifest.json").read_text())
         assert manifest["laps"][0]["speed_kmh"] == 20.0  # the lap's start survived
     finally:
-        subprocess.run(["umount", str(small)], capture_output=True)
+        subprocess.run(["umount", "-l", str(small)], capture_output=True)  # lazy: open files
 
 
 async def test_port_option_connects_at_start(options, pty_tuktuk):
