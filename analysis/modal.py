@@ -7,7 +7,7 @@ one-line reason for each difference (:data:`PAPER_PRINTED`), and the paper's own
 (model against measured natural frequencies within 10 %, section III.C) with the uniform
 stiffness scale that would reconcile them. An identification from field data can be attached.
 
-Everything is a frozen dataclass; :func:`report_to_dict` makes the JSON of ``tuktuk modal``.
+Everything is a frozen dataclass (``tuktuk modal --json`` serialises it with the one JSON writer).
 
 Examples
 --------
@@ -22,8 +22,7 @@ False
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, is_dataclass
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -48,8 +47,7 @@ __all__ = [
     "paper_comparisons",
     "modal_report",
     "modal_figures",
-    "report_to_dict",
-]
+    ]
 
 #: The paper's FFT peaks (section IV.B): body and wheel ranges over soft ... hard, Hz.
 PAPER_MEASURED_HZ: tuple[tuple[float, float], tuple[float, float]] = ((1.058, 1.181),
@@ -453,29 +451,3 @@ def modal_figures(report: ModalReport, duration_s: float = 60.0, n: int = 1200) 
                            {"measured": np.abs(fit.t_measured), "fitted": np.abs(fit.t_fitted)},
                            log_x=True, log_y=True))
     return tuple(figs)
-
-
-def _plain(value: Any) -> Any:
-    if is_dataclass(value) and not isinstance(value, type):
-        return {k: _plain(v) for k, v in asdict(value).items()}
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, (complex, np.complexfloating)):
-        return {"re": float(value.real), "im": float(value.imag)}
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
-
-
-def report_to_dict(report: Any) -> dict[str, Any]:
-    """A JSON-ready dict of any report dataclass (complex as {re, im}, arrays as lists)."""
-    return _plain(report)

@@ -1,7 +1,7 @@
 """The one JSON serialiser: every ``--json`` output and ``report.json`` go through it.
 
 Frozen dataclasses become objects (field order kept), tuples and arrays lists, complex
-numbers ``{"re": …, "im": …}``, numpy scalars plain numbers, and NaN or infinity ``null``
+numbers ``{"re": …, "im": …}``, numpy scalars plain numbers, dates ISO 8601 text, and NaN or infinity ``null``
 (JSON has no NaN, and a number that could not be computed must not pass for one).
 
 Examples
@@ -19,6 +19,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import datetime
 import enum
 import json
 import math
@@ -68,6 +69,9 @@ def _scalar(obj: Any) -> Any:
         return int(obj)
     if isinstance(obj, (complex, np.complexfloating)):
         return {"re": _finite(obj.real), "im": _finite(obj.imag)}
+    if isinstance(obj, (datetime.date, datetime.time)):
+        # ISO 8601 (``T`` between date and time), as the catalog's timestamps are stored.
+        return obj.isoformat()
     try:
         return _finite(float(obj))
     except (TypeError, ValueError):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -11,11 +10,11 @@ from numpy.testing import assert_allclose
 
 from analysis.errors import AnalysisInputError
 from analysis.identification import identify, transmissibility_model
-from analysis.modal import (PAPER_PRINTED, modal_report, paper_comparisons, report_to_dict,
-                            validation_check)
+from analysis.modal import PAPER_PRINTED, modal_report, paper_comparisons, validation_check
 from analysis.parameters import bounce_pitch_preset, quarter_car_preset
 from analysis.quarter_car import G0, simulate
 from analysis.road import iso8608_profile
+from tuktuk_tui.jsonout import to_jsonable
 
 
 def test_every_printed_value_has_a_row_and_a_reason():
@@ -93,7 +92,7 @@ def test_like_for_like_predicted_peaks_match_a_simulated_spectrum():
 
 def test_report_json_round_trips():
     r = modal_report(quarter_car_preset("normal"))
-    text = json.dumps(report_to_dict(r), allow_nan=False)
+    text = json.dumps(to_jsonable(r), allow_nan=False)
     data = json.loads(text)
     assert data["validation"]["passed"] is False
     assert_allclose(data["bounce_pitch_modes"]["omega"], [1.66385, 1.71824], atol=5e-6)

@@ -10,12 +10,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 from analysis.errors import AnalysisInputError
-from analysis.modal import report_to_dict
 from analysis.parameters import quarter_car_preset
 from analysis.quarter_car import simulate
 from analysis.road import iso8608_profile
 from analysis.tuning import (band_stop, bode_data, fit_full_quadratic, fit_paper_polynomial,
                              tuning_report, zeta_design)
+from tuktuk_tui.jsonout import to_jsonable
 
 
 def test_band_stop_eq_48_numbers():
@@ -116,7 +116,7 @@ def test_tuning_report_on_a_synthetic_road(field_report):
     # how rough the road would have to be
     assert rows["normal"].weighted_rms < 0.1
     assert any("would need Gd(n0)" in n for n in rep.notes)
-    json.dumps(report_to_dict(rep), allow_nan=False)
+    json.dumps(to_jsonable(rep), allow_nan=False)
 
 
 def test_candidate_a_w_agrees_with_fast_path(field_report):

@@ -13,25 +13,14 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
+from tests.support import IN_CI, wait_until
+
 TEMPLATE = Path(__file__).with_name("bluez_hc05_template.py")
 HC05 = "98:D3:31:F5:12:34"
-IN_CI = os.environ.get("CI", "").lower() in {"1", "true", "yes"}
-
-
-def _wait(condition, timeout: float, what: str):
-    """Poll ``condition`` until it returns something true; fail with ``what`` after ``timeout``."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(0.02)
-    pytest.fail(f"timed out waiting for {what}")
 
 
 @pytest.fixture
@@ -110,7 +99,7 @@ def bluez(system_bus, tmp_path):
                 return None  # not up yet
             raise
 
-    control = _wait(up, 30.0, "dbusmock's BlueZ on the private bus")
+    control = wait_until(up, timeout=30.0, what="dbusmock's BlueZ on the private bus")
     control.AddAdapter("hci0", "tuktuk-laptop")
     yield control
     mock.terminate()

@@ -12,7 +12,6 @@ import os
 import socket
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -21,21 +20,13 @@ from tuktuk_tui.cli import main
 from tuktuk_tui.device.decoder import FrameDecoder
 from tuktuk_tui.device.link import Backoff, LinkError, SerialLink
 from tuktuk_tui.acquire import events as ev
+from tests.support import wait_until
 
 HC05 = "98:D3:31:F5:12:34"
 URL = f"bt://{HC05}"
 
 pytestmark = pytest.mark.skipif(hasattr(socket, "AF_BLUETOOTH"),
                                 reason="this Python opens bt:// with its own RFCOMM socket")
-
-
-def _wait(condition, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.02)
-    return False
 
 
 @pytest.fixture
@@ -69,8 +60,9 @@ def test_bt_link_streams_frames_through_the_serial_profile(bluez, simulator):
     decoder = FrameDecoder()
     samples = []
     try:
-        assert _wait(lambda: samples.append(len(decoder.feed(serial_link.read()))) or
-                     sum(samples) >= 500 and decoder.config is not None, 30.0)
+        wait_until(lambda: samples.append(len(decoder.feed(serial_link.read()))) or
+                   sum(samples) >= 500 and decoder.config is not None, timeout=30.0,
+                   what="500 samples and the config frame over bt://")
     finally:
         serial_link.close()
     assert decoder.stats.crc_errors == 0
@@ -98,10 +90,10 @@ def test_acquisition_reconnects_along_the_same_path_after_a_link_loss(bluez, sim
     acq = Acquisition(URL, on_event=events.append, backoff=Backoff(0.05, 0.2))
     acq.start()
     try:
-        assert _wait(lambda: any(isinstance(e, ev.LinkReconnected) for e in events), 40.0), \
-            [type(e).__name__ for e in events]
+        wait_until(lambda: any(isinstance(e, ev.LinkReconnected) for e in events), timeout=40.0,
+                   what="the reconnect", shows=lambda: str([type(e).__name__ for e in events]))
         total = acq.ring.total
-        assert _wait(lambda: acq.ring.total > total + 200, 20.0)  # streaming again
+        wait_until(lambda: acq.ring.total > total + 200, timeout=20.0, what="streaming again")
     finally:
         acq.stop()
     assert any(isinstance(e, ev.LinkLost) for e in events)

@@ -7,7 +7,6 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -15,15 +14,9 @@ from tuktuk_tui.ui.app import AppOptions, TuktukApp
 from tuktuk_tui.ui.screens.connect import ConnectScreen
 from tuktuk_tui.ui.screens.pair import PairScreen
 
+from tests.support import wait_for
+
 HC05 = "98:D3:31:F5:12:34"
-
-
-async def _wait(pilot, condition, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
-        await pilot.pause(0.05)
 
 
 def _status(screen) -> str:
@@ -62,7 +55,7 @@ async def test_scan_lists_the_module_first_and_marked(bluez, options, monkeypatc
         await pilot.press("p")
         screen = app.screen
         assert isinstance(screen, PairScreen)
-        await _wait(pilot, lambda: "2 device(s), 1 HC-05" in _status(screen), 15, "the scan")
+        await wait_for(pilot, lambda: "2 device(s), 1 HC-05" in _status(screen), 15, "the scan")
         assert [d.address for d in screen.devices] == [HC05, "11:22:33:44:55:66"]
         table = screen.query_one("#devices")
         assert table.get_row_at(0)[:2] == ["HC-05", HC05]
@@ -83,16 +76,16 @@ async def test_wrong_pin_then_right_pin_then_live(bluez, module_stream, options,
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("p")
         screen = app.screen
-        await _wait(pilot, lambda: "enter pairs" in _status(screen), 15, "the scan")
+        await wait_for(pilot, lambda: "enter pairs" in _status(screen), 15, "the scan")
         await pilot.press("enter")  # the factory PIN 1234 in the field: wrong for this one
-        await _wait(pilot, lambda: "wrong PIN 1234" in _status(screen), 15, "the refusal")
+        await wait_for(pilot, lambda: "wrong PIN 1234" in _status(screen), 15, "the refusal")
         assert app.screen is screen and not bluez.device()["Paired"]
         screen.query_one("#pin").value = "4321"
         await pilot.press("enter")
-        await _wait(pilot, lambda: isinstance(app.screen, LiveScreen), 15, "the live screen")
+        await wait_for(pilot, lambda: isinstance(app.screen, LiveScreen), 15, "the live screen")
         live = app.screen
         assert live.port == f"bt://{HC05}"
-        await _wait(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 30,
+        await wait_for(pilot, lambda: live.feed.ring is not None and live.feed.ring.total > 250, 30,
                     "a second of samples over bt://")
         assert bluez.device()["Paired"] and bluez.device()["Trusted"]
         await pilot.press("d")
@@ -108,7 +101,7 @@ async def test_adapter_off_is_one_line_and_escape_goes_back(bluez, options, monk
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("p")
         screen = app.screen
-        await _wait(pilot, lambda: "is off" in _status(screen), 15, "the adapter message")
+        await wait_for(pilot, lambda: "is off" in _status(screen), 15, "the adapter message")
         assert "power on" in _status(screen)
         await pilot.press("escape")
         await pilot.pause()
@@ -120,4 +113,4 @@ async def test_no_bluez_is_one_line(system_bus, options):
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("p")
         screen = app.screen
-        await _wait(pilot, lambda: "BlueZ is not running" in _status(screen), 15, "the message")
+        await wait_for(pilot, lambda: "BlueZ is not running" in _status(screen), 15, "the message")

@@ -20,9 +20,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-import datetime
 import json
-import math
 import sys
 
 __all__ = ["add_arguments", "run", "csv_cell"]
@@ -49,31 +47,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     fmt.add_argument("--csv", action="store_true", help="rows as CSV")
 
 
-def csv_cell(value):
-    """A CSV cell: text that a spreadsheet would run as a formula gets a leading apostrophe."""
-    if isinstance(value, (list, tuple)):
-        value = json.dumps(_plain(value), ensure_ascii=False)
-    if isinstance(value, str) and value[:1] in ("=", "+", "-", "@", "\t", "\r"):
-        return "'" + value
-    return _plain(value)
+def csv_cell(value) -> str:
+    """A CSV cell of a query result: lists as JSON text, everything through the one CSV helper."""
+    from tuktuk_tui.csv_cells import csv_value
+    from tuktuk_tui.jsonout import dumps, to_jsonable
 
-
-def _plain(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, (datetime.date, datetime.datetime)):
-        return value.isoformat()
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
-        return value.item()
-    return value
+        return csv_value(dumps(value))
+    return csv_value(to_jsonable(value))
 
 
 def _text(value) -> str:
     from tuktuk_tui.cli.compare import printable
 
-    v = _plain(value)
+    from tuktuk_tui.jsonout import to_jsonable
+
+    v = to_jsonable(value)
     if v is None:
         return "-"
     if isinstance(v, float):
@@ -129,8 +118,9 @@ def _query(args) -> int:
 
     columns, rows = query_catalog(args.catalog, args.sql)
     if args.json:
-        json.dump([{c: _plain(v) for c, v in zip(columns, r)} for r in rows], sys.stdout,
-                  indent=1, ensure_ascii=False, allow_nan=False)
+        from tuktuk_tui.jsonout import dumps
+
+        sys.stdout.write(dumps([dict(zip(columns, r)) for r in rows], indent=1))
         sys.stdout.write("\n")
     elif args.csv:
         w = csv.writer(sys.stdout, lineterminator="\n")
