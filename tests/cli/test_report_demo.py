@@ -29,7 +29,8 @@ def test_demo_bundle_has_every_part(demo_bundle):
                  "tables/modal.csv", "tables/tuning.csv", "tables/data_quality.csv"):
         assert (out / name).is_file(), name
     assert sorted(p.name for p in (out / "figures").glob("*.png")) == [
-        "comfort.png", "modal.png", "psd.png", "segments.png", "transmissibility.png", "tuning.png"]
+        "comfort.png", "modal.png", "psd.png", "segments.png",
+        *(f"time_history_lap{n}.png" for n in range(1, 7)), "transmissibility.png", "tuning.png"]
 
 
 def test_demo_numbers_are_those_of_the_paper_plan(demo_bundle):

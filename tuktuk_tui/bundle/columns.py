@@ -43,6 +43,9 @@ COLUMN_NAMES: dict[str, str] = {
     "clipped": "clipped samples", "held": "held samples", "status": "status",
     "reason": "reason", "quantity": "quantity", "sensor": "sensor", "weighting": "weighting",
     "clause / equation": "clause / equation", "item": "item",
+    "shocks": "shocks", "t_from_record_start_s": "t from record start (s)",
+    "t_device_s": "t device (s)", "peak_m_s2": "peak (m/s²)", "vdv4_share_pct": "VDV⁴ share (%)",
+    "road_first": "road first", "lead_s": "lead (s)",
 }
 
 _PER_SPEED = re.compile(r"^(seat_z|diff_z|T|coherence)_(.+?)(kmh)?$")

@@ -13,6 +13,7 @@ import re
 from typing import Any, Sequence
 
 from tuktuk_tui.bundle.columns import column_label
+from tuktuk_tui.bundle.road_tables import road_blocks
 from tuktuk_tui.bundle.tables import Table, spectra_notes
 
 __all__ = ["render_markdown", "render_html", "display_cell", "md_text", "md_inline"]
@@ -37,7 +38,7 @@ def display_cell(x: Any) -> str:
 
 
 
-def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tuple]:
+def _blocks(report, tables: dict[str, Table], figures: Sequence[str], road=None) -> list[tuple]:
     """The document as a list of blocks shared by Markdown and HTML."""
     figs = set(figures)
     b: list[tuple] = []
@@ -57,6 +58,8 @@ def _blocks(report, tables: dict[str, Table], figures: Sequence[str]) -> list[tu
 
     for section in (_comfort_blocks, _spectra_blocks, _modal_tuning_blocks, _quality_blocks):
         b += section(report, tables, figs)
+        if section is _comfort_blocks:
+            b += road_blocks(tables, figs, road)
     return b
 
 
@@ -229,14 +232,14 @@ def md_inline(text: str) -> str:
     return "".join(out)
 
 
-def render_markdown(report, tables: dict[str, Table], figures: Sequence[str]) -> str:
+def render_markdown(report, tables: dict[str, Table], figures: Sequence[str], road=None) -> str:
     """The report as Markdown; figures referenced as ``figures/<name>.png``.
 
     Large tables (the PSD arrays) are left to their CSV files. Every text that comes from a
     recording (segment names, labels, warnings) is literal (:func:`md_text`).
     """
     out: list[str] = []
-    for block in _blocks(report, tables, figures):
+    for block in _blocks(report, tables, figures, road):
         kind = block[0]
         if kind == "h":
             out.append("#" * block[1] + " " + md_text(block[2]))
@@ -329,7 +332,7 @@ def _html_table(t: Table) -> str:
             "</table></div></div>")
 
 
-def render_html(report, tables: dict[str, Table], figures: dict) -> str:
+def render_html(report, tables: dict[str, Table], figures: dict, road=None) -> str:
     """The report as ONE self-contained HTML file (figures embedded as base64 PNG).
 
     ``figures``: name -> :class:`~tuktuk_tui.bundle.figures.RenderedFigure`.
@@ -341,7 +344,7 @@ def render_html(report, tables: dict[str, Table], figures: dict) -> str:
         f"<title>{html.escape(report.title)}</title>",
         f"<style>{_CSS}</style></head><body>",
     ]
-    for block in _blocks(report, tables, tuple(figures)):
+    for block in _blocks(report, tables, tuple(figures), road):
         kind = block[0]
         if kind == "h":
             out.append(f"<h{block[1]}>{html.escape(block[2])}</h{block[1]}>")

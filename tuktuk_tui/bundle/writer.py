@@ -85,22 +85,30 @@ class BundleWriteError(Exception):
     """
 
 
-def bundle_files(report, formats: Sequence[str], *, paper: bool = False) -> dict[str, bytes]:
-    """Every file of the bundle, relative path -> bytes, rendered in memory."""
+def bundle_files(report, formats: Sequence[str], *, paper: bool = False,
+                 road=None) -> dict[str, bytes]:
+    """Every file of the bundle, relative path -> bytes, rendered in memory.
+
+    ``road``: the recording's :class:`~tuktuk_tui.recording.road_events.RoadEvents` (shock
+    table, time history per lap, shock counts in the comfort matrix), or None to leave them out.
+    """
+    from tuktuk_tui.bundle.road_tables import bundle_tables
+    from tuktuk_tui.bundle.time_history_figures import time_history_figures
+
     files: dict[str, bytes] = {}
-    tables = {t.name: t for t in report_tables(report)}
+    tables = bundle_tables({t.name: t for t in report_tables(report)}, road)
     for t in tables.values():
         files[f"tables/{t.name}.csv"] = table_csv(t).encode("utf-8")
     figures = {}
     if {"md", "html", "png"} & set(formats) or paper:
-        figures = render_figures(report, pdf=paper)
+        figures = render_figures(report, pdf=paper) | time_history_figures(road, pdf=paper)
         for name, fig in figures.items():
             files[f"figures/{name}.png"] = fig.png
             files[f"figures/{name}.svg"] = fig.svg
     if "md" in formats:
-        files["report.md"] = render_markdown(report, tables, tuple(figures)).encode("utf-8")
+        files["report.md"] = render_markdown(report, tables, tuple(figures), road).encode("utf-8")
     if "html" in formats:
-        files["report.html"] = render_html(report, tables, figures).encode("utf-8")
+        files["report.html"] = render_html(report, tables, figures, road).encode("utf-8")
     if "json" in formats:
         text = json.dumps(report_to_dict(report), sort_keys=True, indent=1, ensure_ascii=False)
         files["report.json"] = (text + "\n").encode("utf-8")
@@ -168,7 +176,7 @@ def _publish(out: Path, files: dict[str, bytes]) -> None:
 
 
 def write_bundle(report, out_dir: Path | str, formats: Sequence[str] = ("md", "html", "json"),
-                 *, paper: bool = False) -> list[Path]:
+                 *, paper: bool = False, road=None) -> list[Path]:
     """Write the report bundle as the folder ``out_dir``; return the paths written, sorted.
 
     The bundle is rendered in memory, written into a fresh folder beside ``out_dir`` and
@@ -185,6 +193,8 @@ def write_bundle(report, out_dir: Path | str, formats: Sequence[str] = ("md", "h
         ``md``, ``html`` or ``png`` is asked for.
     paper : bool
         Add ``paper/``: LaTeX (booktabs) tables, the methods paragraph, vector figures.
+    road : RoadEvents, optional
+        Shocks and time histories (:func:`tuktuk_tui.recording.road_events.road_events`).
 
     Raises
     ------
@@ -199,7 +209,7 @@ def write_bundle(report, out_dir: Path | str, formats: Sequence[str] = ("md", "h
             f"unknown report format {', '.join(unknown) or '(none)'}; choose from {', '.join(FORMATS)}"
         )
     out = _target(Path(out_dir))
-    files = bundle_files(report, formats, paper=paper)
+    files = bundle_files(report, formats, paper=paper, road=road)
     _publish(out, files)
     return sorted(out / rel for rel in files)
 

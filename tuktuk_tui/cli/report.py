@@ -69,11 +69,15 @@ def run(args: argparse.Namespace) -> int:
 
     from tuktuk_tui.bundle.writer import BundleWriteError, make_report, write_bundle
     from tuktuk_tui.jsonout import dumps
+    from tuktuk_tui.recording.road_events import road_events_or_reason
 
     report = make_report(recording)
+    road, why_not = road_events_or_reason(recording)
+    if road is None:
+        print(f"tuktuk report: note: no shock table or time history: {why_not}", file=sys.stderr)
     out = Path(args.out) if args.out else Path.cwd() / f"{report.recording}-report"
     try:
-        written = write_bundle(report, out, formats, paper=args.paper)
+        written = write_bundle(report, out, formats, paper=args.paper, road=road)
     except BundleWriteError as exc:  # the disk, not the input: exit 1, one line
         print(f"tuktuk report: error: {exc}", file=sys.stderr)
         return 1
