@@ -50,6 +50,7 @@ class RecordingsScreen(WorkerScreen):
         Binding("n", "relabel_lap", "Relabel lap"),
         Binding("m", "relabel_segment", "Rename seg"),
         Binding("x", "export_csv", "Export CSV"),
+        Binding("h", "lap_history", "Lap history"),
         Binding("D,delete", "delete", "Delete"),
         Binding("r", "rescan", "Rescan"),
         Binding("space", "mark", "Mark"),
@@ -281,6 +282,24 @@ class RecordingsScreen(WorkerScreen):
             self.app.push_screen(PromptDialog(f"Lap {lap_id}, segment {index + 1}: name", old,
                                               validate=valid), done)
         self._guarded(ask)
+
+    def action_lap_history(self) -> None:
+        """The highlighted lap's time history and segment proposal (``a`` there accepts it)."""
+        def open_() -> None:
+            from tuktuk_tui.ui.screens.lap_history import LapHistoryScreen
+
+            path, manifest = self.selected()
+            laps = [int(lap["id"]) for lap in manifest.get("laps", [])]
+            if not laps:
+                raise InputError(f"{path.name} has no laps")
+            lap = self._selected_lap_row()[0] if self.lap_rows else laps[0]
+            def back(_result) -> None:  # an accepted proposal changed the laps' segments
+                self._changed(path)
+                self.fill_laps()
+
+            self.app.push_screen(LapHistoryScreen(path, laps, lap, session_for=self._session),
+                                 back)
+        self._guarded(open_)
 
     def action_export_csv(self) -> None:
         """Write the highlighted recording's samples, with lap and segment columns, as CSV."""

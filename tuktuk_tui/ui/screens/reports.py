@@ -60,6 +60,7 @@ class ReportsScreen(WorkerScreen):
         Binding("t", "tab('tuning')", "Tuning"),
         Binding("i", "tab('quality')", "Quality"),
         Binding("n", "next_speed", "Next speed"),
+        Binding("h", "lap_history", "Lap history"),
         Binding("w", "write_bundle", "Write report"),
         Binding("escape", "back", "Back"),
     ]
@@ -227,12 +228,25 @@ class ReportsScreen(WorkerScreen):
     @work(thread=True, exclusive=True, exit_on_error=False, group="bundle")
     def _write(self) -> None:
         from tuktuk_tui.bundle.writer import write_bundle
+        from tuktuk_tui.recording.road_events import road_events_or_reason
 
-        self.post_message(self.BundleWritten(write_bundle(self.report, self.path / "report")))
+        road, _why_not = road_events_or_reason(self.path)  # the document says what is missing
+        self.post_message(self.BundleWritten(write_bundle(self.report, self.path / "report",
+                                                          road=road)))
 
     def on_reports_screen_bundle_written(self, message: BundleWritten) -> None:
         """Say where."""
         self.say(f"wrote {len(message.paths)} files to {self.path / 'report'}")
+
+    def action_lap_history(self) -> None:
+        """The laps' time history and segment proposal (``[`` / ``]`` step through the laps)."""
+        from tuktuk_tui.ui.screens.lap_history import LapHistoryScreen
+
+        if self.report is None:
+            self.say("the report is still being built")
+            return
+        laps = [r.lap_id for r in self.report.comfort.laps()]
+        self.app.push_screen(LapHistoryScreen(self.path, laps))
 
     def action_back(self) -> None:
         """Back."""
