@@ -19,9 +19,12 @@ __all__ = ["FS", "PtyTukTuk", "ReplayAcquisition", "road_bytes"]
 FS = 250
 
 
-def road_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1) -> bytes:
+def road_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1, bumps=()) -> bytes:
     """Wire bytes of a seeded, tuk-tuk-like signal: body ≈1.1 Hz on the seat, wheel ≈10 Hz
-    on the differential, at 250 Hz and ±2 g (16384 LSB/g)."""
+    on the differential, at 250 Hz and ±2 g (16384 LSB/g).
+
+    ``bumps``: (t_s, peak m/s²) shocks: a 52 ms half-sine of ``peak`` on the seat's z, the
+    same on the differential's z 40 ms before (the wheel meets the pothole first)."""
     rng = np.random.default_rng(seed)
     i0 = int(round(start_s * FS))
     n = int(round(seconds * FS))
@@ -33,6 +36,12 @@ def road_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1) -> bytes:
     counts[:, 5] = g * (1 + 0.15 * np.sin(2 * np.pi * 10 * t))
     counts[:, [0, 1, 3, 4]] = rng.normal(0, 200, (n, 4))
     counts[:, [2, 5]] += rng.normal(0, 60, (n, 2))
+    for at_s, peak in bumps:
+        for col, lead in ((2, 0), (5, 10)):
+            k = np.arange(13)
+            i = int(round(at_s * FS)) - lead - i0 + k
+            inside = (i >= 0) & (i < n)
+            counts[i[inside], col] += g * peak / 9.80665 * np.sin(np.pi * k[inside] / 13)
     head = encode_config_frame(i0, i0 * 4000) if i0 == 0 else b""
     return head + encode_sample_frames(idx, idx * 4000, counts.astype(np.int16), 3)
 
@@ -41,9 +50,10 @@ class ReplayAcquisition:
     """Stands where :class:`tuktuk_tui.acquire.reader.Acquisition` stands, without a thread:
     :meth:`advance` decodes the next seconds of recorded bytes into the ring and the session."""
 
-    def __init__(self, ring, *, seed: int = 1, initial_s: float = 20.0) -> None:
+    def __init__(self, ring, *, seed: int = 1, initial_s: float = 20.0, bumps=()) -> None:
         self.ring = ring
         self.seed = seed
+        self.bumps = tuple(bumps)
         self.decoder = FrameDecoder()
         self.session = None
         self.position_s = 0.0
@@ -58,7 +68,7 @@ class ReplayAcquisition:
         self.stopped = True
 
     def advance(self, seconds: float) -> None:
-        data = road_bytes(seconds, start_s=self.position_s, seed=self.seed)
+        data = road_bytes(seconds, start_s=self.position_s, seed=self.seed, bumps=self.bumps)
         self.position_s += seconds
         block = self.decoder.feed(data)
         if self.session is not None:

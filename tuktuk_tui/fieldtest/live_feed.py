@@ -26,10 +26,12 @@ from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
 from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.fieldtest.live_shocks import LiveShocks
 from tuktuk_tui.fieldtest.live_spectrum import SPECTRUM_S, LiveSpectrum, SpectrumView
 from tuktuk_tui.ui.widgets.comfort_gauge import ComfortReading
 from tuktuk_tui.ui.widgets.link_health import LinkReading
 from tuktuk_tui.ui.widgets.recording_status import RecordingReading
+from tuktuk_tui.ui.widgets.shock_counter import ShockReading
 
 __all__ = ["LiveFeed", "LiveView", "SpectrumView", "BUFFER_S", "SPECTRUM_S"]
 
@@ -53,6 +55,7 @@ class LiveView:
     comfort: ComfortReading
     link: LinkReading
     recording: RecordingReading
+    shocks: ShockReading | None = None
 
 
 class LiveFeed:
@@ -108,6 +111,7 @@ class LiveFeed:
         self._consumed = 0
         self._comfort = ComfortReading(None, None, "", (), 0)
         self._spectrum = LiveSpectrum()
+        self._shocks = LiveShocks()
         self._analysis_ready = threading.Event()
         """Clear while :meth:`warm_up` imports ``analysis`` in a worker: the comfort evaluation
         waits meanwhile (its samples stay in the ring for it) instead of blocking the event
@@ -250,6 +254,7 @@ class LiveFeed:
         if self._evaluator is not None:
             self._evaluator.reset()
         self._spectrum.restart()  # the spectrum shown during a lap is that lap's
+        self._shocks.lap_started()  # and so are the shocks counted
         return lap_id
 
     def end_lap(self) -> dict:
@@ -334,7 +339,7 @@ class LiveFeed:
         window = block.t >= (block.t[-1] - self.window_s) if len(block) else slice(0, 0)
         return LiveView(block.t[window], block.seat[window], block.diff[window],
                         self._spectrum.view, self._comfort, self._link_reading(),
-                        self._recording_reading())
+                        self._recording_reading(), self._shocks.reading)
 
     def spectrum(self) -> SpectrumView | None:
         """The live spectrum, recomputed when the last one is a second old.
@@ -374,6 +379,7 @@ class LiveFeed:
             self._fs = self._rate()
             self._evaluator = LiveEvaluator(self._fs)
         state = self._evaluator.update(block.seat[-new:, 2])
+        self._shocks.feed(block.seat[-new:, 2], block.diff[-new:, 2], self._fs)
         in_lap = self.open_lap() is not None
         value = state.weighted_rms if in_lap else state.running_rms
         reaction = comfort_reaction(value)

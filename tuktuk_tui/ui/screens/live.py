@@ -34,6 +34,7 @@ from tuktuk_tui.ui.widgets.lap_panel import LapPanel, LapReading
 from tuktuk_tui.ui.widgets.link_health import LinkHealth
 from tuktuk_tui.ui.widgets.recording_status import RecordingStatus
 from tuktuk_tui.ui.widgets.segment_strip import SegmentStrip
+from tuktuk_tui.ui.widgets.shock_counter import ShockCounter
 from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
 from tuktuk_tui.ui.widgets.trace_plot import AXIS_NAMES, TracePlot
 
@@ -106,6 +107,7 @@ class LiveScreen(Screen[None]):
             with Vertical(id="live-side-bottom", classes="side"):
                 yield LinkHealth(id="health", classes="panel")
                 yield RecordingStatus(id="recording", classes="panel")
+                yield ShockCounter(id="shocks", classes="panel")
         yield SegmentStrip(id="segments")
         yield Label("", id="live-message")
         yield KeyFooter(compact=True)
@@ -250,6 +252,7 @@ class LiveScreen(Screen[None]):
             self.query_one(ComfortGauge).show(view.comfort)
             self.query_one(LinkHealth).show(view.link)
             self.query_one(RecordingStatus).show(view.recording)
+            self.query_one(ShockCounter).show(view.shocks)
             self.query_one(LapPanel).show(self.lap_reading())
             self.query_one(SegmentStrip).show(self.app.route, self.current_segment())
         except NoMatches:
