@@ -103,3 +103,28 @@ def test_each_lap_has_its_time_history_figure_in_the_document(bundle):
     assert f"D\\_z {shocks['all_laps']['acceleration_dose_m_s2']:.2f} m/s²" in md
     html = (out / "report.html").read_text("utf-8")
     assert 'id="fig-time_history_lap1"' in html
+
+
+def test_the_road_files_are_the_same_bytes_twice_and_a_long_shock_list_is_cut_in_the_document():
+    import dataclasses
+
+    from tuktuk_tui.bundle import road_tables
+    from tuktuk_tui.bundle.tables import table_csv
+    from tuktuk_tui.bundle.time_history_figures import time_history_figures
+    from tuktuk_tui.recording.road_events import road_events
+
+    road = road_events(DEMO, 5)
+    a, b = time_history_figures(road), time_history_figures(road)
+    assert list(a) == ["time_history_lap5"]
+    assert a["time_history_lap5"].png == b["time_history_lap5"].png
+    assert a["time_history_lap5"].svg == b["time_history_lap5"].svg
+    assert [table_csv(t) for t in road_tables.road_tables(road)] == [
+        table_csv(t) for t in road_tables.road_tables(road)]
+    # many shocks: the document shows the largest, the CSV every one
+    events = road.summary.events
+    many = dataclasses.replace(road.summary, events=events * 30)
+    table = road_tables.road_tables(dataclasses.replace(road, summary=many))[0]
+    assert len(table.rows) == 30 * len(events) > road_tables.SHOWN_SHOCKS
+    assert len(table.shown) == road_tables.SHOWN_SHOCKS
+    assert sorted(abs(r[4]) for r in table.shown) == sorted(abs(r[4]) for r in table.rows)[
+        -road_tables.SHOWN_SHOCKS:]

@@ -15,10 +15,12 @@ import math
 from tuktuk_tui.bundle.tables import Table
 
 __all__ = ["road_tables", "bundle_tables", "with_shock_counts", "road_blocks", "shock_count",
-           "SHOCKS_COLUMN"]
+           "SHOCKS_COLUMN", "SHOWN_SHOCKS"]
 
 #: The comfort matrix's column of shock counts.
 SHOCKS_COLUMN = "shocks"
+#: Shocks listed in the document (the largest |peak|, in time order); the CSV has all.
+SHOWN_SHOCKS = 40
 
 
 def _shock_table(road) -> Table:
@@ -30,16 +32,22 @@ def _shock_table(road) -> Table:
         rows.append((e.t_s - lap.record_t0, e.t_s, lap.lap, e.segment or "", e.peak,
                      100.0 * e.vdv_share, road_first,
                      math.nan if e.lead_s is None else e.lead_s))
+    shown = None
+    if len(rows) > SHOWN_SHOCKS:  # the document lists the largest; the CSV holds every one
+        largest = set(sorted(range(len(rows)), key=lambda k: -abs(rows[k][4]))[:SHOWN_SHOCKS])
+        shown = tuple(r for k, r in enumerate(rows) if k in largest)
     return Table(
         "shocks",
         f"Shocks of the seat (sprung) z, per recording: {road.summary.definition}. t from the "
         "recording's first sample, s; peak = dynamic seat z at the shock, m/s²; vdv4_share_pct "
         "= the shock's share of its lap's VDV⁴ (Wk), %; road_first = the differential "
         "(unsprung) passed its threshold before the seat (road input through the wheel), with "
-        "lead_s its lead.",
+        "lead_s its lead."
+        + (f" Shown: the {SHOWN_SHOCKS} largest of {len(rows)} (all in the CSV)." if shown
+           else ""),
         ("t_from_record_start_s", "t_device_s", "lap", "segment", "peak_m_s2",
          "vdv4_share_pct", "road_first", "lead_s"),
-        tuple(rows))
+        tuple(rows), shown)
 
 
 def _history_table(road) -> Table:
