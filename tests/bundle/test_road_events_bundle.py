@@ -128,3 +128,16 @@ def test_the_road_files_are_the_same_bytes_twice_and_a_long_shock_list_is_cut_in
     assert len(table.shown) == road_tables.SHOWN_SHOCKS
     assert sorted(abs(r[4]) for r in table.shown) == sorted(abs(r[4]) for r in table.rows)[
         -road_tables.SHOWN_SHOCKS:]
+
+
+def test_report_json_holds_the_doses_and_every_shock(bundle):
+    out, shocks = bundle
+    road = json.loads((out / "report.json").read_text("utf-8"))["road_events"]
+    assert [e["t_s"] for e in road["shocks"]] == pytest.approx([e["t"] for e in shocks["shocks"]],
+                                                               abs=1e-3)
+    assert road["all_laps"]["acceleration_dose"] == pytest.approx(
+        shocks["all_laps"]["acceleration_dose_m_s2"])
+    assert [x["shocks"] for x in road["laps"]] == [x["shocks"] for x in shocks["laps"]]
+    lap = road["laps"][4]
+    assert lap["time_history"]["weightings"] == {"x": "Wd", "y": "Wd", "z": "Wk"}
+    assert lap["time_history"]["mtvv"]["z"] > 0 and "6.3.1" in lap["time_history"]["clause"]

@@ -15,7 +15,7 @@ import math
 from tuktuk_tui.bundle.tables import Table
 
 __all__ = ["road_tables", "bundle_tables", "with_shock_counts", "road_blocks", "shock_count",
-           "SHOCKS_COLUMN", "SHOWN_SHOCKS"]
+           "SHOCKS_COLUMN", "SHOWN_SHOCKS", "road_json"]
 
 #: The comfort matrix's column of shock counts.
 SHOCKS_COLUMN = "shocks"
@@ -152,3 +152,28 @@ def bundle_tables(tables: dict, road) -> dict:
             out[name] = with_shock_counts(out[name], road)
     out.update({t.name: t for t in road_tables(road)})
     return out
+
+
+def road_json(road) -> dict:
+    """The road events for ``report.json``: the ISO 2631-5 doses per lap, segment and
+    recording, every shock, and each lap's MTVV and VDV (the per-second values are in
+    ``tables/time_history.csv``)."""
+    from tuktuk_tui.jsonout import to_jsonable
+
+    s = road.summary
+    lap_of = {x.title: x.lap.lap for x in road.laps}
+    return to_jsonable({
+        "source": road.source, "shock_definition": s.definition, "all_laps": s.recording,
+        "segments": [{"segment": name, "dose": dose, "shocks": count}
+                     for name, dose, count in s.segments],
+        "laps": [{"lap": x.lap.lap, "title": x.title, "dose": lap.dose,
+                  "shocks": len(lap.table.events), "notes": list(x.lap.notes),
+                  "time_history": None if x.history is None else {
+                      "clause": x.history.clause, "weightings": x.history.weightings,
+                      "mtvv": x.history.mtvv,
+                      "t_mtvv_s": {k: v - x.lap.t0 for k, v in x.history.t_mtvv.items()},
+                      "vdv": x.history.vdv_total},
+                  "time_history_reason": x.history_reason}
+                 for x, lap in zip(road.laps, s.laps)],
+        "shocks": [{"lap": lap_of[title], **to_jsonable(e)} for title, e in s.events],
+    })

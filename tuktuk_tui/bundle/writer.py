@@ -92,7 +92,7 @@ def bundle_files(report, formats: Sequence[str], *, paper: bool = False,
     ``road``: the recording's :class:`~tuktuk_tui.recording.road_events.RoadEvents` (shock
     table, time history per lap, shock counts in the comfort matrix), or None to leave them out.
     """
-    from tuktuk_tui.bundle.road_tables import bundle_tables
+    from tuktuk_tui.bundle.road_tables import bundle_tables, road_json
     from tuktuk_tui.bundle.time_history_figures import time_history_figures
 
     files: dict[str, bytes] = {}
@@ -110,7 +110,10 @@ def bundle_files(report, formats: Sequence[str], *, paper: bool = False,
     if "html" in formats:
         files["report.html"] = render_html(report, tables, figures, road).encode("utf-8")
     if "json" in formats:
-        text = json.dumps(report_to_dict(report), sort_keys=True, indent=1, ensure_ascii=False)
+        data = report_to_dict(report)
+        if road is not None:
+            data["road_events"] = road_json(road)
+        text = json.dumps(data, sort_keys=True, indent=1, ensure_ascii=False)
         files["report.json"] = (text + "\n").encode("utf-8")
     if paper:
         from tuktuk_tui.bundle.paper import paper_files
