@@ -89,3 +89,11 @@ def test_model_commands_refuse_a_recording_without_the_differential(session, cap
     assert code == 2, cap.err
     lines = cap.err.strip().splitlines()
     assert len(lines) == 1 and "differential sensor was not recorded" in lines[0], cap.err
+
+
+@pytest.mark.parametrize("value", ["abc", -250])
+def test_shocks_with_a_bad_device_rate_take_the_samples_rate_and_say_so(session, capsys, value):
+    _edit(session, lambda m: m["device"].update({"rate_hz": value}))
+    assert main(["shocks", str(session), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert any("rate_hz" in n and "from the samples' time steps" in n for n in out["notes"])

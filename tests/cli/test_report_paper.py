@@ -76,8 +76,10 @@ def test_methods_paragraph_comes_from_the_provenance(bundle):
 
 def test_paper_figures_are_vector_pdfs(bundle):
     pdfs = sorted((bundle / "paper" / "figures").glob("*.pdf"))
-    assert [p.stem for p in pdfs] == ["comfort", "modal", "psd", "segments", "transmissibility",
-                                      "tuning"]
+    laps = [p.stem for p in pdfs if p.stem.startswith("time_history_lap")]
+    assert laps, "each lap's time history is a figure of the paper pack too"
+    assert [p.stem for p in pdfs if p.stem not in laps] == [
+        "comfort", "modal", "psd", "segments", "transmissibility", "tuning"]
     for pdf in pdfs:
         data = pdf.read_bytes()
         assert data.startswith(b"%PDF") and b"/CreationDate" not in data

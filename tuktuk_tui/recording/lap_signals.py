@@ -96,6 +96,23 @@ def _foreign_sensor(acc: np.ndarray, t: np.ndarray):
     return g.acceleration + [0.0, 0.0, g.gravity_magnitude], t, fs, notes
 
 
+def _session_rate(device, t: np.ndarray) -> tuple[float, str | None]:
+    """The manifest's device rate, or the median time step's when it is not a positive
+    number (a hand-edited manifest): the samples' own times decide then, and a note says so."""
+    value = device.get("rate_hz") if isinstance(device, dict) else None
+    try:
+        fs = float(value)
+    except (TypeError, ValueError):
+        fs = math.nan
+    if math.isfinite(fs) and fs > 0:
+        return fs, None
+    measured = float(round(1.0 / float(np.median(np.diff(t)))))
+    if value is None:
+        return measured, None
+    return measured, (f"manifest device rate_hz {value!r} is not a positive number: "
+                      f"{measured:g} Hz from the samples' time steps")
+
+
 def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     """The laps of a recording (all, or lap id ``lap``), each on a uniform grid.
 
@@ -121,8 +138,8 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
                              "shocks and segments are the seat's")
         seat, t, fs, notes = _foreign_sensor(next(iter(rec.channels.values())), t)
     else:
-        device = rec.metadata.get("device") or {}
-        fs = float(device.get("rate_hz") or round(1.0 / float(np.median(np.diff(t)))))
+        fs, note = _session_rate(rec.metadata.get("device") or {}, t)
+        notes += [note] if note else []
         seat, note = _upright(seat, "seat")
         notes += [note] if note else []
         if diff is not None:
