@@ -98,6 +98,11 @@ async def test_recordings_h_shows_the_chart_and_the_checked_marks_and_a_accepts(
         # the proposal read again: now every boundary has its mark, on time
         await wait_for(pilot, lambda: view.events is not None and view.events.reconciliation
                        .count("ok") == len(recon.accepted), 60, "the checks against the new marks")
+        await pilot.press("right_square_bracket")  # the next lap
+        await wait_for(pilot, lambda: view.events is not None and view.events.lap.lap == 2, 60,
+                       "lap 2 read")
+        await pilot.pause()
+        assert "lap 2 20 km/h  MTVV z" in "\n".join(screen_lines(app))
         await pilot.press("escape")
         await wait_for(pilot, lambda: app.screen is recordings, 5, "back to the recordings")
         await wait_for(pilot, lambda: recordings.query_one("#laps").row_count >= 1

@@ -126,9 +126,10 @@ class LapHistoryScreen(WorkerScreen):
 
     def on_lap_history_screen_loaded(self, message: Loaded) -> None:
         """Draw the chart and fill the proposal table."""
-        events = self.events = message.events
+        events = message.events
         if events.lap.lap != self.lap_id:
             return  # a lap the user has already stepped away from
+        self.events = events
         self.query_one(TimeHistoryPlot).show(picture_of(events, self.app.size.width),
                                              events.history_reason)
         table = self.query_one(DataTable)
