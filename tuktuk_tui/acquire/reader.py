@@ -33,6 +33,7 @@ from typing import Callable
 
 from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.acquire.events import AcquisitionEvent, AcquisitionStats, LinkState
+from tuktuk_tui.acquire.rig_window import RigWindow
 from tuktuk_tui.acquire.ring import RingBuffer
 from tuktuk_tui.device.decoder import RESTART_REASON, SampleBlock
 from tuktuk_tui.device.link import Backoff, LinkError, SerialLink
@@ -114,6 +115,10 @@ class Acquisition:
         self.losses = 0
         self.gaps: list[ev.GapRecorded] = []
         self._rate_window: list[tuple[float, int, int]] = []
+        self._rig_window: RigWindow | None = None
+        self.rig_verdict: dict | None = None
+        """The last rig check's verdict (:meth:`analysis.rig_check.RigCheck.as_dict`): every
+        session this acquisition records gets it in its manifest (key ``rig_check``)."""
         self.error = ""
 
     # -- control ------------------------------------------------------------------------------
@@ -149,7 +154,30 @@ class Acquisition:
             cfg = self.decoder.config
             if cfg is not None:
                 session.update(device=cfg.as_dict())
+            if self.rig_verdict is not None:
+                session.update(rig_check=self.rig_verdict)
             self._session = session
+
+    def watch_rig(self, seconds: float) -> RigWindow:
+        """Keep the blocks of the next ``seconds`` of device time for the rig check (a
+        window already open is closed first); see :mod:`tuktuk_tui.acquire.rig_window`."""
+        window = RigWindow(seconds, crc_errors_before=self.decoder.stats.crc_errors)
+        old, self._rig_window = self._rig_window, window
+        if old is not None:
+            old.close()
+        return window
+
+    def set_rig_verdict(self, verdict: dict) -> None:
+        """Keep ``verdict`` for the sessions to come and store it in the one being recorded
+        (as ``tuktuk check --session`` does)."""
+        with self._session_lock:
+            self.rig_verdict = verdict
+            session = self._session
+            if session is not None:
+                try:
+                    session.update(rig_check=verdict)
+                except InputError as exc:
+                    self._recording_failed(exc)
 
     def stop_recording(self, status: str = "closed") -> Session | None:
         """Stop recording; close and return the session (``None`` if none)."""
@@ -232,6 +260,8 @@ class Acquisition:
                     link.close()
                     self._sync_session(force=True)  # what came before the loss is on disk
                     self.losses += 1
+                    if self._rig_window is not None:
+                        self._rig_window.link_lost()
                     self._lost_since_sample = True
                     self._outage_noted = False
                     self._lost_reason = str(exc)
@@ -300,6 +330,7 @@ class Acquisition:
                 self._recording_failed(exc)
                 session = None
         mode_before = self.decoder.mode
+        config_before = self.decoder.config
         block = self.decoder.feed(data)
         if self.decoder.mode != mode_before:
             self._emit(ev.FormatDetected(self.decoder.format))
@@ -328,6 +359,12 @@ class Acquisition:
             self._emit(ev.TextReceived(text))
         if len(block):
             self._store(block, session)
+            window = self._rig_window
+            # The block the first config frame releases holds samples that waited for it:
+            # their late arrival would fake a delivery delay, so the rig window skips it.
+            if window is not None and (config_before is not None or cfg is None) \
+                    and window.add(block, now, self.decoder) and self._rig_window is window:
+                self._rig_window = None
 
     def _store(self, block: SampleBlock, session: Session | None) -> None:
         self._record_gaps(block, session)

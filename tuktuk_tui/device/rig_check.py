@@ -18,7 +18,7 @@ from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 from tuktuk_tui.device.link import LinkError, LinkLost, SerialLink
 from tuktuk_tui.device.protocol import BAUD_RATE, FLAG_DIFF_OK, FLAG_SEAT_OK
 
-__all__ = ["listen", "samples_for_check"]
+__all__ = ["listen", "rig_samples", "samples_for_check"]
 
 #: Grace beyond the requested seconds before giving up (config wait, a reconnect).
 _GRACE_S = 6.0
@@ -28,13 +28,23 @@ def samples_for_check(blocks: list[SampleBlock], arrivals: list[float], decoder:
                       *, expected_rate_hz: int, link_drops: int = 0,
                       requested_s: float | None = None) -> RigSamples:
     """Join decoded blocks (each with its laptop arrival time) into :class:`RigSamples`."""
+    return rig_samples(blocks, arrivals, decoder.config, int(decoder.stats.crc_errors),
+                       expected_rate_hz=expected_rate_hz, link_drops=link_drops,
+                       requested_s=requested_s)
+
+
+def rig_samples(blocks, arrivals, config, crc_errors: int, *, expected_rate_hz: int,
+                link_drops: int = 0, requested_s: float | None = None) -> RigSamples:
+    """:func:`samples_for_check` from the parts: ``config`` is the device's
+    :class:`~tuktuk_tui.device.protocol.DeviceConfig` (``None``: none arrived) and
+    ``crc_errors`` the damaged frames over the same window."""
     kept = [(b, a) for b, a in zip(blocks, arrivals) if len(b)]
     if kept:
         block = SampleBlock.concat(b for b, _ in kept)
         arrival = np.concatenate([np.full(len(b), a) for b, a in kept])
     else:
         block, arrival = SampleBlock.empty(), np.zeros(0)
-    cfg = decoder.config
+    cfg = config
     flags = block.flags.astype(np.uint8)
     span = int(block.seq[-1] - block.seq[0] + 1) if len(block) else 0
     return RigSamples(
@@ -43,7 +53,7 @@ def samples_for_check(blocks: list[SampleBlock], arrivals: list[float], decoder:
         arrival_s=arrival, rate_hz=cfg.rate_hz if cfg else None,
         expected_rate_hz=int(expected_rate_hz), dlpf_cfg=cfg.dlpf_cfg if cfg else None,
         whoami_seat=cfg.whoami_seat if cfg else None, whoami_diff=cfg.whoami_diff if cfg else None,
-        crc_errors=int(decoder.stats.crc_errors),
+        crc_errors=int(crc_errors),
         sensor_missing=(int(np.count_nonzero(~flags & FLAG_SEAT_OK)),
                         int(np.count_nonzero(~flags & FLAG_DIFF_OK))),
         link_drops=link_drops, requested_s=requested_s)

@@ -27,12 +27,14 @@ from textual.worker import Worker, WorkerState
 from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.fieldtest.live_feed import LiveFeed
+from tuktuk_tui.fieldtest.rig_watch import RigWatch
 from tuktuk_tui.safe_text import literal, markup_escape, printable
 from tuktuk_tui.ui.widgets.comfort_gauge import ComfortGauge
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 from tuktuk_tui.ui.widgets.lap_panel import LapPanel, LapReading
 from tuktuk_tui.ui.widgets.link_health import LinkHealth
 from tuktuk_tui.ui.widgets.recording_status import RecordingStatus
+from tuktuk_tui.ui.widgets.rig_verdict import RigVerdict
 from tuktuk_tui.ui.widgets.segment_strip import SegmentStrip
 from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
 from tuktuk_tui.ui.widgets.trace_plot import AXIS_NAMES, TracePlot
@@ -58,6 +60,7 @@ class LiveScreen(Screen[None]):
         Binding("g", "route", "Route"),
         Binding("o", "recordings", "Recordings"),
         Binding("d", "disconnect", "Disconnect"),
+        Binding("c", "rig_check", "Rig check", show=False),
         *[Binding(str(n % 10), f"jump_segment({n})", f"Segment {n}", show=False)
           for n in range(1, 11)],
     ]
@@ -107,6 +110,7 @@ class LiveScreen(Screen[None]):
                 yield LinkHealth(id="health", classes="panel")
                 yield RecordingStatus(id="recording", classes="panel")
         yield SegmentStrip(id="segments")
+        yield RigVerdict(id="rig-verdict")
         yield Label("", id="live-message")
         yield KeyFooter(compact=True)
 
@@ -123,6 +127,7 @@ class LiveScreen(Screen[None]):
             self.feed.start()
         except InputError as exc:
             self.say(str(exc))
+        self.query_one(RigVerdict).follow(RigWatch(self.feed, drive=self.drive))
         ring = self.feed.ring
         if ring is not None and len(ring):
             self.feed.warm_up()  # data already there (a replay): its numbers at once
@@ -382,6 +387,10 @@ class LiveScreen(Screen[None]):
                 name = self.feed.start_recording()
                 self.say(f"recording to {name}")
         self._guarded(toggle)
+
+    def action_rig_check(self) -> None:
+        """Check the rig again (at rest): sensors, mounting, noise, rate, link."""
+        self.say(self.query_one(RigVerdict).rerun())
 
     def action_plan(self) -> None:
         """The test plan (done and pending laps, editable)."""
