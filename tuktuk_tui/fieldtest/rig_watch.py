@@ -28,7 +28,7 @@ from typing import Callable
 from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 from tuktuk_tui.safe_text import printable
 
-__all__ = ["CHECK_S", "GRACE_S", "RigStatus", "RigWatch"]
+__all__ = ["CHECK_S", "GRACE_S", "RigStatus", "RigWatch", "verdict_lines"]
 
 #: Seconds of samples at rest the app checks (see the module for why four).
 CHECK_S = 4.0
@@ -176,7 +176,7 @@ class RigWatch:
         elif s.state == FAILED:
             head = f"rig check failed: {s.note}; c checks again"
         else:
-            return _verdict_lines(s.check, width, rows)
+            return verdict_lines(s.check, width, rows)
         return [_fit(head, width)]
 
 
@@ -185,8 +185,9 @@ def _fit(text: str, width: int) -> str:
     return text if len(text) <= width else text[: width - 1] + "…"
 
 
-def _verdict_lines(check, width: int, rows: int) -> list[str]:
-    """The verdict, then each problem wrapped, within ``rows``; a last line counts the rest."""
+def verdict_lines(check, width: int, rows: int) -> list[str]:
+    """The verdict of ``check`` (a :class:`~analysis.rig_check.RigCheck`), then each problem
+    wrapped to ``width``, within ``rows``; a last line counts the problems that did not fit."""
     head = f"rig check {check.verdict()}"
     hint = " · c checks again"
     lines = [_fit(head + hint if len(head + hint) <= width else head, width)]
