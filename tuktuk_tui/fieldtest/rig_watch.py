@@ -83,6 +83,8 @@ class RigWatch:
         self._state = WAITING
         self._check = None
         self._note = ""
+        self._shown: tuple[object, int, int, list[str]] | None = None
+        """The verdict's lines as last laid out (the widget asks 4 times a second)."""
 
     @property
     def available(self) -> bool:
@@ -176,7 +178,10 @@ class RigWatch:
         elif s.state == FAILED:
             head = f"rig check failed: {s.note}; c checks again"
         else:
-            return verdict_lines(s.check, width, rows)
+            shown = self._shown
+            if shown is None or shown[:3] != (s.check, width, rows):
+                shown = self._shown = (s.check, width, rows, verdict_lines(s.check, width, rows))
+            return list(shown[3])
         return [_fit(head, width)]
 
 
