@@ -17,7 +17,7 @@ from tuktuk_tui.acquire.reader import Acquisition
 from tuktuk_tui.acquire.rig_window import RigWindow
 from tuktuk_tui.device.decoder import FrameDecoder, SampleBlock
 from tuktuk_tui.fieldtest.live_feed import LiveFeed
-from tuktuk_tui.fieldtest.rig_watch import GRACE_S, RigWatch, verdict_lines
+from tuktuk_tui.fieldtest.rig_watch import GRACE_S, SETTLE_S, RigWatch, verdict_lines
 from tuktuk_tui.recording.session import Session
 
 from tests.support import wait_until
@@ -134,9 +134,15 @@ def test_a_silent_link_is_a_no_go_after_the_deadline(tmp_path):
     feed.start()
     try:
         watch.start()
+        assert speeds == [0.0] and watch.busy
         assert watch.poll().state == "waiting"
+        assert feed.acquisition._rig_window is None  # the virtual tuk-tuk settles first
         assert watch.lines(80) == ["rig check: waiting for samples after the rig's config frame…"]
-        now[0] += 4.0 + GRACE_S + 0.1
+        now[0] += SETTLE_S
+        assert watch.poll().state == "waiting" and feed.acquisition._rig_window is not None
+        now[0] += 4.0 + GRACE_S - 0.1
+        assert watch.poll().state == "waiting"  # the deadline runs from the window's opening
+        now[0] += 0.2
         assert watch.poll().state == "ready" and watch.ready
         assert speeds == [0.0, None]  # released to idle: no lap is running
         check = watch.run_check()

@@ -143,3 +143,25 @@ async def test_a_replay_has_no_rig_line(options, replay_feed):
         assert not widget.display
         await pilot.press("c")
         assert "no rig check on this link" in app.screen.message
+
+
+async def test_the_virtual_tuktuk_stands_still_for_the_check_then_idles(options):
+    from tuktuk_tui.ui.screens.connect import ConnectScreen
+
+    options.list_ports = lambda: []
+    app = TuktukApp(options)
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert isinstance(app.screen, ConnectScreen)
+        await pilot.press("v")
+        await wait_for(pilot, lambda: isinstance(app.screen, LiveScreen) and app.screen.feed, 40,
+                       "the live screen")
+        simulator = app.simulator
+        widget = app.screen.query_one(RigVerdict)
+        await wait_for(pilot, lambda: "speed 0 km/h" in simulator.output, 10, "the stop")
+        check = await _wait_verdict(pilot, widget, app)
+        await wait_for(pilot, lambda: simulator.output[-1] == "speed 30 km/h", 10,
+                       "the idle speed again")
+        levels = {(f.sensor, f.item): f.level for f in check.findings}
+        assert levels[("seat", "noise")] == "ok" and levels[("diff", "noise")] == "ok", \
+            [f.line() for f in check.findings]
+        assert check.go, [f.line() for f in check.findings]

@@ -14,8 +14,9 @@ Why four seconds: 1000 samples at 250 Hz put the noise estimate within ±2.2 %
 warning limit of the link), and keep the HC-05's ≈ 20 ms delivery bursts at both ends
 within 1 % of the laptop-clock rate (the limit is 3 %). The window starts at the first
 samples after the firmware's config frame (every 2 s), so the verdict is there at most
-about 6 s after connecting. A virtual tuk-tuk is told to stand still meanwhile; a lap started
-during the window cancels the check (the rig is no longer at rest).
+about 6 s after connecting. A virtual tuk-tuk is told to stand still first (the window opens
+:data:`SETTLE_S` later); a lap started during the check cancels it (the rig is no longer at
+rest).
 """
 
 from __future__ import annotations
@@ -28,13 +29,17 @@ from typing import Callable
 from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 from tuktuk_tui.safe_text import printable
 
-__all__ = ["CHECK_S", "GRACE_S", "RigStatus", "RigWatch", "verdict_lines"]
+__all__ = ["CHECK_S", "GRACE_S", "SETTLE_S", "RigStatus", "RigWatch", "verdict_lines"]
 
 #: Seconds of samples at rest the app checks (see the module for why four).
 CHECK_S = 4.0
 #: Laptop seconds beyond :data:`CHECK_S` before the check runs on what arrived: the wait for
 #: the first config frame (2 s) and one reconnect; as ``tuktuk check`` waits.
 GRACE_S = 6.0
+#: Seconds a virtual tuk-tuk gets to stand still before the window opens: the pty's backlog
+#: at the old speed (≈ 0.5 s) and the body mode's ringing (≈ 1 Hz, ζ ≈ 0.3: e^-ζωt is 2 %
+#: after 2 s), which would read as noise.
+SETTLE_S = 2.0
 
 WAITING, COLLECTING, READY, CHECKING, DONE, CANCELLED, FAILED = (
     "waiting", "collecting", "ready", "checking", "done", "cancelled", "failed")
@@ -65,8 +70,9 @@ class RigWatch:
     expected_rate_hz : int
         The rate the test plan is set for.
     drive : callable, optional
-        ``drive(0.0)`` stops a virtual tuk-tuk for the check, ``drive(None)`` lets it idle
-        again (a real vehicle ignores it).
+        A virtual tuk-tuk's speed control: ``drive(0.0)`` stops it for the check (the window
+        opens :data:`SETTLE_S` later), ``drive(None)`` lets it idle again. ``None`` for a
+        real vehicle: its driver stops it.
     """
 
     def __init__(self, feed, *, seconds: float = CHECK_S,
@@ -80,6 +86,7 @@ class RigWatch:
         self._clock = clock
         self._window = None
         self._started = 0.0
+        self._open_at: float | None = None
         self._state = WAITING
         self._check = None
         self._note = ""
@@ -94,26 +101,41 @@ class RigWatch:
     @property
     def busy(self) -> bool:
         """Collecting or checking (a re-run waits for it to finish)."""
-        return self._state in (WAITING, COLLECTING, READY, CHECKING) and self._window is not None
+        started = self._window is not None or self._open_at is not None
+        return self._state in (WAITING, COLLECTING, READY, CHECKING) and started
 
     def start(self) -> None:
-        """Open a new window now (the first check, or ``c`` to check again)."""
-        self._window = self.feed.acquisition.watch_rig(self.seconds)
-        self._started = self._clock()
+        """Open a new window now, or :data:`SETTLE_S` after stopping a virtual tuk-tuk (the
+        first check, or ``c`` to check again)."""
         self._state, self._check, self._note = WAITING, None, ""
+        self._window = None
+        self._open_at = self._clock()
         if self._drive is not None:
             self._drive(0.0)
+            self._open_at += SETTLE_S
+        self._open_window()
+
+    def _open_window(self) -> None:
+        if self._open_at is not None and self._clock() >= self._open_at:
+            self._open_at = None
+            self._window = self.feed.acquisition.watch_rig(self.seconds)
+            self._started = self._clock()
 
     def poll(self) -> RigStatus:
         """The status now; moves to ``ready`` when the window is full or the deadline passed,
         to ``cancelled`` when a lap started meanwhile (UI thread, no numerics)."""
+        if self._state == WAITING:
+            self._open_window()
         window = self._window
-        if window is not None and self._state in (WAITING, COLLECTING):
-            if self.feed.open_lap() is not None:
+        if self._state in (WAITING, COLLECTING) and self.feed.open_lap() is not None \
+                and (window is not None or self._open_at is not None):
+            if window is not None:
                 window.close()
-                self._state = CANCELLED
-                self._note = "a lap started during the check"
-            elif window.full.is_set() or self._clock() - self._started > self.seconds + GRACE_S:
+            self._open_at = None
+            self._state = CANCELLED
+            self._note = "a lap started during the check"
+        elif window is not None and self._state in (WAITING, COLLECTING):
+            if window.full.is_set() or self._clock() - self._started > self.seconds + GRACE_S:
                 window.close()
                 self._state = READY
                 self._release()

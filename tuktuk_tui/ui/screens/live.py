@@ -127,7 +127,8 @@ class LiveScreen(Screen[None]):
             self.feed.start()
         except InputError as exc:
             self.say(str(exc))
-        self.query_one(RigVerdict).follow(RigWatch(self.feed, drive=self.drive))
+        self.query_one(RigVerdict).follow(
+            RigWatch(self.feed, drive=self.drive if self.virtual else None))
         ring = self.feed.ring
         if ring is not None and len(ring):
             self.feed.warm_up()  # data already there (a replay): its numbers at once
