@@ -119,6 +119,10 @@ async def test_clone_is_a_warning_and_c_checks_again(options, at_rest):
         assert widget.watch.status().check is None  # a new window, the old verdict gone
         again = await _wait_verdict(pilot, widget, app)
         assert again is not first and again.go
+        await pilot.press("l")
+        await pilot.press("c")  # not while driving: the check is for a rig at rest
+        assert "runs at rest, between laps" in live.message
+        assert widget.watch.status().check is again
 
 
 async def test_wrong_rate_is_no_go(options, at_rest):

@@ -49,6 +49,8 @@ class RigVerdict(QuietStatic):
             return "no rig check on this link (a replay)"
         if watch.busy:
             return "the rig check is running; its verdict comes in a few seconds"
+        if watch.feed.open_lap() is not None:
+            return "a lap is running; the rig check runs at rest, between laps"
         watch.start()
         self.tick()
         return f"rig check: keep the tuk-tuk still for {watch.seconds:g} s"
