@@ -212,6 +212,7 @@ def _json_report(res: dict, args) -> dict:
             "format": rec.source_format, "separator": rec.separator, "decimal": rec.decimal,
             "header": rec.header, "units": rec.units, "units_source": rec.units_source,
             "time_source": rec.time_source, "columns": rec.columns,
+            "gravity": rec.gravity, "file_rate_hz": to_jsonable(rec.rate_hz),
             "full_scale_m_s2": to_jsonable(rec.full_scale), "notes": list(rec.notes),
         },
         "preprocessing": {
@@ -379,9 +380,11 @@ def _table(res: dict, args) -> str:
     out = []
     src = (f"{rec.source_format}" + (f", {rec.separator}-separated, decimal '{rec.decimal}', "
                                      f"{'header' if rec.header else 'no header'}"
-                                     if rec.source_format == "text" else ""))
+                                     if rec.source_format != "tuktuk-session" else ""))
     out.append(f"tuktuk analyze {rec.path}")
-    out.append(f"  input: {src}; units {rec.units} ({rec.units_source}); time: {rec.time_source}")
+    rate = f"; file rate {rec.rate_hz:.4g} Hz (median step)" if rec.rate_hz else ""
+    out.append(f"  input: {src}; units {rec.units} ({rec.units_source}); gravity "
+               f"{rec.gravity}; time: {rec.time_source}{rate}")
     out.append(f"  record: {ev.duration_s:.1f} s at {prep.fs:g} Hz"
                f"{' (resampled)' if prep.resampled else ''}, {ev.n_samples} samples; weighting "
                f"realised by {ev.settings['filter_method']}")

@@ -1,10 +1,17 @@
 """Read accelerometer text files written by other tools (sessions: :mod:`.loader`).
 
 Text files: comma, semicolon, tab or space separated; with or without a header line (and blank or
-title lines before it); decimal commas; a trailing separator; CRLF. Time from a column in seconds
-or milliseconds, a wall clock ``HH:MM:SS:mmm`` / ``HH:MM:SS.sss``, a per-row interval column
-(``dt`` in ms, like the bus-phone files), or a rate given with ``fs``. Units m/s², g or raw counts,
-detected from the gravity magnitude and always checked against it.
+title lines before it); decimal commas; a trailing separator; CRLF; gzip, xz or bzip2. Time from a
+column in s, ms, µs or ns (epoch times by their magnitude), a wall clock ``HH:MM:SS:mmm`` /
+``HH:MM:SS.ffff`` (a decimal fraction whatever its digits), a per-row interval column (``dt`` in
+ms), or a rate given with ``fs``. Units m/s², g or raw counts, detected from the gravity magnitude
+and always checked against it. The headers of the apps people record with are recognised by name
+(:mod:`.text_formats`: Physics Toolbox, phyphox, Sensor Logger, SensorLog, AndroSensor, Serial
+Studio, enDAQ, the Arduino serial monitor), and the format is named in the result. A file whose
+app removed gravity has no vertical: its companion with gravity is read, or it is refused.
+
+Memory is bounded: the format is sniffed from the first 64 KB (:mod:`.text_stream`) and only the
+columns used are converted, block by block (:mod:`.text_table`).
 
 The result, :class:`ImportedRecording`, is still raw (gravity in, possibly irregular):
 :func:`tuktuk_tui.recording.loader.open_recording` prepares it.
@@ -17,20 +24,23 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from tuktuk_tui.errors import InputError
+from tuktuk_tui.recording.text_formats import (export_folder, is_serial_monitor, recognise,
+                                               serial_monitor_line)
+from tuktuk_tui.recording.text_stream import open_text
+from tuktuk_tui.recording.text_table import (CLOCK, is_value, layout, pick_separator,
+                                             read_columns, split)
 
 __all__ = ["G0", "UNITS", "ImportedRecording", "check_gravity", "load_text"]
 
 G0 = 9.80665
 #: Accepted ``units`` values.
 UNITS = ("m/s^2", "g", "counts")
-_CLOCK = re.compile(r"^(\d{1,2}):(\d{2}):(\d{2})(?:([:.,])(\d+))?$")
-_NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$")
 _AXIS_NAME = re.compile(r"^(.*?)[\s_\-.]*(?:acc(?:el(?:eration)?)?)?[\s_\-.]*([xyz])(?:[\s_\-]*\(.*\))?$")
 
 
@@ -46,6 +56,8 @@ class ImportedRecording:
     full_scale : sensor range in m/s² if known (counts, session manifest, ``range_g``).
     columns : which file columns became which channel axes.
     notes : what the reader decided, in words.
+    gravity : "included" (every file read keeps it: the vertical is measured from it).
+    rate_hz : the file's own rate, from the median time step (None with ``fs``).
     """
 
     path: str
@@ -63,85 +75,8 @@ class ImportedRecording:
     header: bool
     notes: tuple[str, ...] = ()
     metadata: dict = field(default_factory=dict)
-
-
-def _read_lines(p: Path) -> list[str]:
-    import stat
-
-    try:
-        mode = p.stat().st_mode
-        if not stat.S_ISREG(mode):
-            # A FIFO or a device would block the read (or never end): not a recording.
-            raise InputError(f"{p}: not a regular file (a pipe or a device); save the data to "
-                             "a file first")
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read ({exc.strerror}); check the path and permissions") from exc
-    if p.suffix == ".gz":
-        import gzip
-
-        try:
-            raw = gzip.decompress(raw)
-        except OSError as exc:
-            raise InputError(f"{p}: damaged gzip file ({exc})") from exc
-    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        # UTF-16 with its byte-order mark (Windows "Unicode" text): not binary.
-        return [ln.strip() for ln in raw.decode("utf-16").splitlines()]
-    if b"\x00" in raw[:4096]:
-        raise InputError(f"{p}: looks binary, not a text file of numbers; export it as CSV first")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        text = raw.decode("latin-1")
-    return [ln.strip() for ln in text.splitlines()]
-
-
-def _pick_separator(lines: list[str]) -> str | None:
-    sample = lines[:200]
-    for sep in (";", "\t", ","):
-        counts = [ln.count(sep) for ln in sample]
-        if counts and min(counts[len(counts) // 2:]) > 0:
-            return sep
-    return None  # whitespace
-
-
-def _split(line: str, sep: str | None) -> list[str]:
-    parts = line.split(sep) if sep else line.split()
-    return [s.strip().strip('"').strip("'").strip() for s in parts]
-
-
-def _is_value(tok: str) -> bool:
-    return bool(_NUMBER.match(tok) or _CLOCK.match(tok))
-
-
-def _clock_seconds(tokens: list[str]) -> np.ndarray:
-    out = np.empty(len(tokens))
-    for i, tok in enumerate(tokens):
-        m = _CLOCK.match(tok)
-        if not m:
-            raise InputError(f"time value {tok!r} on data row {i + 1} is not HH:MM:SS[:mmm]")
-        h, mi, s, sep, frac = m.groups()
-        sub = 0.0
-        if frac:
-            # The last field is the decimal fraction of the second whatever its digit count
-            # and separator: Physics Toolbox writes HH:MM:SS:mmm (3 digits) or :ffff (4).
-            sub = float("0." + frac)
-        out[i] = int(h) * 3600 + int(mi) * 60 + int(s) + sub
-    wrap = np.diff(out) < -12 * 3600  # past midnight
-    if wrap.any():
-        out[1:] += 86400.0 * np.cumsum(wrap)
-    return out
-
-
-def _column_floats(tokens: list[str], decimal: str, name: str) -> np.ndarray:
-    if decimal == ",":
-        tokens = [t.replace(",", ".") for t in tokens]
-    try:
-        return np.array([float(t) if t else math.nan for t in tokens])
-    except ValueError:
-        bad = next(t for t in tokens if t and not _NUMBER.match(t.replace(",", ".")))
-        raise InputError(f"column {name!r} holds {bad!r}, not a number; fix the file or choose "
-                         f"other columns") from None
+    gravity: str = "included"
+    rate_hz: float | None = None
 
 
 def _axis_groups(names: list[str]) -> list[tuple[str, list[int]]]:
@@ -155,7 +90,8 @@ def _axis_groups(names: list[str]) -> list[tuple[str, list[int]]]:
             continue
         prefix = m.group(1).strip(" _-.")
         if prefix in ("gyro", "gyr", "rot", "rotation", "mag", "magnet", "magnetic", "w", "omega",
-                      "angle", "euler", "lin", "gravity", "grav", "orient"):
+                      "angle", "euler", "lin", "gravity", "grav", "orient") or re.search(
+                          r"gyr|magn|rotat|orient|angle|euler|linear|gravity|heading", prefix):
             continue
         if prefix not in found:
             found[prefix] = {}
@@ -188,136 +124,131 @@ def _units_from_names(names: list[str]) -> str | None:
     return None
 
 
-class _Table:
-    """The cells of a delimited text file: separator, header, decimal mark, columns.
-
-    The body is parsed by :func:`numpy.loadtxt` when it is regular (fast: 300k rows in well under
-    a second); otherwise, or to find out exactly what is wrong, token by token.
-    """
-
-    def __init__(self, lines: list[str], p: Path):
-        self.p = p
-        self.sep = _pick_separator(lines)
-        head = [_split(ln, self.sep) for ln in lines[:400]]
-        self.trailing = all(r and r[-1] == "" for r in head[: min(len(head), 50)])
-        if self.trailing:
-            # Physics Toolbox ends each line with ';': drop that empty last field.
-            head = [r[:-1] if r and r[-1] == "" else r for r in head]
-        # Header: the last non-numeric line before the first all-numeric one (titles skipped).
-        first = next((i for i, r in enumerate(head) if r and all(_is_value(t) or t == "" for t in r)
-                      and any(t for t in r)), None)
-        if first is None:
-            raise InputError(f"{p}: no row of numbers found; is this an accelerometer text file?")
-        self.header = first > 0
-        data_head = head[first:]
-        widths = [len(r) for r in data_head]
-        self.width = max(set(widths), key=widths.count)
-        names = head[first - 1] if self.header else [f"col{i + 1}" for i in range(self.width)]
-        if len(names) != self.width:
-            names = (names + [f"col{i + 1}" for i in range(self.width)])[: self.width]
-        self.names = names
-        self.decimal = "."
-        if self.sep != ",":
-            probe = [t for r in data_head[:200] for t in r]
-            if any(re.match(r"^[+-]?\d+,\d+$", t) for t in probe):
-                self.decimal = ","
-        self.is_clock = [i < len(data_head[0]) and _CLOCK.match(data_head[0][i]) is not None
-                         for i in range(self.width)]
-        self.notes: list[str] = []
-        self._body = lines[first:]
-        self._floats: dict[int, np.ndarray] = {}
-        self._tokens: list[tuple[str, ...]] | None = None
-        self.parser = "numpy.loadtxt"
-        numeric = [i for i in range(self.width) if not self.is_clock[i]]
-        try:
-            body = self._body if self.decimal == "." else [ln.replace(",", ".") for ln in self._body]
-            arr = np.loadtxt(body, delimiter=self.sep, usecols=numeric, ndmin=2, dtype=float,
-                             comments=None, quotechar='"')
-            if arr.shape[0] != len(self._body):
-                raise ValueError("row count")
-            self._floats = {i: arr[:, k] for k, i in enumerate(numeric)}
-            self.empty: list[str] = []
-            self.n_rows = arr.shape[0]
-        except ValueError:
-            self.parser = "tokens"
-            self._slow()
-
-    def _slow(self) -> None:
-        rows = [_split(ln, self.sep) for ln in self._body]
-        if self.trailing:
-            rows = [r[:-1] if r and r[-1] == "" else r for r in rows]
-        bad = [i for i, r in enumerate(rows) if len(r) != self.width]
-        if bad:
-            if bad == [len(rows) - 1]:
-                self.notes.append("the last row is incomplete and was dropped")
-                rows = rows[:-1]
-            else:
-                raise InputError(f"{self.p}: data row {bad[0] + 1} has {len(rows[bad[0]])} fields, "
-                                 f"the others {self.width}; the file is ragged (mixed "
-                                 f"separators?)")
-        self._tokens = list(zip(*rows)) if rows else [() for _ in range(self.width)]
-        self.empty = [self.names[i] for i, c in enumerate(self._tokens) if all(t == "" for t in c)]
-        self.n_rows = len(rows)
-
-    def floats(self, i: int) -> np.ndarray:
-        """Column ``i`` as float64 (empty cells are NaN)."""
-        if i not in self._floats:
-            self._floats[i] = _column_floats(list(self.tokens(i)), self.decimal, self.names[i])
-        return self._floats[i]
-
-    def tokens(self, i: int) -> list[str]:
-        """Column ``i`` as the text of its cells."""
-        if self._tokens is None:  # fast path: only the clock column is ever read as text
-            return [(_split(ln, self.sep) + [""] * self.width)[i] for ln in self._body]
-        return list(self._tokens[i])
+def _layout(lines: list, p: Path):
+    """The file's layout and the app recognised from its header (or None)."""
+    sep = pick_separator(lines)
+    for i, ln in enumerate(lines[:50]):
+        names = split(ln, sep)
+        if names and names[-1] == "":
+            names = names[:-1]
+        if len(names) < 4 or all(is_value(t) or t == "" for t in names):
+            continue
+        nxt = split(lines[i + 1], sep) if i + 1 < len(lines) else []
+        clocks = [CLOCK.match(t) for t in nxt]
+        style = "colon" if any(m and m.group(4) == ":" for m in clocks) else None
+        known = recognise(names, style)
+        if known:
+            return layout(lines, p, header_at=i, sep=sep), known
+    return layout(lines, p, sep=sep), None
 
 
 def load_text(path, *, fs: float | None = None, units: str | None = None,
               range_g: float | None = None) -> ImportedRecording:
-    """Read a delimited text file of acceleration (see the module docstring)."""
+    """Read a delimited text file of acceleration (see the module docstring).
+
+    ``path`` may also be an app's export folder (:func:`.text_formats.export_folder`).
+    """
     p = Path(path)
-    lines = [ln for ln in _read_lines(p) if ln and not ln.startswith("#")]
+    options = dict(fs=fs, units=units, range_g=range_g)
+    notes: list[str] = []
+    if p.is_dir():
+        found = export_folder(p)
+        if found is None:
+            raise InputError(f"{p} is not a recording (no manifest.json, samples.csv or raw.bin, "
+                             "and not an app's export folder)")
+        p, why = found
+        notes.append(why)
+    source = open_text(p)
+    transform = serial_monitor_line if is_serial_monitor(source.head) else None
+    lines = [ln for ln in ((transform(x) for x in source.head) if transform else source.head)
+             if ln and not ln.startswith("#")]
     if not lines:
         raise InputError(f"{p}: the file is empty; nothing to analyse")
-    tab = _Table(lines, p)
-    sep, decimal, names, header = tab.sep, tab.decimal, tab.names, tab.header
-    notes = list(tab.notes)
-    empty, n_rows = tab.empty, tab.n_rows
+    lay, known = _layout(lines, p)
+    fmt = known.name if known else ("Arduino serial monitor" if transform else "text")
+    if known and known.note:
+        notes.append(known.note)
+    groups, time_idx, time_kind = _columns(lay, known, p, notes)
+    cols = [i for _, idx in groups for i in idx] + ([time_idx] if time_idx is not None else [])
+    data, n_rows, empty, more, parser = read_columns(
+        source, lay, cols, time_idx if time_kind == "clock" else None, p, transform)
+    notes += more
     if n_rows < 3:
         raise InputError(f"{p}: only {n_rows} data rows; too short to analyse")
-    groups, time_idx, time_kind = _columns(tab, p, notes)
-    channels, used = _channels(tab, groups, p)
-    t, time_source = _time_axis(tab, time_idx, time_kind, fs, p, notes)
+    channels, used = _channels(data, lay, groups, empty, p)
+    t, time_source = _time_axis(data, lay.names, time_idx, time_kind, fs, p, notes)
+    del data
     first_key = next(iter(channels))
-    hinted = _units_from_names(names) if header else None
-    full_scale = range_g * G0 if range_g else None
+    hinted = (known.units if known else None) or (_units_from_names(lay.names) if lay.header
+                                                  else None)
+    rg = range_g or (known.full_scale_g if known else None)
+    full_scale = rg * G0 if rg else None
     if units is None:
-        units, units_source, rg = _detect_units(channels[first_key], hinted, range_g, p)
-        if units == "counts" and full_scale is None:
-            full_scale = rg * G0
+        units, units_source, rg = _detect_units(channels[first_key], hinted, rg, p)
+        if known and known.units:
+            units_source = f"{known.name} writes {units}"
     else:
         units_source = "--units"
-        rg = range_g or 2.0
-        if units == "counts" and full_scale is None:
-            full_scale = rg * G0
+        rg = rg or 2.0
+    if units == "counts" and full_scale is None:
+        full_scale = rg * G0
     scale = {"m/s^2": 1.0, "g": G0, "counts": G0 / (32768.0 / (rg or 2.0))}[units]
+    scale *= known.sign if known else 1.0
     for k in channels:
         channels[k] = channels[k] * scale
+    mag = _mean_magnitude(channels[first_key])
+    if (known and known.gravity == "removed") or mag < 0.3 * G0:
+        return _without_gravity(p, fmt, mag, options, notes)
     check_gravity(channels[first_key], units, units_source)
     return ImportedRecording(
-        path=str(p), source_format="text", channels=channels, t=t, fs=fs, units=units,
+        path=str(p), source_format=fmt, channels=channels, t=t, fs=fs, units=units,
         units_source=units_source, time_source=time_source, full_scale=full_scale,
-        columns=used, separator={None: "whitespace", "\t": "tab"}.get(sep, sep), decimal=decimal,
-        header=header, notes=tuple(notes),
-        metadata={"rows": n_rows, "columns": names, "empty_columns": empty,
-                  "parser": tab.parser},
-    )
+        columns=used, separator={None: "whitespace", "\t": "tab"}.get(lay.sep, lay.sep),
+        decimal=lay.decimal, header=lay.header, notes=tuple(notes),
+        metadata={"rows": n_rows, "columns": lay.names, "empty_columns": empty,
+                  "parser": parser, "compression": source.compression,
+                  "encoding": source.encoding},
+        gravity="included", rate_hz=_median_rate(t))
 
 
-def _columns(tab: "_Table", p: Path, notes: list) -> tuple[list, int | None, str | None]:
-    """Which columns are acceleration (``(prefix, [x, y, z])`` groups) and which is time."""
-    width, names, header = tab.width, tab.names, tab.header
-    empty, is_clock = tab.empty, tab.is_clock
+def _median_rate(t) -> float | None:
+    if t is None or t.size < 2:
+        return None
+    step = float(np.median(np.diff(t)))
+    return 1.0 / step if step > 0 else None
+
+
+def _without_gravity(p: Path, fmt: str, mag: float, options: dict, notes: list):
+    """A file whose app removed gravity has no vertical: read its companion, or refuse."""
+    companion = p.with_name("TotalAcceleration.csv")
+    if fmt == "Sensor Logger" and p.name != companion.name and companion.is_file():
+        rec = load_text(companion, **options)
+        note = (f"{p.name} has gravity removed by the app (mean acceleration {mag:.2f} m/s²): "
+                f"its companion {companion.name}, with gravity, was read instead")
+        return replace(rec, notes=tuple(dict.fromkeys((*notes, note, *rec.notes))))
+    raise InputError(f"{p}: {fmt}: gravity was removed by the app (mean acceleration "
+                     f"{mag:.2f} m/s², not 1 g), so there is no vertical to project on; export "
+                     "the acceleration with gravity (Sensor Logger: TotalAcceleration, phyphox: 'Acceleration "
+                     "with g', Physics Toolbox: g-force meter)")
+
+
+def _columns(lay, known, p: Path, notes: list) -> tuple[list, int | None, str | None]:
+    """Which columns are acceleration (``(prefix, [x, y, z])`` groups) and which is time.
+
+    A recognised app's header says it; otherwise names (``<prefix>x/y/z``), and for a file
+    without a header the values of its first rows (:attr:`Layout.rows`).
+    """
+    width, names, header = lay.width, lay.names, lay.header
+    empty, is_clock = lay.empty, lay.is_clock
+    if known:
+        kind = known.time_kind
+        if known.time is not None and kind is None:
+            kind = "clock" if lay.clock_of.get(known.time) else (_time_hint(names[known.time])
+                                                                 or "time")
+        if kind == "clock" and not lay.clock_of.get(known.time):
+            raise InputError(f"{p}: the time column {names[known.time]!r} of this "
+                             f"{known.name} file holds {lay.rows[0][known.time]!r}, not a clock")
+        return [("accelerometer", list(known.axes))], known.time, kind
     groups = _axis_groups(names) if header else []
     time_idx: int | None = None
     time_kind: str | None = None
@@ -336,7 +267,7 @@ def _columns(tab: "_Table", p: Path, notes: list) -> tuple[list, int | None, str
         clock = [i for i in range(width) if is_clock[i]]
         if clock:
             time_idx, time_kind = clock[0], "clock"
-        values = {i: tab.floats(i) for i in numeric}
+        values = {i: lay.head_floats(i) for i in numeric}
         if time_idx is None and len(numeric) >= 4:
             first = values[numeric[0]]
             last = values[numeric[-1]]
@@ -359,62 +290,55 @@ def _columns(tab: "_Table", p: Path, notes: list) -> tuple[list, int | None, str
             if len(acc_cols) > 3:
                 notes.append(f"{len(acc_cols) - 3} further numeric columns ignored "
                              f"(no header to say what they are)")
+    two = {"seat", "diff"} <= {g[0] for g in groups}
+    groups = [g for g in groups if g[0] in ("seat", "diff")] if two else groups[:1]
     return groups, time_idx, time_kind
 
 
-def _channels(tab: "_Table", groups: list, p: Path) -> tuple[dict, dict]:
+def _channels(data: dict, lay, groups: list, empty: list, p: Path) -> tuple[dict, dict]:
     """The acceleration arrays of the groups (seat and diff, or the first triplet)."""
-    names, empty = tab.names, tab.empty
+    names = lay.names
     channels: dict[str, np.ndarray] = {}
     used: dict[str, list[str]] = {}
-    sensor_names = [g[0] for g in groups]
-    two = {"seat", "diff"} <= set(sensor_names)
-    for prefix, idx in (groups if not two else [g for g in groups if g[0] in ("seat", "diff")]):
+    for prefix, idx in groups:
         for i in idx:
             if names[i] in empty:
                 raise InputError(f"{p}: column {names[i]!r} is empty; the file has no values "
                                  f"for that axis")
-        arr = np.column_stack([tab.floats(i) for i in idx])
+        arr = np.column_stack([data[i] for i in idx])
         nan_rows = int(np.sum(~np.isfinite(arr).all(axis=1)))
         if nan_rows:
             raise InputError(f"{p}: {nan_rows} rows have empty or NaN acceleration values "
                              f"(columns {', '.join(names[i] for i in idx)}); fix or trim the file")
-        key = prefix if prefix in ("seat", "diff") else ("accelerometer" if not channels
-                                                       else prefix or f"sensor{len(channels) + 1}")
+        key = prefix if prefix in ("seat", "diff") else "accelerometer"
         channels[key] = arr
         used[key] = [names[i] for i in idx]
-        if not two:
-            break  # one sensor: the first triplet
     return channels, used
 
 
-def _time_axis(tab: "_Table", time_idx, time_kind, fs, p: Path, notes: list):
+#: Epoch times by magnitude of the first value (s since 1970 are about 1.7e9 today).
+_EPOCH = ((1e17, 1e-9, "ns since the epoch"), (1e14, 1e-6, "µs since the epoch"),
+          (1e11, 1e-3, "ms since the epoch"))
+
+
+def _time_axis(data: dict, names, time_idx, time_kind, fs, p: Path, notes: list):
     """``(t, time_source)``: the time of each row in s (None when the rate comes from fs)."""
-    names = tab.names
     t = None
     time_source = ""
     if time_idx is not None:
         tname = names[time_idx]
+        tv = data[time_idx]
         if time_kind == "clock":
-            t = _clock_seconds(tab.tokens(time_idx))
+            t = tv
             time_source = f"clock column {tname!r} (HH:MM:SS, decimal fraction of the second)"
         else:
-            tv = tab.floats(time_idx)
             if not np.all(np.isfinite(tv)):
                 raise InputError(f"{p}: the time column {tname!r} has empty or NaN values")
             if time_kind == "dt":
                 t = np.cumsum(tv) / 1000.0
                 time_source = f"dt column {tname!r} (ms since the previous row, cumulated)"
             else:
-                step = float(np.median(np.diff(tv)))
-                if time_kind == "ms" or (time_kind != "s" and step >= 0.5):
-                    scale = 1e-6 if (time_kind != "ms" and step >= 500) else 1e-3
-                    t = (tv - tv[0]) * scale
-                    time_source = (f"time column {tname!r} in "
-                                   f"{'µs' if scale == 1e-6 else 'ms'} (median step {step:g})")
-                else:
-                    t = tv - tv[0]
-                    time_source = f"time column {tname!r} in s"
+                t, time_source = _scaled_time(tv, tname, time_kind)
         if fs:
             notes.append(f"--fs {fs:g} given: the time column is resampled to it")
     elif fs:
@@ -424,6 +348,22 @@ def _time_axis(tab: "_Table", time_idx, time_kind, fs, p: Path, notes: list):
     if t is not None:
         _check_time_steps(t, names[time_idx], p)
     return t, time_source
+
+
+def _scaled_time(tv: np.ndarray, tname: str, time_kind: str):
+    """A time column in s, ms, µs or ns: from its name, its epoch magnitude or its step."""
+    step = float(np.median(np.diff(tv)))
+    if time_kind == "ns":
+        return (tv - tv[0]) * 1e-9, f"time column {tname!r} in ns"
+    if time_kind in ("time", "auto"):
+        for floor, scale, what in _EPOCH:
+            if abs(float(tv[0])) >= floor:
+                return (tv - tv[0]) * scale, f"time column {tname!r} in {what}"
+    if time_kind == "ms" or (time_kind != "s" and step >= 0.5):
+        scale = 1e-6 if (time_kind != "ms" and step >= 500) else 1e-3
+        return ((tv - tv[0]) * scale, f"time column {tname!r} in "
+                f"{'µs' if scale == 1e-6 else 'ms'} (median step {step:g})")
+    return tv - tv[0], f"time column {tname!r} in s"
 
 
 def _check_time_steps(t: np.ndarray, name: str, p: Path) -> None:

@@ -25,6 +25,7 @@ from tuktuk_tui.device.protocol import FLAG_DIFF_OK, FLAG_SEAT_OK
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.recording.importer import G0, UNITS, ImportedRecording, check_gravity, load_text
 from tuktuk_tui.recording.manifest import Gap, Lap, read_gaps, read_laps
+from tuktuk_tui.recording.text_formats import export_folder
 
 __all__ = ["Recording", "FieldRecord", "SensorInfo", "open_recording", "report_data",
            "sensors_present"]
@@ -198,7 +199,8 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
         raise InputError(f"--fs {fs!r} is not a positive sample rate in Hz")
     if not p.exists():
         raise InputError(f"{p}: no such file or folder; give a recording folder or a text file")
-    if p.is_dir() or (p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
+    if (p.is_dir() and export_folder(p) is None) or (
+            p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
         rec = _read_session(p if p.is_dir() else p.parent, range_g, strict_manifest)
     else:
         src = load_text(p, fs=fs, units=units, range_g=range_g)
