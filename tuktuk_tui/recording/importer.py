@@ -198,7 +198,7 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         channels[k] = channels[k] * scale
     mag = _mean_magnitude(channels[first_key])
     if (known and known.gravity == "removed") or mag < 0.3 * G0:
-        return _without_gravity(p, fmt, mag, options, notes)
+        return _without_gravity(p, fmt, mag, _median_rate(t), options, notes)
     check_gravity(channels[first_key], units, units_source)
     return ImportedRecording(
         path=str(p), source_format=fmt, channels=channels, t=t, fs=fs, units=units,
@@ -218,7 +218,7 @@ def _median_rate(t) -> float | None:
     return 1.0 / step if step > 0 else None
 
 
-def _without_gravity(p: Path, fmt: str, mag: float, options: dict, notes: list):
+def _without_gravity(p: Path, fmt: str, mag: float, rate, options: dict, notes: list):
     """A file whose app removed gravity has no vertical: read its companion, or refuse."""
     companion = p.with_name("TotalAcceleration.csv")
     if fmt == "Sensor Logger" and p.name != companion.name and companion.is_file():
@@ -226,7 +226,8 @@ def _without_gravity(p: Path, fmt: str, mag: float, options: dict, notes: list):
         note = (f"{p.name} has gravity removed by the app (mean acceleration {mag:.2f} m/s²): "
                 f"its companion {companion.name}, with gravity, was read instead")
         return replace(rec, notes=tuple(dict.fromkeys((*notes, note, *rec.notes))))
-    raise InputError(f"{p}: {fmt}: gravity was removed by the app (mean acceleration "
+    at = f" at {rate:.4g} Hz" if rate else ""
+    raise InputError(f"{p}: {fmt}{at}: gravity was removed by the app (mean acceleration "
                      f"{mag:.2f} m/s², not 1 g), so there is no vertical to project on; export "
                      "the acceleration with gravity (Sensor Logger: TotalAcceleration, phyphox: 'Acceleration "
                      "with g', Physics Toolbox: g-force meter)")

@@ -141,7 +141,7 @@ def layout(lines, p: Path, *, header_at: int | None = None, sep: str | None = ..
         names = (names + [f"col{i + 1}" for i in range(width)])[:width]
     decimal = "."
     if sep != ",":
-        if any(re.match(r"^[+-]?\d+,\d+$", t) for r in rows[:200] for t in r):
+        if any(re.match(r"^[+-]?\d+,\d+([eE][+-]?\d+)?$", t) for r in rows[:200] for t in r):
             decimal = ","
     clock_of = {i: _clock_cell(rows[0][i]) is not None for i in range(min(width, len(rows[0])))}
     is_clock = [i < len(rows[0]) and CLOCK.match(rows[0][i]) is not None for i in range(width)]

@@ -1,0 +1,238 @@
+"""The apps people record with: a specimen file per app, written here to its documented layout
+from a known signal, read back by name (format, units, gravity, rate) and value by value."""
+
+from __future__ import annotations
+
+import json
+import math
+from datetime import datetime, timedelta
+
+import numpy as np
+import pytest
+
+from analysis.preprocess import G0
+from tuktuk_tui.cli import main
+from tuktuk_tui.errors import InputError
+from tuktuk_tui.recording.importer import load_text
+from tuktuk_tui.recording.loader import open_recording
+
+SECONDS = 20.0
+
+
+def _truth(fs=100.0, seconds=SECONDS):
+    """Time and (n, 3) m/s² of a phone lying flat (z up) on a vibrating floor."""
+    n = int(seconds * fs)
+    t = np.arange(n) / fs
+    rng = np.random.default_rng(5)
+    x = 0.3 * np.sin(2 * np.pi * 1.7 * t) + 0.05 * rng.normal(size=n)
+    y = 0.2 * np.sin(2 * np.pi * 0.9 * t) + 0.05 * rng.normal(size=n)
+    z = 0.8 * np.sin(2 * np.pi * 1.2 * t) + 0.4 * np.sin(2 * np.pi * 9.5 * t) + G0
+    return t, np.column_stack([x, y, z])
+
+
+def _clock(start: datetime, s: float, digits: int, sep=":") -> str:
+    when = start + timedelta(seconds=s)
+    frac = f"{when.microsecond / 1e6:.{digits}f}"[2:]
+    return f"{when:%H:%M:%S}{sep}{frac}"
+
+
+def _write(path, lines, newline="\n"):
+    path.write_bytes((newline.join(lines) + newline).encode("utf-8"))
+    return path
+
+
+def _check(rec, fmt, units, fs, acc, tol):
+    assert rec.source_format == fmt
+    assert rec.units == units and rec.gravity == "included"
+    assert rec.rate_hz == pytest.approx(fs, rel=0.01)
+    got = rec.channels["accelerometer"]
+    assert got.shape == acc.shape
+    np.testing.assert_allclose(got, acc, atol=tol)
+
+
+START = datetime(2026, 3, 1, 14, 39, 29, 264000)
+
+
+@pytest.mark.parametrize("digits, fs", [(3, 100.0), (4, 200.0)])
+def test_physics_toolbox_g_force_meter(tmp_path, digits, fs):
+    # The g-force meter: a leading empty line, ';' with a trailing ';', decimal commas, the
+    # wall clock with the fraction after a colon (3 digits, or 4 on newer versions), in g.
+    t, acc = _truth(fs)
+    g = acc / G0
+    rows = [f"{_clock(START, ti, digits)};{a:.4f};{b:.4f};{c:.4f};0,0;".replace(".", ",")
+            for ti, (a, b, c) in zip(t, g)]
+    path = _write(tmp_path / "pt.csv", ["", "time;gFx;gFy;gFz;TgF;"] + rows, "\r\n")
+    rec = load_text(path)
+    _check(rec, "Physics Toolbox (g-force meter)", "g", fs, acc, 1e-4 * G0)
+    assert (rec.separator, rec.decimal) == (";", ",") and "clock" in rec.time_source
+
+
+def test_physics_toolbox_linear_accelerometer_is_refused_for_want_of_gravity(tmp_path):
+    t, acc = _truth()
+    lin = acc - [0, 0, G0]
+    rows = [f"{_clock(START, ti, 3)};{a:.4f};{b:.4f};{c:.4f};".replace(".", ",")
+            for ti, (a, b, c) in zip(t, lin)]
+    path = _write(tmp_path / "lin.csv", ["time;ax;ay;az;"] + rows)
+    with pytest.raises(InputError, match="Physics Toolbox .linear accelerometer. at 100 Hz: gravity was "
+                                         "removed") as err:
+        load_text(path)
+    assert "g-force meter" in str(err.value)
+
+
+def _phyphox(path, t, acc, sep, decimal, prefix="Acceleration"):
+    names = ["Time (s)"] + [f"{prefix} {a} (m/s^2)" for a in "xyz"] + [
+        "Absolute acceleration (m/s^2)"]
+    lines = [sep.join(f'"{n}"' for n in names)]
+    for ti, (a, b, c) in zip(t, acc):
+        row = sep.join(f"{v:.9E}" for v in (ti, a, b, c, math.sqrt(a * a + b * b + c * c)))
+        lines.append(row.replace(".", ",") if decimal == "," else row)
+    return _write(path, lines)
+
+
+@pytest.mark.parametrize("sep, decimal", [(",", "."), ("\t", "."), ("\t", ","), (";", ",")])
+def test_phyphox_exports(tmp_path, sep, decimal):
+    # phyphox's "Acceleration with g", each of its CSV export choices.
+    t, acc = _truth(fs=203.0)  # phones run their own rates
+    rec = load_text(_phyphox(tmp_path / "Raw Data.csv", t, acc, sep, decimal))
+    _check(rec, "phyphox (acceleration with g)", "m/s^2", 203.0, acc, 1e-6)
+    assert rec.decimal == decimal
+
+
+def test_phyphox_linear_acceleration_is_refused(tmp_path):
+    t, acc = _truth()
+    path = _phyphox(tmp_path / "lin.csv", t, acc - [0, 0, G0], ",", ".", "Linear Acceleration")
+    with pytest.raises(InputError, match="phyphox .linear acceleration, without g. at 100 Hz: gravity was "
+                                         "removed.*no vertical"):
+        load_text(path)
+
+
+def _sensor_logger(path, t, acc, t0_ns=1707663721334068000):
+    lines = ["time,seconds_elapsed,z,y,x"]
+    for ti, (a, b, c) in zip(t, acc):
+        lines.append(",".join(repr(float(v)) for v in (0.046 + ti, c, b, a)).join(
+            [f"{t0_ns + round(ti * 1e9)},", ""]))
+    return _write(path, lines)
+
+
+def test_sensor_logger_file_folder_and_companion(tmp_path):
+    t, acc = _truth(fs=59.36)
+    folder = tmp_path / "2026-03-01_10-00-00"
+    folder.mkdir()
+    _sensor_logger(folder / "TotalAcceleration.csv", t, acc)
+    t2, acc2 = _truth(fs=100.0)
+    _sensor_logger(folder / "Accelerometer.csv", t2, acc2 - [0, 0, G0])
+    (folder / "Metadata.csv").write_text("version,device name,recording time,platform\n"
+                                         "3,Pixel,2026-03-01_10-00-00,android")
+    rec = load_text(folder / "TotalAcceleration.csv")
+    # The columns come z, y, x: read by name, never by position.
+    _check(rec, "Sensor Logger", "m/s^2", 59.36, acc, 1e-12)
+    assert rec.columns["accelerometer"] == ["x", "y", "z"]
+    for path in (folder, folder / "Accelerometer.csv"):
+        rec = load_text(path)
+        _check(rec, "Sensor Logger", "m/s^2", 59.36, acc, 1e-12)
+        assert rec.path.endswith("TotalAcceleration.csv")
+    assert any("gravity removed" in n and "TotalAcceleration.csv" in n
+               for n in load_text(folder / "Accelerometer.csv").notes)
+    (folder / "TotalAcceleration.csv").unlink()
+    with pytest.raises(InputError, match="Sensor Logger at 100 Hz: gravity was removed"):
+        load_text(folder)
+    # The epoch-ns column alone gives the same time axis as seconds_elapsed.
+    alone = _write(tmp_path / "ns.csv", ["time,x,y,z"] + [
+        f"{1707663721334068000 + round(ti * 1e9)}," + ",".join(repr(float(v)) for v in (a, b, c))
+        for ti, (a, b, c) in zip(t, acc)])
+    rec = load_text(alone)
+    assert "ns since the epoch" in rec.time_source
+    np.testing.assert_allclose(rec.t, t, atol=1e-6)
+
+
+def test_sensorlog_ios_82_columns(tmp_path):
+    # SensorLog writes 82 columns; text, empty and null cells sit in columns not used; its
+    # accelerometer is in G with Core Motion's sign (z = -1 G face up).
+    t, acc = _truth(fs=30.0)
+    names = ["loggingTime(txt)", "loggingSample(N)", "locationTimestamp_since1970(s)",
+             "locationLatitude(WGS84)", "locationLongitude(WGS84)", "locationSpeed(m/s)",
+             "locationHeadingX(µT)", "locationHeadingY(µT)", "locationHeadingZ(µT)",
+             "accelerometerTimestamp_sinceReboot(s)", "accelerometerAccelerationX(G)",
+             "accelerometerAccelerationY(G)", "accelerometerAccelerationZ(G)",
+             "motionUserAccelerationX(G)", "motionUserAccelerationY(G)",
+             "motionUserAccelerationZ(G)", "motionGravityX(G)", "motionGravityY(G)",
+             "motionGravityZ(G)", "IP_en0(txt)", "activity(txt)"]
+    names += [f"extra{i}(N)" for i in range(82 - len(names))]
+    lines = [",".join(names)]
+    for i, (ti, (a, b, c)) in enumerate(zip(t, -acc / G0)):
+        stamp = (START + timedelta(seconds=ti)).isoformat(timespec="milliseconds") + "-04:00"
+        row = [stamp, str(i + 1), "1745158931.99985", "40.3164", "-74.7584", "0.02",
+               "12.5", "-3.1", "40.2", f"{112249.5 + ti:.5f}", f"{a:.6f}", f"{b:.6f}",
+               f"{c:.6f}", "0.01", "0.02", "0.03", "0", "0", "-1", "" if i < 5 else "10.0.0.2",
+               "unknown"] + ["null" if i % 7 == 0 else "-1"] * (82 - 21)
+        lines.append(",".join(row))
+    rec = load_text(_write(tmp_path / "2026-03-01_my_iOS_device.csv", lines))
+    _check(rec, "SensorLog (iOS)", "g", 30.0, acc, 1e-6 * G0)
+    assert rec.channels["accelerometer"][:, 2].mean() == pytest.approx(G0, rel=1e-3)  # z up
+
+
+def test_androsensor(tmp_path):
+    t, acc = _truth(fs=50.0)
+    names = ["ACCELEROMETER X (m/s²)", "ACCELEROMETER Y (m/s²)", "ACCELEROMETER Z (m/s²)",
+             "GRAVITY X (m/s²)", "GRAVITY Y (m/s²)", "GRAVITY Z (m/s²)",
+             "LINEAR ACCELERATION X (m/s²)", "LINEAR ACCELERATION Y (m/s²)",
+             "LINEAR ACCELERATION Z (m/s²)", "LOCATION Speed ( Kmh)", "Time since start in ms ",
+             "YYYY-MO-DD HH-MI-SS_SSS"]
+    lines = [";".join(names)]
+    for ti, (a, b, c) in zip(t, acc):
+        when = START + timedelta(seconds=ti)
+        lines.append(";".join([f"{a:.4f}", f"{b:.4f}", f"{c:.4f}", "0", "0", "9.81",
+                               f"{a:.4f}", f"{b:.4f}", f"{c - G0:.4f}", "12", f"{ti * 1000:.0f}",
+                               f"{when:%Y-%m-%d %H-%M-%S}_{when.microsecond // 1000:03d}"]))
+    rec = load_text(_write(tmp_path / "Sensor_record_20260301_143929_AndroSensor.csv", lines))
+    _check(rec, "AndroSensor", "m/s^2", 50.0, acc, 1e-4)
+
+
+def test_arduino_serial_monitor_with_timestamps(tmp_path):
+    # Copied from the IDE's serial monitor with "Show timestamp": the host's arrival time.
+    t, acc = _truth(fs=100.0)
+    lines = ["14:39:29.100 -> MPU-6050 ready", "14:39:29.150 -> ax,ay,az"]
+    lines += [f"{_clock(START, ti, 3, '.')} -> {a:.4f},{b:.4f},{c:.4f}"
+              for ti, (a, b, c) in zip(t, acc)]
+    rec = load_text(_write(tmp_path / "serial.txt", lines))
+    _check(rec, "Arduino serial monitor", "m/s^2", 100.0, acc, 1e-4)
+    assert "clock" in rec.time_source
+
+
+def test_serial_studio_csv(tmp_path):
+    t, acc = _truth(fs=100.0)
+    names = ["RX Date/Time", "Gyroscope/X", "Gyroscope/Y", "Gyroscope/Z", "Accelerometer/X",
+             "Accelerometer/Y", "Accelerometer/Z"]
+    lines = [",".join(names)]
+    for ti, (a, b, c) in zip(t, acc):
+        when = START + timedelta(seconds=ti)
+        lines.append(f"{when:%Y/%m/%d/ %H:%M:%S}::{when.microsecond // 1000:03d},0.1,0.2,0.3,"
+                     f"{a:.5f},{b:.5f},{c:.5f}")
+    rec = load_text(_write(tmp_path / "Serial Studio export.csv", lines))
+    _check(rec, "Serial Studio", "m/s^2", 100.0, acc, 1e-5)
+    assert rec.columns["accelerometer"] == names[4:]
+
+
+def test_endaq_csv_export(tmp_path):
+    t, acc = _truth(fs=200.0)
+    lines = ["Time,X (40g),Y (40g),Z (40g)"] + [
+        f"{ti:.6f},{a:.7f},{b:.7f},{c:.7f}" for ti, (a, b, c) in zip(t, acc / G0)]
+    rec = load_text(_write(tmp_path / "enDAQ_S3_0001.csv", lines))
+    _check(rec, "enDAQ CSV", "g", 200.0, acc, 1e-6 * G0)
+    assert rec.full_scale == pytest.approx(40 * G0)
+
+
+def test_analyze_names_format_units_gravity_and_rate(tmp_path, capsys):
+    t, acc = _truth(fs=203.0)
+    path = _phyphox(tmp_path / "Raw Data.csv", t, acc, "\t", ",")
+    assert main(["analyze", str(path)]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if "input:" in ln)
+    for text in ("phyphox (acceleration with g)", "units m/s^2", "gravity included",
+                 "file rate 203 Hz"):
+        assert text in line, line
+    assert main(["analyze", str(path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)["input"]
+    assert doc["format"] == "phyphox (acceleration with g)" and doc["gravity"] == "included"
+    assert doc["file_rate_hz"] == pytest.approx(203.0)
+    rec = open_recording(path)
+    assert rec.fs == pytest.approx(203.0)
