@@ -10,7 +10,8 @@ A compressed file is first decompressed into nothing, counting bytes, and refuse
 it expands more than :data:`MAX_EXPANSION` times its size (above a floor of
 :data:`EXPANSION_FLOOR` bytes, which no file small enough to be harmless is refused for) or past
 :data:`MAX_DECODED` bytes: a "zip bomb" is refused in the time it takes to decompress 50 times
-its own size, before a single row is parsed.
+its own size, before a single row is parsed (at once, from the gzip trailer's length, where
+that already says so).
 """
 
 from __future__ import annotations
@@ -61,14 +62,27 @@ class TextSource:
             return _OPENERS[self.compression](self.path, "rb")
         return open(self.path, "rb")
 
-    def lines(self):
-        """Every line of the file, stripped, from the first; read in blocks, never whole."""
+    def chunks(self):
+        """Every line of the file, stripped, from the first, in lists of a few MB of text:
+        read in blocks, never whole (a list per block is much faster than a line at a time)."""
         errors = "replace" if self.encoding.startswith("utf-8") else "strict"
         try:
             with self._binary() as raw, io.TextIOWrapper(
                     raw, encoding=self.encoding, errors=errors, newline=None) as text:
-                for line in text:
-                    yield line.strip()
+                rest = ""
+                while True:
+                    piece = text.read(_CHUNK)
+                    if not piece:
+                        break
+                    piece = rest + piece
+                    cut = piece.rfind("\n")
+                    if cut < 0:
+                        rest = piece
+                        continue
+                    rest = piece[cut + 1:]
+                    yield [ln.strip() for ln in piece[:cut].split("\n")]
+                if rest:
+                    yield [rest.strip()]
         except (OSError, EOFError, lzma.LZMAError) as exc:
             raise InputError(f"{self.path}: damaged {self.compression or 'text'} file "
                              f"({exc}); copy it again from the source") from exc
@@ -100,6 +114,17 @@ def _compression(p: Path) -> str | None:
 def _expanded_size(p: Path, kind: str, size: int) -> int:
     """Decompress into nothing, counting; refuse past the expansion limits."""
     limit = min(MAX_DECODED, max(EXPANSION_FLOOR, MAX_EXPANSION * size))
+    what = (f"more than {MAX_DECODED / 1024 ** 3:g} GB" if limit == MAX_DECODED
+            else f"more than {MAX_EXPANSION} times its {size:,} bytes")
+    refusal = (f"{p}: this {kind} file expands to {what}: refused as unsafe to read; "
+               "decompress it yourself if it is a real recording")
+    if kind == "gzip" and size >= 18:
+        # The trailer's ISIZE is the last member's length mod 2**32: never more than the
+        # whole, so a trailer past the limit refuses at once, without decompressing.
+        with open(p, "rb") as f:
+            f.seek(-4, 2)
+            if int.from_bytes(f.read(4), "little") > limit:
+                raise InputError(refusal)
     total = 0
     try:
         with _OPENERS[kind](p, "rb") as f:
@@ -109,11 +134,7 @@ def _expanded_size(p: Path, kind: str, size: int) -> int:
                     return total
                 total += len(chunk)
                 if total > limit:
-                    what = (f"more than {MAX_DECODED / 1024 ** 3:g} GB" if limit == MAX_DECODED
-                            else f"more than {MAX_EXPANSION} times its {size:,} bytes")
-                    raise InputError(f"{p}: this {kind} file expands to {what}: refused as "
-                                     "unsafe to read; decompress it yourself if it is a "
-                                     "real recording")
+                    raise InputError(refusal)
     except (OSError, EOFError, lzma.LZMAError) as exc:
         raise InputError(f"{p}: damaged {kind} file ({exc}); copy it again from the "
                          "source") from exc

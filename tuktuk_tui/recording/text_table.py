@@ -26,6 +26,9 @@ __all__ = ["BLOCK_ROWS", "CLOCK", "Layout", "clock_seconds", "is_value", "layout
 BLOCK_ROWS = 65536
 #: HH:MM:SS with an optional fraction of the second after ``:``, ``.``, ``,`` or ``::``.
 CLOCK = re.compile(r"^(\d{1,2}):(\d{2}):(\d{2})(?:(::|[:.,])(\d+))?$")
+#: A clock cell, alone or after a date (``2024/03/01/ 13:45:12::123``), one per line.
+_BLOCK_CLOCK = re.compile(r"^(?:[^\n]*[ T])?(\d{1,2}):(\d{2}):(\d{2})(?:(?:::|[:.,])(\d+))?$",
+                          re.MULTILINE)
 _NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$")
 _MISSING = {"", "nan", "null", "none", "na", "n/a", "-"}
 
@@ -199,16 +202,32 @@ class _Blocks:
             self.fast = False
             arr, block = self._tokens(block, last)
         if self.clock is not None:
-            cells = [_clock_cell(_cells(ln, lay)[self.clock]) or _cells(ln, lay)[self.clock]
-                     for ln in block]
-            try:
-                self.times.append(clock_seconds(cells))
-            except InputError as exc:
-                raise InputError(f"{self.p}: {exc}; the clock column changes format") from None
+            self.times.append(self._clock(block))
             self.seen[self.clock] = True
         if arr is not None:
             self.parts.append(arr)
         self.n += len(block)
+
+    def _clock(self, block: list) -> np.ndarray:
+        """Seconds of the day of the clock column of a block: one regular expression over
+        the block's cells joined (C speed), cell by cell only to say what is wrong."""
+        lay, i = self.lay, self.clock
+        sep = lay.sep
+        cells = [(ln.split(sep) if sep else ln.split())[i].strip().strip('"') for ln in block]
+        found = _BLOCK_CLOCK.findall("\n".join(cells))
+        if len(found) == len(cells):
+            parts = np.array(found)
+            frac = np.char.add("0.", np.where(parts[:, 3] == "", "0", parts[:, 3])).astype(float)
+            out = (parts[:, 0].astype(float) * 3600 + parts[:, 1].astype(float) * 60
+                   + parts[:, 2].astype(float) + frac)
+            wrap = np.diff(out) < -12 * 3600  # past midnight
+            if wrap.any():
+                out[1:] += 86400.0 * np.cumsum(wrap)
+            return out
+        try:
+            return clock_seconds([_clock_cell(c) or c for c in cells])
+        except InputError as exc:
+            raise InputError(f"{self.p}: {exc}; the clock column changes format") from None
 
     def _tokens(self, block: list, last: bool):
         lay = self.lay
@@ -259,23 +278,17 @@ def read_columns(source, lay: Layout, cols: list, clock: int | None, p: Path,
     blocks = _Blocks(lay, sorted(set(cols) | ({clock} if clock is not None else set())), clock, p)
     skip = lay.first
     block: list[str] = []
-    pending: str | None = None
-    for line in source.lines():
+    for lines in source.chunks():
         if transform is not None:
-            line = transform(line)
-        if not line or line.startswith("#"):
-            continue
+            lines = [transform(ln) for ln in lines]
+        lines = [ln for ln in lines if ln and ln[0] != "#"]
         if skip:
-            skip -= 1
-            continue
-        if pending is not None:
-            block.append(pending)
-        pending = line
-        if len(block) >= BLOCK_ROWS:
-            blocks.add(block, last=False)
-            block = []
-    if pending is not None:
-        block.append(pending)
+            lines, skip = lines[skip:], max(0, skip - len(lines))
+        block.extend(lines)
+        # Keep the last line for the last block: only there may an incomplete row be dropped.
+        while len(block) > BLOCK_ROWS:
+            blocks.add(block[:BLOCK_ROWS], last=False)
+            del block[:BLOCK_ROWS]
     if block:
         blocks.add(block, last=True)
     empty = [lay.names[c] for c, s in blocks.seen.items() if not s]
