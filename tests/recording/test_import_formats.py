@@ -236,3 +236,13 @@ def test_analyze_names_format_units_gravity_and_rate(tmp_path, capsys):
     assert doc["file_rate_hz"] == pytest.approx(203.0)
     rec = open_recording(path)
     assert rec.fs == pytest.approx(203.0)
+
+
+def test_wrong_units_given_are_not_taken_for_a_file_without_gravity(tmp_path):
+    t, acc = _truth()
+    lines = ["t,x,y,z"] + [f"{ti:.3f},{a:.6f},{b:.6f},{c:.6f}" for ti, (a, b, c) in zip(t, acc / G0)]
+    path = _write(tmp_path / "in_g.csv", lines)
+    with pytest.raises(InputError, match="units m/s\\^2 \\(--units\\).*not about 1 g") as err:
+        load_text(path, units="m/s^2")
+    assert "removed by the app" not in str(err.value)
+    assert load_text(path).units == "g"

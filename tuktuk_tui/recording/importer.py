@@ -197,7 +197,9 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     for k in channels:
         channels[k] = channels[k] * scale
     mag = _mean_magnitude(channels[first_key])
-    if (known and known.gravity == "removed") or mag < 0.3 * G0:
+    # Units given by the user that make 1 g look like 0.1 g are the user's units to check,
+    # not an app that removed gravity.
+    if (known and known.gravity == "removed") or (mag < 0.3 * G0 and units_source != "--units"):
         return _without_gravity(p, fmt, mag, _median_rate(t), options, notes)
     check_gravity(channels[first_key], units, units_source)
     return ImportedRecording(
