@@ -9,7 +9,8 @@ importable on its own (``analysis.iso2631``, ``analysis.weighting`` ...). Module
 
 * ``weighting`` - ISO 2631-1 Annex A weightings: analog, digital IIR, offline FFT;
 * ``iso2631`` - clause 6 metrics, Annex B/C assessment, EU daily exposure, live evaluator;
-* ``spectra`` - PSD, peaks, band r.m.s., transmissibility;
+* ``spectra`` - PSD, band r.m.s., transmissibility; ``spectral_peaks`` - the body and wheel
+  peaks;
 * ``parameters``, ``units`` - the paper's parameter sets, presets, parameter-file text;
 * ``road`` - ISO 8608 road profiles; ``quarter_car``, ``bounce_pitch`` - the models;
   ``ride_spectrum`` - ride r.m.s. from the road PSD without simulation;
@@ -36,8 +37,8 @@ __version__ = "0.1.0"
 # Re-exported on first use (PEP 562), so that importing one module (the CLI's ``--help`` reads
 # only analysis.errors) does not load scipy and every model with it.
 _MODULES = ("bode", "bounce_pitch", "errors", "identification", "iso2631", "modal", "parameters",
-            "quarter_car", "ride_spectrum", "road", "spectra", "surface_fit", "tuning", "units",
-            "weighting")
+            "quarter_car", "ride_spectrum", "road", "spectra", "spectral_peaks", "surface_fit",
+            "tuning", "units", "weighting")
 # The bounce-pitch and quarter-car models each have a characteristic_coefficients of their own:
 # neither is re-exported, so the name never means the wrong one.
 _AMBIGUOUS = frozenset({"characteristic_coefficients"})

@@ -2,12 +2,12 @@
 seat/differential transmissibility. Used by ``tuktuk analyze``, the benchmark and reports.
 
 The spectra (PSD peaks, transmissibility) are Welch estimates over segments that lie wholly
-inside one gap-free stretch of the evaluated rows (:mod:`analysis.stretches`): a record whose
+inside one gap-free stretch of the evaluated rows (``pieces``, :mod:`analysis.spectra`): a record whose
 cut gaps were joined end to end is never averaged across a junction, where a segment would see
 a step and two unrelated signals (spurious low-frequency power, a shifted body peak). The band
 r.m.s. takes each stretch's own FFT, and the ISO 2631-1 weighting runs per stretch too
 (``breaks``). A record without gaps is one stretch and
-gets exactly the one-record estimate of :mod:`analysis.spectra`.
+gets exactly the one-record estimate.
 
 Input is gravity-aligned dynamic acceleration on a uniform grid (x, y horizontal; z vertical), as
 produced by :func:`analysis.preparation.prepare`. The seat is the evaluation position (ISO 2631-1
@@ -33,14 +33,8 @@ import numpy as np
 from analysis import stretches
 from analysis.errors import AnalysisInputError
 from analysis.iso2631 import TriaxialEvaluation, evaluate_triaxial
-from analysis.spectra import (
-    BandRms,
-    NaturalFrequencies,
-    Transmissibility,
-    band_rms,
-    natural_frequency_peaks,
-    transmissibility,
-)
+from analysis.spectra import BandRms, Transmissibility, band_rms, transmissibility
+from analysis.spectral_peaks import NaturalFrequencies, natural_frequency_peaks
 
 __all__ = [
     "SensorEvaluation",
@@ -49,9 +43,6 @@ __all__ = [
     "RecordingEvaluation",
     "SPECTRA_METHOD",
     "spectrum_pieces",
-    "stretch_peaks",
-    "stretch_transmissibility",
-    "stretch_band_rms",
     "evaluate_record",
 ]
 
@@ -169,68 +160,6 @@ def spectrum_pieces(n_rows: int, *, select: slice | None = None, breaks=(), t=No
                                   min_samples=1)
 
 
-def stretch_peaks(z, fs: float, pieces, *, resolution_hz: float = 0.1
-                  ) -> tuple[NaturalFrequencies, stretches.SegmentPlan]:
-    """Sprung and unsprung peaks of the Welch PSD of ``z`` over segments inside ``pieces``.
-
-    ``z`` is the whole series, ``pieces`` index into it. One piece is the one-record estimate
-    of :func:`analysis.spectra.natural_frequency_peaks` over its rows, bit for bit (the segment
-    plan is the same: :func:`analysis.stretches.plan_segments`); several pieces are averaged by
-    :func:`analysis.stretches.natural_frequency_peaks`, never across a junction.
-    Returns the peaks and the :class:`analysis.stretches.SegmentPlan`.
-    """
-    pcs = tuple(pieces)
-    a = np.asarray(z, dtype=float)
-    if len(pcs) == 1:
-        p = pcs[0]
-        nf = natural_frequency_peaks(a[p.start:p.stop], fs, resolution_hz=resolution_hz)
-        return nf, stretches.plan_segments(pcs, fs, resolution_hz=resolution_hz, min_averages=8)
-    return stretches.natural_frequency_peaks(a, fs, pcs, resolution_hz=resolution_hz)
-
-
-def stretch_transmissibility(input_x, output_y, fs: float, pieces
-                             ) -> tuple[Transmissibility, stretches.SegmentPlan]:
-    """H1 and coherence (0.25 Hz, at least 16 segments) over segments inside ``pieces``.
-
-    One piece is :func:`analysis.spectra.transmissibility` of its rows, bit for bit; several are
-    :func:`analysis.stretches.transmissibility` (spectra averaged over all segments, then divided).
-    """
-    pcs = tuple(pieces)
-    x, y = np.asarray(input_x, dtype=float), np.asarray(output_y, dtype=float)
-    if len(pcs) == 1:
-        p = pcs[0]
-        t = transmissibility(x[p.start:p.stop], y[p.start:p.stop], fs)
-        return t, stretches.plan_segments(pcs, fs, resolution_hz=0.25, min_averages=16)
-    st = stretches.transmissibility(x, y, fs, pcs)
-    return st.result, st.plan
-
-
-def stretch_band_rms(z, fs: float, pieces, band_hz: tuple[float, float] = (4.0, 8.0)
-                     ) -> tuple[BandRms, tuple[stretches.Piece, ...]]:
-    """Band r.m.s. of ``z`` over ``pieces``: each piece's FFT (its mean removed), never joined.
-
-    The band and total mean squares of the pieces (Parseval, :func:`analysis.spectra.band_rms`)
-    are averaged weighted by their samples, so a junction's step adds no power. One piece is
-    :func:`analysis.spectra.band_rms` of its rows, bit for bit. ``resolution_hz`` is the
-    coarsest piece's. Returns the result and the pieces left out (fewer than 8 samples).
-    """
-    pcs = tuple(pieces)
-    a = np.asarray(z, dtype=float)
-    if len(pcs) == 1:
-        return band_rms(a[pcs[0].start:pcs[0].stop], fs, band_hz), ()
-    used = tuple(p for p in pcs if p.n_samples >= 8)
-    if not used:
-        raise AnalysisInputError("no gap-free stretch of at least 8 samples for the band r.m.s.")
-    parts = [(p.n_samples, band_rms(a[p.start:p.stop], fs, band_hz)) for p in used]
-    n = sum(k for k, _ in parts)
-    band = sum(k * r.rms ** 2 for k, r in parts) / n
-    total = sum(k * r.total_rms ** 2 for k, r in parts) / n
-    return (BandRms(parts[0][1].band_hz, float(np.sqrt(band)), float(np.sqrt(total)),
-                    band / total if total > 0 else float("nan"),
-                    max(r.resolution_hz for _, r in parts)),
-            tuple(p for p in pcs if p.n_samples < 8))
-
-
 def _skipped_warning(what: str, plan: stretches.SegmentPlan) -> str:
     """The stretches a spectrum left out, in one sentence (samples not in any segment)."""
     n = len(plan.skipped)
@@ -248,25 +177,25 @@ def _sensor(name: str, whole: np.ndarray, fs: float, pcs, named: bool, warnings:
                             select=select, breaks=breaks)
     # Welch segments inside each gap-free stretch: joining the stretches end to end would
     # put a step and two unrelated signals into the segments that straddle a junction.
-    peaks, plan = stretch_peaks(whole[:, 2], fs, pcs, resolution_hz=resolution_hz)
-    band, band_left = stretch_band_rms(whole[:, 2], fs, pcs, band_hz)
-    if band_left:
-        warnings.append(f"{name}: band r.m.s.: {len(band_left)} gap-free stretches shorter "
+    peaks = natural_frequency_peaks(whole[:, 2], fs, pieces=pcs, resolution_hz=resolution_hz)
+    band = band_rms(whole[:, 2], fs, band_hz, pieces=pcs)
+    if band.skipped:
+        warnings.append(f"{name}: band r.m.s.: {len(band.skipped)} gap-free stretches shorter "
                         "than 8 samples left out: "
-                        + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in band_left))
+                        + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in band.skipped))
     for w in iso.warnings + peaks.warnings:
         text = f"{name}: {w}" if named else w
         if text not in warnings:
             warnings.append(text)
-    return SensorEvaluation(name, iso, peaks, band, plan)
+    return SensorEvaluation(name, iso, peaks, band, peaks.plan)
 
 
 def _transmissibility_summary(channels, fs, pcs, sensors, band_hz, notes: list,
                               warnings: list) -> TransmissibilitySummary:
     """Seat z / differential z over the gap-free stretches, and the numbers a report quotes."""
-    t_h, t_plan = stretch_transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
-                                           np.asarray(channels["seat"], dtype=float)[:, 2],
-                                           fs, pcs)
+    t_h = transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
+                           np.asarray(channels["seat"], dtype=float)[:, 2], fs, pieces=pcs)
+    t_plan = t_h.plan
     notes.append(f"transmissibility: {t_plan.describe()}")
     if t_plan.skipped:
         warnings.append(_skipped_warning("transmissibility", t_plan))

@@ -126,8 +126,7 @@ def measured_transmissibility(seat: np.ndarray, diff: np.ndarray, fs: float,
 
     The estimator is :func:`analysis.spectra.transmissibility` (Welch, Hann, 50 % overlap),
     the differential being the input and the seat the output. With ``pieces`` (gap-free row
-    ranges, :class:`analysis.stretches.Piece`) it is
-    :func:`analysis.stretches.transmissibility`: segments never cross from one piece to the
+    ranges, :class:`analysis.stretches.Piece`) segments never cross from one piece to the
     next, and the spectra are averaged over all of them before dividing.
 
     Returns
@@ -137,7 +136,7 @@ def measured_transmissibility(seat: np.ndarray, diff: np.ndarray, fs: float,
     coherence : ndarray
     n_averages : int
     """
-    from analysis import spectra, stretches
+    from analysis import spectra
 
     seat = np.asarray(seat, dtype=float)
     diff = np.asarray(diff, dtype=float)
@@ -147,11 +146,8 @@ def measured_transmissibility(seat: np.ndarray, diff: np.ndarray, fs: float,
     if resolution_hz is None:
         # 0.05 Hz resolves a body resonance at ~1 Hz with ξ ≥ 0.1; shorter records get coarser.
         resolution_hz = max(0.05, 16.0 / (n / fs))
-    if pieces is not None:
-        tr = stretches.transmissibility(diff, seat, fs, pieces, resolution_hz=resolution_hz,
-                                        min_averages=8).result
-    else:
-        tr = spectra.transmissibility(diff, seat, fs, resolution_hz=resolution_hz, min_averages=8)
+    tr = spectra.transmissibility(diff, seat, fs, pieces=pieces, resolution_hz=resolution_hz,
+                                  min_averages=8)
     return tr.frequency_hz, tr.h1, np.nan_to_num(tr.coherence), tr.n_averages
 
 
@@ -284,12 +280,9 @@ def _fit_k_c(seat, diff, fs, m_s, band_hz, min_coherence, resolution_hz, pieces,
 def _fit_k_t(diff, fs, m_s, m_u, k_s, c_s, band_hz, speed_kmh, pieces, notes):
     """k_t and its uncertainty from the wheel spectrum's shape (ISO 8608 slope assumed), or
     (None, None) with a note saying why not."""
-    from analysis import spectra, stretches
+    from analysis import spectra
 
-    if pieces is not None:
-        wheel_psd = stretches.welch_psd(diff, fs, pieces, resolution_hz=0.25).spectrum
-    else:
-        wheel_psd = spectra.welch_psd(diff, fs, resolution_hz=0.25)
+    wheel_psd = spectra.welch_psd(diff, fs, pieces=pieces, resolution_hz=0.25)
     f_w, p_dd = wheel_psd.frequency_hz, wheel_psd.psd
     lo, hi = band_hz
     hi_w = min(hi if hi > 15 else 25.0, 0.45 * fs)

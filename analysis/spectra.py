@@ -1,18 +1,32 @@
-"""Spectra of ride vibration: Welch PSD, FFT amplitude spectrum, sprung/unsprung natural-frequency
-peaks, band r.m.s., and seat/differential transmissibility (H1) with coherence.
-The paper reads the body (sprung, ≈ 1 Hz) and wheel (unsprung, ≈ 10 Hz) natural frequencies off
-the FFT of road data; :func:`natural_frequency_peaks` does that in the bands 0.5-3 Hz and 5-20 Hz
-and says how finely the frequency is resolved.
+"""Spectra of ride vibration: Welch PSD, FFT amplitude spectrum, band r.m.s., and
+seat/differential transmissibility (H1) with coherence, each over the gap-free stretches of a
+recording.
+
+Every estimate takes the whole series and, optionally, its gap-free stretches
+(``pieces``, :class:`analysis.stretches.Piece`: rows of the series); without them the series is
+one stretch. Welch segments lie wholly inside one stretch and never cross a junction or a gap:
+each stretch's segments are averaged by :mod:`scipy.signal` (Hann, 50 % overlap, each
+segment's mean removed) and the stretches' averages are combined weighted by their number of
+segments, which is one Welch average over all the segments. For H1 and coherence the auto- and
+cross-spectra are averaged over the same segments before dividing (Bendat & Piersol, Random
+Data, 9.2). The band r.m.s. takes each stretch's own FFT. A single stretch gets exactly the
+one-record estimate. The result carries the :class:`analysis.stretches.SegmentPlan` (which
+segments, which stretches were left out). Peaks of these spectra are in
+:mod:`analysis.spectral_peaks`.
 
 Examples
 --------
 >>> import numpy as np
+>>> from analysis.stretches import Piece
 >>> fs = 250.0
->>> t = np.arange(int(120 * fs)) / fs
->>> x = np.sin(2 * np.pi * 1.1 * t) + 0.3 * np.sin(2 * np.pi * 9.8 * t)
->>> p = natural_frequency_peaks(x, fs)
->>> round(p.sprung.frequency_hz, 1), round(p.unsprung.frequency_hz, 1)
-(1.1, 9.8)
+>>> t = np.arange(int(60 * fs)) / fs
+>>> x = np.r_[np.sin(2 * np.pi * 1.1 * t), 5 + np.cos(2 * np.pi * 1.1 * t)]
+>>> pieces = (Piece(0, t.size, "lap 1"), Piece(t.size, 2 * t.size, "lap 2"))
+>>> psd = welch_psd(x, fs, pieces=pieces, resolution_hz=0.1)
+>>> psd.plan.n_segments, psd.plan.nperseg, [p.n_segments for p in psd.plan.used]
+(22, 2500, [11, 11])
+>>> float(psd.frequency_hz[np.argmax(psd.psd)])
+1.1
 """
 
 from __future__ import annotations
@@ -25,31 +39,19 @@ import numpy as np
 from scipy import signal
 
 from analysis.errors import AnalysisInputError
+from analysis.stretches import SegmentPlan, piece_rows, plan_segments, whole_record
 
 __all__ = [
-    "SPRUNG_BAND_HZ",
-    "UNSPRUNG_BAND_HZ",
     "PowerSpectrum",
     "welch_psd",
     "AmplitudeSpectrum",
     "amplitude_spectrum",
-    "SpectralPeak",
-    "find_peak",
-    "NaturalFrequencies",
-    "natural_frequency_peaks",
-    "spectrum_peaks",
     "RunningWelch",
-    "welch_dof",
     "BandRms",
     "band_rms",
     "Transmissibility",
     "transmissibility",
 ]
-
-#: Where the sprung (body) and unsprung (wheel) natural frequencies are looked for.
-SPRUNG_BAND_HZ = (0.5, 3.0)
-UNSPRUNG_BAND_HZ = (5.0, 20.0)
-
 
 def _signal(x, fs: float, name: str = "signal") -> np.ndarray:
     a = np.asarray(x, dtype=float)
@@ -62,21 +64,13 @@ def _signal(x, fs: float, name: str = "signal") -> np.ndarray:
     return a
 
 
-def _nperseg(n: int, fs: float, resolution_hz: float, min_averages: int) -> int:
-    """Segment length for a wanted resolution, shortened so at least ``min_averages`` fit."""
-    if not (np.isfinite(resolution_hz) and resolution_hz > 0):
-        raise AnalysisInputError(f"frequency resolution {resolution_hz!r} Hz is not a positive number")
-    want = int(round(fs / resolution_hz))
-    # With 50 % overlap, k segments need (k + 1)/2 segment lengths.
-    nper = max(8, min(want, int(2 * n / (min_averages + 1)) + 1, n))
-    while nper > 8 and nper + (min_averages - 1) * (nper - nper // 2) > n:
-        nper -= 1
-    return nper
-
-
 @dataclass(frozen=True)
 class PowerSpectrum:
-    """One-sided power spectral density, (m/s²)²/Hz, by Welch's method (Hann, 50 % overlap)."""
+    """One-sided power spectral density, (m/s²)²/Hz, by Welch's method (Hann, 50 % overlap).
+
+    ``n_averages`` is the number of segments over all stretches; ``plan`` says which stretches
+    they lie in and which were left out (``None`` for a running estimate, :class:`RunningWelch`).
+    """
 
     frequency_hz: np.ndarray = field(repr=False)
     psd: np.ndarray = field(repr=False)
@@ -86,28 +80,65 @@ class PowerSpectrum:
     resolution_hz: float
     window: str = "hann"
     detrend: str = "constant"
+    plan: SegmentPlan | None = field(default=None, repr=False)
 
 
-def welch_psd(x, fs: float, *, resolution_hz: float = 0.1, min_averages: int = 8) -> PowerSpectrum:
-    """Welch PSD with segments of 1/resolution_hz seconds (fewer if the record is short).
+def _series(x, fs: float, pieces, name: str = "signal") -> tuple[np.ndarray, tuple]:
+    """The series as floats and its stretches: without ``pieces`` the whole record is checked
+    (1-D, at least 8 finite samples) and is one stretch; with them each piece is checked when
+    it is read (:func:`analysis.stretches.piece_rows`)."""
+    if pieces is None:
+        a = _signal(x, fs, name)
+        return a, whole_record(a.size)
+    a = np.asarray(x, dtype=float)
+    if a.ndim != 1:
+        raise AnalysisInputError(f"{name}: need a 1-D series, got shape {a.shape}")
+    return a, whole_record(a.size, pieces)
+
+
+def _mean_over_segments(parts):
+    """The mean over every segment of ``(n_segments, spectrum)`` parts, one per stretch.
+
+    A single stretch is returned as it is (exactly the one-record estimate); several are
+    weighted by their segment counts.
+    """
+    if len(parts) == 1:
+        return parts[0][1]
+    total = None
+    for w, spec in parts:
+        total = spec * w if total is None else total + spec * w
+    return total / sum(w for w, _ in parts)
+
+
+def welch_psd(x, fs: float, *, pieces=None, resolution_hz: float = 0.1,
+              min_averages: int = 8) -> PowerSpectrum:
+    """Welch PSD of ``x`` with segments of 1/resolution_hz seconds inside its gap-free stretches.
 
     Parameters
     ----------
     x : array_like
-        Acceleration, m/s².
+        Acceleration, m/s²: the whole series.
     fs : float
         Sample rate, Hz.
+    pieces : iterable of analysis.stretches.Piece, optional
+        Gap-free row ranges of ``x`` (:func:`analysis.stretches.split_pieces`); default: all of
+        ``x`` is one stretch. No segment crosses from one piece to the next.
     resolution_hz : float
         Wanted frequency resolution (bin spacing); the actual one is in the result.
     min_averages : int
-        At least this many (50 % overlapping) segments: shorter segments on short records.
+        At least this many (50 % overlapping) segments over all stretches: shorter segments
+        when the stretches are short (:func:`analysis.stretches.plan_segments`).
     """
-    a = _signal(x, fs)
-    nper = _nperseg(a.size, fs, resolution_hz, min_averages)
-    f, p = signal.welch(a, fs=fs, window="hann", nperseg=nper, noverlap=nper // 2,
-                        detrend="constant", scaling="density")
-    n_avg = max(1, 1 + (a.size - nper) // (nper - nper // 2))
-    return PowerSpectrum(f, p, float(fs), nper, n_avg, fs / nper)
+    a, pcs = _series(x, fs, pieces)
+    plan = plan_segments(pcs, fs, resolution_hz=resolution_hz, min_averages=min_averages)
+    parts = []
+    for p in plan.used:
+        f, pxx = signal.welch(piece_rows(a, p, "signal"), fs=fs, window="hann",
+                              nperseg=plan.nperseg, noverlap=plan.noverlap, detrend="constant",
+                              scaling="density")
+        parts.append((p.n_segments, pxx))
+    return PowerSpectrum(f, _mean_over_segments(parts), float(fs), plan.nperseg,
+                         plan.n_segments, plan.resolution_hz, plan=plan)
 
 
 @dataclass(frozen=True)
@@ -137,180 +168,6 @@ def amplitude_spectrum(x, fs: float, *, window: str = "hann") -> AmplitudeSpectr
         amp[-1] /= 2.0
     return AmplitudeSpectrum(np.fft.rfftfreq(a.size, 1.0 / fs), amp, float(fs), a.size,
                              fs / a.size, window)
-
-
-@dataclass(frozen=True)
-class SpectralPeak:
-    """The largest spectral peak in a band.
-
-    frequency_hz : refined by parabolic interpolation of the log spectrum over 3 bins (not at a
-        band edge, where it is the edge bin's frequency).
-    bin_frequency_hz : the frequency of the highest bin itself.
-    resolution_hz : bin spacing; the peak is known to about ± resolution/2 at best.
-    value : PSD (or amplitude) at the highest bin. prominence : value / median of the band.
-    at_band_edge : True if the maximum is at the band's edge (a slope, not a peak).
-    range_hz : only when the number of averages is known (:func:`spectrum_peaks`): from the
-        lowest to the highest bin of the band whose level is statistically compatible with it
-        (within the ``confidence`` quantile of the ratio of two averaged estimates, F(ν, ν)),
-        i.e. where the true peak may lie. A resolved line spans one or two bins; a broad,
-        damped mode (the tuk-tuk's wheel hop, ζ ≈ 0.4) spans several Hz.
-    confidence : the confidence of ``range_hz``.
-    """
-
-    band_hz: tuple[float, float]
-    frequency_hz: float
-    bin_frequency_hz: float
-    resolution_hz: float
-    value: float
-    prominence: float
-    at_band_edge: bool
-    source: str
-    range_hz: tuple[float, float] | None = None
-    confidence: float | None = None
-
-    @property
-    def uncertainty_hz(self) -> float | None:
-        """Half the width of ``range_hz`` (at least half a bin); ``None`` without a range."""
-        if self.range_hz is None:
-            return None
-        return max(0.5 * (self.range_hz[1] - self.range_hz[0]), 0.5 * self.resolution_hz)
-
-    @property
-    def resolved(self) -> bool | None:
-        """Whether the peak is a line resolved to its bin (``range_hz`` spans at most 2 bins)."""
-        if self.range_hz is None:
-            return None
-        return self.range_hz[1] - self.range_hz[0] <= 1.01 * self.resolution_hz
-
-
-def welch_dof(n_averages: int, nperseg: int, window: str = "hann") -> float:
-    """Equivalent degrees of freedom of a Welch PSD bin (50 % overlap), Welch (1967) eq. 12.
-
-    Each segment's periodogram is χ² with 2 dof; overlapping segments are correlated by
-    ρ = Σ w(n) w(n + S) ² / (Σ w²)² (Hann at 50 %: ρ ≈ 0.167² ≈ 0.028), which lowers the
-    variance reduction of the average below 1/K.
-    """
-    k = max(1, int(n_averages))
-    w = signal.get_window(window, int(nperseg))
-    hop = int(nperseg) - int(nperseg) // 2
-    rho = float(np.sum(w[hop:] * w[:w.size - hop]) ** 2 / np.sum(w * w) ** 2)
-    return 2.0 * k / (1.0 + 2.0 * rho * (k - 1) / k)
-
-
-def find_peak(frequency_hz, values, band_hz: tuple[float, float], *, resolution_hz: float,
-              source: str = "welch_psd", dof: float | None = None,
-              confidence: float = 0.9) -> SpectralPeak | None:
-    """Largest value of a spectrum inside ``band_hz``; ``None`` if the band has < 3 bins.
-
-    With ``dof`` (the equivalent degrees of freedom of each bin, :func:`welch_dof`), the
-    result also carries ``range_hz``: the span of the band's bins that are not significantly
-    lower than the maximum. Over a broad span (3 bins or more) the highest bin is chance (the
-    others are as high within the estimate's scatter), so the peak frequency is the power
-    centroid of those bins instead of the 3-bin parabola, which on a flat top only follows the
-    noise; a resolved line (1–2 bins) keeps the parabola.
-    """
-    f = np.asarray(frequency_hz, dtype=float)
-    v = np.asarray(values, dtype=float)
-    sel = np.flatnonzero((f >= band_hz[0]) & (f <= band_hz[1]))
-    if sel.size < 3:
-        return None
-    i = sel[int(np.argmax(v[sel]))]
-    edge = i in (sel[0], sel[-1])
-    fi = float(f[i])
-    span = None
-    broad = False
-    if dof is not None and v[i] > 0:
-        from scipy.special import fdtri
-
-        # The ratio of two independent estimates of equal true level is F(ν, ν): a bin above
-        # max / F_q may hold the true peak as well as the highest one does.
-        # Every bin of the band counts, not only those next to the maximum: the scatter
-        # dips single bins of a flat top below the threshold, and a range cut at such a dip
-        # made the centroid jump by Hz from one second to the next.
-        threshold = v[i] / float(fdtri(dof, dof, confidence))
-        near = sel[v[sel] >= threshold]
-        a, b = int(near[0]), int(near[-1])
-        span = (float(f[a]), float(f[b]))
-        broad = b - a >= 2
-        if broad:
-            fi = float(np.sum(f[near] * v[near]) / np.sum(v[near]))
-    if not broad and not edge and 0 < i < len(v) - 1 and np.all(v[i - 1:i + 2] > 0):
-        # Parabola through the log of the top three bins; the vertex lies within ± half a bin.
-        ya, yb, yc = np.log(v[i - 1:i + 2])
-        den = ya - 2 * yb + yc
-        if den < 0:
-            shift = float(np.clip(0.5 * (ya - yc) / den, -0.5, 0.5))
-            fi = float(f[i] + shift * (f[1] - f[0]))
-    med = float(np.median(v[sel]))
-    return SpectralPeak((float(band_hz[0]), float(band_hz[1])), fi, float(f[i]),
-                        float(resolution_hz), float(v[i]),
-                        float(v[i] / med) if med > 0 else float("inf"), bool(edge), source,
-                        span, float(confidence) if span is not None else None)
-
-
-@dataclass(frozen=True)
-class NaturalFrequencies:
-    """Sprung (body) and unsprung (wheel) peaks of one signal's Welch PSD."""
-
-    sprung: SpectralPeak | None
-    unsprung: SpectralPeak | None
-    spectrum: PowerSpectrum = field(repr=False)
-    warnings: tuple[str, ...] = ()
-
-
-def natural_frequency_peaks(x, fs: float, *, resolution_hz: float = 0.1,
-                            sprung_band_hz=SPRUNG_BAND_HZ,
-                            unsprung_band_hz=UNSPRUNG_BAND_HZ) -> NaturalFrequencies:
-    """Peaks of the PSD in the sprung (0.5-3 Hz) and unsprung (5-20 Hz) bands."""
-    psd = welch_psd(x, fs, resolution_hz=resolution_hz)
-    return _peaks(psd, sprung_band_hz, unsprung_band_hz, None, 0.9)
-
-
-def spectrum_peaks(psd: PowerSpectrum, *, sprung_band_hz=SPRUNG_BAND_HZ,
-                   unsprung_band_hz=UNSPRUNG_BAND_HZ, confidence: float = 0.9
-                   ) -> NaturalFrequencies:
-    """Sprung and unsprung peaks of a given Welch PSD, each with the range where it may lie.
-
-    Unlike :func:`natural_frequency_peaks` (the highest bin, parabola-refined), this uses the
-    number of averages the PSD has: every peak carries ``range_hz`` (bins statistically
-    compatible with the maximum at ``confidence``), and a broad peak is placed at the power
-    centroid of that range (:func:`find_peak`). For live readouts, whose PSD of a heavily
-    damped mode otherwise jumps between the bins of its flat top from one second to the next.
-
-    Examples
-    --------
-    >>> fs = 250.0
-    >>> t = np.arange(int(60 * fs)) / fs
-    >>> x = np.sin(2 * np.pi * 1.1 * t) + 0.3 * np.sin(2 * np.pi * 9.8 * t)
-    >>> p = spectrum_peaks(welch_psd(x, fs, resolution_hz=0.25))
-    >>> round(p.unsprung.frequency_hz, 1), p.unsprung.resolved
-    (9.8, True)
-    """
-    return _peaks(psd, sprung_band_hz, unsprung_band_hz,
-                  welch_dof(psd.n_averages, psd.nperseg, psd.window), confidence)
-
-
-def _peaks(psd: PowerSpectrum, sprung_band_hz, unsprung_band_hz, dof: float | None,
-           confidence: float, *, too_short: str = "record too short") -> NaturalFrequencies:
-    """The two band peaks of ``psd`` with their warnings (also used by
-    :func:`analysis.stretches.natural_frequency_peaks`, whose ``too_short`` names stretches)."""
-    fs = psd.fs
-    warnings = []
-    peaks = []
-    for name, band in (("sprung", sprung_band_hz), ("unsprung", unsprung_band_hz)):
-        if band[1] > fs / 2:
-            warnings.append(f"{name} band {band[0]:g}-{band[1]:g} Hz reaches above Nyquist "
-                            f"({fs / 2:g} Hz); searched only up to Nyquist")
-        pk = find_peak(psd.frequency_hz, psd.psd, (band[0], min(band[1], fs / 2)),
-                       resolution_hz=psd.resolution_hz, dof=dof, confidence=confidence)
-        if pk is None:
-            warnings.append(f"{name} band {band[0]:g}-{band[1]:g} Hz has fewer than 3 bins at "
-                            f"{psd.resolution_hz:.3g} Hz resolution; {too_short}")
-        elif pk.at_band_edge:
-            warnings.append(f"{name} maximum at the band edge ({pk.frequency_hz:.2f} Hz): "
-                            f"a slope, not a resonance peak")
-        peaks.append(pk)
-    return NaturalFrequencies(peaks[0], peaks[1], psd, tuple(warnings))
 
 
 class RunningWelch:
@@ -423,25 +280,23 @@ class RunningWelch:
 
 @dataclass(frozen=True)
 class BandRms:
-    """r.m.s. of the part of a signal between two frequencies (FFT, Parseval), m/s²."""
+    """r.m.s. of the part of a signal between two frequencies (FFT, Parseval), m/s².
+
+    ``resolution_hz`` is the coarsest stretch's FFT bin; ``skipped`` are the stretches left out
+    as shorter than 8 samples.
+    """
 
     band_hz: tuple[float, float]
     rms: float
     total_rms: float
     fraction_of_power: float
     resolution_hz: float
+    skipped: tuple = ()
 
 
-def band_rms(x, fs: float, band_hz: tuple[float, float] = (4.0, 8.0)) -> BandRms:
-    """r.m.s. of ``x`` between ``band_hz`` (inclusive), from the record's FFT (mean removed).
-
-    The paper's 4-8 Hz band is where the seated human body resonates (the band-stop target).
-    """
-    a = _signal(x, fs)
+def _band_power(a: np.ndarray, fs: float, lo: float, hi: float) -> tuple[float, float]:
+    """Mean square of ``a`` (its mean removed) in ``lo``-``hi`` and in all, by Parseval."""
     a = a - a.mean()
-    lo, hi = band_hz
-    if not 0 <= lo < hi:
-        raise AnalysisInputError(f"band {band_hz} must have 0 <= low < high")
     spec = np.fft.rfft(a)
     f = np.fft.rfftfreq(a.size, 1.0 / fs)
     power = np.abs(spec) ** 2
@@ -449,11 +304,50 @@ def band_rms(x, fs: float, band_hz: tuple[float, float] = (4.0, 8.0)) -> BandRms
     if a.size % 2 == 0:
         power[-1] /= 2.0
     power /= a.size**2
-    total = float(np.sum(power))
     sel = (f >= lo) & (f <= hi)
-    pb = float(np.sum(power[sel]))
+    return float(np.sum(power[sel])), float(np.sum(power))
+
+
+def band_rms(x, fs: float, band_hz: tuple[float, float] = (4.0, 8.0), *, pieces=None) -> BandRms:
+    """r.m.s. of ``x`` between ``band_hz`` (inclusive), from each gap-free stretch's FFT.
+
+    Each stretch's FFT has its own mean removed, and the stretches' band and total mean
+    squares are averaged weighted by their samples, so a junction's step adds no power; a
+    single stretch is the record's FFT. Stretches shorter than 8 samples are left out
+    (``skipped``). The paper's 4-8 Hz band is where the seated human body resonates (the
+    band-stop target).
+
+    Parameters
+    ----------
+    x : array_like
+        The whole series, m/s².
+    fs : float
+        Sample rate, Hz.
+    band_hz : tuple
+        Low and high edge, Hz (inclusive).
+    pieces : iterable of analysis.stretches.Piece, optional
+        Gap-free row ranges of ``x``; default: all of ``x`` is one stretch.
+    """
+    lo, hi = band_hz
+    a, pcs = _series(x, fs, pieces)
+    if not 0 <= lo < hi:
+        raise AnalysisInputError(f"band {band_hz} must have 0 <= low < high")
+    used = pcs if len(pcs) == 1 else tuple(p for p in pcs if p.n_samples >= 8)
+    if not used:
+        raise AnalysisInputError("no gap-free stretch of at least 8 samples for the band r.m.s.")
+    parts = [(p.n_samples, _band_power(_signal(a[p.start:p.stop], fs), fs, lo, hi))
+             for p in used]
+    skipped = tuple(p for p in pcs if p not in used)
+    if len(parts) == 1:
+        pb, total = parts[0][1]
+    else:
+        # Weighted by samples: the mean square over every sample of every stretch.
+        n = sum(k for k, _ in parts)
+        pb = sum(k * math.sqrt(b) ** 2 for k, (b, _) in parts) / n
+        total = sum(k * math.sqrt(t) ** 2 for k, (_, t) in parts) / n
     return BandRms((float(lo), float(hi)), math.sqrt(pb), math.sqrt(total),
-                   pb / total if total > 0 else float("nan"), fs / a.size)
+                   pb / total if total > 0 else float("nan"),
+                   max(fs / k for k, _ in parts), skipped)
 
 
 @dataclass(frozen=True)
@@ -462,7 +356,8 @@ class Transmissibility:
 
     x is the input (differential, unsprung), y the output (seat). ``magnitude`` = |H1|,
     ``phase_deg`` = arg H1; ``coherence`` near 1 where the seat motion is linearly explained by the
-    differential motion.
+    differential motion. ``plan``: the Welch segments per gap-free stretch; ``pxx``, ``pyy``,
+    ``pxy`` the averaged auto- and cross-spectra H1 was divided from.
     """
 
     frequency_hz: np.ndarray = field(repr=False)
@@ -475,25 +370,37 @@ class Transmissibility:
     n_averages: int
     resolution_hz: float
     estimator: str = "H1"
+    plan: SegmentPlan | None = field(default=None, repr=False)
 
 
-def transmissibility(input_x, output_y, fs: float, *, resolution_hz: float = 0.25,
+def transmissibility(input_x, output_y, fs: float, *, pieces=None, resolution_hz: float = 0.25,
                      min_averages: int = 16) -> Transmissibility:
-    """H1 transmissibility and coherence from ``input_x`` (differential) to ``output_y`` (seat)."""
-    x = _signal(input_x, fs, "input")
-    y = _signal(output_y, fs, "output")
+    """H1 = G_xy / G_xx and γ² = |G_xy|² / (G_xx G_yy) over segments inside the stretches.
+
+    ``input_x`` is the differential (unsprung), ``output_y`` the seat: whole series on the same
+    rows; ``pieces`` (gap-free row ranges, default: all rows one stretch) index into both. The
+    spectra are averaged over all segments first and divided once: a coherence averaged piece
+    by piece would be biased upwards by the few segments of each piece.
+    """
+    x, pcs = _series(input_x, fs, pieces, "input")
+    y, _ = _series(output_y, fs, pieces, "output")
     if x.size != y.size:
         raise AnalysisInputError(f"input and output lengths differ ({x.size} vs {y.size})")
-    nper = _nperseg(x.size, fs, resolution_hz, min_averages)
-    kw = dict(fs=fs, window="hann", nperseg=nper, noverlap=nper // 2, detrend="constant")
-    f, pxx = signal.welch(x, **kw)
-    _, pyy = signal.welch(y, **kw)
-    _, pxy = signal.csd(x, y, **kw)
+    plan = plan_segments(pcs, fs, resolution_hz=resolution_hz, min_averages=min_averages)
+    kw = dict(fs=fs, window="hann", nperseg=plan.nperseg, noverlap=plan.noverlap,
+              detrend="constant")
+    sxx, syy, sxy = [], [], []
+    for p in plan.used:
+        xs, ys = piece_rows(x, p, "input"), piece_rows(y, p, "output")
+        f, pxx = signal.welch(xs, **kw)
+        sxx.append((p.n_segments, pxx))
+        syy.append((p.n_segments, signal.welch(ys, **kw)[1]))
+        sxy.append((p.n_segments, signal.csd(xs, ys, **kw)[1]))
+    pxx, pyy, pxy = (_mean_over_segments(s) for s in (sxx, syy, sxy))
     with np.errstate(divide="ignore", invalid="ignore"):
         h1 = pxy / pxx
         coh = np.abs(pxy) ** 2 / (pxx * pyy)
     h1 = np.where(np.isfinite(h1), h1, np.nan)
     coh = np.clip(np.where(np.isfinite(coh), coh, np.nan), 0.0, 1.0)
-    n_avg = max(1, 1 + (x.size - nper) // (nper - nper // 2))
-    return Transmissibility(f, h1, np.abs(h1), np.degrees(np.angle(h1)), coh, float(fs), nper,
-                            n_avg, fs / nper)
+    return Transmissibility(f, h1, np.abs(h1), np.degrees(np.angle(h1)), coh, float(fs),
+                            plan.nperseg, plan.n_segments, plan.resolution_hz, plan=plan)

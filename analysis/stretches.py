@@ -1,38 +1,29 @@
-"""Spectra over several stretches of one recording, never across a junction or a gap.
+"""The gap-free stretches of a recording, and how Welch segments are laid inside them.
 
 A recording's laps are separate stretches of road with idle pauses between them, and a lost
 frame splits a lap into gap-free pieces. Gluing the pieces end to end and running one Welch
 estimate over the result lets some segments straddle a junction: they see a step and two
 unrelated signals, which leaks power into every bin and biases the cross-spectrum (the
-coherence drops near the junction's segments). Here Welch runs over segments that lie wholly
-inside one piece: each piece's segments are averaged by :mod:`scipy.signal` (Hann, 50 %
-overlap, each segment's mean removed, as :mod:`analysis.spectra`), and the pieces' averages are
-combined weighted by the number of segments each contributes -- the same as one Welch average
-over all the segments. For H1 and coherence the auto- and cross-spectra are averaged over the
-same segments before dividing (Bendat & Piersol, Random Data, 9.2). Pieces shorter than one
-segment contribute nothing; they are counted in the :class:`SegmentPlan` so that a report can
-say which samples were left out.
+coherence drops near the junction's segments). Here a :class:`Piece` is one such stretch
+(rows of the whole series) and a :class:`SegmentPlan` says how many Welch segments of which
+length lie wholly inside each; the spectra of :mod:`analysis.spectra` take the pieces and
+average over exactly those segments. Pieces shorter than one segment contribute nothing; the
+plan counts them so that a report can say which samples were left out.
 
 Examples
 --------
->>> import numpy as np
->>> fs = 250.0
->>> t = np.arange(int(60 * fs)) / fs
->>> x = np.r_[np.sin(2 * np.pi * 1.1 * t), 5 + np.cos(2 * np.pi * 1.1 * t)]
->>> pieces = (Piece(0, t.size, "lap 1"), Piece(t.size, 2 * t.size, "lap 2"))
->>> psd = welch_psd(x, fs, pieces, resolution_hz=0.1)
->>> psd.plan.n_segments, psd.plan.nperseg, [p.n_segments for p in psd.plan.used]
+>>> pieces = (Piece(0, 15000, "lap 1"), Piece(15000, 30000, "lap 2"))
+>>> plan = plan_segments(pieces, 250.0, resolution_hz=0.1, min_averages=8)
+>>> plan.n_segments, plan.nperseg, [p.n_segments for p in plan.used]
 (22, 2500, [11, 11])
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import signal
 
-from analysis import spectra
 from analysis.errors import AnalysisInputError
 
 __all__ = [
@@ -41,11 +32,8 @@ __all__ = [
     "segment_count",
     "SegmentPlan",
     "plan_segments",
-    "StretchPsd",
-    "welch_psd",
-    "natural_frequency_peaks",
-    "StretchTransmissibility",
-    "transmissibility",
+    "whole_record",
+    "piece_rows",
     "longest_piece",
 ]
 
@@ -224,14 +212,27 @@ def plan_segments(pieces, fs: float, *, resolution_hz: float, min_averages: int)
     return SegmentPlan(float(fs), nper, nper // 2, fs / nper, tuple(used), tuple(skipped))
 
 
-def _series(x, name: str) -> np.ndarray:
-    a = np.asarray(x, dtype=float)
-    if a.ndim != 1:
-        raise AnalysisInputError(f"{name}: need a 1-D series, got shape {a.shape}")
-    return a
+def whole_record(n: int, pieces=None) -> tuple[Piece, ...]:
+    """``pieces`` as a tuple; without them the whole ``n``-row series is one stretch.
+
+    Examples
+    --------
+    >>> whole_record(100)
+    (Piece(start=0, stop=100, label='the record', n_segments=0),)
+    """
+    if pieces is None:
+        return (Piece(0, int(n), "the record"),)
+    return tuple(pieces)
 
 
-def _check_piece(a: np.ndarray, p: Piece, name: str) -> np.ndarray:
+def piece_rows(a: np.ndarray, p: Piece, name: str) -> np.ndarray:
+    """The rows of ``p`` in the series ``a``, checked: inside the series and all finite.
+
+    Raises
+    ------
+    AnalysisInputError
+        The piece reaches outside the series, or holds NaN/inf samples.
+    """
     if p.start < 0 or p.stop > a.size or p.stop <= p.start:
         raise AnalysisInputError(f"{name}: {p.label or 'piece'} rows {p.start}-{p.stop} are outside "
                                  f"the {a.size}-sample series")
@@ -240,115 +241,6 @@ def _check_piece(a: np.ndarray, p: Piece, name: str) -> np.ndarray:
         raise AnalysisInputError(f"{name}: {p.label or 'piece'} holds NaN/inf samples; cut the "
                                  "pieces at missing samples (split_pieces(finite=...))")
     return seg
-
-
-@dataclass(frozen=True)
-class StretchPsd:
-    """A Welch PSD averaged over the segments of several pieces, with its :class:`SegmentPlan`.
-
-    ``spectrum.n_averages`` is the total number of segments.
-    """
-
-    spectrum: spectra.PowerSpectrum
-    plan: SegmentPlan
-
-
-def welch_psd(x, fs: float, pieces, *, resolution_hz: float = 0.1, min_averages: int = 8
-              ) -> StretchPsd:
-    """Welch PSD of ``x`` over segments inside ``pieces`` (rows of ``x``), never across one.
-
-    Parameters
-    ----------
-    x : array_like
-        The whole series, m/s²; ``pieces`` index into it.
-    fs : float
-        Sample rate, Hz.
-    pieces : iterable of Piece
-        Gap-free row ranges (:func:`split_pieces`).
-    resolution_hz, min_averages
-        As :func:`analysis.spectra.welch_psd`, over all the pieces' segments together.
-    """
-    a = _series(x, "signal")
-    plan = plan_segments(pieces, fs, resolution_hz=resolution_hz, min_averages=min_averages)
-    total = None
-    for p in plan.used:
-        f, pxx = signal.welch(_check_piece(a, p, "signal"), fs=fs, window="hann",
-                              nperseg=plan.nperseg, noverlap=plan.noverlap, detrend="constant",
-                              scaling="density")
-        # Weighted by segment count: the mean over every segment of every piece.
-        total = pxx * p.n_segments if total is None else total + pxx * p.n_segments
-    psd = total / plan.n_segments
-    return StretchPsd(spectra.PowerSpectrum(f, psd, float(fs), plan.nperseg, plan.n_segments,
-                                            plan.resolution_hz), plan)
-
-
-def natural_frequency_peaks(x, fs: float, pieces, *, resolution_hz: float = 0.1,
-                            sprung_band_hz=spectra.SPRUNG_BAND_HZ,
-                            unsprung_band_hz=spectra.UNSPRUNG_BAND_HZ
-                            ) -> tuple[spectra.NaturalFrequencies, SegmentPlan]:
-    """Sprung and unsprung peaks of the per-piece Welch PSD (as the one-record version).
-
-    Returns the :class:`analysis.spectra.NaturalFrequencies` and the plan of segments.
-    """
-    sp = welch_psd(x, fs, pieces, resolution_hz=resolution_hz)
-    psd = sp.spectrum
-    nf = spectra._peaks(psd, sprung_band_hz, unsprung_band_hz, None, 0.9,
-                        too_short="stretches too short")
-    return nf, sp.plan
-
-
-@dataclass(frozen=True)
-class StretchTransmissibility:
-    """H1 and coherence from auto- and cross-spectra averaged over the pieces' segments.
-
-    ``result`` is an :class:`analysis.spectra.Transmissibility` (``n_averages`` = segments);
-    ``pxx``, ``pyy``, ``pxy`` are the averaged spectra it was divided from.
-    """
-
-    result: spectra.Transmissibility
-    plan: SegmentPlan
-    pxx: np.ndarray = field(repr=False)
-    pyy: np.ndarray = field(repr=False)
-    pxy: np.ndarray = field(repr=False)
-
-
-def transmissibility(input_x, output_y, fs: float, pieces, *, resolution_hz: float = 0.25,
-                     min_averages: int = 16) -> StretchTransmissibility:
-    """H1 = G_xy / G_xx and γ² = |G_xy|² / (G_xx G_yy) over segments inside ``pieces``.
-
-    ``input_x`` is the differential (unsprung), ``output_y`` the seat; both whole series on
-    the same rows, ``pieces`` index into them. The spectra are averaged over all segments
-    first and divided once: a coherence averaged piece by piece would be biased upwards by
-    the few segments of each piece.
-    """
-    x = _series(input_x, "input")
-    y = _series(output_y, "output")
-    if x.size != y.size:
-        raise AnalysisInputError(f"input and output lengths differ ({x.size} vs {y.size})")
-    plan = plan_segments(pieces, fs, resolution_hz=resolution_hz, min_averages=min_averages)
-    kw = dict(fs=fs, window="hann", nperseg=plan.nperseg, noverlap=plan.noverlap,
-              detrend="constant")
-    sxx = syy = sxy = None
-    for p in plan.used:
-        xs, ys = _check_piece(x, p, "input"), _check_piece(y, p, "output")
-        f, pxx = signal.welch(xs, **kw)
-        _, pyy = signal.welch(ys, **kw)
-        _, pxy = signal.csd(xs, ys, **kw)
-        w = p.n_segments
-        if sxx is None:
-            sxx, syy, sxy = pxx * w, pyy * w, pxy * w
-        else:
-            sxx, syy, sxy = sxx + pxx * w, syy + pyy * w, sxy + pxy * w
-    n = plan.n_segments
-    sxx, syy, sxy = sxx / n, syy / n, sxy / n
-    with np.errstate(divide="ignore", invalid="ignore"):
-        h1 = sxy / sxx
-        coh = np.abs(sxy) ** 2 / (sxx * syy)
-    h1 = np.where(np.isfinite(h1), h1, np.nan)
-    coh = np.clip(np.where(np.isfinite(coh), coh, np.nan), 0.0, 1.0)
-    res = spectra.Transmissibility(f, h1, np.abs(h1), np.degrees(np.angle(h1)), coh, float(fs),
-                                   plan.nperseg, n, plan.resolution_hz)
-    return StretchTransmissibility(res, plan, sxx, syy, sxy)
 
 
 def longest_piece(pieces) -> Piece | None:

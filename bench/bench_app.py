@@ -355,7 +355,7 @@ def phase_peaks(seconds: float = 60.0) -> None:
     """Spread of the live peak readout on the virtual tuk-tuk over ``seconds`` once the
     average is full: the firmware's bytes through the real decoder, ring and feed (no real
     time), beside the former readout (highest bin of a 20 s Welch) on the same samples."""
-    from analysis.spectra import natural_frequency_peaks
+    from analysis.spectral_peaks import natural_frequency_peaks
     from tuktuk_tui.device.decoder import FrameDecoder
     from tuktuk_tui.acquire.ring import RingBuffer
     from tuktuk_tui.fieldtest.live_feed import SPECTRUM_S, LiveFeed

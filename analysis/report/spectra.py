@@ -141,15 +141,17 @@ def _peak_value(name: str, peak, trace, how: str, warnings) -> Value:
 
 
 def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[str]]:
-    from analysis import stretches
+    from analysis.spectra import transmissibility
+    from analysis.spectral_peaks import natural_frequency_peaks
 
     warnings: list[str] = []
     tag = "the recording" if speed is None else f"{speed:g} km/h"
     fmax = min(settings.spectrum_max_hz, data.fs / 2)
-    nf, plan_seat = stretches.natural_frequency_peaks(
-        data.seat[:, 2], data.fs, _pieces(data, laps, ("seat",)),
+    nf = natural_frequency_peaks(
+        data.seat[:, 2], data.fs, pieces=_pieces(data, laps, ("seat",)),
         resolution_hz=settings.psd_resolution_hz, sprung_band_hz=settings.sprung_band_hz,
         unsprung_band_hz=settings.unsprung_band_hz)
+    plan_seat = nf.plan
     tr_seat = _plan_trace(data, plan_seat, "seat", CLAUSES["sprung_peak"])
     keep = nf.spectrum.frequency_hz <= fmax
     freq = nf.spectrum.frequency_hz[keep]
@@ -161,10 +163,11 @@ def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[st
     t_coh: tuple[float, ...] = ()
     plan_diff = plan_t = None
     if "z" in data.diff_axes():
-        nfd, plan_diff = stretches.natural_frequency_peaks(
-            data.diff[:, 2], data.fs, _pieces(data, laps, ("diff",)),
+        nfd = natural_frequency_peaks(
+            data.diff[:, 2], data.fs, pieces=_pieces(data, laps, ("diff",)),
             resolution_hz=settings.psd_resolution_hz, sprung_band_hz=settings.sprung_band_hz,
             unsprung_band_hz=settings.unsprung_band_hz)
+        plan_diff = nfd.plan
         tr_diff = _plan_trace(data, plan_diff, "diff", CLAUSES["unsprung_peak"])
         # Same segment length as the seat's (same rows unless one sensor missed samples): the
         # two PSDs share the frequency axis of the table.
@@ -173,10 +176,10 @@ def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[st
                 float(v) for v in np.interp(freq, nfd.spectrum.frequency_hz, nfd.spectrum.psd))
         unsprung = _peak_value("unsprung_peak_hz", nfd.unsprung, tr_diff, plan_diff.describe(),
                                nfd.warnings)
-        st = stretches.transmissibility(data.diff[:, 2], data.seat[:, 2], data.fs,
-                                        _pieces(data, laps, ("seat", "diff")),
-                                        resolution_hz=settings.transmissibility_resolution_hz)
-        tm, plan_t = st.result, st.plan
+        tm = transmissibility(data.diff[:, 2], data.seat[:, 2], data.fs,
+                              pieces=_pieces(data, laps, ("seat", "diff")),
+                              resolution_hz=settings.transmissibility_resolution_hz)
+        plan_t = tm.plan
         tr_t = _plan_trace(data, plan_t, "seat+diff", CLAUSES["transmissibility"])
         keep_t = tm.frequency_hz <= fmax
         t_f = tuple(float(v) for v in tm.frequency_hz[keep_t])

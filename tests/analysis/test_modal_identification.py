@@ -71,16 +71,16 @@ def test_field_presets_pass_and_range_edges():
 
 
 def test_like_for_like_predicted_peaks_match_a_simulated_spectrum():
-    from analysis import spectra
+    from analysis import spectral_peaks
     from analysis.modal import predicted_spectrum_peaks
 
     p = quarter_car_preset("field")
     (body, wheel), edges = predicted_spectrum_peaks(p)
     assert edges == (False, False)
     r = simulate(p, iso8608_profile("C", 30, 600, 250, seed=2).z, 250)
-    measured_body = spectra.natural_frequency_peaks(r.body_acceleration, 250).sprung.frequency_hz
-    measured_wheel = spectra.natural_frequency_peaks(r.wheel_acceleration,
-                                                     250).unsprung.frequency_hz
+    peaks = spectral_peaks.natural_frequency_peaks
+    measured_body = peaks(r.body_acceleration, 250).sprung.frequency_hz
+    measured_wheel = peaks(r.wheel_acceleration, 250).unsprung.frequency_hz
     # both resonances are broad (ξ 0.35 / 0.45): a spectrum's peak scatters by several %
     assert abs(measured_body / body - 1) < 0.1
     assert abs(measured_wheel / wheel - 1) < 0.1

@@ -11,13 +11,8 @@ from numpy.testing import assert_allclose
 from scipy import signal
 
 from analysis.errors import AnalysisInputError
-from analysis.spectra import (
-    amplitude_spectrum,
-    band_rms,
-    natural_frequency_peaks,
-    transmissibility,
-    welch_psd,
-)
+from analysis.spectra import amplitude_spectrum, band_rms, transmissibility, welch_psd
+from analysis.spectral_peaks import natural_frequency_peaks
 
 FS = 250.0
 

@@ -13,13 +13,8 @@ from numpy.testing import assert_allclose
 from scipy import signal
 
 from analysis.errors import AnalysisInputError
-from analysis.spectra import (
-    RunningWelch,
-    natural_frequency_peaks,
-    spectrum_peaks,
-    welch_dof,
-    welch_psd,
-)
+from analysis.spectra import RunningWelch, welch_psd
+from analysis.spectral_peaks import natural_frequency_peaks, spectrum_peaks, welch_dof
 
 FS = 250.0
 

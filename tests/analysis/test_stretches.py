@@ -1,8 +1,9 @@
-"""Spectra over gap-free stretches (analysis.stretches): never a Welch segment across a junction.
+"""Spectra over gap-free stretches (analysis.stretches pieces and plans, analysis.spectra
+estimates): never a Welch segment across a junction.
 
 Reference numbers beside each case: segment counts are 1 + (n - nperseg) // hop, hop =
 nperseg - nperseg // 2 (scipy's Welch without padding); PSDs are checked against a plain
-numpy mean over Hann segments, and against the one-record estimator of analysis.spectra.
+numpy mean over Hann segments, and a single piece against scipy's Welch of its rows.
 """
 
 from __future__ import annotations
@@ -80,19 +81,24 @@ def test_segment_bookkeeping_counts_each_piece_and_skips_the_short_one():
 
 @pytest.mark.parametrize("n", [40, 300, 2600, 9000, 31500])
 def test_one_piece_is_exactly_the_one_record_estimate(n):
-    x = np.random.default_rng(n).normal(size=n)
-    one = spectra.welch_psd(x, FS, resolution_hz=0.1)
-    mine = stretches.welch_psd(x, FS, (Piece(0, n),), resolution_hz=0.1)
-    assert mine.plan.nperseg == one.nperseg and mine.spectrum.n_averages == one.n_averages
-    assert_allclose(mine.spectrum.psd, one.psd, rtol=1e-12, atol=0)
+    x = np.random.default_rng(n).normal(size=n + 100)
+    one = spectra.welch_psd(x[50:50 + n], FS, resolution_hz=0.1)
+    mine = spectra.welch_psd(x, FS, pieces=(Piece(50, 50 + n),), resolution_hz=0.1)
+    # The segment is the longest up to 10 s (0.1 Hz) that still gives 8 averages.
+    fits = [c for c in range(8, min(2500, n) + 1) if 1 + (n - c) // (c - c // 2) >= 8]
+    assert one.nperseg == max(fits)
+    assert mine.plan.nperseg == one.nperseg and mine.n_averages == one.n_averages
+    f, ref = signal.welch(x[50:50 + n], fs=FS, window="hann", nperseg=one.nperseg,
+                          noverlap=one.nperseg // 2, detrend="constant")
+    assert np.array_equal(mine.psd, one.psd) and np.array_equal(one.psd, ref)
 
 
 def test_psd_is_the_mean_over_every_segment_of_every_piece():
     x, _, pieces = _laps(3, 23.0, seed=4)
-    got = stretches.welch_psd(x, FS, pieces, resolution_hz=0.25)
+    got = spectra.welch_psd(x, FS, pieces=pieces, resolution_hz=0.25)
     want, k = _manual_psd(x, pieces, got.plan.nperseg)
     assert got.plan.nperseg == 1000 and k == got.plan.n_segments == 3 * 10  # 1 + 4750 // 500
-    assert_allclose(got.spectrum.psd, want, rtol=1e-10)
+    assert_allclose(got.psd, want, rtol=1e-10)
 
 
 def test_joining_laps_adds_low_frequency_power_the_stretches_do_not():
@@ -100,7 +106,7 @@ def test_joining_laps_adds_low_frequency_power_the_stretches_do_not():
     # glued end to end, every junction is a step of up to 4 m/s² that leaks into all bins.
     x, _, pieces = _laps(4, 30.0, seed=1, noise=0.1)
     truth = 2 * 0.1 ** 2 / FS
-    per = stretches.welch_psd(x, FS, pieces, resolution_hz=0.1).spectrum
+    per = spectra.welch_psd(x, FS, pieces=pieces, resolution_hz=0.1)
     joined = spectra.welch_psd(_joined(x, pieces), FS, resolution_hz=0.1)
     band = (per.frequency_hz >= 0.5) & (per.frequency_hz <= 3.0)
     # Reference (seed 1): per stretch 1.03 x the truth, joined 58 x.
@@ -110,8 +116,8 @@ def test_joining_laps_adds_low_frequency_power_the_stretches_do_not():
 
 def test_transmissibility_per_stretch_matches_the_model_and_a_continuous_record():
     x, y, pieces = _laps(4, 30.0, seed=1)
-    st = stretches.transmissibility(x, y, FS, pieces, resolution_hz=0.25)
-    f = st.result.frequency_hz
+    st = spectra.transmissibility(x, y, FS, pieces=pieces, resolution_hz=0.25)
+    f = st.frequency_hz
     band = (f >= 2.0) & (f <= 10.0)
     h_true = signal.freqz(B, A, worN=f, fs=FS)[1]
     # One 120 s drive without junctions, the same estimator: the single-record truth.
@@ -120,17 +126,17 @@ def test_transmissibility_per_stretch_matches_the_model_and_a_continuous_record(
     joined = spectra.transmissibility(_joined(x, pieces), _joined(y, pieces), FS, resolution_hz=0.25)
     # Reference (seed 1): per stretch min coherence 0.972, |H1/H - 1| <= 0.022; continuous
     # 0.974, 0.021; joined 0.217, 0.44.
-    assert st.result.coherence[band].min() > 0.95
+    assert st.coherence[band].min() > 0.95
     assert cont.coherence[band].min() > 0.95
-    assert np.max(np.abs(st.result.h1[band] / h_true[band] - 1)) < 0.05
+    assert np.max(np.abs(st.h1[band] / h_true[band] - 1)) < 0.05
     assert joined.coherence[band].min() < 0.5
     assert np.max(np.abs(joined.h1[band] / h_true[band] - 1)) > 0.2
-    assert st.plan.n_segments == 4 * 14 and st.result.n_averages == 56  # 1 + 6500 // 500
+    assert st.plan.n_segments == 4 * 14 and st.n_averages == 56  # 1 + 6500 // 500
 
 
 def test_coherence_divides_the_averaged_spectra_not_averages_ratios():
     x, y, pieces = _laps(2, 20.0, seed=7)
-    st = stretches.transmissibility(x, y, FS, pieces, resolution_hz=0.25)
+    st = spectra.transmissibility(x, y, FS, pieces=pieces, resolution_hz=0.25)
     kw = dict(fs=FS, window="hann", nperseg=st.plan.nperseg, noverlap=st.plan.noverlap)
     parts = []
     for p in st.plan.used:
@@ -140,8 +146,8 @@ def test_coherence_divides_the_averaged_spectra_not_averages_ratios():
         parts.append((p.n_segments, pxx, pyy, pxy))
     n = sum(w for w, *_ in parts)
     gxx, gyy, gxy = (sum(w * s[i] for w, *s in parts) / n for i in range(3))
-    assert_allclose(st.result.h1, gxy / gxx, rtol=1e-10)
-    assert_allclose(st.result.coherence, np.abs(gxy) ** 2 / (gxx * gyy), rtol=1e-10)
+    assert_allclose(st.h1, gxy / gxx, rtol=1e-10)
+    assert_allclose(st.coherence, np.abs(gxy) ** 2 / (gxx * gyy), rtol=1e-10)
 
 
 def test_split_pieces_cuts_at_gaps_and_missing_rows_and_names_the_parts():
@@ -160,8 +166,9 @@ def test_split_pieces_cuts_at_gaps_and_missing_rows_and_names_the_parts():
 
 def test_nothing_long_enough_is_a_clear_error():
     with pytest.raises(AnalysisInputError, match="no gap-free stretch"):
-        stretches.welch_psd(np.zeros(100), FS, (Piece(0, 5), Piece(10, 15)))
+        spectra.welch_psd(np.zeros(100), FS, pieces=(Piece(0, 5), Piece(10, 15)))
     with pytest.raises(AnalysisInputError, match="NaN"):
-        stretches.welch_psd(np.r_[np.zeros(50), np.nan, np.zeros(49)], FS, (Piece(0, 100),))
+        spectra.welch_psd(np.r_[np.zeros(50), np.nan, np.zeros(49)], FS,
+                          pieces=(Piece(0, 100),))
     with pytest.raises(AnalysisInputError, match="resolution"):
         stretches.plan_segments((Piece(0, 100),), FS, resolution_hz=float("nan"), min_averages=8)

@@ -21,7 +21,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy import signal
 
-from analysis import spectra
+from analysis import spectra, spectral_peaks
 from analysis.preprocess import G0
 from tuktuk_tui.cli import main
 from tuktuk_tui.cli.analyze import add_arguments, analyze_path
@@ -205,8 +205,8 @@ def _gap_free_reference(res):
     prep, ev = res["prepared"], res["evaluation"]
     sel = res["select"] or slice(None)
     for s in ev.sensors:
-        ref = spectra.natural_frequency_peaks(prep.channels[s.name][sel, 2], prep.fs,
-                                              resolution_hz=0.1)
+        ref = spectral_peaks.natural_frequency_peaks(prep.channels[s.name][sel, 2], prep.fs,
+                                                     resolution_hz=0.1)
         assert_array_equal(s.peaks.spectrum.psd, ref.spectrum.psd)
         assert s.peaks.sprung == ref.sprung and s.peaks.unsprung == ref.unsprung
         assert s.spectrum_plan.n_segments == ref.spectrum.n_averages
@@ -229,7 +229,7 @@ def test_gap_free_demo_is_exactly_the_one_record_estimate(repo_dir, argv):
         for row in res["laps"]:
             sl = slice(int(np.searchsorted(prep.t, row["t_start"])),
                        int(np.searchsorted(prep.t, row["t_end"])))
-            ref = spectra.natural_frequency_peaks(prep.channels["seat"][sl, 2], prep.fs)
+            ref = spectral_peaks.natural_frequency_peaks(prep.channels["seat"][sl, 2], prep.fs)
             assert row["sprung_hz"] == ref.sprung.frequency_hz
             assert row["psd_stretches"] == 1 and row["psd_segments"] == ref.spectrum.n_averages
 

@@ -103,7 +103,7 @@ def test_analyze_lap_and_report_give_identical_numbers_on_every_lap(session, cap
 
 
 def test_modal_and_tune_read_the_recordings_one_preparation(session, capsys):
-    from analysis.evaluation import stretch_peaks
+    from analysis.spectral_peaks import natural_frequency_peaks
     from analysis.preparation import prepare
     from tuktuk_tui.recording.loader import open_recording, report_data
 
@@ -124,8 +124,10 @@ def test_modal_and_tune_read_the_recordings_one_preparation(session, capsys):
     assert not np.allclose(per_lap.channels["seat"][:, 2].std(), field.seat_z.std(), rtol=1e-4)
 
     modal = _json(capsys, "modal", "--measured", str(session), "--lap", "3")
-    body = stretch_peaks(field.seat_z, field.fs, field.pieces)[0].sprung.frequency_hz
-    wheel = stretch_peaks(field.diff_z, field.fs, field.pieces)[0].unsprung.frequency_hz
+    body = natural_frequency_peaks(field.seat_z, field.fs,
+                                   pieces=field.pieces).sprung.frequency_hz
+    wheel = natural_frequency_peaks(field.diff_z, field.fs,
+                                    pieces=field.pieces).unsprung.frequency_hz
     assert modal["validation"]["measured_hz"] == [[body, body], [wheel, wheel]]
     assert f"{recording.name} lap 3" in modal["measured_source"]
     tune = _json(capsys, "tune", "--recording", str(session), "--lap", "3")

@@ -169,17 +169,19 @@ def _lap_table(recording, args) -> list[dict]:
 
 def _lap_numbers(seat, prep, breaks, sl, lap, weighted, args) -> dict:
     """ISO 2631-1 and peaks of one lap's slice (see :func:`_lap_table`)."""
-    from analysis.evaluation import spectrum_pieces, stretch_peaks
+    from analysis.evaluation import spectrum_pieces
     from analysis.iso2631 import evaluate_triaxial
+    from analysis.spectral_peaks import natural_frequency_peaks
 
     iso = evaluate_triaxial(seat, prep.fs, filter_method=args.filter_method,
                             running_method=args.running, daily_exposure_h=args.daily_hours,
                             select=sl, weighted=weighted)
     # The lap's gap-free stretches: no Welch segment crosses a cut gap inside it.
-    pk, plan = stretch_peaks(seat[:, 2], prep.fs,
-                             spectrum_pieces(prep.t.size, select=sl, breaks=breaks, t=prep.t,
-                                             label=f"lap {lap.id}"),
-                             resolution_hz=args.resolution)
+    pk = natural_frequency_peaks(seat[:, 2], prep.fs,
+                                 pieces=spectrum_pieces(prep.t.size, select=sl, breaks=breaks,
+                                                        t=prep.t, label=f"lap {lap.id}"),
+                                 resolution_hz=args.resolution)
+    plan = pk.plan
     z = iso.axis("z")
     return dict(duration_s=z.duration_s, a_w_z=z.weighted_rms, mtvv_z=z.mtvv, vdv_z=z.vdv,
                 peak_z=z.peak, crest_factor_z=z.crest_factor, a_v=iso.comfort.value,

@@ -66,7 +66,7 @@ def build_report(args: argparse.Namespace):
     from analysis.errors import AnalysisInputError
     from analysis.identification import identify
     from analysis.modal import modal_report
-    from analysis.evaluation import stretch_peaks
+    from analysis.spectral_peaks import natural_frequency_peaks
     from tuktuk_tui.recording.loader import open_recording
     from tuktuk_tui.recording.params_file import load_parameters
 
@@ -87,9 +87,10 @@ def build_report(args: argparse.Namespace):
         rec = open_recording(args.measured).field_record(args.lap)
         pieces = rec.pieces
         try:
-            seat_nf, plan = stretch_peaks(rec.seat_z, rec.fs, pieces)
+            seat_nf = natural_frequency_peaks(rec.seat_z, rec.fs, pieces=pieces)
+            plan = seat_nf.plan
             body = seat_nf.sprung
-            wheel = stretch_peaks(rec.diff_z, rec.fs, pieces)[0].unsprung
+            wheel = natural_frequency_peaks(rec.diff_z, rec.fs, pieces=pieces).unsprung
         except AnalysisInputError as exc:
             raise InputError(f"{args.measured}: {exc}") from exc
         if body is None or wheel is None:

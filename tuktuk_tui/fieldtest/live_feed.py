@@ -139,7 +139,7 @@ class LiveFeed:
         cached by ``analysis.weighting``) in the calling thread, then let comfort run."""
         try:
             from analysis.iso2631 import LiveEvaluator
-            from analysis.spectra import spectrum_peaks  # noqa: F401  (scipy.signal, special)
+            from analysis.spectral_peaks import spectrum_peaks  # noqa: F401  (scipy.signal, special)
             from scipy.special import fdtri  # noqa: F401
 
             LiveEvaluator(fs)

@@ -3,7 +3,7 @@ lossy link, and the two peaks with the range they may lie in.
 
 A running Welch average (:class:`analysis.spectra.RunningWelch`) over the last
 :data:`SPECTRUM_S` seconds, each 4 s segment transformed once when it is complete, and the
-peaks with the range they may lie in (:func:`analysis.spectra.spectrum_peaks`).
+peaks with the range they may lie in (:func:`analysis.spectral_peaks.spectrum_peaks`).
 
 A lost frame breaks a Welch segment: on a link losing 2.6 % of its frames (about two CRC
 errors a second) no 4 s segment would ever complete. For this live view only, isolated
@@ -140,7 +140,7 @@ class LiveSpectrum:
             welch = self._welch
             if welch is None or welch.n_averages == 0:
                 return self.view  # less than one 4 s segment so far
-            from analysis.spectra import spectrum_peaks
+            from analysis.spectral_peaks import spectrum_peaks
 
             self._at = now
             seat_psd, diff_psd = welch.spectrum(0), welch.spectrum(1)

@@ -28,7 +28,7 @@ def peak_label(peak_hz: float | None, range_hz: tuple[float, float] | None,
     peak may lie) when it is broader than its bin, else the value alone.
 
     A broad peak's value is the power centroid of the bins as high as the maximum (see
-    :func:`analysis.spectra.find_peak`), which need not sit in the middle of that range: a
+    :func:`analysis.spectral_peaks.find_peak`), which need not sit in the middle of that range: a
     "centroid ± half the range" readout reached outside the band searched ("11.0±6.6" for a
     5–20 Hz band), so the range itself is written; the plot's line marks the centroid.
     """
