@@ -34,7 +34,12 @@ from analysis import stretches
 from analysis.errors import AnalysisInputError
 from analysis.iso2631 import TriaxialEvaluation, evaluate_triaxial
 from analysis.spectra import BandRms, Transmissibility, band_rms, transmissibility
-from analysis.spectral_peaks import NaturalFrequencies, natural_frequency_peaks
+from analysis.spectral_peaks import (
+    NaturalFrequencies,
+    RideModes,
+    natural_frequency_peaks,
+    ride_modes,
+)
 
 __all__ = [
     "SensorEvaluation",
@@ -86,7 +91,7 @@ class TransmissibilityAt:
 class TransmissibilitySummary:
     """Transmissibility seat z / differential z (H1) and the numbers a report quotes.
 
-    at_sprung : at the seat's sprung peak; at_unsprung : at the differential's unsprung peak;
+    at_sprung : at the body mode (seat); at_unsprung : at the wheel mode (differential);
     max_in_band : the largest |H1| in ``band_hz``. plan : the Welch segments per stretch.
     """
 
@@ -107,6 +112,8 @@ class RecordingEvaluation:
 
     ``pieces`` are the gap-free stretches the spectra were taken over; ``notes`` say how (segments,
     segment length, resolution, per stretch, and which stretches were left out as too short).
+    ``modes``: the body mode from the seat, the wheel mode from the differential
+    (:func:`analysis.spectral_peaks.ride_modes`).
     """
 
     fs: float
@@ -119,6 +126,7 @@ class RecordingEvaluation:
     settings: dict
     pieces: tuple[stretches.Piece, ...] = ()
     notes: tuple[str, ...] = ()
+    modes: RideModes | None = None
 
     def sensor(self, name: str) -> SensorEvaluation:
         """The :class:`SensorEvaluation` called ``name``."""
@@ -190,7 +198,7 @@ def _sensor(name: str, whole: np.ndarray, fs: float, pcs, named: bool, warnings:
     return SensorEvaluation(name, iso, peaks, band, peaks.plan)
 
 
-def _transmissibility_summary(channels, fs, pcs, sensors, band_hz, notes: list,
+def _transmissibility_summary(channels, fs, pcs, modes: RideModes, band_hz, notes: list,
                               warnings: list) -> TransmissibilitySummary:
     """Seat z / differential z over the gap-free stretches, and the numbers a report quotes."""
     t_h = transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
@@ -201,15 +209,12 @@ def _transmissibility_summary(channels, fs, pcs, sensors, band_hz, notes: list,
         warnings.append(_skipped_warning("transmissibility", t_plan))
     lo, hi = band_hz
     sel = (t_h.frequency_hz >= lo) & (t_h.frequency_hz <= min(hi, fs / 2))
-    # Body bounce shows best on the seat, wheel hop on the differential.
-    seat_peaks = next(s.peaks for s in sensors if s.name == "seat")
-    diff_peaks = next(s.peaks for s in sensors if s.name == "diff")
+    # Body bounce shows best on the seat, wheel hop on the differential (ride_modes).
     i = np.flatnonzero(sel)[int(np.nanargmax(t_h.magnitude[sel]))]
+    body, wheel = modes.body.frequency_hz, modes.wheel.frequency_hz
     return TransmissibilitySummary(
-        at_sprung=(_at(t_h, "sprung", seat_peaks.sprung.frequency_hz)
-                   if seat_peaks.sprung else None),
-        at_unsprung=(_at(t_h, "unsprung", diff_peaks.unsprung.frequency_hz)
-                     if diff_peaks.unsprung else None),
+        at_sprung=_at(t_h, "sprung", body) if body is not None else None,
+        at_unsprung=_at(t_h, "unsprung", wheel) if wheel is not None else None,
         max_in_band=TransmissibilityAt("max", float(t_h.frequency_hz[i]),
                                        float(t_h.magnitude[i]), float(t_h.coherence[i])),
         mean_coherence=float(np.nanmean(t_h.coherence[sel])),
@@ -217,6 +222,14 @@ def _transmissibility_summary(channels, fs, pcs, sensors, band_hz, notes: list,
         spectrum=t_h,
         plan=t_plan,
     )
+
+
+def _ride_modes(sensors, ev: str) -> RideModes:
+    """Body mode from the seat (or from a single sensor other than the differential: the
+    evaluation position), wheel mode from the differential only."""
+    by_name = {s.name: s.peaks for s in sensors}
+    seat = by_name.get("seat", by_name.get(ev) if ev != "diff" else None)
+    return ride_modes(seat, by_name.get("diff"))
 
 
 def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None = None,
@@ -279,9 +292,10 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
     notes.append(f"z PSD ({', '.join(names)}): {psd_plan.describe()}")
     if psd_plan.skipped:
         warnings.append(_skipped_warning("z PSD", psd_plan))
+    modes = _ride_modes(sensors, ev)
     trans = None
     if "seat" in channels and "diff" in channels:
-        trans = _transmissibility_summary(channels, fs, pcs, sensors, transmissibility_band_hz,
+        trans = _transmissibility_summary(channels, fs, pcs, modes, transmissibility_band_hz,
                                           notes, warnings)
     first = sensors[0].iso.axes[0]
     return RecordingEvaluation(
@@ -295,6 +309,5 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
                   "unsprung_band_hz": [5.0, 20.0],
                   "transmissibility_band_hz": list(transmissibility_band_hz),
                   "spectra_method": SPECTRA_METHOD},
-        pieces=pcs,
-        notes=tuple(notes),
+        pieces=pcs, notes=tuple(notes), modes=modes,
     )

@@ -356,8 +356,7 @@ class Transmissibility:
 
     x is the input (differential, unsprung), y the output (seat). ``magnitude`` = |H1|,
     ``phase_deg`` = arg H1; ``coherence`` near 1 where the seat motion is linearly explained by the
-    differential motion. ``plan``: the Welch segments per gap-free stretch; ``pxx``, ``pyy``,
-    ``pxy`` the averaged auto- and cross-spectra H1 was divided from.
+    differential motion. ``plan``: the Welch segments per gap-free stretch.
     """
 
     frequency_hz: np.ndarray = field(repr=False)

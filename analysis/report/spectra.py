@@ -130,19 +130,21 @@ SPECTRA_METHOD = ("Welch, Hann, 50 % overlap, each segment's mean removed; segme
                   "segment is left out and listed in the warnings")
 
 
-def _peak_value(name: str, peak, trace, how: str, warnings) -> Value:
-    """A spectrum peak as a report value: its frequency with the resolution (or the band-edge
-    caveat) and how the spectrum was made, or, without a peak, why there is none."""
+def _peak_value(name: str, mode, trace, how: str) -> Value:
+    """A mode (:class:`analysis.spectral_peaks.ModePeak`) as a report value: its frequency with
+    the resolution (or the band-edge caveat) and how the spectrum was made, or, without a
+    peak, null with the reason ("no peak in band: ...")."""
+    peak = mode.peak
     if peak is None:
-        return _invalid(name, "Hz", trace, "; ".join(tuple(warnings) + (how,)))
-    note = ("at the band edge: a slope, not a resonance" if peak.at_band_edge
-            else f"resolution {peak.resolution_hz:.3g} Hz")
+        return _invalid(name, "Hz", trace, f"{mode.reason}; {how}")
+    note = ("at the band edge, the spectrum falling beyond it: known only to its bin"
+            if peak.at_band_edge else f"resolution {peak.resolution_hz:.3g} Hz")
     return _value(name, peak.frequency_hz, "Hz", trace, note + "; " + how)
 
 
 def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[str]]:
     from analysis.spectra import transmissibility
-    from analysis.spectral_peaks import natural_frequency_peaks
+    from analysis.spectral_peaks import natural_frequency_peaks, ride_modes
 
     warnings: list[str] = []
     tag = "the recording" if speed is None else f"{speed:g} km/h"
@@ -156,7 +158,9 @@ def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[st
     keep = nf.spectrum.frequency_hz <= fmax
     freq = nf.spectrum.frequency_hz[keep]
     psd_seat = nf.spectrum.psd[keep]
-    sprung = _peak_value("sprung_peak_hz", nf.sprung, tr_seat, plan_seat.describe(), nf.warnings)
+    bands = dict(sprung_band_hz=settings.sprung_band_hz, unsprung_band_hz=settings.unsprung_band_hz)
+    sprung = _peak_value("sprung_peak_hz", ride_modes(nf, None, **bands).body, tr_seat,
+                         plan_seat.describe())
     psd_diff: tuple[float, ...] = ()
     t_f: tuple[float, ...] = ()
     t_mag: tuple[float, ...] = ()
@@ -174,8 +178,9 @@ def _speed_spectrum(data, speed, laps, settings) -> tuple[SpeedSpectrum, list[st
         psd_diff = tuple(float(v) for v in nfd.spectrum.psd[:len(freq)]) \
             if plan_diff.nperseg == plan_seat.nperseg else tuple(
                 float(v) for v in np.interp(freq, nfd.spectrum.frequency_hz, nfd.spectrum.psd))
-        unsprung = _peak_value("unsprung_peak_hz", nfd.unsprung, tr_diff, plan_diff.describe(),
-                               nfd.warnings)
+        # The wheel mode from the differential (ride_modes), never the seat's 5-20 Hz maximum.
+        unsprung = _peak_value("unsprung_peak_hz", ride_modes(nf, nfd, **bands).wheel, tr_diff,
+                               plan_diff.describe())
         tm = transmissibility(data.diff[:, 2], data.seat[:, 2], data.fs,
                               pieces=_pieces(data, laps, ("seat", "diff")),
                               resolution_hz=settings.transmissibility_resolution_hz)

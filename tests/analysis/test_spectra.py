@@ -58,8 +58,9 @@ def test_peak_warnings_low_rate_and_slope():
     x = signal.lfilter(*signal.butter(4, 0.3, fs=30.0), rng.normal(size=int(120 * 30.0)))
     p = natural_frequency_peaks(x, 30.0)
     assert any("Nyquist" in w for w in p.warnings)
-    assert any("band edge" in w for w in p.warnings)  # only a slope in 0.5-3 Hz
-    assert p.sprung.at_band_edge and 0.5 <= p.sprung.frequency_hz <= 3.0
+    # Only a slope in 0.5-3 Hz, falling from the 0.5 Hz edge: no peak in band, and why.
+    assert p.sprung is None and "0.5 Hz band edge" in p.sprung_reason
+    assert any("0.5-3 Hz band: no peak in band" in w for w in p.warnings)
 
 
 def test_band_rms_parseval():

@@ -122,8 +122,11 @@ def test_table_output_is_readable(tmp_path, capsys):
     code, out, err = _run([str(path), "--start", "5", "--end", "35"], capsys)
     assert code == 0 and err == ""
     for text in ("a_w (m/s²)", "MTVV", "VDV", "crest factor", "a_v comfort", "A(8)",
-                 "EU 2002/44/EC", "MSDV", "sprung", "unsprung", "4-8 Hz", "trimmed to 5-35 s"):
+                 "EU 2002/44/EC", "MSDV", "body (sprung)", "seat 5-20 Hz maximum", "4-8 Hz",
+                 "trimmed to 5-35 s"):
         assert text in out, text
+    # One sensor: its 5-20 Hz maximum is not the wheel mode, and is never called so.
+    assert "unsprung" not in out and "wheel mode: not measured" in out
     assert "record: 30.0 s" in out
 
 

@@ -12,8 +12,9 @@ per stretch and the stretches left out as shorter than one segment.
 
 Prints a table: a_w, MTVV, VDV, peak, crest factor per axis (Wd, Wd, Wk), the total value and
 Annex C comfort reaction (with the overlapping bands), the health caution zone, A(8) and the
-daily driving time to the EU action/limit values, MSDV, the sprung/unsprung natural-frequency
-peaks, the 4-8 Hz band r.m.s., and for two-sensor recordings the seat/differential
+daily driving time to the EU action/limit values, MSDV, the natural frequencies (body from the
+seat's PSD, wheel from the differential's; a band without a peak says "no peak in band" and
+why), the 4-8 Hz band r.m.s., and for two-sensor recordings the seat/differential
 transmissibility. --json prints every number and the settings instead.
 
 examples:
@@ -168,27 +169,37 @@ def _lap_table(recording, args) -> list[dict]:
 
 
 def _lap_numbers(seat, prep, breaks, sl, lap, weighted, args) -> dict:
-    """ISO 2631-1 and peaks of one lap's slice (see :func:`_lap_table`)."""
+    """ISO 2631-1 and peaks of one lap's slice (see :func:`_lap_table`).
+
+    The body mode is the seat's 0.5-3 Hz peak, the wheel mode the differential's 5-20 Hz
+    peak (:func:`analysis.spectral_peaks.ride_modes`); a seat-only record has no wheel mode,
+    its seat 5-20 Hz maximum is given under that name.
+    """
     from analysis.evaluation import spectrum_pieces
     from analysis.iso2631 import evaluate_triaxial
-    from analysis.spectral_peaks import natural_frequency_peaks
+    from analysis.spectral_peaks import natural_frequency_peaks, ride_modes
 
     iso = evaluate_triaxial(seat, prep.fs, filter_method=args.filter_method,
                             running_method=args.running, daily_exposure_h=args.daily_hours,
                             select=sl, weighted=weighted)
     # The lap's gap-free stretches: no Welch segment crosses a cut gap inside it.
-    pk = natural_frequency_peaks(seat[:, 2], prep.fs,
-                                 pieces=spectrum_pieces(prep.t.size, select=sl, breaks=breaks,
-                                                        t=prep.t, label=f"lap {lap.id}"),
-                                 resolution_hz=args.resolution)
+    pieces = spectrum_pieces(prep.t.size, select=sl, breaks=breaks, t=prep.t,
+                             label=f"lap {lap.id}")
+    pk = natural_frequency_peaks(seat[:, 2], prep.fs, pieces=pieces, resolution_hz=args.resolution)
+    diff = prep.channels.get("diff")
+    modes = ride_modes(pk, None if diff is None else natural_frequency_peaks(
+        diff[:, 2], prep.fs, pieces=pieces, resolution_hz=args.resolution))
     plan = pk.plan
     z = iso.axis("z")
     return dict(duration_s=z.duration_s, a_w_z=z.weighted_rms, mtvv_z=z.mtvv, vdv_z=z.vdv,
                 peak_z=z.peak, crest_factor_z=z.crest_factor, a_v=iso.comfort.value,
                 comfort=iso.comfort.label, comfort_bands=list(iso.comfort.bands),
                 a8_per_hour=iso.exposure.a8_per_hour,
-                sprung_hz=pk.sprung.frequency_hz if pk.sprung else None,
-                unsprung_hz=pk.unsprung.frequency_hz if pk.unsprung else None,
+                sprung_hz=modes.body.frequency_hz, sprung_reason=modes.body.reason or None,
+                unsprung_hz=modes.wheel.frequency_hz,
+                unsprung_reason=modes.wheel.reason or None,
+                seat_band_max_hz=modes.seat_band_max.frequency_hz,
+                seat_band_max_reason=modes.seat_band_max.reason or None,
                 resolution_hz=pk.spectrum.resolution_hz,
                 psd_segments=plan.n_segments, psd_nperseg=plan.nperseg,
                 psd_stretches=len(plan.used),
@@ -233,6 +244,7 @@ def _json_report(res: dict, args) -> dict:
         "evaluation_sensor": ev.evaluation_sensor,
         "sensors": {s.name: dict(to_jsonable(s), spectrum_plan=_plan_json(s.spectrum_plan))
                     for s in ev.sensors},
+        "modes": to_jsonable(ev.modes),
         "transmissibility": (None if ev.transmissibility is None else
                              dict(to_jsonable(ev.transmissibility),
                                   plan=_plan_json(ev.transmissibility.plan))),
@@ -313,6 +325,40 @@ def _lap_spectra_notes(rows: list[dict]) -> list[str]:
     return out
 
 
+def _mode_lines(modes) -> list[str]:
+    """The natural frequencies: body from the seat, wheel from the differential, each named."""
+    out = ["natural frequencies (body from the seat, wheel from the differential)"]
+    for mode, where in ((modes.body, "seat"), (modes.wheel, "differential")):
+        if mode.sensor is None:
+            out.append(f"  {mode.name.split(' ')[0]} mode: not measured ({mode.reason})")
+        elif mode.peak is None:
+            out.append(f"  {mode.name}: {mode.reason}")
+        else:
+            edge = ", at the band edge" if mode.peak.at_band_edge else ""
+            out.append(f"  {mode.name}: {mode.frequency_hz:.2f} Hz (±"
+                       f"{mode.peak.resolution_hz / 2:.2f}{edge}) from the {where} PSD")
+    if modes.wheel.sensor is None and modes.seat_band_max.sensor is not None:
+        m = modes.seat_band_max
+        value = (f"{m.frequency_hz:.2f} Hz" if m.peak is not None else m.reason)
+        out.append(f"  {m.name}: {value} (the seat's response there, not the wheel mode)")
+    return out
+
+
+def _peak_cell(row: dict, key: str) -> str:
+    """A lap table's peak cell: the frequency, or "no peak" (the reason is in a note)."""
+    return "no peak" if row[f"{key}_hz"] is None else _fmt(row[f"{key}_hz"], 2)
+
+
+def _lap_peak_notes(rows: list[dict], key: str) -> list[str]:
+    """Why a lap's body or 5-20 Hz cell says "no peak" (one line per lap and band)."""
+    out = []
+    for r in rows:
+        for k, name in (("sprung", "body"), (key, "wheel" if key == "unsprung" else "seat 5-20")):
+            if "error" not in r and r[f"{k}_hz"] is None and r.get(f"{k}_reason"):
+                out.append(f"  lap {r['id']} {name}: {r[f'{k}_reason']}")
+    return out
+
+
 def _hours(h: float) -> str:
     if not math.isfinite(h):
         return "never"
@@ -323,6 +369,8 @@ def _hours(h: float) -> str:
 
 def _sensor_lines(s, ev, args) -> list[str]:
     """The table of one sensor: clause 6 per axis, totals, exposure, peaks, band r.m.s."""
+    from analysis.spectral_peaks import peak_name
+
     out = []
     iso = s.iso
     role = ("for comparison, not a seat" if s.name == "diff"
@@ -362,12 +410,18 @@ def _sensor_lines(s, ev, args) -> list[str]:
     pk = s.peaks
     res_hz = pk.spectrum.resolution_hz
 
-    def _peak(p):
-        return "-" if p is None else f"{p.frequency_hz:.2f} Hz (±{res_hz / 2:.2f})"
+    # The evaluation position is the seat (a single sensor of another tool's file included).
+    where = "seat" if s.name == ev.evaluation_sensor and s.name != "diff" else s.name
+
+    def _peak(band):
+        p = getattr(pk, band)
+        name = peak_name(where, band, ev.settings[f"{band}_band_hz"])
+        return (f"{name}: no peak in band" if p is None
+                else f"{name} {p.frequency_hz:.2f} Hz (±{res_hz / 2:.2f})")
 
     plan = s.spectrum_plan
-    out.append(f"  natural frequencies (z PSD, Δf {res_hz:.3g} Hz, {_segments(plan)}): "
-               f"sprung {_peak(pk.sprung)}, unsprung {_peak(pk.unsprung)}")
+    out.append(f"  peaks (z PSD, Δf {res_hz:.3g} Hz, {_segments(plan)}): "
+               f"{_peak('sprung')}, {_peak('unsprung')}")
     n_pc = len(ev.pieces)
     each = f", each of {n_pc} gap-free stretches its own FFT" if n_pc > 1 else ""
     out.append(f"  band r.m.s. {s.band.band_hz[0]:g}-{s.band.band_hz[1]:g} Hz (z, unweighted"
@@ -396,6 +450,8 @@ def _table(res: dict, args) -> str:
         out.append(f"  WARNING: {w}")
     for s in ev.sensors:
         out.extend(_sensor_lines(s, ev, args))
+    if ev.modes is not None:
+        out.extend(["", *_mode_lines(ev.modes)])
     t = ev.transmissibility
     if t is not None:
         out.append("")
@@ -408,18 +464,24 @@ def _table(res: dict, args) -> str:
         out.append(f"  mean coherence {t.band_hz[0]:g}-{t.band_hz[1]:g} Hz: {t.mean_coherence:.2f}")
     if res["laps"]:
         out.append("")
-        out.append("laps (seat; a_w, MTVV m/s², VDV m/s^1.75, a_v m/s², peaks Hz)")
+        wheel = "diff" in prep.channels
+        # Seat-only: the 5-20 Hz column is the seat's maximum there, not the wheel mode.
+        key, head = ("unsprung", "wheel") if wheel else ("seat_band_max", "seat 5-20")
+        out.append("laps (seat; a_w, MTVV m/s², VDV m/s^1.75, a_v m/s², peaks Hz: body from the "
+                   + ("seat, wheel from the differential)" if wheel else
+                      "seat; no differential, so no wheel mode)"))
         out.append(f"  {'lap':>3} {'km/h':>5} {'run':>3} {'T s':>6} {'a_w z':>7} {'MTVV z':>7} "
-                   f"{'VDV z':>6} {'a_v':>6} {'sprung':>6} {'unsprung':>8}  comfort")
+                   f"{'VDV z':>6} {'a_v':>6} {'body':>7} {head:>9}  comfort")
         for r in res["laps"]:
             head = f"  {r['id']!s:>3} {r['speed_kmh']!s:>5} {r['run']!s:>3}"
             if "error" in r:
                 out.append(f"{head}  not evaluated: {r['error']}")
                 continue
             out.append(f"{head} {r['duration_s']:6.1f} {r['a_w_z']:7.3f} {r['mtvv_z']:7.3f} "
-                       f"{r['vdv_z']:6.2f} {r['a_v']:6.3f} {_fmt(r['sprung_hz'], 2):>6} "
-                       f"{_fmt(r['unsprung_hz'], 2):>8}  {r['comfort']}")
+                       f"{r['vdv_z']:6.2f} {r['a_v']:6.3f} {_peak_cell(r, 'sprung'):>7} "
+                       f"{_peak_cell(r, key):>9}  {r['comfort']}")
         out.extend(_lap_spectra_notes(res["laps"]))
+        out.extend(_lap_peak_notes(res["laps"], key))
     return "\n".join(out)
 
 

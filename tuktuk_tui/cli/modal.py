@@ -66,7 +66,7 @@ def build_report(args: argparse.Namespace):
     from analysis.errors import AnalysisInputError
     from analysis.identification import identify
     from analysis.modal import modal_report
-    from analysis.spectral_peaks import natural_frequency_peaks
+    from analysis.spectral_peaks import natural_frequency_peaks, ride_modes
     from tuktuk_tui.recording.loader import open_recording
     from tuktuk_tui.recording.params_file import load_parameters
 
@@ -89,12 +89,15 @@ def build_report(args: argparse.Namespace):
         try:
             seat_nf = natural_frequency_peaks(rec.seat_z, rec.fs, pieces=pieces)
             plan = seat_nf.plan
-            body = seat_nf.sprung
-            wheel = natural_frequency_peaks(rec.diff_z, rec.fs, pieces=pieces).unsprung
+            modes = ride_modes(seat_nf, natural_frequency_peaks(rec.diff_z, rec.fs,
+                                                                pieces=pieces))
         except AnalysisInputError as exc:
             raise InputError(f"{args.measured}: {exc}") from exc
+        body, wheel = modes.body.peak, modes.wheel.peak
         if body is None or wheel is None:
-            raise InputError(f"{args.measured}: no body/wheel peak found; record longer")
+            missing = modes.body if body is None else modes.wheel
+            raise InputError(f"{args.measured}: {missing.name}: {missing.reason}; record "
+                             "longer laps or give --measured-hz")
         measured = (body.frequency_hz, wheel.frequency_hz)
         n = len(plan.used)
         source = (f"FFT peaks of {rec.description} (seat sprung, differential unsprung; "

@@ -140,17 +140,18 @@ class LiveSpectrum:
             welch = self._welch
             if welch is None or welch.n_averages == 0:
                 return self.view  # less than one 4 s segment so far
-            from analysis.spectral_peaks import spectrum_peaks
+            from analysis.spectral_peaks import ride_modes, spectrum_peaks
 
             self._at = now
             seat_psd, diff_psd = welch.spectrum(0), welch.spectrum(1)
-            seat, diff = spectrum_peaks(seat_psd), spectrum_peaks(diff_psd)
+            # Body from the seat, wheel from the differential, as analyze and the report.
+            modes = ride_modes(spectrum_peaks(seat_psd), spectrum_peaks(diff_psd))
+            body, wheel = modes.body.peak, modes.wheel.peak
             span = (seat_psd.n_averages - 1) * welch.hop + welch.nperseg
             self.view = SpectrumView(
                 seat_psd.frequency_hz, seat_psd.psd, diff_psd.psd,
-                seat.sprung.frequency_hz if seat.sprung else None,
-                diff.unsprung.frequency_hz if diff.unsprung else None,
-                seat.sprung, diff.unsprung, seat_psd.n_averages, seat_psd.resolution_hz,
+                modes.body.frequency_hz, modes.wheel.frequency_hz,
+                body, wheel, seat_psd.n_averages, seat_psd.resolution_hz,
                 span / welch.fs, self.bridged)
             return self.view
 

@@ -99,7 +99,7 @@ def lap_metrics(path) -> RecordingMetrics:
     from analysis.errors import AnalysisInputError
     from analysis.evaluation import spectrum_pieces
     from analysis.spectra import band_rms
-    from analysis.spectral_peaks import natural_frequency_peaks
+    from analysis.spectral_peaks import natural_frequency_peaks, ride_modes
     from analysis.compare_checks import ROAD_BAND_HZ
     from analysis.iso2631 import weight_continuous
     from tuktuk_tui.recording.loader import open_recording
@@ -127,16 +127,17 @@ def lap_metrics(path) -> RecordingMetrics:
             row.update(_iso_row(seat, fs, weighted, sl))
             pcs = spectrum_pieces(t.size, select=sl, breaks=breaks, t=t, label=f"lap {lap.id}")
             all_pieces.extend(pcs)
-            body = natural_frequency_peaks(seat[:, 2], fs, pieces=pcs)
-            row["peak_resolution_hz"] = body.spectrum.resolution_hz
-            if body.sprung is not None:
-                row.update(body_hz=body.sprung.frequency_hz,
-                           body_at_band_edge=bool(body.sprung.at_band_edge))
+            seat_nf = natural_frequency_peaks(seat[:, 2], fs, pieces=pcs)
+            row["peak_resolution_hz"] = seat_nf.spectrum.resolution_hz
+            diff_nf = None if diff is None else natural_frequency_peaks(diff[:, 2], fs,
+                                                                        pieces=pcs)
+            # Body from the seat, wheel from the differential only (no diff: no wheel_hz).
+            modes = ride_modes(seat_nf, diff_nf)
+            for key, mode in (("body", modes.body), ("wheel", modes.wheel)):
+                if mode.peak is not None:
+                    row.update({f"{key}_hz": mode.peak.frequency_hz,
+                                f"{key}_at_band_edge": bool(mode.peak.at_band_edge)})
             if diff is not None:
-                wheel = natural_frequency_peaks(diff[:, 2], fs, pieces=pcs)
-                if wheel.unsprung is not None:
-                    row.update(wheel_hz=wheel.unsprung.frequency_hz,
-                               wheel_at_band_edge=bool(wheel.unsprung.at_band_edge))
                 road = band_rms(diff[:, 2], fs, ROAD_BAND_HZ, pieces=pcs)
                 row["road_ms"] = road.rms ** 2
         except AnalysisInputError as exc:
