@@ -331,7 +331,7 @@ def compare_setups(a: SetupTable, b: SetupTable, *, n_boot: int = 2000, confiden
             f"{a.label} and {b.label} share no lap speed ({_speeds(a)} vs {_speeds(b)} km/h): "
             "nothing to compare; drive the same plan with both setups")
     rng = np.random.default_rng(seed)
-    # A peak is known to ± Δf/2 in each setup (spectral_peaks.SpectralPeak): a difference of peaks is
+    # A peak is known to ± Δf/2 in each setup (a SpectralPeak): a difference of peaks is
     # widened by one bin, so runs that share a bin cannot make it look certain.
     res = max(a.peak_resolution_hz, b.peak_resolution_hz)
     out, per_speed = [], []
