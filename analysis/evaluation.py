@@ -2,12 +2,12 @@
 seat/differential transmissibility. Used by ``tuktuk analyze``, the benchmark and reports.
 
 The spectra (PSD peaks, transmissibility) are Welch estimates over segments that lie wholly
-inside one gap-free stretch of the evaluated rows (:mod:`analysis.stretches`): a record whose
+inside one gap-free stretch of the evaluated rows (``pieces``, :mod:`analysis.spectra`): a record whose
 cut gaps were joined end to end is never averaged across a junction, where a segment would see
 a step and two unrelated signals (spurious low-frequency power, a shifted body peak). The band
 r.m.s. takes each stretch's own FFT, and the ISO 2631-1 weighting runs per stretch too
 (``breaks``). A record without gaps is one stretch and
-gets exactly the one-record estimate of :mod:`analysis.spectra`.
+gets exactly the one-record estimate.
 
 Input is gravity-aligned dynamic acceleration on a uniform grid (x, y horizontal; z vertical), as
 produced by :func:`analysis.preparation.prepare`. The seat is the evaluation position (ISO 2631-1
@@ -33,13 +33,12 @@ import numpy as np
 from analysis import stretches
 from analysis.errors import AnalysisInputError
 from analysis.iso2631 import TriaxialEvaluation, evaluate_triaxial
-from analysis.spectra import (
-    BandRms,
+from analysis.spectra import BandRms, Transmissibility, band_rms, transmissibility
+from analysis.spectral_peaks import (
     NaturalFrequencies,
-    Transmissibility,
-    band_rms,
+    RideModes,
     natural_frequency_peaks,
-    transmissibility,
+    ride_modes,
 )
 
 __all__ = [
@@ -49,9 +48,6 @@ __all__ = [
     "RecordingEvaluation",
     "SPECTRA_METHOD",
     "spectrum_pieces",
-    "stretch_peaks",
-    "stretch_transmissibility",
-    "stretch_band_rms",
     "evaluate_record",
 ]
 
@@ -95,7 +91,7 @@ class TransmissibilityAt:
 class TransmissibilitySummary:
     """Transmissibility seat z / differential z (H1) and the numbers a report quotes.
 
-    at_sprung : at the seat's sprung peak; at_unsprung : at the differential's unsprung peak;
+    at_sprung : at the body mode (seat); at_unsprung : at the wheel mode (differential);
     max_in_band : the largest |H1| in ``band_hz``. plan : the Welch segments per stretch.
     """
 
@@ -116,6 +112,8 @@ class RecordingEvaluation:
 
     ``pieces`` are the gap-free stretches the spectra were taken over; ``notes`` say how (segments,
     segment length, resolution, per stretch, and which stretches were left out as too short).
+    ``modes``: the body mode from the seat, the wheel mode from the differential
+    (:func:`analysis.spectral_peaks.ride_modes`).
     """
 
     fs: float
@@ -128,6 +126,7 @@ class RecordingEvaluation:
     settings: dict
     pieces: tuple[stretches.Piece, ...] = ()
     notes: tuple[str, ...] = ()
+    modes: RideModes | None = None
 
     def sensor(self, name: str) -> SensorEvaluation:
         """The :class:`SensorEvaluation` called ``name``."""
@@ -169,68 +168,6 @@ def spectrum_pieces(n_rows: int, *, select: slice | None = None, breaks=(), t=No
                                   min_samples=1)
 
 
-def stretch_peaks(z, fs: float, pieces, *, resolution_hz: float = 0.1
-                  ) -> tuple[NaturalFrequencies, stretches.SegmentPlan]:
-    """Sprung and unsprung peaks of the Welch PSD of ``z`` over segments inside ``pieces``.
-
-    ``z`` is the whole series, ``pieces`` index into it. One piece is the one-record estimate
-    of :func:`analysis.spectra.natural_frequency_peaks` over its rows, bit for bit (the segment
-    plan is the same: :func:`analysis.stretches.plan_segments`); several pieces are averaged by
-    :func:`analysis.stretches.natural_frequency_peaks`, never across a junction.
-    Returns the peaks and the :class:`analysis.stretches.SegmentPlan`.
-    """
-    pcs = tuple(pieces)
-    a = np.asarray(z, dtype=float)
-    if len(pcs) == 1:
-        p = pcs[0]
-        nf = natural_frequency_peaks(a[p.start:p.stop], fs, resolution_hz=resolution_hz)
-        return nf, stretches.plan_segments(pcs, fs, resolution_hz=resolution_hz, min_averages=8)
-    return stretches.natural_frequency_peaks(a, fs, pcs, resolution_hz=resolution_hz)
-
-
-def stretch_transmissibility(input_x, output_y, fs: float, pieces
-                             ) -> tuple[Transmissibility, stretches.SegmentPlan]:
-    """H1 and coherence (0.25 Hz, at least 16 segments) over segments inside ``pieces``.
-
-    One piece is :func:`analysis.spectra.transmissibility` of its rows, bit for bit; several are
-    :func:`analysis.stretches.transmissibility` (spectra averaged over all segments, then divided).
-    """
-    pcs = tuple(pieces)
-    x, y = np.asarray(input_x, dtype=float), np.asarray(output_y, dtype=float)
-    if len(pcs) == 1:
-        p = pcs[0]
-        t = transmissibility(x[p.start:p.stop], y[p.start:p.stop], fs)
-        return t, stretches.plan_segments(pcs, fs, resolution_hz=0.25, min_averages=16)
-    st = stretches.transmissibility(x, y, fs, pcs)
-    return st.result, st.plan
-
-
-def stretch_band_rms(z, fs: float, pieces, band_hz: tuple[float, float] = (4.0, 8.0)
-                     ) -> tuple[BandRms, tuple[stretches.Piece, ...]]:
-    """Band r.m.s. of ``z`` over ``pieces``: each piece's FFT (its mean removed), never joined.
-
-    The band and total mean squares of the pieces (Parseval, :func:`analysis.spectra.band_rms`)
-    are averaged weighted by their samples, so a junction's step adds no power. One piece is
-    :func:`analysis.spectra.band_rms` of its rows, bit for bit. ``resolution_hz`` is the
-    coarsest piece's. Returns the result and the pieces left out (fewer than 8 samples).
-    """
-    pcs = tuple(pieces)
-    a = np.asarray(z, dtype=float)
-    if len(pcs) == 1:
-        return band_rms(a[pcs[0].start:pcs[0].stop], fs, band_hz), ()
-    used = tuple(p for p in pcs if p.n_samples >= 8)
-    if not used:
-        raise AnalysisInputError("no gap-free stretch of at least 8 samples for the band r.m.s.")
-    parts = [(p.n_samples, band_rms(a[p.start:p.stop], fs, band_hz)) for p in used]
-    n = sum(k for k, _ in parts)
-    band = sum(k * r.rms ** 2 for k, r in parts) / n
-    total = sum(k * r.total_rms ** 2 for k, r in parts) / n
-    return (BandRms(parts[0][1].band_hz, float(np.sqrt(band)), float(np.sqrt(total)),
-                    band / total if total > 0 else float("nan"),
-                    max(r.resolution_hz for _, r in parts)),
-            tuple(p for p in pcs if p.n_samples < 8))
-
-
 def _skipped_warning(what: str, plan: stretches.SegmentPlan) -> str:
     """The stretches a spectrum left out, in one sentence (samples not in any segment)."""
     n = len(plan.skipped)
@@ -248,39 +185,36 @@ def _sensor(name: str, whole: np.ndarray, fs: float, pcs, named: bool, warnings:
                             select=select, breaks=breaks)
     # Welch segments inside each gap-free stretch: joining the stretches end to end would
     # put a step and two unrelated signals into the segments that straddle a junction.
-    peaks, plan = stretch_peaks(whole[:, 2], fs, pcs, resolution_hz=resolution_hz)
-    band, band_left = stretch_band_rms(whole[:, 2], fs, pcs, band_hz)
-    if band_left:
-        warnings.append(f"{name}: band r.m.s.: {len(band_left)} gap-free stretches shorter "
+    peaks = natural_frequency_peaks(whole[:, 2], fs, pieces=pcs, resolution_hz=resolution_hz)
+    band = band_rms(whole[:, 2], fs, band_hz, pieces=pcs)
+    if band.skipped:
+        warnings.append(f"{name}: band r.m.s.: {len(band.skipped)} gap-free stretches shorter "
                         "than 8 samples left out: "
-                        + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in band_left))
+                        + ", ".join(f"{p.label} ({p.n_samples} samples)" for p in band.skipped))
     for w in iso.warnings + peaks.warnings:
         text = f"{name}: {w}" if named else w
         if text not in warnings:
             warnings.append(text)
-    return SensorEvaluation(name, iso, peaks, band, plan)
+    return SensorEvaluation(name, iso, peaks, band, peaks.plan)
 
 
-def _transmissibility_summary(channels, fs, pcs, sensors, band_hz, notes: list,
+def _transmissibility_summary(channels, fs, pcs, modes: RideModes, band_hz, notes: list,
                               warnings: list) -> TransmissibilitySummary:
     """Seat z / differential z over the gap-free stretches, and the numbers a report quotes."""
-    t_h, t_plan = stretch_transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
-                                           np.asarray(channels["seat"], dtype=float)[:, 2],
-                                           fs, pcs)
+    t_h = transmissibility(np.asarray(channels["diff"], dtype=float)[:, 2],
+                           np.asarray(channels["seat"], dtype=float)[:, 2], fs, pieces=pcs)
+    t_plan = t_h.plan
     notes.append(f"transmissibility: {t_plan.describe()}")
     if t_plan.skipped:
         warnings.append(_skipped_warning("transmissibility", t_plan))
     lo, hi = band_hz
     sel = (t_h.frequency_hz >= lo) & (t_h.frequency_hz <= min(hi, fs / 2))
-    # Body bounce shows best on the seat, wheel hop on the differential.
-    seat_peaks = next(s.peaks for s in sensors if s.name == "seat")
-    diff_peaks = next(s.peaks for s in sensors if s.name == "diff")
+    # Body bounce shows best on the seat, wheel hop on the differential (ride_modes).
     i = np.flatnonzero(sel)[int(np.nanargmax(t_h.magnitude[sel]))]
+    body, wheel = modes.body.frequency_hz, modes.wheel.frequency_hz
     return TransmissibilitySummary(
-        at_sprung=(_at(t_h, "sprung", seat_peaks.sprung.frequency_hz)
-                   if seat_peaks.sprung else None),
-        at_unsprung=(_at(t_h, "unsprung", diff_peaks.unsprung.frequency_hz)
-                     if diff_peaks.unsprung else None),
+        at_sprung=_at(t_h, "sprung", body) if body is not None else None,
+        at_unsprung=_at(t_h, "unsprung", wheel) if wheel is not None else None,
         max_in_band=TransmissibilityAt("max", float(t_h.frequency_hz[i]),
                                        float(t_h.magnitude[i]), float(t_h.coherence[i])),
         mean_coherence=float(np.nanmean(t_h.coherence[sel])),
@@ -288,6 +222,14 @@ def _transmissibility_summary(channels, fs, pcs, sensors, band_hz, notes: list,
         spectrum=t_h,
         plan=t_plan,
     )
+
+
+def _ride_modes(sensors, ev: str) -> RideModes:
+    """Body mode from the seat (or from a single sensor other than the differential: the
+    evaluation position), wheel mode from the differential only."""
+    by_name = {s.name: s.peaks for s in sensors}
+    seat = by_name.get("seat", by_name.get(ev) if ev != "diff" else None)
+    return ride_modes(seat, by_name.get("diff"))
 
 
 def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None = None,
@@ -350,9 +292,10 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
     notes.append(f"z PSD ({', '.join(names)}): {psd_plan.describe()}")
     if psd_plan.skipped:
         warnings.append(_skipped_warning("z PSD", psd_plan))
+    modes = _ride_modes(sensors, ev)
     trans = None
     if "seat" in channels and "diff" in channels:
-        trans = _transmissibility_summary(channels, fs, pcs, sensors, transmissibility_band_hz,
+        trans = _transmissibility_summary(channels, fs, pcs, modes, transmissibility_band_hz,
                                           notes, warnings)
     first = sensors[0].iso.axes[0]
     return RecordingEvaluation(
@@ -366,6 +309,5 @@ def evaluate_record(channels: dict, fs: float, *, evaluation_sensor: str | None 
                   "unsprung_band_hz": [5.0, 20.0],
                   "transmissibility_band_hz": list(transmissibility_band_hz),
                   "spectra_method": SPECTRA_METHOD},
-        pieces=pcs,
-        notes=tuple(notes),
+        pieces=pcs, notes=tuple(notes), modes=modes,
     )
