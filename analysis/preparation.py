@@ -25,11 +25,37 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from analysis.errors import AnalysisInputError
-from analysis.preprocess import (G0, HeldSamples, SamplingJitter, continuous_breaks,
+from analysis.preprocess import (FLAT_TOP_SAMPLES, G0, HOLE_FACTOR, RAIL_TOLERANCE, HeldSamples,
+                                 SamplingHoles, SamplingJitter, continuous_breaks,
                                  detect_clipping, detect_held_samples, gap_threshold_s,
-                                 project_gravity, resample_uniform, sampling_jitter)
+                                 project_gravity, resample_uniform, sampling_holes,
+                                 sampling_jitter)
 
-__all__ = ["PreparedRecord", "prepare"]
+__all__ = ["PreparedRecord", "GravityCalibration", "prepare", "CALIBRATION_TOLERANCE"]
+
+#: A static gravity further than this from 1 g is a sensor gain (or units) problem worth a
+#: warning: every amplitude (a_w, a_v, VDV) is off by the same factor. 2 % is outside the
+#: spread a vehicle's mean horizontal acceleration over a lap adds (under 0.5 %) and inside the
+#: MPU-6050's ±3 % sensitivity tolerance.
+CALIBRATION_TOLERANCE = 0.02
+
+
+@dataclass(frozen=True)
+class GravityCalibration:
+    """One sensor's static gravity against 1 g, and the gain that would make it 1 g.
+
+    factor : 9.80665 / gravity_m_s2, the scale ``--calibrate-gravity`` applies; applied :
+        whether it was applied (every amplitude of the sensor then scales by it).
+    """
+
+    gravity_m_s2: float
+    factor: float
+    applied: bool
+
+    @property
+    def off(self) -> bool:
+        """True when the gravity is more than :data:`CALIBRATION_TOLERANCE` from 1 g."""
+        return abs(self.gravity_m_s2 / G0 - 1.0) > CALIBRATION_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -57,12 +83,19 @@ class PreparedRecord:
     #: Rows of ``t`` where a new gap-free stretch starts (:func:`continuous_breaks` of the grid
     #: and the recorded gaps): no weighting filter and no Welch segment runs across them.
     breaks: tuple[int, ...] = ()
+    #: name → :class:`GravityCalibration` of each sensor (its gravity check, and its gain if
+    #: ``calibrate_gravity``).
+    calibration: dict = field(default_factory=dict)
+    #: Holes in the sampling bridged by the resampling (None when the rows were not resampled).
+    holes: SamplingHoles | None = None
+    #: (start, end) in s from the record's start of each stretch with clipped samples.
+    clipped_spans: tuple = ()
 
 
 def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float | None = None,
             end_s: float | None = None, drop_held: bool = True,
             full_scale: float | None = None, min_duration_s: float = 1.0,
-            gaps=()) -> PreparedRecord:
+            gaps=(), calibrate_gravity: bool = False) -> PreparedRecord:
     """Trim, de-hold, resample, check clipping and project gravity for one or more sensors.
 
     Parameters
@@ -85,6 +118,9 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
     gaps : sequence
         Recorded gaps ``(t_start, t_end)`` (or objects with those attributes): the stretches
         either side are never joined (:attr:`PreparedRecord.breaks`).
+    calibrate_gravity : bool
+        Scale each sensor so that its static gravity is 1 g (an uncalibrated gain scales every
+        amplitude); the factor per sensor is in :attr:`PreparedRecord.calibration`.
     """
     names, arrs, tt = _validated(channels, t, fs)
     notes: list[str] = []
@@ -100,7 +136,7 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
     if t is None and not dehold:
         fs_out, tu, vu, resampled = float(fs), tt, both, False
     else:
-        fs_out, tu, vu, resampled = _on_grid(tt, both, jitter, fs, dehold, notes, warnings)
+        fs_out, tu, vu, resampled = _on_grid(tt, both, jitter, fs, dehold, notes, warnings, t0)
     if fs_out < 5.0:
         raise AnalysisInputError(
             f"the sample rate comes out as {fs_out:.3g} Hz, far too slow for ride vibration; is the "
@@ -109,19 +145,78 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         raise AnalysisInputError(
             f"record is {tu.size / fs_out:.3g} s long; at least {min_duration_s:g} s is needed for "
             f"the 1 s running r.m.s. (ISO 2631-1 6.3.1); use a longer record or wider --start/--end")
-    out_raw, out_dyn, grav, clip = {}, {}, {}, {}
+    out_raw, out_dyn, grav, clip, cal = {}, {}, {}, {}, {}
+    spans = []
     for i, k in enumerate(names):
         raw = vu[:, 3 * i:3 * i + 3]
         clip[k] = detect_clipping(both[:, 3 * i:3 * i + 3], full_scale=full_scale)
-        warnings.extend(_clipping_warnings(k, clip[k]))
+        warnings.extend(_clipping_warnings(k, clip[k], tt, t0))
+        spans += _spans(clip[k].rows, tt, t0)
         gp = project_gravity(raw)
+        cal[k] = GravityCalibration(gp.gravity_magnitude, G0 / gp.gravity_magnitude,
+                                    calibrate_gravity)
+        if calibrate_gravity:
+            raw = raw * cal[k].factor
+            gp = project_gravity(raw)
         grav[k], out_raw[k], out_dyn[k] = gp, raw, gp.acceleration
-        notes.append(f"{k}: gravity {gp.gravity_magnitude:.3f} m/s² "
-                     f"({gp.gravity_magnitude / G0:.3f} g), tilt {gp.tilt_deg:.1f}°, removed by "
-                     f"projection on the measured vertical")
+        _gravity_lines(k, cal[k], gp, notes, warnings)
+    holes = _holes(tt, fs_out, warnings) if resampled else None
     return PreparedRecord(fs_out, tu, out_dyn, out_raw, grav, held, jitter, clip, resampled,
                           (lo, float(tu[-1] - t0)), tuple(notes), tuple(warnings),
-                          continuous_breaks(tu, fs_out, gaps=gaps))
+                          continuous_breaks(tu, fs_out, gaps=gaps), cal, holes,
+                          tuple(_merged(spans)))
+
+
+def _gravity_lines(k: str, cal: GravityCalibration, gp, notes: list, warnings: list) -> None:
+    """The sensor's gravity as a note; more than 2 % from 1 g a warning with the factor."""
+    g = cal.gravity_m_s2
+    notes.append(f"{k}: gravity {gp.gravity_magnitude:.3f} m/s² ({gp.gravity_magnitude / G0:.3f} "
+                 f"g), tilt {gp.tilt_deg:.1f}°, removed by projection on the measured vertical")
+    if cal.applied:
+        notes.append(f"{k}: scaled by {cal.factor:.4f} so that its static gravity "
+                     f"{g:.3f} m/s² ({g / G0:.3f} g) is 1 g (--calibrate-gravity)")
+    elif cal.off:
+        pct = 100 * (g / G0 - 1.0)
+        warnings.append(
+            f"{k}: static gravity {g:.3f} m/s² is {pct:+.1f} % from 1 g (9.80665 m/s²): the "
+            f"sensor's gain is off, and a_w, a_v, VDV and peaks are {abs(pct):.1f} % "
+            f"{'high' if pct > 0 else 'low'} with it; --calibrate-gravity scales it by "
+            f"{cal.factor:.4f}")
+
+
+def _holes(tt, fs_out: float, warnings: list) -> SamplingHoles:
+    """The holes the resampling bridged, with a warning when there are any."""
+    holes = sampling_holes(tt, max_gap_s=gap_threshold_s(fs_out))
+    if holes.n_holes:
+        # Nothing was measured inside a hole: PCHIP draws a smooth line across it, so the
+        # vibration there is missing, never invented.
+        warnings.append(
+            f"{100 * holes.share:.1f} % of the time lies inside {holes.n_holes} holes in the "
+            f"sampling (intervals over {HOLE_FACTOR:g}× the median {1e3 * holes.dt_median_s:.2f}"
+            f" ms; {holes.total_s:.2f} s in all, longest {1e3 * holes.longest_s:.0f} ms), "
+            f"bridged without vibration: a_w, VDV and peaks are lower bounds there")
+    return holes
+
+
+def _spans(rows, tt, t0: float) -> list:
+    """(start, end) s from the record's start of each run of marked rows."""
+    if rows is None or not rows.any():
+        return []
+    idx = np.flatnonzero(rows)
+    cuts = np.flatnonzero(np.diff(idx) > 1)
+    return [(float(tt[idx[a]] - t0), float(tt[idx[b]] - t0))
+            for a, b in zip(np.r_[0, cuts + 1], np.r_[cuts, idx.size - 1])]
+
+
+def _merged(spans: list) -> list:
+    """Spans sorted and joined where they overlap or touch."""
+    out: list = []
+    for a, b in sorted(spans):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out
 
 
 def _validated(channels: dict, t, fs) -> tuple[list, list, np.ndarray]:
@@ -203,7 +298,8 @@ def _native_rate(tt, jitter: SamplingJitter, warnings: list) -> float:
     return _nice_rate(1.0 / float(np.mean(dts[(dts > 0) & (dts <= 3 * jitter.dt_median_s)])))
 
 
-def _on_grid(tt, both, jitter: SamplingJitter, fs, dehold: bool, notes: list, warnings: list):
+def _on_grid(tt, both, jitter: SamplingJitter, fs, dehold: bool, notes: list, warnings: list,
+             t0: float):
     """``(fs, t, values, resampled)`` on a uniform grid: resampled when the rows are not."""
     native = _native_rate(tt, jitter, warnings)
     if fs and fs < native / 1.02:
@@ -222,9 +318,13 @@ def _on_grid(tt, both, jitter: SamplingJitter, fs, dehold: bool, notes: list, wa
     dts = np.diff(tt)
     long_gaps = dts[dts > max_gap]
     if long_gaps.size:
+        at = tt[:-1][dts > max_gap] - t0
+        where = ", ".join(f"{a:.1f} s" for a in at[:3]) + (
+            f" and {at.size - 3} more" if at.size > 3 else "")
         warnings.append(
             f"{long_gaps.size} gaps longer than {max_gap:g} s ({long_gaps.sum():.2f} s in "
-            f"all, longest {long_gaps.max():.2f} s) were cut out, not interpolated; the "
+            f"all, longest {long_gaps.max():.2f} s; at {where} from the record's start) "
+            f"were cut out, not interpolated; the "
             f"time axis joins the stretches either side, the weighting and the "
             f"spectra run on each stretch separately")
     on_grid = jitter.dt_p95_s - jitter.dt_p5_s <= 0.02 * jitter.dt_median_s
@@ -248,7 +348,7 @@ def _on_grid(tt, both, jitter: SamplingJitter, fs, dehold: bool, notes: list, wa
     return fs_out, tu, vu, True
 
 
-def _clipping_warnings(name: str, c) -> list[str]:
+def _clipping_warnings(name: str, c, tt, t0: float) -> list[str]:
     """What :func:`analysis.preprocess.detect_clipping` found on each axis, in words."""
     out = []
     for j, ax in enumerate("xyz"):
@@ -257,12 +357,31 @@ def _clipping_warnings(name: str, c) -> list[str]:
             out.append(f"{name} {ax}: constant {mx:.3f} m/s² in every sample: no signal "
                        f"(a dead or unrecorded axis); its values are meaningless")
         elif c.clipped[j]:
-            out.append(f"{name} {ax}: clipping: {max(c.n_at_max[j], c.n_at_min[j])} samples "
-                       f"at the extreme ({mx:.3f} / {mn:.3f} m/s²)")
+            if c.full_scale:
+                how = f"at the ±{c.full_scale / G0:g} g full scale"
+            elif c.rail_g[j] is not None:
+                how = (f"within {100 * RAIL_TOLERANCE:g} % of ±{c.rail_g[j]:g} g, a common "
+                       f"full scale")
+            else:
+                how = (f"on flat tops at the extreme (at least {FLAT_TOP_SAMPLES} samples each "
+                       f"next to another at exactly that value)")
+            out.append(f"{name} {ax}: clipping: {c.n_clipped[j]} samples {how} ({mx:.3f} / "
+                       f"{mn:.3f} m/s²)")
         elif c.near_range_g[j] is not None:
             out.append(f"{name} {ax}: possible clipping: the peak "
                        f"{max(abs(mx), abs(mn)):.3f} m/s² is just under a "
                        f"±{c.near_range_g[j]:g} g range")
+    if any(c.clipped):
+        spans = _spans(c.rows, tt, t0)
+        where = ", ".join(f"{a:.1f}-{b:.1f} s" for a, b in spans[:3]) + (
+            f" and {len(spans) - 3} more" if len(spans) > 3 else "")
+        # Each sample stands for half the intervals either side (a hole counts as at most
+        # 3 median intervals): the share of time, also on irregular rows.
+        w = np.minimum(np.gradient(tt), HOLE_FACTOR * float(np.median(np.diff(tt))))
+        share = float(w[c.rows].sum() / w.sum()) if w.sum() > 0 else c.share_rows
+        out.append(f"{name}: {100 * share:.2f} % of the time is clipped ({where} from "
+                   f"the record's start): a_w, MTVV, VDV and peaks over those stretches are "
+                   f"lower bounds")
     return out
 
 

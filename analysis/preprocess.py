@@ -40,6 +40,11 @@ __all__ = [
     "continuous_breaks",
     "Clipping",
     "detect_clipping",
+    "FLAT_TOP_SAMPLES",
+    "RAIL_TOLERANCE",
+    "sampling_holes",
+    "SamplingHoles",
+    "HOLE_FACTOR",
 ]
 
 #: Standard gravity, m/s² (ISO 80000-3).
@@ -216,6 +221,50 @@ def resample_uniform(t, values, fs: float, *, method: str = "pchip",
     return np.concatenate(parts_t), np.concatenate(parts_v)
 
 
+#: An interval longer than this many median intervals is a hole in the sampling (a phone's
+#: batch gap, a run of lost frames): nothing was measured inside it.
+HOLE_FACTOR = 3.0
+
+
+@dataclass(frozen=True)
+class SamplingHoles:
+    """Holes in the sampling: intervals longer than :data:`HOLE_FACTOR` median intervals.
+
+    n_holes, total_s, longest_s : the holes bridged by interpolation (those up to
+        ``max_gap_s``; longer gaps are cut out, not bridged). share : their time over the
+        time kept (the record's span less the gaps cut out).
+    """
+
+    n_holes: int
+    total_s: float
+    longest_s: float
+    share: float
+    dt_median_s: float
+
+
+def sampling_holes(t, *, max_gap_s: float | None = None) -> SamplingHoles:
+    """The holes a resampling bridges (see :class:`SamplingHoles`) in increasing times ``t``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> h = sampling_holes(np.r_[np.arange(100), np.arange(110, 200)] * 0.01)
+    >>> h.n_holes, round(h.total_s, 2), round(h.share, 3)
+    (1, 0.11, 0.055)
+    """
+    dt = np.diff(np.asarray(t, dtype=float))
+    dt = dt[dt > 0]
+    if dt.size == 0:
+        return SamplingHoles(0, 0.0, 0.0, 0.0, float("nan"))
+    med = float(np.median(dt))
+    cut = dt > max_gap_s if max_gap_s else np.zeros(dt.size, dtype=bool)
+    hole = (dt > HOLE_FACTOR * med) & ~cut
+    kept = float(dt[~cut].sum())
+    total = float(dt[hole].sum())
+    return SamplingHoles(int(hole.sum()), total, float(dt[hole].max()) if hole.any() else 0.0,
+                         total / kept if kept > 0 else 0.0, med)
+
+
 def gap_threshold_s(fs: float) -> float:
     """Longest interval joined as if continuous, s: 10 sample intervals, at least 0.2 s.
 
@@ -258,14 +307,32 @@ def continuous_breaks(t, fs: float, *, seq=None, gaps=(), max_gap_s: float | Non
     return tuple(sorted(i for i in out if 0 < i < tt.size))
 
 
+#: Samples at one extreme value, each next to another at it, that make a flat top: 3. A
+#: band-limited signal sampled well above its content passes through an extreme in one
+#: sample; two equal neighbours happen when the peak falls between samples and both round to
+#: the same count; three (one run of 3, or several runs of 2 at the same value) mean the
+#: signal stopped moving at that value: the rail.
+FLAT_TOP_SAMPLES = 3
+#: How close to a common full scale (±2/4/8/16 g) a sample counts as at that rail: 1 %. A
+#: phone's or logger's calibrated output sits on the rail within a few counts (a ±2 g MEMS
+#: rail read 19.59-19.63 m/s²), while a peak that is not clipped lands anywhere below it.
+RAIL_TOLERANCE = 0.01
+
+
 @dataclass(frozen=True)
 class Clipping:
-    """Clipping per column: samples at the column's extreme value, or at the sensor range.
+    """Clipping per column: flat tops at the column's extreme, or samples at a sensor's rail.
 
-    clipped : per column, True when >= 3 samples sit exactly at the maximum or minimum next to
-        another such sample (a flat top), or when |a| reaches 99.5 % of ``full_scale`` (if known).
+    clipped : per column, True when :data:`FLAT_TOP_SAMPLES` samples sit exactly at the
+        maximum or minimum next to another such sample (a flat top), when that many lie within
+        :data:`RAIL_TOLERANCE` of a common full scale (2/4/8/16 g, no range given), or when
+        |a| reaches 99.5 % of ``full_scale`` (if known).
+    n_clipped : per column, the samples counted as clipped.
+    rail_g : per column, the common full scale the clipped samples sit at, or None.
     near_range_g : per column, a common sensor range (2/4/8/16 g) that the peak sits just under
         (within 2 %), or None: "possible clipping" worth a look, not a verdict.
+    fraction_clipped : clipped values over all values; share_rows : rows with a clipped
+        value in any column over all rows (the share of time at the rail).
     """
 
     n_at_max: tuple[int, ...]
@@ -276,36 +343,67 @@ class Clipping:
     near_range_g: tuple[float | None, ...]
     full_scale: float | None
     fraction_clipped: float
+    n_clipped: tuple[int, ...] = ()
+    rail_g: tuple[float | None, ...] = ()
+    share_rows: float = 0.0
+    rows: np.ndarray | None = field(default=None, repr=False)
 
 
 def detect_clipping(values, *, full_scale: float | None = None, gravity: float = G0) -> Clipping:
-    """Look for clipping in ``values`` (n, k) in m/s² (pass distinct updates, not held rows)."""
+    """Look for clipping in ``values`` (n, k) in m/s² (pass distinct updates, not held rows).
+
+    Without ``full_scale`` the data say it: a flat top at the column's extreme, or samples at a
+    common full scale (see :class:`Clipping`). ``rows`` of the result marks the rows with a
+    clipped value (for the share of time and the stretches whose numbers are lower bounds).
+    """
     v = np.asarray(values, dtype=float).reshape(len(values), -1)
     mx, mn = v.max(axis=0), v.min(axis=0)
     at_max = (v == mx).sum(axis=0)
     at_min = (v == mn).sum(axis=0)
-    clipped = []
-    near = []
-    n_clip = 0
+    clipped, near, counts, rails = [], [], [], []
+    rows = np.zeros(v.shape[0], dtype=bool)
     for j in range(v.shape[1]):
-        # A flat top: samples at the extreme whose neighbour is at the extreme too (a clipped
-        # signal rides the rail for several samples; a peak that merely recurs does not).
-        # A constant column (a dead or unrecorded axis) has no rail to ride: not clipping.
-        flat = bool(mx[j] != mn[j] and (_flat_samples(v[:, j] == mx[j]) >= 3
-                                        or _flat_samples(v[:, j] == mn[j]) >= 3))
-        rail = False
-        if full_scale:
-            hits = np.abs(v[:, j]) >= 0.995 * full_scale
-            rail = bool(hits.any())
-            n_clip += int(hits.sum())
-        elif flat:
-            n_clip += int(at_max[j] if at_max[j] >= 3 else 0) + int(at_min[j] if at_min[j] >= 3 else 0)
-        clipped.append(flat or rail)
+        hits, rail_g = _clipped_samples(v[:, j], mx[j], mn[j], full_scale, gravity)
+        rows |= hits
+        counts.append(int(hits.sum()))
+        clipped.append(bool(hits.any()))
+        rails.append(rail_g)
         peak_g = max(abs(mx[j]), abs(mn[j])) / gravity
         near.append(next((r for r in _COMMON_RANGES_G if 0.98 * r <= peak_g <= r), None))
     return Clipping(tuple(int(i) for i in at_max), tuple(int(i) for i in at_min),
                     tuple(float(i) for i in mx), tuple(float(i) for i in mn), tuple(clipped),
-                    tuple(near), full_scale, n_clip / max(1, v.size))
+                    tuple(near), full_scale, sum(counts) / max(1, v.size), tuple(counts),
+                    tuple(rails), float(rows.mean()) if rows.size else 0.0, rows)
+
+
+def _clipped_samples(col: np.ndarray, mx: float, mn: float, full_scale: float | None,
+                     gravity: float) -> tuple[np.ndarray, float | None]:
+    """The samples of one column at a rail, and the common full scale (g) it is, if one."""
+    if mx == mn:
+        # A constant column (a dead or unrecorded axis) has no rail to ride: not clipping.
+        return np.zeros(col.size, dtype=bool), None
+    if full_scale:
+        return np.abs(col) >= 0.995 * full_scale, None
+    hits = np.zeros(col.size, dtype=bool)
+    for extreme in (mx, mn):
+        # A flat top: samples at the extreme whose neighbour is at the extreme too (a clipped
+        # signal rides the rail for several samples; a peak that merely recurs does not).
+        at = col == extreme
+        if _flat_samples(at) >= FLAT_TOP_SAMPLES:
+            hits |= at
+    rail_g = None
+    for extreme in (mx, mn):
+        # At a common full scale: a calibrated output sits near the rail, not exactly on it.
+        r = next((r for r in _COMMON_RANGES_G
+                  if abs(abs(extreme) / (r * gravity) - 1.0) <= RAIL_TOLERANCE), None)
+        if r is None:
+            continue
+        at = (np.abs(np.abs(col) / (r * gravity) - 1.0) <= RAIL_TOLERANCE) & (
+            np.sign(col) == np.sign(extreme))
+        if int(at.sum()) >= FLAT_TOP_SAMPLES:
+            hits |= at
+            rail_g = r
+    return hits, rail_g
 
 
 def _flat_samples(at: np.ndarray) -> int:

@@ -6,14 +6,14 @@ Examples
 >>> import numpy as np
 >>> from analysis.report.build import build_report
 >>> from analysis.report.recording import G0, Lap, RecordingData
->>> t = np.arange(4000) / 200.0
+>>> seq = np.arange(4000) + np.where(np.arange(4000) >= 2000, 5, 0)  # 5 frames lost at 10 s
+>>> t = seq / 200.0
 >>> seat = np.column_stack([0.2 * np.sin(2 * np.pi * 2.0 * t), 0.1 * np.sin(2 * np.pi * 3.0 * t),
 ...                         G0 + 0.5 * np.sin(2 * np.pi * 1.5 * t)])
->>> seq = np.arange(4000) + np.where(t >= 10.0, 5, 0)
 >>> data = RecordingData.from_arrays(t, seat, fs=200.0, name="demo", seq=seq,
-...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 20.0),))
+...                                  laps=(Lap(1, 30.0, 1, 160.0, 0.0, 21.0),))
 >>> quality = build_report(data).data_quality
->>> quality.fs_measured, quality.seat_axes, quality.diff_axes
+>>> round(quality.fs_measured, 6), quality.seat_axes, quality.diff_axes
 (200.0, ('x', 'y', 'z'), ())
 >>> [(q.lap_id, q.n_samples, q.lost_frames) for q in quality.laps]
 [(None, 4000, 5), (1, 4000, 5)]
@@ -77,11 +77,7 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
 
     dt = np.diff(data.t)
     nominal = 1.0 / data.fs
-    if data.seq is not None:
-        lost_each = np.maximum(np.diff(data.seq) - 1, 0)
-    else:
-        # Without sequence numbers a lost frame shows as an interval of 1.5 periods or more.
-        lost_each = np.maximum(np.rint(dt / nominal).astype(np.int64) - 1, 0)
+    lost_each, capped = _lost_frames(data.seq, dt, nominal)
     regular = lost_each == 0
     dt_reg = dt[regular] if np.any(regular) else dt
     fs_measured = 1.0 / float(np.mean(dt_reg))
@@ -134,6 +130,13 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
         )
     seat_axes, diff_axes = data.seat_axes(), data.diff_axes()
     warnings = _quality_warnings(data, rows[0], fs_measured, dt_reg, nominal)
+    if capped:
+        n, claimed, jump = capped
+        warnings.insert(0, f"the sequence numbers jump by more frames than the elapsed device "
+                           f"time allows at {n} place{'s' if n != 1 else ''} (up to {jump} "
+                           f"frames; a counter that stepped back or was reset): lost frames "
+                           f"capped at what the device time allows, {rows[0].lost_frames} "
+                           f"instead of {claimed}")
     jitter = dt_reg - nominal
     return DataQualitySection(
         fs_nominal=float(data.fs),
@@ -146,6 +149,25 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
         validity=_validity(data, seat_axes, diff_axes, not_identified),
         warnings=tuple(warnings),
     )
+
+
+def _lost_frames(seq, dt, nominal: float):
+    """Frames lost in each interval, and ``(places, claimed, largest jump)`` where capped.
+
+    Without sequence numbers a lost frame shows as an interval of 1.5 periods or more; with
+    them, the device time still bounds how many frames can have been lost in an interval (a
+    counter that stepped back would otherwise count a wrap of 65,536 frames).
+    """
+    by_time = np.maximum(np.rint(dt / nominal).astype(np.int64) - 1, 0)
+    if seq is None:
+        return by_time, None
+    lost_each = np.maximum(np.diff(seq) - 1, 0)
+    # One frame of slack: an interval of 1.49 periods rounds to none lost by the clock.
+    over = lost_each > by_time + 1
+    if not over.any():
+        return lost_each, None
+    capped = (int(over.sum()), int(lost_each.sum()), int(np.max(lost_each[over])))
+    return np.minimum(lost_each, by_time), capped
 
 
 def _validity(data, seat_axes, diff_axes, not_identified: str | None = None

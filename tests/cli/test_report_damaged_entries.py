@@ -52,14 +52,26 @@ def test_report_warning_names_the_lap_that_could_not_be_evaluated(session):
 
 
 def test_analyze_lap_table_says_a_lap_without_samples_is_empty(session, capsys):
+    def after_the_end(m):
+        lap = m["laps"][-1]
+        lap["t_start"], lap["t_end"] = lap["t_end"] + 100.0, lap["t_end"] + 130.0
+    _edit(session, after_the_end)
+    assert main(["analyze", str(session), "--json"]) == 0
+    laps = json.loads(capsys.readouterr().out)["laps"]
+    assert "no samples between" in laps[-1]["error"] and "--start" not in laps[-1]["error"]
+    assert "error" not in laps[0] and laps[0]["a_w_z"] > 0
+
+
+def test_analyze_leaves_out_a_lap_that_ends_before_it_starts(session, capsys):
     def backwards(m):
         lap = m["laps"][0]
         lap["t_end"] = lap["t_start"] - 5.0
     _edit(session, backwards)
     assert main(["analyze", str(session), "--json"]) == 0
-    laps = json.loads(capsys.readouterr().out)["laps"]
-    assert "no samples between" in laps[0]["error"] and "--start" not in laps[0]["error"]
-    assert "error" not in laps[1] and laps[1]["a_w_z"] > 0
+    doc = json.loads(capsys.readouterr().out)
+    assert 1 not in [r["id"] for r in doc["laps"]] and doc["laps"][0]["a_w_z"] > 0
+    assert any(n.startswith("lap 1 (") and "before it starts" in n
+               and n.endswith("left out of evaluation") for n in doc["input"]["notes"])
 
 
 def _seat_only(folder: Path) -> Path:

@@ -259,15 +259,19 @@ def generated_at_now() -> str:
     return moment.replace(microsecond=0).isoformat().replace("+00:00", "Z")
 
 
-def make_report(path: Path | str, settings=None, *, generated_at: str | None = None):
-    """Load a recording folder and build its :class:`analysis.report.Report`."""
+def make_report(path: Path | str, settings=None, *, generated_at: str | None = None,
+                calibrate_gravity: bool = False):
+    """Load a recording folder and build its :class:`analysis.report.Report`.
+
+    ``calibrate_gravity`` scales each sensor so that its static gravity is 1 g.
+    """
     from analysis.report import build_report
     from tuktuk_tui import __version__
 
     from tuktuk_tui.recording.loader import report_data
 
     refuse_links_out(path)
-    data = report_data(path)
+    data = report_data(path, calibrate_gravity=calibrate_gravity)
     files = recording_files(path)
     return build_report(
         data,

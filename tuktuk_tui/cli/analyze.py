@@ -57,6 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="hours of such riding per day, for health and A(8) (default 8)")
     parser.add_argument("--resolution", type=float, default=0.1, metavar="HZ",
                         help="PSD frequency resolution for the peaks (default 0.1 Hz)")
+    parser.add_argument("--calibrate-gravity", action="store_true",
+                        help="scale each sensor so that its static gravity is 1 g (the factor "
+                             "per sensor is printed and in the JSON)")
     parser.add_argument("--keep-held", action="store_true",
                         help="keep rows that repeat the previous one (default: treat as held)")
     parser.add_argument("--json", action="store_true", help="print JSON with every number")
@@ -84,7 +87,8 @@ def analyze_path(args) -> dict:
     recording = open_recording(args.path, fs=args.fs, units=args.units, range_g=args.range_g,
                                start_s=None if args.lap is not None else args.start,
                                end_s=None if args.lap is not None else args.end,
-                               drop_held=not args.keep_held)
+                               drop_held=not args.keep_held,
+                               calibrate_gravity=getattr(args, "calibrate_gravity", False))
     if args.lap is not None and recording.source.source_format != "tuktuk-session":
         raise InputError("--lap only applies to tuktuk session folders")
     prep, breaks = recording.prepared, recording.breaks
@@ -223,11 +227,15 @@ def _json_report(res: dict, args) -> dict:
             "held": to_jsonable(prep.held), "jitter": to_jsonable(prep.jitter),
             "clipping": to_jsonable(prep.clipping),
             "gravity": {k: to_jsonable(g) for k, g in prep.gravity.items()},
+            "calibration": {k: to_jsonable(c) for k, c in prep.calibration.items()},
+            "holes": to_jsonable(prep.holes),
+            "clipped_spans_s": to_jsonable(list(prep.clipped_spans)),
             "notes": list(prep.notes),
         },
         "settings": dict(to_jsonable(ev.settings), start_s=args.start, end_s=args.end,
                          lap=args.lap, keep_held=args.keep_held,
-                         fs_given=args.fs, units_given=args.units, range_g=args.range_g),
+                         fs_given=args.fs, units_given=args.units, range_g=args.range_g,
+                         calibrate_gravity=getattr(args, "calibrate_gravity", False)),
         "evaluation_sensor": ev.evaluation_sensor,
         "sensors": {s.name: dict(to_jsonable(s), spectrum_plan=_plan_json(s.spectrum_plan))
                     for s in ev.sensors},

@@ -48,6 +48,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --measured: speed of the record (bounds the k_t fit)")
     parser.add_argument("--tolerance", type=float, default=10.0, metavar="PERCENT",
                         help="validation tolerance in %% (the paper: 10)")
+    parser.add_argument("--calibrate-gravity", action="store_true",
+                        help="scale each sensor so that its static gravity is 1 g (the factor "
+                             "per sensor is printed and in the JSON)")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
 
 
@@ -84,7 +87,8 @@ def build_report(args: argparse.Namespace):
     elif args.measured:
         # The lap is a slice of the recording's one preparation; Welch segments lie inside each
         # gap-free stretch, as in analyze and report.
-        rec = open_recording(args.measured).field_record(args.lap)
+        rec = open_recording(args.measured, calibrate_gravity=getattr(
+            args, "calibrate_gravity", False)).field_record(args.lap)
         pieces = rec.pieces
         try:
             seat_nf, plan = stretch_peaks(rec.seat_z, rec.fs, pieces)
@@ -98,7 +102,8 @@ def build_report(args: argparse.Namespace):
         n = len(plan.used)
         source = (f"FFT peaks of {rec.description} (seat sprung, differential unsprung; "
                   f"{plan.n_segments} Welch segments of {plan.nperseg / plan.fs:.3g} s inside "
-                  f"{n} gap-free stretch{'es' if n != 1 else ''})")
+                  f"{n} gap-free stretch{'es' if n != 1 else ''}"
+                  + (f"; {rec.calibration_text}" if rec.calibration_text else "") + ")")
         try:
             fit = identify(rec.seat_z, rec.diff_z, rec.fs, m_s=qc.m_s, m_u=qc.m_u,
                            speed_kmh=args.speed or rec.speed_kmh,

@@ -42,6 +42,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="print a JSON summary (files written, verdicts) on stdout instead of text",
     )
     parser.add_argument(
+        "--calibrate-gravity", action="store_true",
+        help="scale each sensor so that its static gravity is 1 g (the factor per sensor is "
+        "printed and in report.json)",
+    )
+    parser.add_argument(
         "--paper", action="store_true",
         help="also write paper/: LaTeX booktabs tables (comfort, modal check, tuning), a "
         "methods paragraph from the provenance, and the vector (SVG) figures",
@@ -70,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     from tuktuk_tui.bundle.writer import BundleWriteError, make_report, write_bundle
     from tuktuk_tui.jsonout import dumps
 
-    report = make_report(recording)
+    report = make_report(recording, calibrate_gravity=args.calibrate_gravity)
     out = Path(args.out) if args.out else Path.cwd() / f"{report.recording}-report"
     try:
         written = write_bundle(report, out, formats, paper=args.paper)
@@ -78,6 +83,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"tuktuk report: error: {exc}", file=sys.stderr)
         return 1
     flagged = [a for a in report.comfort.agreement if a.flagged]
+    # The gain --calibrate-gravity applied per sensor, as report.json's provenance holds it.
+    prefix = "recording.gravity_calibration_"
+    calibration = {k[len(prefix):]: float(v) for k, v in report.provenance.settings
+                   if k.startswith(prefix)}
     if args.json:
         print(
             dumps(
@@ -89,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
                     "runs_flagged": len(flagged),
                     "modal_verdict": report.modal.verdict,
                     "warnings": list(report.warnings),
+                    "calibration": calibration,
                 },
                 sort_keys=True,
             )
@@ -99,6 +109,9 @@ def run(args: argparse.Namespace) -> int:
             if p.parent == out:
                 print(f"  {p}")
         print(f"  + {sum(1 for p in written if p.parent != out)} figures and tables")
+        if calibration:
+            print("  calibrated: " + ", ".join(f"{k} ×{f:.4f}" for k, f in calibration.items())
+                  + " (static gravity scaled to 1 g)")
         if flagged:
             print(f"  {len(flagged)} run comparisons differ by more than 10 %")
         for w in report.warnings:

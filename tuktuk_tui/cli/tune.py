@@ -46,6 +46,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--band", default="4,8", metavar="F1,F2",
                         help="band-stop band, Hz (default 4,8)")
     parser.add_argument("--fs", type=float, default=250.0, help="simulation rate, Hz (250)")
+    parser.add_argument("--calibrate-gravity", action="store_true",
+                        help="scale each sensor so that its static gravity is 1 g (the factor "
+                             "per sensor is printed and in the JSON)")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
     parser.add_argument("--plots", metavar="DIR", help="write PNG figures into DIR")
 
@@ -78,7 +81,8 @@ def build_report(args: argparse.Namespace):
     settle = 10.0
     try:
         if args.recording:
-            rec = open_recording(args.recording).field_record(args.lap)
+            rec = open_recording(args.recording, calibrate_gravity=getattr(
+                args, "calibrate_gravity", False)).field_record(args.lap)
             speed = args.speed or rec.speed_kmh or 30.0
             road = iso8608_profile(args.road, speed, LAP_M / (speed / 3.6) + settle, args.fs,
                                    seed=args.seed)
@@ -101,7 +105,9 @@ def build_report(args: argparse.Namespace):
                     "longer lap")
             report = tuning_report(params.quarter_car, wheel_acceleration=wheel, fs=rec.fs,
                                    input_description=f"recorded {rec.description}{where} "
-                                   "(measured differential acceleration)",
+                                   "(measured differential acceleration"
+                                   + (f"; {rec.calibration_text}" if rec.calibration_text
+                                      else "") + ")",
                                    zeta=args.zeta, band_hz=band, settle_s=settle_rec,
                                    synthetic_road=road)
         else:

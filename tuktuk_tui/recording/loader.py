@@ -14,6 +14,7 @@ Every problem a user can fix raises :class:`tuktuk_tui.errors.InputError` with o
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings as _warnings
 from dataclasses import dataclass, field
@@ -59,6 +60,9 @@ class FieldRecord:
     notes: tuple[str, ...]
     t: np.ndarray = field(repr=False)
     pieces: tuple = ()
+    #: sensor → the gain applied so that its static gravity is 1 g (``calibrate_gravity``).
+    calibration: dict = field(default_factory=dict)
+    calibration_text: str = ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,7 +134,10 @@ class Recording:
         return RecordingData.from_arrays(
             src.t, seat, src.channels.get("diff"), fs=self.rate_hz, seq=self.seq, flags=self.flags,
             laps=self.laps, gaps=self.gaps, name=self.name, range_g=range_g,
-            metadata=self.metadata, problems=self.problems, prepared=self.prepared)
+            metadata=dict(self.metadata, **{f"gravity_calibration_{k}": f"{f:.6f}"
+                                            for k, f in self.calibration_factors().items()}),
+            problems=self.problems + tuple(self.prepared.warnings),
+            prepared=self.prepared)
 
     def field_record(self, lap_id: int | None = None) -> FieldRecord:
         """Seat z and differential z of a lap (or the whole recording) for modal and tune."""
@@ -157,7 +164,21 @@ class Recording:
             diff_z=self.prepared.channels["diff"][sl, 2],
             speed_kmh=None if lap is None else lap.speed_kmh, description=desc,
             notes=tuple(self.prepared.notes) + tuple(self.prepared.warnings) + self.problems,
-            t=t, pieces=pieces)
+            t=t, pieces=pieces, calibration=self.calibration_factors(),
+            calibration_text=self.calibration_text())
+
+    def calibration_text(self) -> str:
+        """"seat ×0.9652, diff ×1.0031 (static gravity scaled to 1 g)", or "" if none."""
+        cal = self.calibration_factors()
+        if not cal:
+            return ""
+        return (", ".join(f"{k} ×{f:.4f}" for k, f in cal.items())
+                + " (static gravity scaled to 1 g)")
+
+    def calibration_factors(self) -> dict:
+        """Sensor → the gain applied so that its static gravity is 1 g (empty: none applied)."""
+        cal = getattr(self.prepared, "calibration", {}) or {}
+        return {k: c.factor for k, c in cal.items() if c.applied}
 
 
 def sensors_present(flags: np.ndarray) -> tuple[bool, bool]:
@@ -171,7 +192,7 @@ def sensors_present(flags: np.ndarray) -> tuple[bool, bool]:
 def open_recording(path, *, fs: float | None = None, units: str | None = None,
                    range_g: float | None = None, start_s: float | None = None,
                    end_s: float | None = None, drop_held: bool = True,
-                   strict_manifest: bool = False) -> Recording:
+                   strict_manifest: bool = False, calibrate_gravity: bool = False) -> Recording:
     """Read and prepare a recording (see the module docstring).
 
     Parameters
@@ -187,6 +208,9 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
         Treat rows that repeat the previous row exactly as held, not as samples.
     strict_manifest : bool
         Refuse a session whose manifest had to be repaired (a report needs its laps).
+    calibrate_gravity : bool
+        Scale each sensor so that its static gravity is 1 g (the factor per sensor is in
+        ``prepared.calibration``, and a note says so).
     """
     from analysis.errors import AnalysisInputError
     from analysis.preparation import prepare
@@ -201,7 +225,7 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
     if p.is_dir() or (p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
         rec = _read_session(p if p.is_dir() else p.parent, range_g, strict_manifest)
     else:
-        src = load_text(p, fs=fs, units=units, range_g=range_g)
+        src = _from_start(load_text(p, fs=fs, units=units, range_g=range_g))
         rec = Recording(path=str(p), name=p.name, source=src, prepared=None, laps=(), gaps=(),
                         sensors=tuple(SensorInfo(k, src.full_scale / G0 if src.full_scale
                                                  else None, tuple(src.columns.get(k, ())))
@@ -211,15 +235,38 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
     _check_full_scale(src.channels, src.t, src.full_scale, p)
     try:
         prepared = prepare(src.channels, t=src.t, fs=fs, start_s=start_s, end_s=end_s,
-                           drop_held=drop_held, full_scale=src.full_scale, gaps=rec.gaps)
+                           drop_held=drop_held, full_scale=src.full_scale, gaps=rec.gaps,
+                           calibrate_gravity=calibrate_gravity)
     except AnalysisInputError as exc:
         raise InputError(f"{p}: {exc}") from exc
     return Recording(rec.path, rec.name, src, prepared, rec.laps, rec.gaps, rec.sensors,
                      rec.device, rec.problems, rec.seq, rec.flags, rec.metadata, rec.rate_hz)
 
 
-def report_data(path):
+def _from_start(src: ImportedRecording) -> ImportedRecording:
+    """Another tool's rows with time in seconds from the record's start (the first row).
+
+    Notes, stretches and gaps are then printed on the base of ``--start``/``--end``; a clock
+    time or an epoch is kept only as a label in ``time_source``.
+    """
+    if src.t is None or src.t.size == 0 or float(src.t[0]) == 0.0:
+        return src
+    t0 = float(src.t[0])
+    if "clock" in src.time_source:
+        h, rem = divmod(t0 % 86400.0, 3600.0)
+        label = f"clock {int(h):02d}:{int(rem // 60):02d}:{rem % 60:06.3f}"
+    else:
+        label = f"{t0:.6g} s in the file's time column"
+    return dataclasses.replace(
+        src, t=src.t - t0,
+        time_source=f"{src.time_source}; seconds from the first sample ({label})")
+
+
+def report_data(path, *, calibrate_gravity: bool = False):
     """A session folder as :class:`analysis.report.RecordingData`, for a report.
+
+    ``calibrate_gravity`` scales each sensor so that its static gravity is 1 g (see
+    :func:`open_recording`).
 
     Raises :class:`InputError` with one clear line for a missing folder, a file, a missing or
     corrupt manifest (a report needs the laps), or too few samples. Problems the session
@@ -233,7 +280,7 @@ def report_data(path):
     if not folder.is_dir():
         raise InputError(f"{folder} is a file, not a recording; give the session folder that "
                          "holds it")
-    recording = open_recording(folder, strict_manifest=True)
+    recording = open_recording(folder, strict_manifest=True, calibrate_gravity=calibrate_gravity)
     try:
         return recording.report_data()
     except AnalysisInputError as exc:

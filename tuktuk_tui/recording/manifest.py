@@ -37,7 +37,8 @@ def read_laps(entries, *, t_last: float) -> tuple[tuple[Lap, ...], list[str]]:
     """The manifest's lap entries as :class:`Lap` objects, and the problems found.
 
     ``entries`` are lap dicts already checked for types by the session reader. A lap that was
-    never ended runs to ``t_last`` (the last sample), with a problem that says so.
+    never ended runs to ``t_last`` (the last sample), with a problem that says so. A lap that
+    contradicts the others or itself (see :func:`_consistent`) is left out, one line each.
     """
     laps, problems = [], []
     for entry in entries:
@@ -51,7 +52,35 @@ def read_laps(entries, *, t_last: float) -> tuple[tuple[Lap, ...], list[str]]:
                         int(entry.get("run") or 0), None if dist is None else float(dist),
                         float(entry["t_start"]), float(t1),
                         _segments(entry.get("segments") or (), float(t1))))
-    return tuple(sorted(laps, key=lambda lap: (lap.t_start, lap.id))), problems
+    return _consistent(sorted(laps, key=lambda lap: (lap.t_start, lap.id)), problems), problems
+
+
+def _consistent(laps: list, problems: list) -> tuple[Lap, ...]:
+    """The laps fit to evaluate: each inconsistency is one problem and leaves the lap out.
+
+    A lap that ends before it starts, has a negative speed, repeats an id already listed
+    (``--lap N`` would be ambiguous), or starts before the previous kept lap ends (its rows
+    would count twice) is not evaluated; the earlier of two overlapping laps is kept.
+    """
+    kept: list = []
+    seen: dict = {}
+    for lap in laps:
+        span = f"t = {lap.t_start:g}-{lap.t_end:g} s"
+        if not lap.t_end > lap.t_start:
+            why = f"ends (t = {lap.t_end:g} s) before it starts (t = {lap.t_start:g} s)"
+        elif math.isfinite(lap.speed_kmh) and lap.speed_kmh < 0:
+            why = f"has a negative speed ({lap.speed_kmh:g} km/h)"
+        elif lap.id in seen:
+            why = f"repeats the id of lap {lap.id} at t = {seen[lap.id]:g} s"
+        elif kept and lap.t_start < kept[-1].t_end:
+            prev = kept[-1]
+            why = f"overlaps lap {prev.id} (t = {prev.t_start:g}-{prev.t_end:g} s)"
+        else:
+            kept.append(lap)
+            seen[lap.id] = lap.t_start
+            continue
+        problems.append(f"lap {lap.id} ({span}) in manifest.json {why}: left out of evaluation")
+    return tuple(kept)
 
 
 def read_gaps(entries) -> tuple[tuple[Gap, ...], list[str]]:
