@@ -111,8 +111,8 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
     drop_held : bool
         Treat rows that repeat the previous row in every channel as held, not as samples, when they
         are more than 1 % of the rows (then the record is resampled at the true update rate).
-    full_scale : float, optional
-        Sensor range in m/s², to detect clipping at the rail.
+    full_scale : float or dict, optional
+        Sensor range in m/s² (or sensor name → range), to detect clipping at the rail.
     min_duration_s : float
         Reject records shorter than this after trimming (1 s running r.m.s.).
     gaps : sequence
@@ -149,7 +149,8 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
     spans = []
     for i, k in enumerate(names):
         raw = vu[:, 3 * i:3 * i + 3]
-        clip[k] = detect_clipping(both[:, 3 * i:3 * i + 3], full_scale=full_scale)
+        scale = full_scale.get(k) if isinstance(full_scale, dict) else full_scale
+        clip[k] = detect_clipping(both[:, 3 * i:3 * i + 3], full_scale=scale)
         warnings.extend(_clipping_warnings(k, clip[k], tt, t0))
         spans += _spans(clip[k].rows, tt, t0)
         gp = project_gravity(raw)

@@ -50,7 +50,7 @@ def _write_session(folder: Path):
     manifest = {
         "format": "tuktuk-session", "version": 1, "name": folder.name, "vehicle": "tuk-tuk",
         "created": "2026-01-05T10:00:00Z", "status": "closed",
-        "device": {"rate_hz": FS, "range_g": 4},
+        "device": {"rate_hz": FS, "range_g": 4, "range_diff_g": 16},  # the wheel reaches 6.4 g
         "laps": [{"id": lap.id, "speed_kmh": lap.speed_kmh, "run": lap.run,
                   "distance_m": lap.distance_m, "t_start": lap.t_start, "t_end": lap.t_end,
                   "segments": [{"name": s.name, "t": s.t_start} for s in lap.segments]}

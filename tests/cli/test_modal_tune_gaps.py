@@ -81,10 +81,16 @@ def test_tune_on_a_short_lap_says_what_length_it_needs(tmp_path, new_session):
     rec = _gap_session(new_session, tmp_path)
     from tuktuk_tui.recording.session import Session
 
+    import json
+
     s = Session.open(rec)
     s.start_lap(30, 1, t=30.0)
     s.end_lap(38.0)
     s.close()
+    # Lap 1 ends where lap 2 starts: overlapping laps are left out of evaluation.
+    manifest = json.loads((rec / "manifest.json").read_text())
+    manifest["laps"][0]["t_end"] = 30.0
+    (rec / "manifest.json").write_text(json.dumps(manifest))
     out = _run("tune", "field", "--recording", str(rec), "--lap", "2")
     assert out.returncode == 2, out.stdout
     err = out.stderr.strip().splitlines()

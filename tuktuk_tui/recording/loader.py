@@ -232,10 +232,12 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
                                       for k in src.channels),
                         device={}, problems=())
     src = rec.source
-    _check_full_scale(src.channels, src.t, src.full_scale, p)
+    # Each sensor against its own range (a session's differential may be ±16 g, its seat ±4 g).
+    scales = {s.name: s.range_g * G0 for s in rec.sensors if s.range_g} or src.full_scale
+    _check_full_scale(src.channels, src.t, scales, p)
     try:
         prepared = prepare(src.channels, t=src.t, fs=fs, start_s=start_s, end_s=end_s,
-                           drop_held=drop_held, full_scale=src.full_scale, gaps=rec.gaps,
+                           drop_held=drop_held, full_scale=scales, gaps=rec.gaps,
                            calibrate_gravity=calibrate_gravity)
     except AnalysisInputError as exc:
         raise InputError(f"{p}: {exc}") from exc
@@ -319,7 +321,11 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
     device = manifest.get("device") if isinstance(manifest.get("device"), dict) else {}
     rg = range_g or _device_number(device, "range_g", problems,
                                    "clipping at the rail is not checked")
-    channels = _session_channels(p, t, seat, diff, flags, problems, rg)
+    ranges = {"seat": range_g or _device_number(device, "range_seat_g", problems,
+                                                "the device range_g is used") or rg,
+              "diff": range_g or _device_number(device, "range_diff_g", problems,
+                                                "the device range_g is used") or rg}
+    channels = _session_channels(p, t, seat, diff, flags, problems, ranges)
     laps, lap_problems = read_laps(session.laps, t_last=float(t[-1]))
     gaps, gap_problems = read_gaps(manifest.get("gaps"))
     problems += lap_problems + gap_problems
@@ -337,13 +343,13 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
             if manifest.get(k)}
     if device.get("firmware"):
         meta["firmware"] = device["firmware"]
-    sensors = tuple(SensorInfo(k, float(rg) if rg else None, tuple(src.columns[k]))
-                    for k in channels)
+    sensors = tuple(SensorInfo(k, float(ranges[k]) if ranges[k] else None,
+                               tuple(src.columns[k])) for k in channels)
     return Recording(str(p), p.resolve().name, src, None, laps, gaps, sensors, dict(device),
                      tuple(dict.fromkeys(problems)), seq, flags, meta, rate_hz)
 
 
-def _session_channels(p: Path, t, seat, diff, flags, problems: list, range_g) -> dict:
+def _session_channels(p: Path, t, seat, diff, flags, problems: list, ranges: dict) -> dict:
     """The sensors a session recorded, checked for missing values, full scale and gravity."""
     seat_ok, diff_ok = sensors_present(flags)
     channels = {}
@@ -365,29 +371,39 @@ def _session_channels(p: Path, t, seat, diff, flags, problems: list, range_g) ->
             raise InputError(f"{p}: {int(bad_rows.sum())} rows of {name} samples are empty or NaN "
                              f"(first at t = {t[bad_rows][0]:.3f} s); samples.csv was edited or "
                              "damaged: fix or remove those rows")
-    _check_full_scale(channels, t, float(range_g) * G0 if range_g else None, p)
+    _check_full_scale(channels, t, {k: float(r) * G0 for k, r in ranges.items() if r}, p)
     check_gravity(next(iter(channels.values())), "m/s^2", "session samples are m/s²")
     return channels
 
 
-def _check_full_scale(channels: dict, t, full_scale: float | None, p: Path) -> None:
+#: How far past its full scale a value may read and still be a measurement: 5 %. A count of
+#: ±32767 is just under the range; a gain correction (the MPU-6050's sensitivity tolerance is
+#: ±3 %) or a phone's calibrated output lifts the rail by a few per cent at most.
+FULL_SCALE_TOLERANCE = 1.05
+
+
+def _check_full_scale(channels: dict, t, full_scale, p: Path) -> None:
     """Refuse values a sensor of the known full scale cannot have produced (damaged data).
 
-    Every command reads through here, so ``analyze``, ``report``, ``modal`` and ``tune`` refuse
-    the same file with the same line. A sensor cannot report more than its full scale; twice
-    that leaves room for a wrong range in the manifest or a calibration factor, and a value
-    beyond it is not a measurement (values at the rail are clipping, reported as such).
+    ``full_scale`` is one range in m/s² for every sensor, or sensor → range. Every command
+    reads through here, so ``analyze``, ``report``, ``modal`` and ``tune`` refuse the same file
+    with the same line. A sensor cannot report more than its full scale
+    (:data:`FULL_SCALE_TOLERANCE` aside): a value beyond it is not a measurement (values at
+    the rail are clipping, reported as such).
     """
     if not full_scale:
         return
     for name, arr in channels.items():
-        bad = np.abs(arr) > 2.0 * full_scale
+        scale = full_scale.get(name) if isinstance(full_scale, dict) else full_scale
+        if not scale:
+            continue
+        bad = np.abs(arr) > FULL_SCALE_TOLERANCE * scale
         if bad.any():
             rows = bad.any(axis=1)
             first = "" if t is None else f", first at t = {t[rows][0]:.3f} s"
             raise InputError(
                 f"{p}: {int(bad.sum())} {name} values beyond the sensor's "
-                f"±{full_scale / G0:g} g full scale (largest {np.abs(arr).max():.3g} m/s²"
+                f"±{scale / G0:g} g full scale (largest {np.abs(arr).max():.3g} m/s²"
                 f"{first}): the recording is damaged; remove those rows, or give the right "
                 "range")
 
