@@ -14,6 +14,7 @@ Every problem a user can fix raises :class:`tuktuk_tui.errors.InputError` with o
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings as _warnings
 from dataclasses import dataclass, field
@@ -60,6 +61,9 @@ class FieldRecord:
     notes: tuple[str, ...]
     t: np.ndarray = field(repr=False)
     pieces: tuple = ()
+    #: sensor → the gain applied so that its static gravity is 1 g (``calibrate_gravity``).
+    calibration: dict = field(default_factory=dict)
+    calibration_text: str = ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,7 +135,10 @@ class Recording:
         return RecordingData.from_arrays(
             src.t, seat, src.channels.get("diff"), fs=self.rate_hz, seq=self.seq, flags=self.flags,
             laps=self.laps, gaps=self.gaps, name=self.name, range_g=range_g,
-            metadata=self.metadata, problems=self.problems, prepared=self.prepared)
+            metadata=dict(self.metadata, **{f"gravity_calibration_{k}": f"{f:.6f}"
+                                            for k, f in self.calibration_factors().items()}),
+            problems=self.problems + tuple(self.prepared.warnings),
+            prepared=self.prepared)
 
     def field_record(self, lap_id: int | None = None) -> FieldRecord:
         """Seat z and differential z of a lap (or the whole recording) for modal and tune."""
@@ -158,7 +165,21 @@ class Recording:
             diff_z=self.prepared.channels["diff"][sl, 2],
             speed_kmh=None if lap is None else lap.speed_kmh, description=desc,
             notes=tuple(self.prepared.notes) + tuple(self.prepared.warnings) + self.problems,
-            t=t, pieces=pieces)
+            t=t, pieces=pieces, calibration=self.calibration_factors(),
+            calibration_text=self.calibration_text())
+
+    def calibration_text(self) -> str:
+        """"seat ×0.9652, diff ×1.0031 (static gravity scaled to 1 g)", or "" if none."""
+        cal = self.calibration_factors()
+        if not cal:
+            return ""
+        return (", ".join(f"{k} ×{f:.4f}" for k, f in cal.items())
+                + " (static gravity scaled to 1 g)")
+
+    def calibration_factors(self) -> dict:
+        """Sensor → the gain applied so that its static gravity is 1 g (empty: none applied)."""
+        cal = getattr(self.prepared, "calibration", {}) or {}
+        return {k: c.factor for k, c in cal.items() if c.applied}
 
 
 def sensors_present(flags: np.ndarray) -> tuple[bool, bool]:
@@ -172,7 +193,7 @@ def sensors_present(flags: np.ndarray) -> tuple[bool, bool]:
 def open_recording(path, *, fs: float | None = None, units: str | None = None,
                    range_g: float | None = None, start_s: float | None = None,
                    end_s: float | None = None, drop_held: bool = True,
-                   strict_manifest: bool = False) -> Recording:
+                   strict_manifest: bool = False, calibrate_gravity: bool = False) -> Recording:
     """Read and prepare a recording (see the module docstring).
 
     Parameters
@@ -188,6 +209,9 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
         Treat rows that repeat the previous row exactly as held, not as samples.
     strict_manifest : bool
         Refuse a session whose manifest had to be repaired (a report needs its laps).
+    calibrate_gravity : bool
+        Scale each sensor so that its static gravity is 1 g (the factor per sensor is in
+        ``prepared.calibration``, and a note says so).
     """
     from analysis.errors import AnalysisInputError
     from analysis.preparation import prepare
@@ -203,25 +227,50 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
             p.name in _SESSION_FILES and (p.parent / "manifest.json").is_file()):
         rec = _read_session(p if p.is_dir() else p.parent, range_g, strict_manifest)
     else:
-        src = load_text(p, fs=fs, units=units, range_g=range_g)
+        src = _from_start(load_text(p, fs=fs, units=units, range_g=range_g))
         rec = Recording(path=str(p), name=p.name, source=src, prepared=None, laps=(), gaps=(),
                         sensors=tuple(SensorInfo(k, src.full_scale / G0 if src.full_scale
                                                  else None, tuple(src.columns.get(k, ())))
                                       for k in src.channels),
                         device={}, problems=())
     src = rec.source
-    _check_full_scale(src.channels, src.t, src.full_scale, p)
+    # Each sensor against its own range (a session's differential may be ±16 g, its seat ±4 g).
+    scales = {s.name: s.range_g * G0 for s in rec.sensors if s.range_g} or src.full_scale
+    _check_full_scale(src.channels, src.t, scales, p)
     try:
         prepared = prepare(src.channels, t=src.t, fs=fs, start_s=start_s, end_s=end_s,
-                           drop_held=drop_held, full_scale=src.full_scale, gaps=rec.gaps)
+                           drop_held=drop_held, full_scale=scales, gaps=rec.gaps,
+                           calibrate_gravity=calibrate_gravity)
     except AnalysisInputError as exc:
         raise InputError(f"{p}: {exc}") from exc
     return Recording(rec.path, rec.name, src, prepared, rec.laps, rec.gaps, rec.sensors,
                      rec.device, rec.problems, rec.seq, rec.flags, rec.metadata, rec.rate_hz)
 
 
-def report_data(path):
+def _from_start(src: ImportedRecording) -> ImportedRecording:
+    """Another tool's rows with time in seconds from the record's start (the first row).
+
+    Notes, stretches and gaps are then printed on the base of ``--start``/``--end``; a clock
+    time or an epoch is kept only as a label in ``time_source``.
+    """
+    if src.t is None or src.t.size == 0 or float(src.t[0]) == 0.0:
+        return src
+    t0 = float(src.t[0])
+    if "clock" in src.time_source:
+        h, rem = divmod(t0 % 86400.0, 3600.0)
+        label = f"clock {int(h):02d}:{int(rem // 60):02d}:{rem % 60:06.3f}"
+    else:
+        label = f"{t0:.6g} s in the file's time column"
+    return dataclasses.replace(
+        src, t=src.t - t0,
+        time_source=f"{src.time_source}; seconds from the first sample ({label})")
+
+
+def report_data(path, *, calibrate_gravity: bool = False):
     """A session folder as :class:`analysis.report.RecordingData`, for a report.
+
+    ``calibrate_gravity`` scales each sensor so that its static gravity is 1 g (see
+    :func:`open_recording`).
 
     Raises :class:`InputError` with one clear line for a missing folder, a file, a missing or
     corrupt manifest (a report needs the laps), or too few samples. Problems the session
@@ -235,7 +284,7 @@ def report_data(path):
     if not folder.is_dir():
         raise InputError(f"{folder} is a file, not a recording; give the session folder that "
                          "holds it")
-    recording = open_recording(folder, strict_manifest=True)
+    recording = open_recording(folder, strict_manifest=True, calibrate_gravity=calibrate_gravity)
     try:
         return recording.report_data()
     except AnalysisInputError as exc:
@@ -274,7 +323,11 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
     device = manifest.get("device") if isinstance(manifest.get("device"), dict) else {}
     rg = range_g or _device_number(device, "range_g", problems,
                                    "clipping at the rail is not checked")
-    channels = _session_channels(p, t, seat, diff, flags, problems, rg)
+    ranges = {"seat": range_g or _device_number(device, "range_seat_g", problems,
+                                                "the device range_g is used") or rg,
+              "diff": range_g or _device_number(device, "range_diff_g", problems,
+                                                "the device range_g is used") or rg}
+    channels = _session_channels(p, t, seat, diff, flags, problems, ranges)
     laps, lap_problems = read_laps(session.laps, t_last=float(t[-1]))
     gaps, gap_problems = read_gaps(manifest.get("gaps"))
     problems += lap_problems + gap_problems
@@ -292,13 +345,13 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
             if manifest.get(k)}
     if device.get("firmware"):
         meta["firmware"] = device["firmware"]
-    sensors = tuple(SensorInfo(k, float(rg) if rg else None, tuple(src.columns[k]))
-                    for k in channels)
+    sensors = tuple(SensorInfo(k, float(ranges[k]) if ranges[k] else None,
+                               tuple(src.columns[k])) for k in channels)
     return Recording(str(p), p.resolve().name, src, None, laps, gaps, sensors, dict(device),
                      tuple(dict.fromkeys(problems)), seq, flags, meta, rate_hz)
 
 
-def _session_channels(p: Path, t, seat, diff, flags, problems: list, range_g) -> dict:
+def _session_channels(p: Path, t, seat, diff, flags, problems: list, ranges: dict) -> dict:
     """The sensors a session recorded, checked for missing values, full scale and gravity."""
     seat_ok, diff_ok = sensors_present(flags)
     channels = {}
@@ -320,29 +373,39 @@ def _session_channels(p: Path, t, seat, diff, flags, problems: list, range_g) ->
             raise InputError(f"{p}: {int(bad_rows.sum())} rows of {name} samples are empty or NaN "
                              f"(first at t = {t[bad_rows][0]:.3f} s); samples.csv was edited or "
                              "damaged: fix or remove those rows")
-    _check_full_scale(channels, t, float(range_g) * G0 if range_g else None, p)
+    _check_full_scale(channels, t, {k: float(r) * G0 for k, r in ranges.items() if r}, p)
     check_gravity(next(iter(channels.values())), "m/s^2", "session samples are m/s²")
     return channels
 
 
-def _check_full_scale(channels: dict, t, full_scale: float | None, p: Path) -> None:
+#: How far past its full scale a value may read and still be a measurement: 5 %. A count of
+#: ±32767 is just under the range; a gain correction (the MPU-6050's sensitivity tolerance is
+#: ±3 %) or a phone's calibrated output lifts the rail by a few per cent at most.
+FULL_SCALE_TOLERANCE = 1.05
+
+
+def _check_full_scale(channels: dict, t, full_scale, p: Path) -> None:
     """Refuse values a sensor of the known full scale cannot have produced (damaged data).
 
-    Every command reads through here, so ``analyze``, ``report``, ``modal`` and ``tune`` refuse
-    the same file with the same line. A sensor cannot report more than its full scale; twice
-    that leaves room for a wrong range in the manifest or a calibration factor, and a value
-    beyond it is not a measurement (values at the rail are clipping, reported as such).
+    ``full_scale`` is one range in m/s² for every sensor, or sensor → range. Every command
+    reads through here, so ``analyze``, ``report``, ``modal`` and ``tune`` refuse the same file
+    with the same line. A sensor cannot report more than its full scale
+    (:data:`FULL_SCALE_TOLERANCE` aside): a value beyond it is not a measurement (values at
+    the rail are clipping, reported as such).
     """
     if not full_scale:
         return
     for name, arr in channels.items():
-        bad = np.abs(arr) > 2.0 * full_scale
+        scale = full_scale.get(name) if isinstance(full_scale, dict) else full_scale
+        if not scale:
+            continue
+        bad = np.abs(arr) > FULL_SCALE_TOLERANCE * scale
         if bad.any():
             rows = bad.any(axis=1)
             first = "" if t is None else f", first at t = {t[rows][0]:.3f} s"
             raise InputError(
                 f"{p}: {int(bad.sum())} {name} values beyond the sensor's "
-                f"±{full_scale / G0:g} g full scale (largest {np.abs(arr).max():.3g} m/s²"
+                f"±{scale / G0:g} g full scale (largest {np.abs(arr).max():.3g} m/s²"
                 f"{first}): the recording is damaged; remove those rows, or give the right "
                 "range")
 
