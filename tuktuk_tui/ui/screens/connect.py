@@ -20,11 +20,11 @@ from textual.message import Message
 from textual.widgets import DataTable, Header, Input, Label
 
 from tuktuk_tui.errors import InputError
-from tuktuk_tui.safe_text import literal
+from tuktuk_tui.safe_text import literal, printable
 from tuktuk_tui.ui.screens.base import WorkerScreen
 from tuktuk_tui.ui.widgets.key_footer import KeyFooter
 
-__all__ = ["BAUD_RATES", "ConnectScreen", "PortRow", "port_rows"]
+__all__ = ["BAUD_RATES", "ConnectScreen", "PortRow", "port_rows", "port_cells"]
 
 #: HC-05 data-mode rates worth offering (115200 is the design rate; 9600 and
 #: 38400 are factory defaults of different batches).
@@ -57,6 +57,59 @@ def port_rows(ports) -> list[PortRow]:
         hc05 = any(tag in f"{device} {description}".lower() for tag in ("hc-05", "hc05"))
         rows.append(PortRow(device, description, bluetooth or hc05, hc05))
     return sorted(rows, key=lambda r: (not r.hc05, not r.bluetooth, r.device))
+
+
+_KIND_WIDTH = len("Bluetooth")
+#: Columns the table itself takes: one cell padding either side of each of the three columns,
+#: the vertical scrollbar (kept free even when the list is short, so nothing shifts when a
+#: port appears) and the body's padding.
+_TABLE_CHROME = 3 * 2 + 2 + 2
+
+
+def _shorten_middle(text: str, width: int) -> str:
+    """``text`` in ``width`` cells, the middle replaced by ``…``: a device path's start says
+    what it is (``/dev/serial/by-id/usb-FTDI``) and its end which one (``-if00-port0``)."""
+    if len(text) <= width:
+        return text
+    if width <= 1:
+        return "…"[:width]
+    head = width // 2
+    tail = width - 1 - head
+    return text[:head] + "…" + (text[-tail:] if tail else "")
+
+
+def _shorten_end(text: str, width: int) -> str:
+    """``text`` in ``width`` cells, cut at the end with ``…``."""
+    return text if len(text) <= width else text[: max(0, width - 1)] + "…"
+
+
+def port_cells(rows: list[PortRow], width: int) -> tuple[tuple[int, int, int],
+                                                           list[tuple[str, str, str]]]:
+    """Column widths (device, kind, description) and the cells of ``rows`` for a terminal
+    ``width`` columns wide, so that all three columns show whole.
+
+    The kind is never shortened; the device path gets the room it needs up to half of
+    what is left (shortened in the middle beyond), the description the rest (shortened at its
+    end). Cells are printable text already (:func:`tuktuk_tui.safe_text.printable`).
+
+    Examples
+    --------
+    >>> row = PortRow("/dev/serial/by-id/usb-FTDI_FT232R_USB_UART_A50285BI-if00-port0",
+    ...               "FT232R USB UART - FTDI serial converter, a long description", False, False)
+    >>> widths, cells = port_cells([row], 80)
+    >>> sum(widths) <= 80 - 10, cells[0][0]
+    (True, '/dev/serial/by-…5BI-if00-port0')
+    """
+    devices = [printable(r.device) for r in rows]
+    descriptions = [printable(r.description) for r in rows]
+    room = max(20, width - _TABLE_CHROME - _KIND_WIDTH)
+    need_device = max([len("device"), *map(len, devices)])
+    need_description = max([len("description"), *map(len, descriptions)])
+    device_w = min(need_device, max(room - need_description, room // 2))
+    description_w = min(need_description, room - device_w)
+    cells = [(_shorten_middle(d, device_w), r.kind, _shorten_end(t, description_w))
+             for d, r, t in zip(devices, rows, descriptions)]
+    return (device_w, _KIND_WIDTH, description_w), cells
 
 
 class ConnectScreen(WorkerScreen):
@@ -124,8 +177,8 @@ class ConnectScreen(WorkerScreen):
     def on_mount(self) -> None:
         """Columns, then scan."""
         table = self.query_one("#ports", DataTable)
-        table.add_columns("device", "kind", "description")
         table.focus()
+        self._fill_ports()
         self.action_refresh()
         opts = self.app.options
         if opts.port:
@@ -153,13 +206,29 @@ class ConnectScreen(WorkerScreen):
     def on_connect_screen_ports_listed(self, message: PortsListed) -> None:
         """Fill the table."""
         self.rows = message.rows
-        table = self.query_one("#ports", DataTable)
-        table.clear()
-        for row in message.rows:
-            table.add_row(literal(row.device), row.kind, literal(row.description[:40]))
+        self._fill_ports()
         if message.say:
             self.status(f"{len(message.rows)} port(s) found" if message.rows else
                         "no serial port found: pair the HC-05, type a path, or press v")
+
+    def _fill_ports(self) -> None:
+        """The table's columns sized to the terminal and its rows shortened to them: a
+        DataTable sizes columns to their longest cell and scrolls sideways, which cut the
+        kind and description off at 80 columns for a long device path."""
+        table = self.query_one("#ports", DataTable)
+        widths, cells = port_cells(self.rows, self.app.size.width)
+        cursor = table.cursor_row
+        table.clear(columns=True)
+        for name, width in zip(("device", "kind", "description"), widths):
+            table.add_column(name, width=width)
+        for device, kind, description in cells:
+            table.add_row(literal(device), kind, literal(description))
+        if self.rows:
+            table.move_cursor(row=min(max(cursor, 0), len(self.rows) - 1))
+
+    def on_resize(self) -> None:
+        """Refit the ports table to the new width."""
+        self._fill_ports()
 
     def status(self, text: str) -> None:
         """One status line under the form."""
