@@ -173,6 +173,7 @@ class ReportsScreen(WorkerScreen):
             ("".join(f"\n! {w}" for w in quality.warnings)))
         self.query_one("#quality-table", ReportTable).show(table("data_quality"), width=width)
         self.show_spectrum()
+        self.action_tab(self.query_one(TabbedContent).active or "comfort")
         self.query_one(ProgressBar).display = False
         self.say(f"report ready: {len(report.comfort.rows)} comfort rows; "
                  "c s m t i switch tabs, w writes the bundle")
@@ -207,8 +208,12 @@ class ReportsScreen(WorkerScreen):
         self.say(f"could not build the report: {error}")
 
     def action_tab(self, tab: str) -> None:
-        """Switch tab."""
+        """Switch tab; its table takes the focus, so the arrow and page keys scroll it at once
+        (with the tab strip focused, a long comfort matrix showed its first laps only)."""
         self.query_one(TabbedContent).active = tab
+        tables = self.query_one(f"#{tab}", TabPane).query(ReportTable)
+        if tables:
+            self.set_focus(tables.first())
 
     def action_next_speed(self) -> None:
         """Next speed's spectrum."""
