@@ -7,8 +7,9 @@ clause or equation, and the settings it was computed with, so a number in a repo
 * :mod:`analysis.iso2631.metrics` - the clause 6 quantities of one axis (and MSDV, clause 9);
 * :mod:`analysis.iso2631.assessment` - Annex C comfort, Annex B health, the EU daily exposure
   and :func:`evaluate_triaxial`, the seat-surface evaluation that combines them;
-* :mod:`analysis.iso2631.live` - :class:`LiveEvaluator`, the streaming Wk running r.m.s. (1 s)
-  and a_w since lap start for the live view, fed chunk by chunk.
+* :mod:`analysis.iso2631.live` - :class:`LiveEvaluator`, the streaming running r.m.s. (1 s)
+  and a_w since lap start for the live view, fed chunk by chunk, and :class:`LiveTotalValue`,
+  the seat's comfort total value a_v from three of them.
 
 Everything is re-exported here: ``from analysis.iso2631 import evaluate_axis``.
 
@@ -30,7 +31,7 @@ from analysis.iso2631.assessment import (COMFORT_BANDS, K_FACTORS, ComfortBand, 
                                          DailyExposure, HealthVerdict, TriaxialEvaluation,
                                          comfort_reaction, daily_exposure, evaluate_triaxial,
                                          health_verdict)
-from analysis.iso2631.live import LiveEvaluator, LiveState
+from analysis.iso2631.live import LiveEvaluator, LiveState, LiveTotal, LiveTotalValue
 from analysis.iso2631.metrics import (TAU_S, AxisEvaluation, MotionSicknessDose, TotalValue,
                                       WeightedSignal, combine_vdv, crest_factor, evaluate_axis,
                                       evaluate_weighted, motion_sickness_dose, running_rms,

@@ -1,5 +1,10 @@
-"""The live ISO 2631-1 evaluator: the streaming weighted running r.m.s. (1 s, Eq. 2), a_w, MTVV
-and peak since the lap start, fed chunk by chunk for the live view."""
+"""The live ISO 2631-1 evaluators, fed chunk by chunk for the live view.
+
+* :class:`LiveEvaluator` - one axis: the streaming weighted running r.m.s. (1 s, Eq. 2), a_w,
+  MTVV and peak since the lap start;
+* :class:`LiveTotalValue` - the seat's comfort total value a_v (6.5, Eq. 10) from three of them
+  (Wd x, Wd y, Wk z; k = 1 for comfort, 8.2.3), the one basis of every Annex C label.
+"""
 
 from __future__ import annotations
 
@@ -9,11 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.errors import AnalysisInputError
-from analysis.iso2631.assessment import comfort_reaction
+from analysis.iso2631.assessment import K_FACTORS, ComfortReaction, comfort_reaction
 from analysis.iso2631.metrics import TAU_S
 from analysis.weighting import WeightingFilter
 
-__all__ = ["LiveState", "LiveEvaluator"]
+__all__ = ["LiveState", "LiveEvaluator", "LiveTotal", "LiveTotalValue"]
 
 
 @dataclass(frozen=True)
@@ -125,3 +130,70 @@ class LiveEvaluator:
             comfort=comfort_reaction(a_w).label,
             weighting=self.weighting,
         )
+
+
+@dataclass(frozen=True)
+class LiveTotal:
+    """The seat's comfort total value after a chunk (m/s²; ISO 2631-1 6.5, k = 1, 8.2.3).
+
+    running_a_v : √(Σ k² r_i²) of the three axes' 1 s running r.m.s. r_i (the same 1 s
+        window on each axis, so it is the running r.m.s. of the combined signal).
+    a_v : √(Σ k² a_wi²) of the axes' a_w since the lap start.
+    axes : the per-axis :class:`LiveState`, x, y, z.
+    reaction : Annex C reaction of ``a_v`` (the label and every band that holds it).
+    running_reaction : the same of ``running_a_v`` (shown between laps).
+    """
+
+    running_a_v: float
+    a_v: float
+    axes: tuple[LiveState, LiveState, LiveState]
+    reaction: ComfortReaction
+    running_reaction: ComfortReaction
+
+
+class LiveTotalValue:
+    """Streaming comfort total value a_v of the seat: a :class:`LiveEvaluator` per axis (Wd x,
+    Wd y, Wk z; k from ``K_FACTORS["comfort_seat"]``), fed chunks of shape (n, 3).
+
+    The reports label every lap by the same a_v (``analysis.report.comfort``); live and
+    offline differ only in the filter (causal IIR here, FFT offline) and in gravity (the live
+    sensor axes, the reports' projection on the measured vertical; the Wd/Wk high-pass removes
+    the static part either way).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> live = LiveTotalValue(250.0)
+    >>> t = np.arange(2500) / 250.0
+    >>> seat = np.column_stack([0.3 * np.sin(2 * np.pi * 1.0 * t), 0 * t,
+    ...                         9.81 + 0.4 * np.sin(2 * np.pi * 6.3 * t)])
+    >>> s = live.update(seat)
+    >>> a_x, a_z = s.axes[0].weighted_rms, s.axes[2].weighted_rms
+    >>> bool(abs(s.a_v - np.hypot(a_x, a_z)) < 1e-12), round(s.a_v, 2), s.reaction.label
+    (True, 0.37, 'a little uncomfortable')
+    """
+
+    def __init__(self, fs: float, *, tau_s: float = TAU_S, method: str = "fitted"):
+        factors = K_FACTORS["comfort_seat"]
+        self.k = tuple(factors[a][0] for a in ("x", "y", "z"))
+        self.weightings = tuple(factors[a][1] for a in ("x", "y", "z"))
+        self._axes = tuple(LiveEvaluator(fs, weighting=w, tau_s=tau_s, method=method)
+                           for w in self.weightings)
+        #: The first warning of the three weightings at this rate, or None.
+        self.warning = next((e.warning for e in self._axes if e.warning), None)
+
+    def reset(self) -> None:
+        """Start a new lap on every axis (the filters keep their state)."""
+        for evaluator in self._axes:
+            evaluator.reset()
+
+    def update(self, chunk) -> LiveTotal:
+        """Feed raw seat samples (n, 3) in m/s², gravity allowed; the total after the last."""
+        x = np.asarray(chunk, dtype=float)
+        if x.ndim != 2 or x.shape[1] != 3:
+            raise AnalysisInputError(f"the live total value needs (n, 3) seat samples, got "
+                                     f"shape {x.shape}")
+        states = tuple(e.update(x[:, i]) for i, e in enumerate(self._axes))
+        running = math.sqrt(sum((k * s.running_rms) ** 2 for k, s in zip(self.k, states)))
+        a_v = math.sqrt(sum((k * s.weighted_rms) ** 2 for k, s in zip(self.k, states)))
+        return LiveTotal(running, a_v, states, comfort_reaction(a_v), comfort_reaction(running))

@@ -40,9 +40,10 @@ async def test_live_side_panels_keep_every_line_while_recording(options, replay_
         assert feed.session.path.name in text
         # the recording panel's last line (it was pushed out by the wrapped session name)
         assert "free disk 11.5 GB" in text, text
-        # the lap panel's last line and the gauge's bar (lost when a label wrapped)
+        # the lap panel's last line and the gauge's scale (lost when a label wrapped)
         assert "next straight 1" in text, text
-        assert any("█" in line and "▁" in line for line in lines), text
+        assert any("┃" in line and "━" in line for line in lines), text
+        assert any(".315" in line and "2.5" in line for line in lines), text
         await pilot.press("space")
         feed.acquisition.advance(2)
         await pilot.press("e")

@@ -86,15 +86,15 @@ async def test_spectrum_peaks_and_comfort_from_analysis(options, replay_feed):
         assert abs(view.spectrum.sprung_hz - 1.1) < 0.3
         assert abs(view.spectrum.unsprung_hz - 10.0) < 0.5
         live.redraw()
-        assert view.comfort.running_rms is not None and view.comfort.running_rms > 0
-        assert view.comfort.a_w is None  # no lap: nothing "since the lap started"
+        assert view.comfort.running_a_v is not None and view.comfort.running_a_v > 0
+        assert view.comfort.a_v is None  # no lap: nothing "since the lap started"
         assert view.comfort.label == "not uncomfortable"
         caption = live.query_one(SpectrumPlot).caption
         assert "sprung 1.1" in caption and "unsprung 10.0 Hz" in caption
         await pilot.press("l")
         feed.acquisition.advance(2)
         live.redraw()
-        assert feed.view().comfort.a_w is not None
+        assert feed.view().comfort.a_v is not None
         # the average restarts with the lap: 2 s in, no segment of this lap yet
         assert feed.spectrum() is None
         assert feed.spectrum_note() == "waiting for 4 s of samples of this lap"

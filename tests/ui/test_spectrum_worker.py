@@ -74,7 +74,7 @@ async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuk
         feed = app.screen.feed
         await wait_for(pilot, lambda: feed.ring is not None and feed.ring.total > 250, 10,
                        "a second of samples through the pty")
-        await wait_for(pilot, lambda: feed.view().comfort.running_rms is not None, 15,
+        await wait_for(pilot, lambda: feed.view().comfort.running_a_v is not None, 15,
                        "a comfort reading")
         assert warmed == [False]
         # the samples that arrived while warming up were evaluated once it was done

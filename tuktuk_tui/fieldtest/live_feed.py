@@ -4,8 +4,8 @@ The producer thread (:class:`tuktuk_tui.acquire.reader.Acquisition`) fills a rin
 reports rare events through a callback, which this class turns into Textual messages with
 ``post_message`` (thread-safe, never blocks the reader, unlike ``call_from_thread``, which
 waits for the event loop). The screen's timer calls :meth:`LiveFeed.view`, which
-takes a snapshot and asks ``analysis`` for the numbers: the streaming Wk evaluator
-(:class:`analysis.iso2631.LiveEvaluator`) on the samples that arrived since the last tick.
+takes a snapshot and asks ``analysis`` for the numbers: the streaming seat total value a_v
+(:class:`analysis.iso2631.LiveTotalValue`) on the samples that arrived since the last tick.
 The sprung/unsprung peaks come at most once a second from :meth:`LiveFeed.spectrum`, which the
 live screen calls in a thread worker (:class:`~tuktuk_tui.fieldtest.live_spectrum.LiveSpectrum`:
 a running Welch average that bridges isolated lost frames for this view only).
@@ -106,7 +106,7 @@ class LiveFeed:
         self._evaluator = None
         self._fs = float(DEFAULT_RATE_HZ)
         self._consumed = 0
-        self._comfort = ComfortReading(None, None, "", (), 0)
+        self._comfort = ComfortReading(None, None, "")
         self._spectrum = LiveSpectrum()
         self._analysis_ready = threading.Event()
         """Clear while :meth:`warm_up` imports ``analysis`` in a worker: the comfort evaluation
@@ -135,14 +135,14 @@ class LiveFeed:
         self._analysis_ready.clear()
 
     def warm_up(self, fs: float = float(DEFAULT_RATE_HZ)) -> None:
-        """Import ``analysis`` (scipy, ≈ 1 s) and design the Wk filter at ``fs`` (≈ 50 ms,
+        """Import ``analysis`` (scipy, ≈ 1 s) and design the Wd and Wk filters at ``fs`` (≈ 50 ms,
         cached by ``analysis.weighting``) in the calling thread, then let comfort run."""
         try:
-            from analysis.iso2631 import LiveEvaluator
+            from analysis.iso2631 import LiveTotalValue
             from analysis.spectra import spectrum_peaks  # noqa: F401  (scipy.signal, special)
             from scipy.special import fdtri  # noqa: F401
 
-            LiveEvaluator(fs)
+            LiveTotalValue(fs)
         finally:
             self._analysis_ready.set()
 
@@ -368,19 +368,21 @@ class LiveFeed:
             return
         # Imported at the first samples, not at the first tick: by then the screen's warm-up
         # worker has imported scipy (≈ 1 s) off the event loop.
-        from analysis.iso2631 import COMFORT_BANDS, LiveEvaluator, comfort_reaction
+        from analysis.iso2631 import COMFORT_BANDS, LiveTotalValue
 
         if self._evaluator is None:
             self._fs = self._rate()
-            self._evaluator = LiveEvaluator(self._fs)
-        state = self._evaluator.update(block.seat[-new:, 2])
+            self._evaluator = LiveTotalValue(self._fs)
+        # The seat's a_v (Wd x, Wd y, Wk z; k = 1) is the one basis of every comfort label,
+        # here as in the reports (ISO 2631-1 8.2.3).
+        total = self._evaluator.update(block.seat[-new:, :])
         in_lap = self.open_lap() is not None
-        value = state.weighted_rms if in_lap else state.running_rms
-        reaction = comfort_reaction(value)
+        reaction = total.reaction if in_lap else total.running_reaction
         names = [band[0] for band in COMFORT_BANDS]
         self._comfort = ComfortReading(
-            state.running_rms, state.weighted_rms if in_lap else None, reaction.label,
-            reaction.bands, names.index(reaction.label) if reaction.label in names else 0)
+            total.running_a_v, total.a_v if in_lap else None, reaction.label,
+            reaction.bands, names.index(reaction.label) if reaction.label in names else 0,
+            tuple(tuple(band) for band in COMFORT_BANDS))
 
     def _update_spectrum(self, block) -> None:
         self._spectrum.update(block, self._rate(), self.clock())
