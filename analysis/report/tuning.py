@@ -26,10 +26,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from analysis.errors import AnalysisInputError
 from analysis.report.modal import ModalSection
 from analysis.report.spectra import _pieces, _speed_groups
-from analysis.report.values import CLAUSES, Trace, Value, _value
+from analysis.report.values import CLAUSES, Trace, Value, _invalid, _value
 
 __all__ = ["TuningRow", "TuningSection"]
 
@@ -41,6 +43,11 @@ class TuningRow:
     a_w is the Wk-weighted r.m.s. body (seat z) acceleration, ``peak`` the maximum
     |body acceleration|; ``travel_rms`` suspension travel and ``tyre_load_rms`` dynamic
     tyre load show the trade-off (paper section 3, "beyond the paper").
+
+    ``a_v`` is the comfort total value (ISO 2631-1 6.5, k = 1) the labels are read from, as
+    in the comfort section: the quarter car moves the body vertically only, so its x and y
+    are the seat's measured Wd a_w over the same samples and its z the model's a_w. Without
+    recorded seat x and y, ``a_v`` is invalid and the label says it comes from a_w z only.
     """
 
     lap_id: int
@@ -52,6 +59,8 @@ class TuningRow:
     recommended_peak: Value
     original_label: str
     recommended_label: str
+    original_a_v: Value
+    recommended_a_v: Value
     original_travel_rms: Value
     recommended_travel_rms: Value
     original_tyre_load_rms: Value
@@ -188,14 +197,21 @@ def _lap_rows(data, base, rec_params, warnings: list) -> list[TuningRow]:
             resp = simulate_on_wheel(p, wheel_lap, data.fs)
             out[key] = tuning.evaluate_candidate(key, "", p, resp, data.fs, skip)
         o, r = out["original"], out["recommended"]
+        horizontal = _measured_horizontal(data, sl.start + skip, sl.stop)
+        tr_v = Trace(t_a, t_b, n_used, "seat x, y + diff", "Wd x, Wd y (measured), Wk z (model)",
+                     CLAUSES["a_v"])
+        (a_v_o, label_o), (a_v_r, label_r) = (_total(horizontal, c.weighted_rms, tr_v)
+                                              for c in (o, r))
         rows.append(TuningRow(
             lap_id=lap.id, speed_kmh=lap.speed_kmh, run=lap.run,
             original_a_w=_value("a_w_body", o.weighted_rms, "m/s²", tr),
             recommended_a_w=_value("a_w_body", r.weighted_rms, "m/s²", tr),
             original_peak=_value("peak_body", o.peak, "m/s²", tr_raw),
             recommended_peak=_value("peak_body", r.peak, "m/s²", tr_raw),
-            original_label=o.comfort,
-            recommended_label=r.comfort,
+            original_label=label_o,
+            recommended_label=label_r,
+            original_a_v=a_v_o,
+            recommended_a_v=a_v_r,
             original_travel_rms=_value("travel_rms", o.travel_rms, "m", tr_raw),
             recommended_travel_rms=_value("travel_rms", r.travel_rms, "m", tr_raw),
             original_tyre_load_rms=_value("tyre_load_rms", o.tyre_load_rms, "N", tr_raw,
@@ -204,3 +220,32 @@ def _lap_rows(data, base, rec_params, warnings: list) -> list[TuningRow]:
                                              "m_s a_s + m_u a_u (the wheel moves as measured)"),
         ))
     return rows
+
+
+def _measured_horizontal(data, start: int, stop: int) -> tuple[float, float] | None:
+    """The seat's measured Wd a_w of x and y over rows ``start:stop`` (a gap-free stretch), or
+    None when either axis was not recorded or has missing samples there."""
+    from analysis import iso2631
+
+    if not {"x", "y"} <= set(data.seat_axes()):
+        return None
+    seat = data.seat[start:stop, :2]
+    if seat.shape[0] < 2 or not np.all(np.isfinite(seat)):
+        return None
+    return tuple(iso2631.evaluate_axis(seat[:, i], data.fs, axis=a).weighted_rms
+                 for i, a in enumerate("xy"))
+
+
+def _total(horizontal, a_w_z: float, trace: Trace) -> tuple[Value, str]:
+    """a_v of the measured x, y and the modelled z (k = 1) and its Annex C label; with no
+    horizontal axes, the label of a_w z, said so (as the comfort section does)."""
+    from analysis import iso2631
+
+    if horizontal is None:
+        label = iso2631.comfort_reaction(a_w_z).label + " (from a_wz only)"
+        return _invalid("a_v", "m/s²", trace, "total value needs the seat's x and y"), label
+    k = [iso2631.K_FACTORS["comfort_seat"][a][0] for a in ("x", "y", "z")]
+    total = iso2631.total_value([*horizontal, a_w_z], k)
+    return (_value("a_v", total.value, "m/s²", trace,
+                   "x, y: the seat as measured; z: the model's body"),
+            iso2631.comfort_reaction(total.value).label)

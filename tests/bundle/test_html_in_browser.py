@@ -59,7 +59,7 @@ LAYOUT_CHECK = r"""
     .map((c) => [c.id, c.textContent]));
   return {vw, problems, scrolling, headers, captionText,
           numberAlign: align("#comfort tbody tr td:nth-child(12)"),
-          textAlign: align("#comfort tbody tr td:nth-child(17)"),
+          textAlign: align("#comfort tbody tr td:nth-child(13)"),  // the label, beside a_v
           images: [...document.images].map((i) => [!!i.closest(".scroll"),
                                                    i.getBoundingClientRect().width])};
 })()

@@ -63,7 +63,8 @@ def test_tables_are_booktabs_with_the_csv_numbers(bundle):
     assert len(lines) == len(laps)
     for line, lap in zip(lines, laps):
         cells = [c.strip() for c in line.rstrip("\\ ").split("&")]
-        assert cells[0] == lap["lap"] and cells[6] == f"{float(lap['a_v']):.3g}"
+        assert cells[0] == lap["lap"] and cells[9] == f"{float(lap['a_v']):.3g}"
+        assert cells[10] == lap["label"]  # the reaction beside the a_v it was read from
 
 
 def test_methods_paragraph_comes_from_the_provenance(bundle):

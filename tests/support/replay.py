@@ -14,7 +14,7 @@ import numpy as np
 from tuktuk_tui.device.decoder import FrameDecoder
 from tuktuk_tui.device.protocol import encode_config_frame, encode_sample_frames
 
-__all__ = ["FS", "PtyTukTuk", "ReplayAcquisition", "road_bytes"]
+__all__ = ["FS", "PtyTukTuk", "ReplayAcquisition", "road_bytes", "swaying_bytes"]
 
 FS = 250
 
@@ -37,12 +37,32 @@ def road_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1) -> bytes:
     return head + encode_sample_frames(idx, idx * 4000, counts.astype(np.int16), 3)
 
 
+def swaying_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1) -> bytes:
+    """Wire bytes of a seat that sways sideways (1 Hz, 0.045 g on x) over the gentle vertical
+    ride of :func:`road_bytes`: a_w z alone is "not uncomfortable", the seat's total value a_v
+    (0.40 m/s²) "a little uncomfortable"."""
+    rng = np.random.default_rng(seed + int(start_s * 10))
+    i0, n = int(round(start_s * FS)), int(round(seconds * FS))
+    idx = np.arange(i0, i0 + n)
+    t = idx / FS
+    g = 16384
+    counts = np.zeros((n, 6))
+    counts[:, 0] = g * 0.045 * np.sin(2 * np.pi * 1.0 * t)
+    counts[:, 2] = g * (1 + 0.06 * np.sin(2 * np.pi * 1.1 * t) + 0.02 * np.sin(2 * np.pi * 5 * t))
+    counts[:, 5] = g * (1 + 0.15 * np.sin(2 * np.pi * 10 * t))
+    counts[:, [1, 3, 4]] = rng.normal(0, 100, (n, 3))
+    head = encode_config_frame(i0, i0 * 4000) if i0 == 0 else b""
+    return head + encode_sample_frames(idx, idx * 4000, counts.astype(np.int16), 3)
+
+
 class ReplayAcquisition:
     """Stands where :class:`tuktuk_tui.acquire.reader.Acquisition` stands, without a thread:
     :meth:`advance` decodes the next seconds of recorded bytes into the ring and the session."""
 
-    def __init__(self, ring, *, seed: int = 1, initial_s: float = 20.0) -> None:
+    def __init__(self, ring, *, seed: int = 1, initial_s: float = 20.0,
+                 source=road_bytes) -> None:
         self.ring = ring
+        self.source = source
         self.seed = seed
         self.decoder = FrameDecoder()
         self.session = None
@@ -58,7 +78,7 @@ class ReplayAcquisition:
         self.stopped = True
 
     def advance(self, seconds: float) -> None:
-        data = road_bytes(seconds, start_s=self.position_s, seed=self.seed)
+        data = self.source(seconds, start_s=self.position_s, seed=self.seed)
         self.position_s += seconds
         block = self.decoder.feed(data)
         if self.session is not None:

@@ -6,46 +6,13 @@ from __future__ import annotations
 import numpy as np
 
 from tuktuk_tui.acquire.ring import RingBuffer
-from tuktuk_tui.device.protocol import encode_config_frame, encode_sample_frames
 from tuktuk_tui.fieldtest.live_feed import LiveFeed
 from tuktuk_tui.ui.app import TuktukApp
 from tuktuk_tui.ui.screens.live import LiveScreen
 from tuktuk_tui.ui.widgets.comfort_gauge import (ComfortGauge, ComfortReading, comfort_line,
                                                  scale_column)
-from tests.support.replay import FS, ReplayAcquisition
+from tests.support.replay import FS, ReplayAcquisition, swaying_bytes
 from tests.support.screen import screen_lines
-
-G = 16384  # counts per g at ±2 g
-
-
-def swaying_bytes(seconds: float, *, start_s: float = 0.0, seed: int = 1) -> bytes:
-    """A seat that sways sideways (1 Hz, 0.045 g on x) over a gentle vertical ride: a_w z
-    alone is "not uncomfortable", the total value a_v "a little uncomfortable"."""
-    rng = np.random.default_rng(seed + int(start_s * 10))
-    i0, n = int(round(start_s * FS)), int(round(seconds * FS))
-    idx = np.arange(i0, i0 + n)
-    t = idx / FS
-    counts = np.zeros((n, 6))
-    counts[:, 0] = G * 0.045 * np.sin(2 * np.pi * 1.0 * t)
-    counts[:, 2] = G * (1 + 0.06 * np.sin(2 * np.pi * 1.1 * t) + 0.02 * np.sin(2 * np.pi * 5 * t))
-    counts[:, 5] = G * (1 + 0.15 * np.sin(2 * np.pi * 10 * t))
-    counts[:, [1, 3, 4]] = rng.normal(0, 100, (n, 3))
-    head = encode_config_frame(i0, i0 * 4000) if i0 == 0 else b""
-    return head + encode_sample_frames(idx, idx * 4000, counts.astype(np.int16), 3)
-
-
-class SwayingAcquisition(ReplayAcquisition):
-    """The replay, with the swaying seat's bytes."""
-
-    def advance(self, seconds: float) -> None:
-        data = swaying_bytes(seconds, start_s=self.position_s)
-        self.position_s += seconds
-        block = self.decoder.feed(data)
-        if self.session is not None:
-            self.session.write_raw(data)
-            self.session.write_samples(block)
-        self.ring.append(block)
-
 
 def test_comfort_line_keeps_value_and_label_together():
     assert comfort_line(0.5291, "a little uncomfortable", 80) == \
@@ -68,7 +35,7 @@ async def test_gauge_labels_by_a_v_with_a_scale_of_the_overlapping_bands(options
     from analysis.iso2631 import COMFORT_BANDS, comfort_reaction, evaluate_triaxial
 
     ring = RingBuffer(30.0, 1000.0)
-    feed = LiveFeed("replay://sway", ring=ring, acquisition=SwayingAcquisition(ring),
+    feed = LiveFeed("replay://sway", ring=ring, acquisition=ReplayAcquisition(ring, source=swaying_bytes),
                     recordings_dir=options.recordings_dir, disk_free=options.disk_free)
     app = TuktukApp(options)
     async with app.run_test(size=(80, 24)) as pilot:

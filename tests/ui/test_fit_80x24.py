@@ -107,7 +107,8 @@ async def test_report_tables_fit_80_columns(options, recorded):
                                                                method.size.width)
         labels = [str(c.label) for c in screen.query_one("#modal-table").columns.values()]
         assert labels[:2] == ["mode", "model"] and "verdict" in labels
-        assert "a_w rec" in [str(c.label) for c in screen.query_one("#tuning-table").columns.values()]
+        tuning = [str(c.label) for c in screen.query_one("#tuning-table").columns.values()]
+        assert tuning[3:7] == ["a_v orig", "label orig", "a_v rec", "label rec"]
 
 
 async def test_relabel_and_delete_of_the_recording_in_progress(options, replay_feed):

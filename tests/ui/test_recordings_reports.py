@@ -78,7 +78,10 @@ async def test_reports_view_renders_the_report_objects(options, recorded):
         report_row = next(r for r in reports.report.comfort.rows if r.segment == "left curve 1")
         shown = next(comfort.get_row_at(i) for i in range(comfort.row_count)
                      if comfort.get_row_at(i)[3] == "left curve 1")
-        assert shown[-1] == report_row.label  # rendered, not recomputed
+        # rendered, not recomputed; the label beside the a_v it was read from
+        assert columns[4:6] == ["a_v", "label"]
+        assert shown[4] == f"{report_row.a_v.value:.3g}"
+        assert shown[5] in (report_row.label, report_row.label.replace("uncomfortable", "uncomf."))
         tabs = reports.query_one(TabbedContent)
         for key, tab in (("s", "spectra"), ("m", "modal"), ("t", "tuning"), ("i", "quality"),
                          ("c", "comfort")):

@@ -77,5 +77,7 @@ async def test_analysis_is_warmed_up_in_a_worker_on_a_real_port(options, pty_tuk
         await wait_for(pilot, lambda: feed.view().comfort.running_a_v is not None, 15,
                        "a comfort reading")
         assert warmed == [False]
-        # the samples that arrived while warming up were evaluated once it was done
-        assert feed._evaluator is not None and feed._consumed == feed.ring.total
+        # the samples that arrived while warming up were evaluated once it was done (every
+        # sample taken from the ring went through the seat's z filter: no lap reset it)
+        assert feed._evaluator is not None and feed._consumed > 250
+        assert feed._evaluator._axes[2]._n == feed._consumed

@@ -33,6 +33,7 @@ COLUMN_NAMES: dict[str, str] = {
     "parameter": "parameter", "value": "value", "unit": "unit", "method": "method",
     "note": "note", "original": "original", "recommended": "recommended",
     "a_w_original": "a_w original (m/s²)", "a_w_recommended": "a_w recommended (m/s²)",
+    "a_v_original": "a_v original (m/s²)", "a_v_recommended": "a_v recommended (m/s²)",
     "peak_original": "peak original (m/s²)", "peak_recommended": "peak recommended (m/s²)",
     "label_original": "comfort original", "label_recommended": "comfort recommended",
     "travel_original": "travel r.m.s. original (m)",

@@ -70,9 +70,9 @@ def latex_table(table: Table, columns: Sequence[tuple[str, str]], caption: str, 
 
 _COMFORT = (("lap", "Lap"), ("speed_kmh", "Speed (km/h)"), ("run", "Run"),
             ("a_wx", r"$a_{w,x}$ (m\,s$^{-2}$)"), ("a_wy", r"$a_{w,y}$ (m\,s$^{-2}$)"),
-            ("a_wz", r"$a_{w,z}$ (m\,s$^{-2}$)"), ("a_v", r"$a_v$ (m\,s$^{-2}$)"),
-            ("mtvv_z", r"MTVV$_z$ (m\,s$^{-2}$)"), ("vdv_z", r"VDV$_z$ (m\,s$^{-1.75}$)"),
-            ("crest_z", r"CF$_z$"), ("label", "Annex C reaction"))
+            ("a_wz", r"$a_{w,z}$ (m\,s$^{-2}$)"), ("mtvv_z", r"MTVV$_z$ (m\,s$^{-2}$)"),
+            ("vdv_z", r"VDV$_z$ (m\,s$^{-1.75}$)"), ("crest_z", r"CF$_z$"),
+            ("a_v", r"$a_v$ (m\,s$^{-2}$)"), ("label", "Annex C reaction"))
 _MODAL = (("mode", "Mode"), ("model", "Model"), ("measured_low_hz", "Measured from (Hz)"),
           ("measured_high_hz", "to (Hz)"), ("model_hz", "Model (Hz)"),
           ("difference_pct", r"Difference (\%)"), ("verdict", r"10\,\% rule"))
@@ -81,7 +81,9 @@ _TUNING_PARAMS = (("parameter", "Parameter"), ("original", "Original"),
 _TUNING = (("lap", "Lap"), ("speed_kmh", "Speed (km/h)"), ("run", "Run"),
            ("a_w_original", r"$a_w$ original (m\,s$^{-2}$)"),
            ("a_w_recommended", r"$a_w$ recommended (m\,s$^{-2}$)"),
-           ("label_original", "Reaction original"), ("label_recommended", "Reaction recommended"))
+           ("a_v_original", r"$a_v$ original (m\,s$^{-2}$)"), ("label_original", "Reaction original"),
+           ("a_v_recommended", r"$a_v$ recommended (m\,s$^{-2}$)"),
+           ("label_recommended", "Reaction recommended"))
 
 
 def _tables_tex(report, tables: dict[str, Table]) -> str:

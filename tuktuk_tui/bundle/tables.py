@@ -55,12 +55,12 @@ def _comfort_table(report, segments: bool = False) -> Table:
                 value_of(ax["y"].a_w) if "y" in ax else math.nan,
                 value_of(z.a_w) if z else math.nan,
                 value_of(r.a_v),
+                r.label,
+                "; ".join(r.labels_overlap),
                 value_of(z.mtvv) if z else math.nan,
                 value_of(z.vdv) if z else math.nan,
                 value_of(z.crest_factor) if z else math.nan,
                 value_of(z.peak) if z else math.nan,
-                r.label,
-                "; ".join(r.labels_overlap),
                 ", ".join(a.axis for a in r.axes if a.additional_methods_needed) or "no",
             )
         )
@@ -77,7 +77,9 @@ def _comfort_table(report, segments: bool = False) -> Table:
         "Comfort of the whole recording and per lap (seat; ISO 2631-1 clause 6, Annex C). "
         "Gravity removed once by projecting the whole recording on its measured vertical, as "
         "`tuktuk analyze` does (a lap here equals `tuktuk analyze --lap N`). a_w in m/s², VDV "
-        "in m/s^1.75; MTVV, VDV, crest factor and peak of the vertical axis (Wk); "
+        "in m/s^1.75; the Annex C label is read off the total value a_v beside it (Wd x, Wd y, "
+        "Wk z; k = 1, ISO 2631-1 6.5, 8.2.3); MTVV, VDV, crest factor and peak of the vertical "
+        "axis (Wk); "
         "additional_methods: the axes where ISO 2631-1 6.3.3 asks for more than the basic method "
         "(reasons in report.json). The CSV holds the segments too (scope = segment).",
         _COMFORT_HEADERS,
@@ -88,8 +90,8 @@ def _comfort_table(report, segments: bool = False) -> Table:
 
 _COMFORT_HEADERS = (
     "scope", "lap", "speed_kmh", "run", "segment", "t_start_s", "t_end_s", "n",
-    "a_wx", "a_wy", "a_wz", "a_v", "mtvv_z", "vdv_z", "crest_z", "peak_z",
-    "label", "annex_c_bands", "additional_methods",
+    "a_wx", "a_wy", "a_wz", "a_v", "label", "annex_c_bands", "mtvv_z", "vdv_z", "crest_z",
+    "peak_z", "additional_methods",
 )
 
 
@@ -309,12 +311,14 @@ def _tuning_table(report) -> Table:
             r.lap_id,
             r.speed_kmh,
             r.run,
+            value_of(r.original_a_v),
+            r.original_label,
+            value_of(r.recommended_a_v),
+            r.recommended_label,
             value_of(r.original_a_w),
             value_of(r.recommended_a_w),
             value_of(r.original_peak),
             value_of(r.recommended_peak),
-            r.original_label,
-            r.recommended_label,
             value_of(r.original_travel_rms),
             value_of(r.recommended_travel_rms),
             value_of(r.original_tyre_load_rms),
@@ -325,12 +329,15 @@ def _tuning_table(report) -> Table:
     return Table(
         "tuning",
         "Original against recommended suspension on this recording's laps (the sprung mass driven "
-        "by each lap's measured differential acceleration): Wk r.m.s. and peak body acceleration "
-        "(m/s²), suspension travel r.m.s. (m) and dynamic tyre load r.m.s. (N).",
+        "by each lap's measured differential acceleration): the comfort total value a_v with its "
+        "Annex C label (x, y: the seat's measured Wd a_w; z: the model's body, Wk; k = 1), Wk "
+        "r.m.s. and peak body acceleration (m/s²), suspension travel r.m.s. (m) and dynamic "
+        "tyre load r.m.s. (N).",
         (
-            "lap", "speed_kmh", "run", "a_w_original", "a_w_recommended", "peak_original",
-            "peak_recommended", "label_original", "label_recommended", "travel_original",
-            "travel_recommended", "tyre_load_original", "tyre_load_recommended",
+            "lap", "speed_kmh", "run", "a_v_original", "label_original", "a_v_recommended",
+            "label_recommended", "a_w_original", "a_w_recommended", "peak_original",
+            "peak_recommended", "travel_original", "travel_recommended", "tyre_load_original",
+            "tyre_load_recommended",
         ),
         rows,
     )

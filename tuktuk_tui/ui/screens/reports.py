@@ -24,23 +24,26 @@ from tuktuk_tui.ui.widgets.spectrum_plot import SpectrumPlot
 
 __all__ = ["ReportsScreen", "COMFORT_COLUMNS", "MODAL_COLUMNS", "TUNING_COLUMNS"]
 
-#: The comfort matrix at 80 columns: speed × run × segment with a_w, MTVV, VDV, crest factor
-#: and the Annex C label (ISO 2631-1 clause 6; all of the vertical axis, Wk).
-COMFORT_COLUMNS = ("lap", "speed_kmh", "run", "segment", "a_wz", "mtvv_z", "vdv_z",
-                   "crest_z", "label")
+#: The comfort matrix at 80 columns: speed × run × segment with the seat's a_v beside the
+#: Annex C label read off it (Wd x, Wd y, Wk z; k = 1, ISO 2631-1 8.2.3), then a_w, MTVV, VDV
+#: and crest factor of the vertical axis (Wk), left out first when the terminal is narrow.
+COMFORT_COLUMNS = ("lap", "speed_kmh", "run", "segment", "a_v", "label", "a_wz", "mtvv_z",
+                   "vdv_z", "crest_z")
 #: The modal and tuning tables, most important column first: at 80 columns the last ones are
 #: left out by :meth:`ReportTable.show` (the bundle's CSV keeps them all).
 MODAL_COLUMNS = ("mode", "model", "measured_low_hz", "measured_high_hz", "model_hz",
                  "difference_pct", "verdict", "tolerance_pct", "predicted_peak_hz",
                  "predicted_difference_pct", "predicted_verdict")
-TUNING_COLUMNS = ("lap", "speed_kmh", "run", "a_w_original", "a_w_recommended", "label_original",
-                  "label_recommended", "peak_original", "peak_recommended", "travel_original",
-                  "travel_recommended", "tyre_load_original", "tyre_load_recommended")
+TUNING_COLUMNS = ("lap", "speed_kmh", "run", "a_v_original", "label_original", "a_v_recommended",
+                  "label_recommended", "a_w_original", "a_w_recommended", "peak_original",
+                  "peak_recommended", "travel_original", "travel_recommended",
+                  "tyre_load_original", "tyre_load_recommended")
 _RENAME = {"speed_kmh": "km/h", "a_wz": "a_w z", "mtvv_z": "MTVV", "vdv_z": "VDV",
            "crest_z": "crest", "sprung_peak_hz": "sprung Hz", "unsprung_peak_hz": "unsprung Hz",
            "measured_hz": "measured Hz", "model_hz": "model Hz", "difference_pct": "diff %",
            "tolerance_pct": "tol %", "measured_low_hz": "meas lo Hz",
            "measured_high_hz": "meas hi Hz", "a_w_original": "a_w orig",
+           "a_v_original": "a_v orig", "a_v_recommended": "a_v rec",
            "a_w_recommended": "a_w rec", "peak_original": "peak orig",
            "peak_recommended": "peak rec", "label_original": "label orig",
            "label_recommended": "label rec", "predicted_peak_hz": "pred. Hz",
