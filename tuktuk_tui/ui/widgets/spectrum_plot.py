@@ -1,5 +1,12 @@
 """Live spectrum with the sprung and unsprung peaks marked and the 4–8 Hz band shaded.
 
+The power spectral densities are drawn on a logarithmic axis in (m/s²)²/Hz, ticks at powers
+of ten: the differential's wheel peak is often a hundred times the seat's body peak, which on
+one linear scale was a flat line at the bottom; on its own scale each curve would lose the
+unit and the comparison (their distance is the transmissibility). The ticks are placed on
+the plot's rows for the size it is drawn at, so a resized or frozen plot keeps true ticks.
+The bottom line is the legend, the unit and what is averaged.
+
 The plotext build (≈ 6 ms, 20–70 ms on a loaded 2-core machine, bench/bench_app.py) need not
 run on the event loop: :meth:`SpectrumPlot.prepare` builds the picture on a private plotext
 figure in the caller's thread (the live screen's spectrum worker), and :meth:`render` hands
@@ -8,6 +15,7 @@ the finished text over when the size and theme still match; otherwise it builds 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,11 +23,43 @@ from rich.text import Text
 from textual_plotext import PlotextPlot
 from textual_plotext.plot import Plot
 
-__all__ = ["SpectrumPlot", "SpectrumPicture", "COMFORT_BAND_HZ", "peak_label"]
+__all__ = ["SpectrumPlot", "SpectrumPicture", "COMFORT_BAND_HZ", "PSD_UNIT", "log_axis",
+           "peak_label"]
 
 #: ISO 2631-1 Wk is most sensitive between 4 and 8 Hz (Annex A); the paper's band-stop (eq. 48)
 #: targets the same band, so it is shaded on every spectrum.
 COMFORT_BAND_HZ = (4.0, 8.0)
+#: The unit of the y axis (a Welch PSD of acceleration).
+PSD_UNIT = "(m/s²)²/Hz"
+#: Decades shown at least below the highest peak (the body peak of a seat on soft springs
+#: lies 1-3 decades below the wheel peak of the differential).
+MIN_DECADES = 4
+#: plotext's rows outside the canvas: title, the two box edges, x ticks, x label.
+_FRAME_ROWS = 5
+_SEAT_STYLE, _DIFF_STYLE = "color(6)", "color(3)"  # plotext's "cyan" and "orange"
+
+
+def log_axis(peak: float, rows: int) -> tuple[int, int, list[int]]:
+    """The log10 range (low, high) and the tick exponents for a canvas ``rows`` high: the top
+    is the first power of ten above ``peak``, every row is the same whole number of decades
+    (so each tick sits on its row), and at least :data:`MIN_DECADES` are shown.
+
+    Examples
+    --------
+    >>> log_axis(4.3, 4)
+    (-5, 1, [-5, -3, -1, 1])
+    >>> log_axis(0.02, 5)
+    (-5, -1, [-5, -4, -3, -2, -1])
+    """
+    top = math.ceil(math.log10(peak)) if peak > 0 and math.isfinite(peak) else 0
+    rows = max(2, rows)
+    step = max(1, math.ceil(MIN_DECADES / (rows - 1)))
+    low = top - step * (rows - 1)
+    return low, top, list(range(low, top + 1, step))
+
+
+def _tick_label(exponent: int) -> str:
+    return {-2: "0.01", -1: "0.1", 0: "1", 1: "10", 2: "100"}.get(exponent, f"1e{exponent}")
 
 
 def peak_label(peak_hz: float | None, range_hz: tuple[float, float] | None,
@@ -58,6 +98,10 @@ class SpectrumPlot(PlotextPlot):
     _picture: SpectrumPicture | None = None
     _worker_plot: Plot | None = None
     _captions: tuple[str, ...] = ()
+    _footer: Text | None = None
+    _args: tuple | None = None
+    _note: str = ""
+    _drawn_size: tuple[int, int] = (0, 0)
 
     def show(self, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarray,
              sprung_hz: float | None, unsprung_hz: float | None, f_max: float = 20.0, *,
@@ -71,9 +115,11 @@ class SpectrumPlot(PlotextPlot):
         :meth:`render` if the size and theme are still the ones it was made for). ``note``:
         what is averaged, written beside the axis unit.
         """
-        self._captions = _draw(self.plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz,
-                               f_max, sprung_range_hz, unsprung_range_hz, self.size.width,
-                               note)
+        self._args = (frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max, sprung_range_hz,
+                      unsprung_range_hz)
+        self._note = note
+        self._drawn_size = (self.size.width, self.size.height)
+        self._captions, self._footer = _draw(self.plt, *self._args, *self._drawn_size, note)
         self.caption = picture.caption if picture is not None else self._captions[0]
         self._picture = picture
         self.refresh()
@@ -91,13 +137,13 @@ class SpectrumPlot(PlotextPlot):
         if self._worker_plot is None:
             self._worker_plot = Plot()
         plt = self._worker_plot
-        captions = _draw(plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
-                         sprung_range_hz, unsprung_range_hz, size[0], note)
+        captions, footer = _draw(plt, frequency_hz, seat, diff, sprung_hz, unsprung_hz, f_max,
+                                 sprung_range_hz, unsprung_range_hz, size[0], size[1], note)
         # The same steps as PlotextPlot.render, on the private figure.
         plt.plotsize(*size)
         plt._set_size(*size)
         plt.theme(theme)
-        caption, text = _build(plt, captions)
+        caption, text = _build(plt, captions, footer)
         return SpectrumPicture(size, theme, caption, text)
 
     def waiting(self, note: str) -> None:
@@ -111,6 +157,7 @@ class SpectrumPlot(PlotextPlot):
         self.plt.xlabel("Hz")
         self.caption = self._captions[0]
         self._picture = None
+        self._args = self._footer = None
         self.refresh()
 
     def plotext_theme(self) -> str:
@@ -125,11 +172,16 @@ class SpectrumPlot(PlotextPlot):
             return picture.text
         if not self._captions:
             return super().render()
+        size = (self.size.width, self.size.height)
+        if self._args is not None and size != self._drawn_size:
+            # another size (a frozen plot's border, a resize): the ticks go on its rows
+            self._drawn_size = size
+            self._captions, self._footer = _draw(self.plt, *self._args, *size, self._note)
         # PlotextPlot.render's steps, with the caption shortened until plotext shows it
-        self.plt.plotsize(self.size.width, self.size.height)
-        self.plt._set_size(self.size.width, self.size.height)
+        self.plt.plotsize(*size)
+        self.plt._set_size(*size)
         self.plt.theme(self.plotext_theme())
-        self.caption, text = _build(self.plt, self._captions)
+        self.caption, text = _build(self.plt, self._captions, self._footer)
         return text
 
 
@@ -137,9 +189,9 @@ def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarra
           sprung_hz: float | None, unsprung_hz: float | None, f_max: float,
           sprung_range_hz: tuple[float, float] | None,
           unsprung_range_hz: tuple[float, float] | None,
-          width: int, note: str = "") -> tuple[str, ...]:
+          width: int, height: int = 0, note: str = "") -> tuple[tuple[str, ...], Text]:
     """Put the spectra on ``plt`` (no build); returns the captions, longest first, that
-    :func:`_build` tries in turn."""
+    :func:`_build` tries in turn, and the legend line it puts under the plot."""
     plt.clear_data()
     sprung = peak_label(sprung_hz, sprung_range_hz, 2)
     unsprung = peak_label(unsprung_hz, unsprung_range_hz, 1)
@@ -152,25 +204,43 @@ def _draw(plt: Plot, frequency_hz: np.ndarray, seat: np.ndarray, diff: np.ndarra
     if keep.sum() >= 2:
         f = frequency_hz[keep]
         s, d = seat[keep], diff[keep]
-        top = float(max(s.max(initial=0.0), d.max(initial=0.0)) or 1.0) * 1.1
+        peak = float(max(s.max(initial=0.0), d.max(initial=0.0)))
+        low, top, ticks = log_axis(peak, (height or 9) - _FRAME_ROWS)
+        floor = 10.0 ** low
         lo, hi = COMFORT_BAND_HZ
         # the band as a filled rectangle behind the spectra
-        plt.plot([lo, lo, hi, hi], [0, top, top, 0], color="gray", fillx=True,
+        plt.plot([lo, lo, hi, hi], [low, top, top, low], color="gray", fillx=True,
                  marker="░")
-        # Welch bins up to f_max are few (80 at 0.25 Hz resolution): no decimation needed
-        plt.plot(f.tolist(), d.tolist(), color="orange", marker="hd")
-        plt.plot(f.tolist(), s.tolist(), color="cyan", marker="hd")
-        for peak, color in ((sprung_hz, "cyan"), (unsprung_hz, "orange")):
-            if peak is not None and 0 < peak <= f_max:
-                plt.vline(peak, color)
+        # Welch bins up to f_max are few (80 at 0.25 Hz resolution): no decimation needed;
+        # braille: 4 dots a row, the most vertical detail a terminal cell gives
+        for values, color in ((d, "orange"), (s, "cyan")):
+            plt.plot(f.tolist(), np.log10(np.maximum(values, floor)).tolist(), color=color,
+                     marker="braille")
+        for peak_hz, color in ((sprung_hz, "cyan"), (unsprung_hz, "orange")):
+            if peak_hz is not None and 0 < peak_hz <= f_max:
+                plt.vline(peak_hz, color)
         plt.xlim(0.0, f_max)
-        plt.ylim(0.0, top)
-    plt.xlabel(f"Hz   {note}" if note and len(note) + 5 <= width else "Hz")
-    return captions
+        plt.ylim(low, top)
+        plt.yticks(ticks, [_tick_label(k) for k in ticks])
+    plt.xlabel("Hz")  # the row _build replaces with the legend
+    return captions, _footer(note, width)
 
 
-def _build(plt: Plot, captions: tuple[str, ...]) -> tuple[str, Text]:
-    """Build ``plt`` with the first of ``captions`` that plotext shows; (caption, text).
+def _footer(note: str, width: int) -> Text:
+    """``Hz ■ seat ■ diff (m/s²)²/Hz  12 s averaged, 3 segments``, the note shortened (then
+    left out) when the line would not fit ``width``."""
+    legend = Text.assemble("Hz ", ("■ seat", _SEAT_STYLE), " ", ("■ diff", _DIFF_STYLE),
+                           f" {PSD_UNIT}")
+    for text in (note, note.replace(" averaged", " avg")):
+        if text and (not width or legend.cell_len + 2 + len(text) <= width):
+            legend.append(f"  {text}", style="dim")
+            break
+    return legend
+
+
+def _build(plt: Plot, captions: tuple[str, ...], footer: Text | None = None) -> tuple[str, Text]:
+    """Build ``plt`` with the first of ``captions`` that plotext shows; (caption, text), the
+    last row (the x label) replaced by ``footer``.
 
     plotext centres the title on the canvas, right of the y tick labels, and silently drops a
     title that would cross the right edge: at 80 columns (50 wide) a 47-character caption,
@@ -182,5 +252,19 @@ def _build(plt: Plot, captions: tuple[str, ...]) -> tuple[str, Text]:
         plt.title(caption)
         text = Text.from_ansi(plt.build())
         if caption in text.plain.partition("\n")[0]:
-            return caption, text
-    return "", text
+            return caption, _with_footer(text, footer)
+    return "", _with_footer(text, footer)
+
+
+def _with_footer(text: Text, footer: Text | None) -> Text:
+    """``text`` with its last line replaced by ``footer``, centred in the same width."""
+    if footer is None:
+        return text
+    lines = text.split("\n")
+    if len(lines) < 2:
+        return text
+    width = lines[-1].cell_len
+    line = Text(" " * max(0, (width - footer.cell_len) // 2))
+    line.append_text(footer)
+    line.truncate(width, pad=True)
+    return Text("\n").join([*lines[:-1], line])
