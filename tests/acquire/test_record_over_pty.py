@@ -150,7 +150,7 @@ def test_kill_9_while_recording_loses_at_most_a_second(tmp_path):
                 warnings.simplefilter("ignore", SessionWarning)  # a cut last line is allowed
                 s = Session.open(folder)
                 block = s.samples()
-            assert s.manifest["status"] == "recording"  # it never got to close
+            assert s.manifest["status"] == "interrupted"  # it never got to close: repaired
             # At 250 Hz, the seconds recorded vs the seconds it ran: at most 1 s missing.
             ran = t_kill - t_created
             assert len(block) >= (ran - 1.0) * 250, (len(block), ran)

@@ -132,6 +132,7 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     This is the one place the road commands read a recording.
     """
     from tuktuk_tui.recording.loader import open_recording
+    from tuktuk_tui.recording.repair import INTERRUPTED
 
     opened = open_recording(path)
     # The rows as read (gravity in: the segment finder reads the grade from its tilt), and the
@@ -144,7 +145,7 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     seat, diff = rec.channels.get("seat"), rec.channels.get("diff")
     t = (np.arange(next(iter(rec.channels.values())).shape[0]) / float(rec.fs) if rec.t is None
          else np.asarray(rec.t, dtype=float))
-    notes: list[str] = []
+    notes: list[str] = [p for p in opened.problems if p.startswith(INTERRUPTED)]
     if seat is None:
         if len(rec.channels) != 1:
             raise InputError(f"{path}: no seat sensor among {', '.join(rec.channels)}; "

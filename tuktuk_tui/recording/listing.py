@@ -1,5 +1,8 @@
 """The recordings list: the session folders under a root, read from their manifests only.
 
+A recording whose writer died is repaired on listing (:mod:`tuktuk_tui.recording.repair`),
+so it lists as ``interrupted`` with the frames and times on disk.
+
 Examples
 --------
 >>> import tempfile
@@ -14,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tuktuk_tui.recording.folder import FORMAT, MANIFEST, RAW, SAMPLES, data_files
+from tuktuk_tui.recording.repair import repair_interrupted
 
 __all__ = ["SessionInfo", "list_sessions"]
 
@@ -50,6 +54,8 @@ def list_sessions(root: str | Path) -> list[SessionInfo]:
             m = json.loads((path / MANIFEST).read_text(encoding="utf-8"))
             if m.get("format") != FORMAT:
                 raise ValueError("not a tuktuk manifest")
+            # A recording whose writer died lists as interrupted, as every command opens it.
+            repair_interrupted(path, m)
             t0, t1 = m.get("t_first"), m.get("t_last")
             out.append(SessionInfo(
                 path=path, name=str(m.get("name", path.name)), vehicle=str(m.get("vehicle", "")),

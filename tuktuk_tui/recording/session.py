@@ -55,10 +55,12 @@ from tuktuk_tui.recording.folder import (FORMAT, MANIFEST, RAW, SAMPLES, DiskFul
                                          atomic_write_json, data_files, is_enospc,
                                          make_folder, now_iso, open_read, read_partial,
                                          remove_new_folder, slug)
+from tuktuk_tui.recording import lock as writer_lock
 from tuktuk_tui.recording.laps import LapEditing
 from tuktuk_tui.recording.listing import SessionInfo, list_sessions
 from tuktuk_tui.recording.manifest_file import (MAX_LAPS, MAX_MANIFEST_BYTES, new_manifest,
                                                 placeholder_manifest, read_manifest)
+from tuktuk_tui.recording.repair import interrupted_line, repair_interrupted
 from tuktuk_tui.recording.samples_csv import (CSV_HEADER, read_samples_csv, select_samples,
                                               write_samples_csv)
 
@@ -162,7 +164,9 @@ class Session(LapEditing):
         """Open an existing session folder for reading and relabelling.
 
         A folder whose manifest is missing or damaged but whose samples or raw log survive
-        opens with a warning (laps unknown); anything else raises :class:`InputError`.
+        opens with a warning (laps unknown); anything else raises :class:`InputError`. A
+        recording whose writer died (:mod:`tuktuk_tui.recording.lock`) is repaired first
+        (:mod:`tuktuk_tui.recording.repair`); an interrupted one opens with a problem saying so.
         """
         path = Path(path)
         if not path.is_dir():
@@ -178,12 +182,18 @@ class Session(LapEditing):
         else:
             problems.append(f"{MANIFEST} is missing; laps and labels unknown, samples are read")
         has_data = any((path / f).is_file() for f in data_files(SAMPLES) + data_files(RAW))
+        placeholder = manifest is None
         if manifest is None:
             if not has_data:
                 raise InputError(f"{path} is not a recording (no {MANIFEST}, {SAMPLES} or {RAW})")
             manifest = placeholder_manifest(path.name)
         elif not has_data:
             problems.append("no samples.csv or raw.bin: the recording holds no data")
+        if not placeholder:
+            repair_interrupted(path, manifest)
+            line = interrupted_line(manifest)
+            if line:
+                problems.append(line)
         session = cls(path, manifest, problems=problems)
         session._replaces = replaces
         for p in problems:
@@ -195,6 +205,7 @@ class Session(LapEditing):
         try:
             self._save()
             if record:
+                writer_lock.acquire(self.path)
                 self._raw_fh = open(self.path / RAW, "ab")
                 self._csv_fh = open(self.path / SAMPLES, "a", encoding="utf-8", newline="\n")
                 self._csv_fh.write(CSV_HEADER + "\n")
@@ -203,6 +214,7 @@ class Session(LapEditing):
             # Nothing was recorded yet: leave no half-made folder behind (it would list as a
             # damaged session), and say so rather than "earlier data intact".
             self._close_files()
+            writer_lock.release(self.path)
             remove_new_folder(self.path)
             cause = exc.__cause__ if isinstance(exc, InputError) else exc
             if isinstance(exc, DiskFullError) or (isinstance(cause, OSError)
@@ -320,6 +332,7 @@ class Session(LapEditing):
         self._last_fsync = now
         os.fsync(self._raw_fh.fileno())
         os.fsync(self._csv_fh.fileno())
+        writer_lock.refresh(self.path)
 
     def set_stats(self, stats: dict) -> None:
         """Keep the link statistics for the manifest (saved with the next progress save)."""
@@ -365,6 +378,8 @@ class Session(LapEditing):
             except InputError:
                 if error is None:
                     raise
+            else:
+                writer_lock.release(self.path)
         if error is not None:
             self._fail(error)
 

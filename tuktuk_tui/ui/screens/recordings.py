@@ -141,17 +141,19 @@ class RecordingsScreen(WorkerScreen):
                           str(summary.get("created", ""))[:19])
         if table.row_count:
             table.move_cursor(row=min(max(cursor, 0), table.row_count - 1))
-        self.fill_laps()
         if self._quiet_rescan:
             self._quiet_rescan = False
         else:
             self.say(f"{len(self.sessions)} recording(s)" if self.sessions else
                      f"no recordings in {self.root} yet: connect and press r or l to record")
+        self.fill_laps()  # after the count: an interrupted recording's line stays visible
 
     def _session_name(self, path: Path, summary: dict) -> str:
         """The session column: the folder name, damaged and compare marks beside it."""
         mark = f"[{self.marked.index(path) + 1}] " if path in self.marked else ""
-        return mark + path.name + (" (damaged)" if summary.get("error") else "")
+        return mark + path.name + (" (damaged)" if summary.get("error") else
+                                   " (interrupted)" if summary.get("status") == "interrupted"
+                                   else "")
 
     def selected(self) -> tuple[Path, dict]:
         """The highlighted session's folder and manifest; InputError when there is none."""
@@ -180,6 +182,11 @@ class RecordingsScreen(WorkerScreen):
             if self.sessions:
                 self.say(str(exc))
             return
+        from tuktuk_tui.recording.repair import interrupted_line
+        from tuktuk_tui.safe_text import literal
+
+        if interrupted_line(manifest):
+            self.say(literal(interrupted_line(manifest)))
         for lap in manifest.get("laps", []):
             end = lap.get("t_end")
             t0 = float(lap["t_start"])
