@@ -124,10 +124,11 @@ class ReportsScreen(WorkerScreen):
     def _build(self) -> None:
         from analysis.report import build_report
         from tuktuk_tui import __version__
-        from tuktuk_tui.bundle.writer import generated_at_now, recording_files
+        from tuktuk_tui.bundle.writer import generated_at_now, recording_files, refuse_links_out
         from tuktuk_tui.recording.loader import report_data
 
         self.post_message(self.Progressed(0, 3, "loading the recording…"))
+        refuse_links_out(self.path)  # as tuktuk report: only the recording's own files
         data = report_data(self.path)
         self.post_message(self.Progressed(1, 3, "hashing the files…"))
         files = recording_files(self.path)
@@ -204,7 +205,8 @@ class ReportsScreen(WorkerScreen):
 
     def worker_failed(self, worker, error: BaseException) -> None:
         """Show why the report could not be built; the rest of the app goes on."""
-        self.say(f"could not build the report: {error}")
+        what = "write the report bundle" if worker.group == "bundle" else "build the report"
+        self.say(f"could not {what}: {error}")
 
     def action_tab(self, tab: str) -> None:
         """Switch tab."""
@@ -226,8 +228,11 @@ class ReportsScreen(WorkerScreen):
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="bundle")
     def _write(self) -> None:
-        from tuktuk_tui.bundle.writer import write_bundle
+        from tuktuk_tui.bundle.writer import refuse_links_out, write_bundle
 
+        # The CLI's check: a `report` (or any entry) linking out of the recording is refused,
+        # so the bundle never lands in, or replaces, a folder elsewhere.
+        refuse_links_out(self.path)
         self.post_message(self.BundleWritten(write_bundle(self.report, self.path / "report")))
 
     def on_reports_screen_bundle_written(self, message: BundleWritten) -> None:
