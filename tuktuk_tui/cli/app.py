@@ -2,7 +2,7 @@
 
 ``tuktuk`` opens the connect screen; ``tuktuk --virtual`` connects straight to the virtual
 tuk-tuk; ``tuktuk --port /dev/rfcomm0`` to a paired HC-05; ``tuktuk --open RECORDING`` opens the
-reports of a recording.
+reports of a recording; ``tuktuk --resume`` continues the newest interrupted recording.
 """
 
 from __future__ import annotations
@@ -36,6 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--refresh", type=float, default=5.0, metavar="HZ",
                        help="live redraw rate, 4-10 Hz (default 5)")
     group.add_argument("--vehicle", default="tuktuk", help="vehicle name in session folders")
+    group.add_argument("--resume", action="store_true",
+                       help="continue the newest interrupted recording (same folder, plan and "
+                            "route; the new connection joins as a gap)")
 
 
 def options_from_args(args: argparse.Namespace):
@@ -56,7 +59,7 @@ def options_from_args(args: argparse.Namespace):
     return AppOptions(
         port=args.port, baud=args.baud, virtual=args.virtual,
         open_recording=args.open_recording, recordings_dir=args.recordings, theme=args.theme,
-        refresh_hz=args.refresh, vehicle=args.vehicle,
+        refresh_hz=args.refresh, vehicle=args.vehicle, resume=args.resume,
         plan=TestPlan.parse(args.plan) if args.plan else TestPlan.default(),
         route=RouteTemplate.parse(args.route) if args.route else RouteTemplate.campus_loop(),
     )

@@ -30,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="no byte for S seconds = link lost (default 1)")
     parser.add_argument("--open-timeout", type=float, default=10.0, metavar="S",
                         help="give up when the port does not open within S s (default 10)")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the newest interrupted recording under --root (same "
+                             "folder; the new connection joins as a gap)")
     parser.add_argument("--json", action="store_true", help="final summary as JSON on stdout")
 
 
@@ -130,7 +133,8 @@ def _record(args: argparse.Namespace, stop) -> int:
     # is open loses what arrives meanwhile); a port that never opens leaves no folder behind.
     root = Path(args.root)
     root_existed = root.exists()
-    session = Session.create(root, args.session, vehicle=args.vehicle, port=args.port)
+    session = (_resumed(root, acq) if args.resume else
+               Session.create(root, args.session, vehicle=args.vehicle, port=args.port))
     opened = False
     try:
         acq.start_recording(session)
@@ -139,8 +143,10 @@ def _record(args: argparse.Namespace, stop) -> int:
     finally:
         if not opened:
             acq.stop()
-            acq.stop_recording("failed")
-            _discard_empty(session.path, root if not root_existed else None)
+            # a continued recording stays what it was: interrupted, offered again
+            acq.stop_recording("interrupted" if args.resume else "failed")
+            if not args.resume:
+                _discard_empty(session.path, root if not root_existed else None)
     if not opened:
         if stop.is_set():
             print(f"tuktuk record: interrupted before {args.port} opened; nothing recorded",
@@ -149,6 +155,21 @@ def _record(args: argparse.Namespace, stop) -> int:
         raise InputError(f"{last_error or 'cannot open ' + args.port}; check the path with "
                          "'tuktuk ports' (or start 'tuktuk simulate')")
     return _stream(args, acq, events, stop, session)
+
+
+def _resumed(root: Path, acq):
+    """The newest interrupted recording under ``root``, opened to go on (recording/resume.py)."""
+    from tuktuk_tui.errors import InputError
+    from tuktuk_tui.recording.resume import resumable, resume_session
+
+    info = resumable(root)
+    if info is None:
+        raise InputError(f"no interrupted recording under {root} to continue; leave out "
+                         "--resume to start a new one")
+    session = resume_session(info.path)
+    if session.resumed_after is not None:
+        acq.decoder.continue_after(*session.resumed_after, session.resume_outage_s)
+    return session
 
 
 def _stream(args: argparse.Namespace, acq, events, stop, session) -> int:

@@ -36,23 +36,9 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from tuktuk_tui.device.protocol import (
-    ENCODED_LEN,
-    FRAME_CONFIG,
-    FRAME_LEN,
-    FRAME_SAMPLE,
-    FRAME_SENSOR,
-    FRAME_TEXT,
-    DEFAULT_RATE_HZ,
-    G0,
-    PAYLOAD_LEN,
-    SAMPLE_DTYPE,
-    TEXT_MAX,
-    DeviceConfig,
-    cobs_decode,
-    crc16_mcrf4xx,
-    crc16_rows,
-    parse_config_payload,
-)
+    ENCODED_LEN, FRAME_CONFIG, FRAME_LEN, FRAME_SAMPLE, FRAME_SENSOR, FRAME_TEXT, DEFAULT_RATE_HZ,
+    G0, PAYLOAD_LEN, SAMPLE_DTYPE, TEXT_MAX, DeviceConfig, cobs_decode, crc16_mcrf4xx,
+    crc16_rows, parse_config_payload)
 from tuktuk_tui.device.samples import DecoderStats, SampleBlock, SeqGap
 from tuktuk_tui.device.sensor_frame import SensorConfig, parse_sensor_payload
 from tuktuk_tui.device.small_path import SMALL_MAX, feed_small
@@ -134,6 +120,13 @@ class FrameDecoder:
         if self._diff_range_g is None:
             return scale
         return G0 * float(self._diff_range_g) / 32768.0
+
+    def continue_after(self, seq: int, t_s: float, outage_s: float) -> None:
+        """Go on from a recording's last sample: the junction is a gap, time never runs back."""
+        self._last_seq, self._last_seq16 = int(seq), int(seq) & 0xFFFF
+        self._last_t_us = t_us = int(round(float(t_s) * 1e6))
+        self._last_t32 = t_us & 0xFFFFFFFF
+        self.note_outage(outage_s)  # used if the device restarted meanwhile (seq, micros reset)
 
     def note_outage(self, seconds: float) -> None:
         """Tell the decoder the link was down for about ``seconds`` (host clock).

@@ -313,6 +313,13 @@ class AutoDecoder:
         """
         self._binary.note_outage(seconds)
 
+    def continue_after(self, seq: int, t_s: float, outage_s: float) -> None:
+        """Go on from a recording's last sample (:meth:`FrameDecoder.continue_after`).
+
+        Binary streams only: a text sketch's time column is the device's own.
+        """
+        self._binary.continue_after(seq, t_s, outage_s)
+
     def flush(self) -> SampleBlock:
         """Release samples the binary decoder holds until its first config frame."""
         return self._binary.flush() if self.mode == "binary" else SampleBlock.empty()

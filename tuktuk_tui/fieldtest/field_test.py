@@ -23,7 +23,9 @@ tuktuk_tui.errors.InputError: not connected: laps are driven from the live scree
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable
 
 from tuktuk_tui.errors import InputError
@@ -53,12 +55,42 @@ class FieldTest:
         self.feed = None
         """The connected :class:`~tuktuk_tui.fieldtest.live_feed.LiveFeed`, if any."""
         self._drive: Callable[[float | None], None] | None = None
+        self.resume_folder: Path | None = None
+        """The recording the next connection continues (:meth:`prepare_resume`)."""
 
     # -- connection -----------------------------------------------------------------------------
     def attach(self, feed, drive: Callable[[float | None], None] | None = None) -> None:
         """Drive laps on ``feed``; ``drive(speed_kmh)`` tells a virtual tuk-tuk the lap's speed
         (``None``: idle between laps)."""
         self.feed, self._drive = feed, drive
+        if self.resume_folder is not None:
+            feed.resume_folder, self.resume_folder = self.resume_folder, None
+
+    def prepare_resume(self, folder: Path) -> str:
+        """Continue the recording ``folder`` on the next connection, with the plan and route
+        saved in it; returns the line to show."""
+        try:
+            saved = json.loads((Path(folder) / "manifest.json").read_text(encoding="utf-8"))
+            field_plan = saved.get("field_plan") or {}
+            if field_plan.get("plan"):
+                self.plan = TestPlan.parse(str(field_plan["plan"]))
+            if field_plan.get("route"):
+                self.route = RouteTemplate(str(field_plan.get("route_name") or "custom"),
+                                           tuple(str(name) for name in field_plan["route"]))
+        except (OSError, ValueError, AttributeError, TypeError) as exc:
+            raise InputError(f"cannot continue {Path(folder).name}: its manifest is "
+                             f"unreadable ({type(exc).__name__})") from exc
+        self.resume_folder = Path(folder)
+        done = sum(state.done for state in self.plan.states(saved.get("laps") or []))
+        return (f"continuing {Path(folder).name}: {done}/{len(self.plan.laps)} laps done; "
+                "enter or v connects")
+
+    def _save_plan(self, feed) -> None:
+        """The plan and route in the manifest, so that a continued recording gets them back."""
+        if getattr(feed, "session", None) is not None:
+            feed.session.update(field_plan={"plan": self.plan.describe(),
+                                            "route": list(self.route.segments),
+                                            "route_name": self.route.name})
 
     def detach(self, feed) -> None:
         """Forget ``feed`` (when it is the attached one)."""
@@ -113,6 +145,7 @@ class FieldTest:
         if pending is None:
             raise InputError("the test plan is complete; p edits the plan to add laps")
         feed.start_lap(pending.speed_kmh, pending.run, pending.distance_m)
+        self._save_plan(feed)
         self._set_speed(pending.speed_kmh)
         return (f"lap {pending.label} started; expected {pending.expected_s:.0f} s; "
                 "space marks segments")

@@ -93,6 +93,8 @@ class LiveFeed:
         self.session_name = session_name
         self.session_folder: str | None = None
         """Exact folder name for the next recording (default ``<date>_<vehicle>_<name>``)."""
+        self.resume_folder: Path | None = None
+        """A recording this connection continues (recording/resume.py), set before start."""
         self.acquisition = acquisition
         self.ring = ring if ring is not None else getattr(acquisition, "ring", None)
         self.session = None
@@ -128,7 +130,25 @@ class LiveFeed:
             self.acquisition = Acquisition(self.port, baudrate=self.baud, on_event=self._on_event,
                                            ring_seconds=BUFFER_S)
             self.ring = self.acquisition.ring
-        self.acquisition.start()
+        try:
+            if self.resume_folder is not None:
+                self._resume()
+        finally:
+            self.acquisition.start()  # live data even when the recording cannot go on
+
+    def _resume(self) -> None:
+        """Record into the recording to continue; the decoder goes on from its last sample."""
+        from tuktuk_tui.recording.resume import resume_session
+
+        folder, self.resume_folder = self.resume_folder, None
+        session = resume_session(folder)
+        decoder = getattr(self.acquisition, "decoder", None)  # a replay has none
+        if session.resumed_after is not None and decoder is not None:
+            decoder.continue_after(*session.resumed_after, session.resume_outage_s)
+        self._laps = None
+        self.session = session
+        self.stopped_reason = self._recording_failed = ""
+        self.acquisition.start_recording(session)
 
     def begin_warm_up(self) -> None:
         """Announce a :meth:`warm_up` about to run in a worker (call on the UI thread first)."""

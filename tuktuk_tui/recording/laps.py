@@ -19,7 +19,10 @@ import numpy as np
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.recording.folder import MANIFEST
 
-__all__ = ["LapEditing"]
+__all__ = ["LapEditing", "RESUMED"]
+
+#: Reason of the gap where a continued recording's new connection joins.
+RESUMED = "resumed after the recorder stopped"
 
 
 class LapEditing:
@@ -162,8 +165,16 @@ class LapEditing:
             self._save()
 
     def add_gap(self, t_start: float, t_end: float, lost_frames: int, reason: str = "") -> None:
-        """Record a gap in the data (link loss, silence, dropout) and save at once."""
+        """Record a gap in the data (link loss, silence, dropout) and save at once.
+
+        The first gap of a continued recording, from its last sample on, is the new
+        connection joining: its reason starts with :data:`RESUMED`.
+        """
         with self._lock:
+            after = getattr(self, "resumed_after", None)
+            if after is not None and float(t_start) <= after[1] + 1e-6:
+                reason = f"{RESUMED}: {reason}" if reason else RESUMED
+                self.resumed_after = None
             self._manifest["gaps"].append({
                 "t_start": float(t_start), "t_end": float(t_end),
                 "lost_frames": int(lost_frames), "reason": reason,

@@ -112,6 +112,9 @@ class Session(LapEditing):
         self._replaces: Path | None = None
         #: Decoder statistics of the last :meth:`redecode`.
         self.last_decoder_stats: dict[str, int] = {}
+        #: (seq, t_s) of the last sample before a resume (see recording/resume.py).
+        self.resumed_after: tuple[int, float] | None = None
+        self.resume_outage_s = 0.0
 
     # -- creating and opening ---------------------------------------------------------------
     @classmethod
@@ -289,6 +292,9 @@ class Session(LapEditing):
         if self._csv_fh is None:
             return
         try:
+            if len(block) and self.resumed_after is not None:
+                # no gap came with the first samples after a resume: the junction is one
+                self.add_gap(self.resumed_after[1], float(block.t[0]), 0)
             if len(block):
                 write_samples_csv(self._csv_fh, block)
                 self._csv_fh.flush()

@@ -75,6 +75,8 @@ class AppOptions:
     """Port discovery (default :func:`tuktuk_tui.device.link.list_ports`); snapshots pass a fixed list."""
     simulate_args: tuple[str, ...] = ()
     """Extra arguments for ``tuktuk simulate`` when the virtual tuk-tuk starts."""
+    resume: bool = False
+    """Continue the newest interrupted recording on the first connection (``--resume``)."""
 
 
 class TuktukApp(App[None]):

@@ -74,6 +74,7 @@ class ConnectScreen(WorkerScreen):
         Binding("slash", "edit_path", "Path/URL"),
         Binding("b", "cycle_baud", "Baud"),
         Binding("w", "wait_for_port", "Wait for port", show=False),
+        Binding("c", "resume", "Continue", show=False),
         Binding("escape", "focus_ports", "Ports", show=False),
     ]
     """One key per action; ``/`` moves into the path field, ``escape`` back to the list."""
@@ -101,6 +102,7 @@ class ConnectScreen(WorkerScreen):
         self.rows: list[PortRow] = []
         self._live: tuple[str, bool] | None = None  # (port, virtual) of the live screen above
         self._missing: str | None = None  # the path refused as missing, for w
+        self._resumable = None  # the interrupted recording c continues (recording/resume.py)
 
     def compose(self) -> ComposeResult:
         """Ports table, path field, baud and the hints."""
@@ -119,6 +121,7 @@ class ConnectScreen(WorkerScreen):
                 id="connect-hint",
             )
             yield Label("", id="connect-status")
+            yield Label("", id="connect-resume")
         yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
@@ -133,9 +136,41 @@ class ConnectScreen(WorkerScreen):
         if opts.baud:
             self.baud = opts.baud
             self.query_one("#baud", Label).update(f" baud {self.baud}")
+        self.offer_resume()
+        if opts.resume:
+            self.action_resume(connect=False)
         if opts.open_recording is None and (opts.virtual or opts.port):
             # --virtual / --port: connect once, after this screen has been drawn
             self.set_timer(0.05, self.action_virtual if opts.virtual else self.action_connect)
+
+    # -- continuing an interrupted recording ----------------------------------------------------
+    def offer_resume(self) -> None:
+        """Show ``c`` with the newest interrupted recording, or nothing when there is none."""
+        from tuktuk_tui.recording.resume import resumable
+
+        self._resumable = resumable(self.app.options.recordings_dir)
+        offer = self.query_one("#connect-resume", Label)
+        offer.display = self._resumable is not None
+        if self._resumable is not None:
+            info = self._resumable
+            # the folder, plan and route go on: the prompt fits 80 columns with the name
+            offer.update(literal(f"c continues {info.path.name} ({info.laps} laps, "
+                                 "interrupted)"))
+
+    def action_resume(self, connect: bool = True) -> None:
+        """Continue the interrupted recording on the port enter would open (or v's)."""
+        if self._resumable is None:
+            self.status("no interrupted recording to continue: enter starts a new one")
+            return
+        try:
+            line = literal(self.app.field_test.prepare_resume(self._resumable.path))
+        except InputError as exc:
+            self.status(str(exc))
+            return
+        self.status(str(line))
+        self.query_one("#connect-resume", Label).update(line)  # stays over the port scan's
+        if connect and (self.rows or self.query_one("#path", Input).value.strip()):
+            self._connect()
 
     # -- ports ---------------------------------------------------------------------------------
     def action_refresh(self) -> None:
@@ -266,6 +301,7 @@ class ConnectScreen(WorkerScreen):
             self.app.simulator = None
             note = "; the virtual tuk-tuk stopped"
         self.set_focus(self.query_one("#ports", DataTable))
+        self.offer_resume()  # the recording just closed is not offered; a crashed one is
         self._scan_ports(say=False)  # ports come and go while the live screen ran
         self.status(f"disconnected from {port}{note}. enter connects, v starts the virtual one")
 
