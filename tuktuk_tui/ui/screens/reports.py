@@ -128,10 +128,11 @@ class ReportsScreen(WorkerScreen):
     def _build(self) -> None:
         from analysis.report import build_report
         from tuktuk_tui import __version__
-        from tuktuk_tui.bundle.writer import generated_at_now, recording_files
+        from tuktuk_tui.bundle.writer import generated_at_now, recording_files, refuse_links_out
         from tuktuk_tui.recording.loader import report_data
 
         self.post_message(self.Progressed(0, 3, "loading the recording…"))
+        refuse_links_out(self.path)  # as tuktuk report: only the recording's own files
         data = report_data(self.path)
         self.post_message(self.Progressed(1, 3, "hashing the files…"))
         files = recording_files(self.path)
@@ -209,7 +210,8 @@ class ReportsScreen(WorkerScreen):
 
     def worker_failed(self, worker, error: BaseException) -> None:
         """Show why the report could not be built; the rest of the app goes on."""
-        self.say(f"could not build the report: {error}")
+        what = "write the report bundle" if worker.group == "bundle" else "build the report"
+        self.say(f"could not {what}: {error}")
 
     def action_tab(self, tab: str) -> None:
         """Switch tab; its table takes the focus, so the arrow and page keys scroll it at once
@@ -235,9 +237,12 @@ class ReportsScreen(WorkerScreen):
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="bundle")
     def _write(self) -> None:
-        from tuktuk_tui.bundle.writer import write_bundle
+        from tuktuk_tui.bundle.writer import refuse_links_out, write_bundle
         from tuktuk_tui.recording.road_events import road_events_or_reason
 
+        # The CLI's check: a `report` (or any entry) linking out of the recording is refused,
+        # so the bundle never lands in, or replaces, a folder elsewhere.
+        refuse_links_out(self.path)
         road, _why_not = road_events_or_reason(self.path)  # the document says what is missing
         self.post_message(self.BundleWritten(write_bundle(self.report, self.path / "report",
                                                           road=road)))
