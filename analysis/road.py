@@ -9,6 +9,23 @@ Gz(f) = Gd(f/v)/v.
 from the PSD (deterministic) and the phases are uniform random from ``seed``, so the mean square
 of the profile equals the PSD integral exactly and the same seed always gives the same road.
 
+ISO 8608 classifies 0.011-2.83 cycle/m, but the n^-2 law goes on to far shorter wavelengths
+(texture aside); a profile for a tyre to roll over needs them, since 2.83 cycle/m is only
+15.7 Hz at 20 km/h. :data:`N_MAX_SHORT` (20 cycle/m, a 0.05 m wavelength) is the band end of
+such a profile.
+
+A tyre does not follow wavelengths shorter than its contact patch: it bridges them.
+:func:`contact_patch_gain` and :func:`contact_patch_filter` model that enveloping as the
+moving average of the profile over the patch length L (a uniform contact pressure),
+
+    H(n) = sin(π n L) / (π n L),
+
+the tyre filter of the International Roughness Index (a 250 mm moving average for a
+passenger-car tyre: M. W. Sayers, "On the calculation of International Roughness Index from
+longitudinal road profile", Transportation Research Record 1501, 1995, pp. 1-12; ASTM E1926).
+It passes wavelengths much longer than L, halves the amplitude at n ≈ 0.6/L and has its first
+zero at n = 1/L.
+
 Examples
 --------
 >>> road = iso8608_profile("C", speed_kmh=30, duration_s=10, fs=250, seed=1)
@@ -29,6 +46,7 @@ __all__ = [
     "N0",
     "N_MIN",
     "N_MAX",
+    "N_MAX_SHORT",
     "RoadProfile",
     "spatial_psd",
     "temporal_psd",
@@ -36,12 +54,16 @@ __all__ = [
     "bump_profile",
     "pothole_profile",
     "speed_ms",
+    "contact_patch_gain",
+    "contact_patch_filter",
 ]
 
 #: ISO 8608 reference spatial frequency, cycle/m.
 N0 = 0.1
 #: ISO 8608 spatial-frequency range of the classification, cycle/m.
 N_MIN, N_MAX = 0.011, 2.83
+#: Band end of a profile for a tyre to roll over (0.05 m wavelength), cycle/m.
+N_MAX_SHORT = 20.0
 #: Class -> Gd(n0) geometric mean, m³ (ISO 8608 Table 1, w = 2).
 ISO8608_GD_N0: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 
@@ -203,3 +225,63 @@ def pothole_profile(depth_m: float, length_m: float, speed_kmh: float, fs: float
                     duration_s: float, t_start: float = 1.0) -> RoadProfile:
     """A haversine pothole of ``depth_m`` (positive number) over ``length_m``."""
     return _event(depth_m, length_m, speed_kmh, fs, duration_s, t_start, "pothole")
+
+
+def contact_patch_gain(n: np.ndarray, patch_length_m: float) -> np.ndarray:
+    """Gain of the tyre's enveloping at spatial frequency ``n``: sin(π n L)/(π n L).
+
+    The moving average over the contact patch length L (the IRI's tyre filter, Sayers 1995,
+    see the module notes). Signed: between its zeros n = k/L the sidelobes invert.
+
+    Parameters
+    ----------
+    n : array_like
+        Spatial frequency, cycle/m.
+    patch_length_m : float
+        Contact patch length L, m (0 = point contact, gain 1).
+
+    Examples
+    --------
+    >>> float(contact_patch_gain(0.0, 0.1)), round(float(contact_patch_gain(5.0, 0.1)), 4)
+    (1.0, 0.6366)
+    """
+    length = _patch_length(patch_length_m)
+    return np.sinc(np.asarray(n, dtype=float) * length)
+
+
+def contact_patch_filter(z: np.ndarray, dx_m: float, patch_length_m: float) -> np.ndarray:
+    """The profile the tyre follows: ``z`` averaged over the contact patch (circular).
+
+    Applied in the frequency domain with :func:`contact_patch_gain`, so the average is over
+    exactly L whatever the spacing; the profile is taken as one period of a loop (its end
+    joins its start), as the virtual route's is.
+
+    Parameters
+    ----------
+    z : array_like
+        Road displacement sampled every ``dx_m`` metres, m.
+    dx_m : float
+        Sample spacing, m.
+    patch_length_m : float
+        Contact patch length, m.
+
+    Returns
+    -------
+    ndarray
+        The enveloped profile, same length as ``z``.
+    """
+    z = np.asarray(z, dtype=float)
+    if z.ndim != 1 or z.size < 4 or not np.all(np.isfinite(z)):
+        raise AnalysisInputError("contact patch: the profile must be a finite 1-D series of "
+                                 "at least 4 samples")
+    if not (np.isfinite(dx_m) and dx_m > 0):
+        raise AnalysisInputError(f"contact patch: spacing {dx_m!r} m must be positive")
+    n = np.fft.rfftfreq(z.size, dx_m)
+    return np.fft.irfft(np.fft.rfft(z) * contact_patch_gain(n, patch_length_m), z.size)
+
+
+def _patch_length(patch_length_m: float) -> float:
+    if not (np.isfinite(patch_length_m) and patch_length_m >= 0):
+        raise AnalysisInputError(f"contact patch length {patch_length_m!r} m: give 0 or a "
+                                 "positive length")
+    return float(patch_length_m)
