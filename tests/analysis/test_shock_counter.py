@@ -34,10 +34,12 @@ def _lap_with_shocks(seed: int = 3):
 
 def test_chunked_live_count_matches_the_offline_table():
     fs, seat, diff = _lap_with_shocks()
-    table = find_shocks(seat, fs, diff_z=diff)
+    # The wheel's own road input at 40 km/h peaks near 18 m/s²: a differential threshold above
+    # it leaves the seat-only jolts "not from the road", so both kinds are compared.
+    table = find_shocks(seat, fs, diff_z=diff, diff_threshold=20.0)
     rng = np.random.default_rng(0)
     edges = np.sort(rng.choice(np.arange(1, seat.size), 300, replace=False))
-    counter = LiveShockCounter(fs)
+    counter = LiveShockCounter(fs, diff_threshold=20.0)
     for s_chunk, d_chunk in zip(np.split(seat, edges), np.split(diff, edges)):
         state = counter.feed(s_chunk, d_chunk)
     offline = [e for e in table.events if e.t_s >= 2.0]

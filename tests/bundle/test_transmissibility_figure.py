@@ -25,8 +25,11 @@ def test_transmissibility_figure_leaves_out_incoherent_bins(demo_report):
     f = np.asarray(speed.transmissibility_frequency_hz)
     coh = np.asarray(speed.coherence)
     mag = coherent_transmissibility(speed)
-    # 20 km/h: the road gives no input above ~16 Hz, coherence ~0 there: nothing drawn.
-    assert np.all(np.isnan(mag[(f > 17) & (f < 30)]))
+    # 20 km/h: above ~40 Hz the seat's answer to the road sinks into the sensor noise (the
+    # tyre's contact patch passes little near its first zero, 55.6 Hz): coherence < 0.5 there,
+    # nothing drawn. Below 30 Hz the road moves both sensors: coherent, drawn.
+    far = (f > 42) & (f <= 50)
+    assert np.all(coh[far] < 0.5) and np.all(np.isnan(mag[far]))
     keep = coh >= 0.5
-    assert keep[(f > 2) & (f < 15)].all()
+    assert keep[(f > 2) & (f < 30)].all()
     np.testing.assert_array_equal(mag[keep], np.asarray(speed.transmissibility)[keep])

@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
+from analysis.road import N_MAX_SHORT
 from tuktuk_tui.device.protocol import DEFAULT_RATE_HZ
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.sim.stream import FirmwareStream
@@ -74,7 +75,8 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
         device=decoder.config.as_dict() if decoder.config else {},
         notes=("Made by the virtual tuk-tuk (python -m tuktuk_tui.sim.demo --make-demo DIR "
                f"--seed {seed}): quarter car preset {tuk.params.name}, ISO 8608 class "
-               f"{road_class} road on a 700 m campus loop, MPU-6050 noise/bias/quantisation. "
+               f"{road_class} road to 0.05 m wavelengths on a 700 m campus loop, enveloped by a "
+               f"{tuk.patch_length_m:g} m tyre contact patch, MPU-6050 noise/bias/quantisation. "
                "Not measured data."),
         test_plan=[{"speed_kmh": s, "run": r, "distance_m": 700.0} for s, r in DEMO_PLAN],
         record=False,
@@ -91,13 +93,15 @@ def make_demo(folder: str | Path, seed: int = 2026, rate_hz: int = DEFAULT_RATE_
     suffix = _write_data(session.path, raw, block, compress)
     (session.path / "README.md").write_text(_DEMO_README.format(seed=seed, rate=rate_hz,
                                                                 road=road_class,
-                                                                preset=tuk.params.name))
+                                                                preset=tuk.params.name,
+                                                                patch=tuk.patch_length_m))
     session.update(
         status="closed", files={"raw": RAW + suffix, "samples": SAMPLES + suffix},
         t_first=float(block.t[0]), t_last=float(block.t[-1]), frames=len(block),
         stats=decoder.stats.as_dict(), generator={
             "tool": "tuktuk_tui.sim.demo.make_demo", "seed": seed, "rate_hz": rate_hz,
             "road_class": road_class, "preset": tuk.params.name, "idle_s": idle_s,
+            "road_n_max_cycles_per_m": N_MAX_SHORT, "tyre_patch_m": tuk.patch_length_m,
             "route": [{"name": f.name, "start_m": round(f.start_m, 3),
                        "length_m": round(f.length_m, 3)} for f in tuk.route],
         })
@@ -133,8 +137,10 @@ each lap's 16 segments (4 left curves, 1 right curve, 3 uphill turns, straights)
 the vehicle enters them, plus a 0.2-0.6 s human reaction.
 
 Model: quarter car preset `{preset}` (analysis.parameters), ISO 8608 class {road} road on the
-loop, two MPU-6050 at {rate} Hz, ±4 g (bias, gain error, 400 ug/sqrt(Hz) noise, quantisation),
-framed exactly as the firmware frames it.
+loop down to 0.05 m wavelengths, followed by the tyre through a {patch:g} m contact patch (the
+profile averaged over the patch, analysis.road.contact_patch_filter), two MPU-6050 at {rate} Hz,
+±4 g (bias, gain error, 400 ug/sqrt(Hz) noise, quantisation), framed exactly as the firmware
+frames it.
 
 Files: `manifest.json` (laps, segments, device settings), `raw.bin.xz` (the byte stream) and
 `samples.csv.xz` (decoded, m/s²). xz keeps the full 250 Hz plan at about 4.1 MB (plain: 12.9

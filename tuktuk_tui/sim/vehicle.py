@@ -5,7 +5,11 @@ field-consistent preset by default (k_s ≈ 18.2 kN/m, k_t ≈ 104.3 kN/m, m_s =
 m_u = 35 kg, ξs = 0.35: the undamped frequencies are the measured 1.058 / 9.428 Hz of the
 paper's section 2) over a random road of ISO 8608 class C laid along a 700 m campus loop (so
 every lap sees the same road, as on the real route), with curves (lateral v²/R), uphill turns
-(a gravity component on x) and the straights between them. The sensor model adds what an
+(a gravity component on x) and the straights between them. The road goes down to 0.05 m
+wavelengths (ISO 8608's n^-2 law to 20 cycle/m) and the tyre follows it through its contact
+patch: the profile averaged over :data:`TYRE_PATCH_M` (:func:`analysis.road.contact_patch_filter`),
+so the wheel input falls off above about 0.6/L cycle/m as a tyre's does, not at a band edge.
+The sensor model adds what an
 MPU-6050 adds: bias within the zero-g tolerance, ±1 % gain error, 400 µg/√Hz noise over the
 94 Hz DLPF band, quantisation to the full-scale range and saturation at int16.
 
@@ -32,11 +36,17 @@ from tuktuk_tui.sim.course import RouteFeature, campus_route, ramped
 from tuktuk_tui.sim.rates import (DEFAULT_DLPF_CFG, DEFAULT_RANGE_G, DLPF_BANDWIDTH_HZ,
                                   GYRO_RATE_HZ, check_rate)
 
-__all__ = ["VirtualTukTuk", "raw_counts", "NOISE_DENSITY_G"]
+__all__ = ["VirtualTukTuk", "raw_counts", "NOISE_DENSITY_G", "TYRE_PATCH_M", "ROUTE_DX_M"]
 
 #: MPU-6050 accelerometer noise density, PS-MPU-6000A 6.2.
 NOISE_DENSITY_G = 400e-6
-_ROUTE_DX_M = 0.05  # road profile resolution; ISO 8608's band ends at 2.83 cycle/m
+#: Road profile spacing along the loop, m: 5 samples per 0.05 m wavelength, fine enough that
+#: the linear interpolation between them loses < 4 % of the amplitude up to 10 cycle/m.
+ROUTE_DX_M = 0.01
+#: Tyre contact patch length, m. About 0.1 m for a tuk-tuk's 4.00-8 tyre: the contact area is
+#: about the wheel load over the inflation pressure (3.8 kN over about 3.5 bar ≈ 0.011 m²,
+#: the mean contact pressure ≈ the inflation pressure) on a tread about 0.1 m wide.
+TYRE_PATCH_M = 0.10
 
 
 class VirtualTukTuk:
@@ -59,15 +69,18 @@ class VirtualTukTuk:
         Quarter-car preset of :mod:`analysis.parameters`.
     route_length_m : float
         Loop length; the road profile repeats every loop.
+    patch_length_m : float
+        Tyre contact patch length over which the road is enveloped, m (0 = point contact).
     """
 
     def __init__(self, speed_kmh: float = 30.0, road_class: str = "C", seed: int = 0,
                  rate_hz: int = DEFAULT_RATE_HZ, range_g: int = DEFAULT_RANGE_G,
                  preset: str = "field-soft", route_length_m: float = 700.0,
-                 dlpf_cfg: int = DEFAULT_DLPF_CFG, route: Sequence[RouteFeature] | None = None):
+                 dlpf_cfg: int = DEFAULT_DLPF_CFG, route: Sequence[RouteFeature] | None = None,
+                 patch_length_m: float = TYRE_PATCH_M):
         from analysis.parameters import quarter_car_preset
         from analysis.quarter_car import simulate
-        from analysis.road import iso8608_profile
+        from analysis.road import N_MAX_SHORT, contact_patch_filter, iso8608_profile
 
         # Imported here, not at the first sample: a pty streamer must not go quiet for the
         # second scipy takes to import after it has announced its port.
@@ -95,11 +108,16 @@ class VirtualTukTuk:
         self.route = tuple(route) if route is not None else campus_route(route_length_m)
         self.route_length_m = float(route_length_m)
         # The loop's road in space: a profile "in time" at 1 m/s is a profile in metres
-        # (Gz(f) = Gd(f/v)/v with v = 1), sampled every 5 cm; it wraps without a step.
-        road = iso8608_profile(road_class, 3.6, self.route_length_m, 1.0 / _ROUTE_DX_M,
-                               seed=self.seed)
-        self._road = np.append(road.z, road.z[0])
-        self._road_x = np.arange(self._road.size) * _ROUTE_DX_M
+        # (Gz(f) = Gd(f/v)/v with v = 1), sampled every ROUTE_DX_M; it wraps without a step.
+        road = iso8608_profile(road_class, 3.6, self.route_length_m, 1.0 / ROUTE_DX_M,
+                               seed=self.seed, n_max=N_MAX_SHORT)
+        self.patch_length_m = float(patch_length_m)
+        #: The road surface along the loop (m, every ROUTE_DX_M) and what the tyre follows of
+        #: it: the surface averaged over the contact patch.
+        self.road_surface = road.z
+        self.wheel_input = contact_patch_filter(road.z, ROUTE_DX_M, self.patch_length_m)
+        self._road = np.append(self.wheel_input, self.wheel_input[0])
+        self._road_x = np.arange(self._road.size) * ROUTE_DX_M
         self._curv = ramped(self.route, "curvature")
         self._grade = ramped(self.route, "grade")
         rng = np.random.default_rng([self.seed, 8608])
