@@ -101,7 +101,10 @@ class RigWindow:
             return self._closed
 
     def _note(self, decoder) -> None:
-        self._config = decoder.config
+        # A reconnect starts a fresh decoder that knows no config until the device repeats its
+        # frame (every 2 s): keep the last one seen rather than forget it.
+        if decoder.config is not None:
+            self._config = decoder.config
         self._crc_errors = max(0, int(decoder.stats.crc_errors) - self._crc_before)
 
     def link_lost(self) -> None:
