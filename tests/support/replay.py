@@ -151,6 +151,11 @@ class PtyTukTuk:
             if wait > 0 and self._stop.wait(wait):
                 break
             data = road_bytes(chunk_s, start_s=position, seed=self.seed)
+            i0 = int(round(position * FS))
+            if i0 and i0 % (2 * FS) == 0:
+                # The firmware repeats its config frame every 2 s, so a reader that opened the
+                # port after the first one (pyserial's open flushes the input) still learns it.
+                data = encode_config_frame(i0, i0 * 4000) + data
             position += chunk_s
             if self._paused.is_set():
                 continue  # samples produced but never sent: lost frames, as on the radio
