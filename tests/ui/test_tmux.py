@@ -51,7 +51,9 @@ def test_tmux_records_a_lap_with_segments(tmp_path):
                    timeout=20, what="the live screen streaming at about 250 frames/s",
                    shows=screen, poll_s=0.1)
         keys("l")
-        wait_until(lambda: "LAP 20 km/h run 1" in screen(), timeout=10,
+        # The panels redraw on the refresh timer; on a loaded 2-core machine (two busy
+        # processes beside the suite) one redraw has been seen to wait more than 10 s.
+        wait_until(lambda: "LAP 20 km/h run 1" in screen(), timeout=30,
                    what="the lap to start", shows=screen, poll_s=0.1)
         for expected in ("1. straight 1", "2. left curve 1", "3. straight 2"):
             keys("Space")
