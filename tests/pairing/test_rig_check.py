@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from analysis.rig_check import G0, RigSamples, check_rig, datasheet_noise_g
 from tuktuk_tui.cli import main
+
+from tests.support.simulators import simulators_at_rest
 
 N = 1250  # 5 s at 250 Hz
 
@@ -98,23 +98,8 @@ def test_no_config_frame_is_a_no_go():
 # -- end to end: tuktuk simulate on a pty ---------------------------------------------------------
 @pytest.fixture
 def simulate(tmp_path):
-    procs = []
-
-    def start(*args):
-        link = tmp_path / f"ttySIM{len(procs)}"
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "tuktuk_tui", "simulate", "--speed", "0", "--duration", "30",
-             "--link", str(link), *args],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-            env=dict(os.environ, PYTHONUNBUFFERED="1"))
-        procs.append(proc)
-        assert proc.stdout.readline().strip() == str(link), proc.stderr.read()
-        return str(link)
-
-    yield start
-    for proc in procs:
-        proc.kill()
-        proc.wait(5)
+    with simulators_at_rest(tmp_path, duration_s=30, prefix="ttySIM") as start:
+        yield start
 
 
 @pytest.mark.slow

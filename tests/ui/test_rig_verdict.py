@@ -5,9 +5,6 @@ a worker → one go / no-go line with the fixes, and the verdict in the session'
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 
 import pytest
 
@@ -17,6 +14,7 @@ from tuktuk_tui.ui.widgets.rig_verdict import RigVerdict
 
 from tests.support import wait_for
 from tests.support.screen import screen_lines
+from tests.support.simulators import simulators_at_rest
 
 pytestmark = pytest.mark.slow
 
@@ -24,23 +22,8 @@ pytestmark = pytest.mark.slow
 @pytest.fixture
 def at_rest(tmp_path):
     """Start ``tuktuk simulate --speed 0`` (plus faults) on a pty; returns its path."""
-    procs = []
-
-    def start(*args: str) -> str:
-        link = tmp_path / f"ttyREST{len(procs)}"
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "tuktuk_tui", "simulate", "--speed", "0", "--duration", "60",
-             "--link", str(link), *args],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-            env=dict(os.environ, PYTHONUNBUFFERED="1"))
-        procs.append(proc)
-        assert proc.stdout.readline().strip() == str(link), proc.stderr.read()
-        return str(link)
-
-    yield start
-    for proc in procs:
-        proc.kill()
-        proc.wait(5)
+    with simulators_at_rest(tmp_path, duration_s=60, prefix="ttyREST") as start:
+        yield start
 
 
 async def _verdict(app, pilot, port: str):
