@@ -4,38 +4,19 @@ the panels, the segment strip and the footer keep their rows."""
 
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-from tests.support import require_tool, wait_until
+from tests.support import wait_until
+from tests.support.tmux_app import app_in_tmux
 
 
 @pytest.mark.slow
 def test_tmux_shows_the_no_go_line_and_its_fix_within_80x24(tmp_path):
-    require_tool("tmux")
-    tuktuk = Path(sys.executable).with_name("tuktuk")
-    session = f"tuktuk-rig-{os.getpid()}"
-    sim = subprocess.Popen([str(tuktuk), "simulate", "--speed", "0", "--seed", "3",
-                            "--sensor-fault", "seat:upside-down"],
-                           stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-    tmux = ["tmux", "-L", session]
-    try:
-        port = sim.stdout.readline().strip()
-        assert port.startswith("/dev/"), port
-        env = "TERM=xterm-256color COLUMNS=80 LINES=24"
-        subprocess.run(tmux + ["new-session", "-d", "-s", session, "-x", "80", "-y", "24",
-                               f"env {env} {tuktuk} --recordings {tmp_path} --port {port}"],
-                       check=True)
-
-        def screen() -> str:
-            return subprocess.run(tmux + ["capture-pane", "-p", "-t", session],
-                                  capture_output=True, text=True).stdout
-
+    with app_in_tmux(tmp_path, "--speed", "0", "--seed", "3", "--sensor-fault",
+                     "seat:upside-down", name="tuktuk-rig") as app:
+        screen = app.screen
         wait_until(lambda: "rig check: " in screen(), timeout=30,
                    what="the rig check's progress line", shows=screen, poll_s=0.1)
         wait_until(lambda: "rig check NO-GO" in screen() and "fix:" in screen(), timeout=40,
@@ -54,7 +35,3 @@ def test_tmux_shows_the_no_go_line_and_its_fix_within_80x24(tmp_path):
         # the rest of the screen keeps its rows: the link panel's last line, the segment
         # strip above the verdict, the footer's keys below it
         assert "silence" in text and "seg 1:S1" in text and "Lap start" in text, text
-    finally:
-        subprocess.run(tmux + ["kill-server"], capture_output=True)
-        sim.terminate()
-        sim.wait(5)

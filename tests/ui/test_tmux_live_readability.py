@@ -4,34 +4,15 @@ a glyph the terminal drew two cells wide would shift the side panels out of line
 
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
-from pathlib import Path
 
-from tests.support import require_tool, wait_until
+from tests.support import wait_until
+from tests.support.tmux_app import app_in_tmux
 
 
 def test_tmux_live_gauge_and_spectrum_keep_their_columns(tmp_path):
-    require_tool("tmux")
-    tuktuk = Path(sys.executable).with_name("tuktuk")
-    session = f"tuktuk-live-{os.getpid()}"
-    sim = subprocess.Popen([str(tuktuk), "simulate", "--seed", "5"], stdout=subprocess.PIPE,
-                           stderr=subprocess.DEVNULL, text=True)
-    tmux = ["tmux", "-L", session]
-    try:
-        port = sim.stdout.readline().strip()
-        assert port.startswith("/dev/"), port
-        env = "TERM=xterm-256color COLUMNS=80 LINES=24"
-        subprocess.run(tmux + ["new-session", "-d", "-s", session, "-x", "80", "-y", "24",
-                               f"env {env} {tuktuk} --recordings {tmp_path} --port {port}"],
-                       check=True)
-
-        def screen() -> str:
-            return subprocess.run(tmux + ["capture-pane", "-p", "-t", session],
-                                  capture_output=True, text=True).stdout
-
+    with app_in_tmux(tmp_path, "--seed", "5", name="tuktuk-live") as app:
+        screen = app.screen
         wait_until(lambda: "(m/s²)²/Hz" in screen() and "a_v 1 s" in screen(), timeout=60,
                    what="the gauge and a spectrum", shows=screen, poll_s=0.2)
         lines = screen().splitlines()
@@ -54,8 +35,4 @@ def test_tmux_live_gauge_and_spectrum_keep_their_columns(tmp_path):
         assert all(labels), lines[top:bottom + 1]  # a tick on every row
         assert all(re.fullmatch(r"10|1|0\.1|0\.01|100|1e-?\d+", m.group(1)) for m in labels), \
             lines[top:bottom + 1]
-        subprocess.run(tmux + ["send-keys", "-t", session, "C-q"], check=True)
-    finally:
-        subprocess.run(tmux + ["kill-server"], capture_output=True)
-        sim.terminate()
-        sim.wait(5)
+        app.keys("C-q")
