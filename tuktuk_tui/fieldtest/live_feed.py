@@ -101,10 +101,13 @@ class LiveFeed:
         self.acquisition = acquisition
         self.ring = ring if ring is not None else getattr(acquisition, "ring", None)
         self.session = None
-        self._laps: list[dict] | None = None
-        """The session's laps as last read; laps change only through this feed (UI thread) or a
-        relabel that calls :meth:`laps_changed`, so a redraw tick need not take the session's
-        lock (held by the reader thread while it saves the manifest with an fsync)."""
+        self._laps: tuple[object, int, list[dict]] | None = None
+        """``(session, saves, laps)`` as last read. Laps change only with a manifest save, so a
+        redraw tick reads them again only when the session's save count moved, and need not
+        take the session's lock (held by the reader thread while it saves with an fsync) on
+        every tick. Keyed on the count rather than cleared by the actions: the spectrum worker
+        reads the laps too, and a read of the old laps racing a lap start would otherwise
+        stay cached after the lap began."""
         self.link_state = LinkState.OPENING
         self.link_detail = ""
         self.stopped_reason = ""
@@ -149,7 +152,6 @@ class LiveFeed:
         decoder = getattr(self.acquisition, "decoder", None)  # a replay has none
         if session.resumed_after is not None and decoder is not None:
             decoder.continue_after(*session.resumed_after, session.resume_outage_s)
-        self._laps = None
         self.session = session
         self.stopped_reason = self._recording_failed = ""
         self.acquisition.start_recording(session)
@@ -244,16 +246,18 @@ class LiveFeed:
             self.stopped_reason = self._recording_failed
             self._stopped_session = self.session
             self.session = None
-            self._laps = None
 
     def laps(self) -> list[dict]:
         """The session's laps (empty when not recording)."""
         self._check_recording()
-        if self.session is None:
+        session = self.session
+        if session is None:
             return []
-        if self._laps is None:
-            self._laps = self.session.laps
-        return self._laps
+        cached = self._laps
+        if cached is None or cached[0] is not session or cached[1] != session.saves:
+            saves, laps = session.laps_at()
+            cached = self._laps = (session, saves, laps)
+        return cached[2]
 
     def open_lap(self) -> dict | None:
         """The lap in progress."""
@@ -269,7 +273,6 @@ class LiveFeed:
         t, _ = self.device_now()
         if self.session is None:
             self.start_recording()
-        self._laps = None
         lap_id = self.session.start_lap(speed_kmh, run, t, distance_m=distance_m)
         if self._evaluator is not None:
             self._evaluator.reset()
@@ -282,20 +285,17 @@ class LiveFeed:
         if self.session is None:
             raise InputError("no lap is running")
         t_start = float(self.open_lap()["t_start"])
-        self._laps = None
         return self.session.end_lap(max(self.device_now()[0], t_start))
 
     def mark_segment(self, name: str) -> bool:
         """The open lap enters ``name`` now (saved at once by the session); returns whether
         it was marked during an outage (then flagged :data:`MARKED_IN_GAP`)."""
         t, outage = self.device_now()
-        self._laps = None
         self.session.mark_segment(name, t, MARKED_IN_GAP if outage else None)
         return outage
 
     def undo_last_mark(self) -> None:
         """Remove the last mark of the open lap."""
-        self._laps = None
         self.session.undo_last_mark()
 
     # -- recording -----------------------------------------------------------------------------
@@ -311,7 +311,6 @@ class LiveFeed:
         free = self._disk_free()
         if free is not None and free < 1 << 20:
             raise InputError(f"less than 1 MB free under {self.recordings_dir}; free space first")
-        self._laps = None
         self.session = Session.create(self.recordings_dir, self.session_name,
                                       vehicle=self.vehicle, port=self.port,
                                       folder=self.session_folder)
@@ -322,7 +321,6 @@ class LiveFeed:
     def stop_recording(self) -> None:
         """Stop writing and close the session."""
         session, self.session = self.session, None
-        self._laps = None
         if session is None:
             return
         if self.acquisition is not None:

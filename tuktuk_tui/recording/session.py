@@ -101,6 +101,8 @@ class Session(LapEditing):
         self.path = Path(path)
         self._manifest = manifest
         self._lock = threading.RLock()
+        #: Counts saves of the manifest (see :meth:`laps_at`).
+        self.saves = 0
         self._raw_fh = None
         self._csv_fh = None
         self._last_fsync = time.monotonic()
@@ -246,6 +248,15 @@ class Session(LapEditing):
         """Copies of the lap entries."""
         return self.manifest["laps"]
 
+    def laps_at(self) -> tuple[int, list[dict]]:
+        """``(saves, laps)``: copies of the lap entries and the save count they belong to.
+
+        Read together under the lock, so that a cache keyed on :attr:`saves` (the live view's)
+        can never keep laps older than the count it stored, whichever thread reads.
+        """
+        with self._lock:
+            return self.saves, json.loads(json.dumps(self._manifest["laps"]))
+
     @property
     def gaps(self) -> list[dict]:
         """Copies of the gap entries ``{"t_start", "t_end", "lost_frames", "reason"}``."""
@@ -260,7 +271,13 @@ class Session(LapEditing):
                 if self._replaces.is_file() and not keep.exists():
                     os.replace(self._replaces, keep)
                 self._replaces = None
-            atomic_write_json(self.path / MANIFEST, self._manifest)
+            try:
+                atomic_write_json(self.path / MANIFEST, self._manifest)
+            finally:
+                # Counted after the write (the in-memory manifest changed either way): a reader
+                # that sees the new count then finds the lock about to be free, not held
+                # through an fsync.
+                self.saves += 1
 
     def update(self, **fields: Any) -> None:
         """Set top-level manifest fields (``notes``, ``vehicle``, ``device``, ...) and save."""
