@@ -126,7 +126,7 @@ class QuarterCarModes:
         Eigenvalues of A (eq. 12), sorted by magnitude.
     pole_natural_hz, pole_damping_ratio, pole_damped_hz : tuple of float
         For each pole with Im ≥ 0 (one per oscillating mode, real poles listed singly):
-        |p|/2π, −Re p/|p| and |Im p|/2π.
+        |p|/2π, −Re p/|p| (NaN for a pole at the origin) and |Im p|/2π.
     xi_s, xi_u : float
         The paper's damping ratios (Table II): C_s/(2√(k_s m_s)), C_s/(2√(k_t m_u)).
     """
@@ -150,7 +150,10 @@ def modes(p: QuarterCarParameters) -> QuarterCarModes:
         undamped_hz=undamped_natural_frequencies(p),
         poles=tuple(complex(z) for z in poles),
         pole_natural_hz=tuple(float(w) / (2 * math.pi) for w in wn),
-        pole_damping_ratio=tuple(float(-z.real / abs(z)) for z in upper),
+        # A pole at the origin (k_s or k_t = 0: a rigid-body mode, e.g. a fit that ran into
+        # k_s -> 0) has no damping ratio: NaN, said by the caller's check of undamped_hz.
+        pole_damping_ratio=tuple(float(-z.real / abs(z)) if abs(z) > 0 else math.nan
+                                 for z in upper),
         pole_damped_hz=tuple(float(abs(z.imag)) / (2 * math.pi) for z in upper),
         xi_s=p.xi_s,
         xi_u=p.xi_u,
