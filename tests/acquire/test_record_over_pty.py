@@ -98,7 +98,8 @@ def test_link_loss_and_return_same_session_gap_recorded(tmp_path):
     acq.start_recording(session)
     acq.start()
     summary = _summary(proc)
-    assert wait_until(lambda: sum(isinstance(e, ev.LinkLost) for e in events) >= 2, timeout=20.0)
+    assert wait_until(lambda: sum(isinstance(e, ev.LinkLost) for e in events) >= 2, timeout=20.0,
+                      what="the link loss and the end", shows=lambda: repr(events[-6:]))
     acq.stop()
     acq.stop_recording()
     kinds = [type(e).__name__ for e in events]

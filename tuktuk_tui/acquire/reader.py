@@ -31,6 +31,8 @@ import threading
 import time
 from typing import Callable
 
+import numpy as np
+
 from tuktuk_tui.acquire import events as ev
 from tuktuk_tui.acquire.events import AcquisitionEvent, AcquisitionStats, LinkState
 from tuktuk_tui.acquire.rig_window import RigWindow
@@ -102,6 +104,10 @@ class Acquisition:
         self._session_lock = threading.RLock()
         self._lost_since_sample = False
         self._lost_reason = ""
+        # The newest frame's 16-bit seq when the link was lost: the loss's gap is the one
+        # after it (samples held for a config frame come out with the first block after the
+        # reconnect, before the gap).
+        self._seq16_at_loss: int | None = None
         # Host time of the last chunk, for the outage estimate a restarted device needs.
         self._last_data_host: float | None = None
         self._outage_noted = False
@@ -263,6 +269,7 @@ class Acquisition:
                     if self._rig_window is not None:
                         self._rig_window.link_lost()
                     self._lost_since_sample = True
+                    self._seq16_at_loss = self.decoder.newest_seq16()
                     self._outage_noted = False
                     self._lost_reason = str(exc)
                     self.state = LinkState.RECONNECTING
@@ -382,8 +389,9 @@ class Acquisition:
         gaps = list(block.gaps)
         first_after_loss = self._lost_since_sample
         self._lost_since_sample = False
+        loss_gap = self._loss_gap(gaps, block) if first_after_loss else None
         for k, gap in enumerate(gaps):
-            after_loss = first_after_loss and k == 0 and gap.seq_after == int(block.seq[0])
+            after_loss = k == loss_gap
             if not (after_loss or gap.restart) and gap.t_after - gap.t_before < self._gap_min_s:
                 continue
             reason = "link lost: " + self._lost_reason if after_loss else "frames missing"
@@ -391,11 +399,31 @@ class Acquisition:
                 reason = ("link lost: " + self._lost_reason + "; " if after_loss else "") + \
                     RESTART_REASON
             self._add_gap(gap.t_before, gap.t_after, gap.lost_frames, reason, session)
-        if first_after_loss and not (gaps and gaps[0].seq_after == int(block.seq[0])) \
-                and self._last_t is not None:
-            # The link dropped but no frame was lost (only silence): still a gap in time.
-            self._add_gap(self._last_t, float(block.t[0]), 0,
-                          "link lost: " + self._lost_reason, session)
+        if first_after_loss and loss_gap is None:
+            # The link dropped but no frame was lost (only silence): still a gap in time,
+            # from the last sample before the loss to the first after it.
+            seq16 = block.seq & 0xFFFF
+            after = np.flatnonzero(seq16[:-1] == self._seq16_at_loss) + 1 \
+                if self._seq16_at_loss is not None else np.array([], int)
+            if after.size:
+                i = int(after[0])
+                self._add_gap(float(block.t[i - 1]), float(block.t[i]), 0,
+                              "link lost: " + self._lost_reason, session)
+            elif self._last_t is not None:
+                self._add_gap(self._last_t, float(block.t[0]), 0,
+                              "link lost: " + self._lost_reason, session)
+
+    def _loss_gap(self, gaps: list, block: SampleBlock) -> int | None:
+        """Index in ``gaps`` of the gap the link loss made: the one after the newest frame
+        seen before the loss, else one at the block's first sample; ``None``: no frame lost."""
+        at_loss = self._seq16_at_loss
+        if at_loss is not None:
+            for k, gap in enumerate(gaps):
+                if gap.seq_before & 0xFFFF == at_loss:
+                    return k
+        if gaps and gaps[0].seq_after == int(block.seq[0]):
+            return 0
+        return None
 
     def _add_gap(self, t0: float, t1: float, lost: int, reason: str, session) -> None:
         gap = ev.GapRecorded(t_start=t0, t_end=t1, lost_frames=lost, reason=reason)

@@ -128,6 +128,13 @@ class FrameDecoder:
         self._last_t32 = t_us & 0xFFFFFFFF
         self.note_outage(outage_s)  # used if the device restarted meanwhile (seq, micros reset)
 
+    def newest_seq16(self) -> int | None:
+        """The 16-bit sequence number of the newest sample frame decoded, frames still held
+        for a config frame included (``None`` before the first)."""
+        if self._held:
+            return int(self._held[-1]["seq"][-1])
+        return self._last_seq16
+
     def note_outage(self, seconds: float) -> None:
         """Tell the decoder the link was down for about ``seconds`` (host clock).
 

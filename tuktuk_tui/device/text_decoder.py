@@ -320,6 +320,11 @@ class AutoDecoder:
         """
         self._binary.continue_after(seq, t_s, outage_s)
 
+    def newest_seq16(self) -> int | None:
+        """The binary decoder's newest frame seq (:meth:`FrameDecoder.newest_seq16`); ``None``
+        for a text sketch, whose rows carry no sequence number of the device's."""
+        return self._binary.newest_seq16() if self.mode == "binary" else None
+
     def flush(self) -> SampleBlock:
         """Release samples the binary decoder holds until its first config frame."""
         return self._binary.flush() if self.mode == "binary" else SampleBlock.empty()

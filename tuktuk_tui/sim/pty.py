@@ -123,7 +123,10 @@ def run_pty(stream: FirmwareStream, duration_s: float | None = None, *, link: st
                 due = int(round(duration_s * rate)) - generated
             else:
                 due = int(now * rate) - generated
-            if due > 0:
+            while due > 0:
+                # In runs of one link state: a window's edge inside this catch-up closes or
+                # reopens the port at that sample, not at the next tick.
+                run = stream.link_run(due)
                 down = stream.link_down()
                 if down and pty is not None:
                     pty.close()
@@ -135,10 +138,13 @@ def run_pty(stream: FirmwareStream, duration_s: float | None = None, *, link: st
                 # More than ``unread_limit`` bytes waiting means no one reads the port (as an
                 # HC-05 without a connection): drop instead of piling up a stale backlog.
                 unread = pty is not None and pty.queued() > unread_limit
-                data = stream.next_bytes(due, tx_blocked=len(pending) > tx_buffer, unread=unread)
-                generated += due
+                data = stream.next_bytes(run, tx_blocked=len(pending) > tx_buffer, unread=unread)
+                generated += run
+                due -= run
                 if pty is not None:
                     pending += data
+                    if due > 0 and pending:  # what came before a window edge goes out first
+                        pending = pending[pty.write(pending):]
             if pty is not None and pending:
                 written = pty.write(pending)
                 pending = pending[written:]

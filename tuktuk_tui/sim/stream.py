@@ -122,6 +122,23 @@ class FirmwareStream:
         t = self.stream_time() if t is None else t
         return any(bool(f.active(np.array([t]))[0]) for f in self.link_losses)
 
+    def link_run(self, n: int) -> int:
+        """How many of the next ``n`` samples share the link state of the next one (1..n).
+
+        The pty runner generates in such runs, so that the port is closed for exactly the
+        samples of a link-loss window even when it was late and has many periods to catch up
+        (a loaded machine): a late catch-up must not send the samples after a window on the
+        port that should have been closed across it.
+        """
+        if n <= 1 or not self.link_losses:
+            return max(1, n) if n > 0 else 0
+        t = (self._k + np.arange(n)) / self.model.rate_hz
+        down = np.zeros(n, bool)
+        for f in self.link_losses:
+            down |= f.active(t)
+        change = np.flatnonzero(down != down[0])
+        return int(change[0]) if change.size else n
+
     def next_bytes(self, n: int, tx_blocked: bool = False, unread: bool = False) -> bytes:
         """The bytes of the next ``n`` sample periods (configs interleaved, faults applied).
 
