@@ -31,7 +31,8 @@ from analysis.preprocess import (FLAT_TOP_SAMPLES, G0, HOLE_FACTOR, RAIL_TOLERAN
                                  project_gravity, resample_uniform, sampling_holes,
                                  sampling_jitter)
 
-__all__ = ["PreparedRecord", "GravityCalibration", "prepare", "CALIBRATION_TOLERANCE"]
+__all__ = ["PreparedRecord", "GravityCalibration", "ClippedSamples", "prepare",
+           "CALIBRATION_TOLERANCE"]
 
 #: A static gravity further than this from 1 g is a sensor gain (or units) problem worth a
 #: warning: every amplitude (a_w, a_v, VDV) is off by the same factor. 2 % is outside the
@@ -56,6 +57,26 @@ class GravityCalibration:
     def off(self) -> bool:
         """True when the gravity is more than :data:`CALIBRATION_TOLERANCE` from 1 g."""
         return abs(self.gravity_m_s2 / G0 - 1.0) > CALIBRATION_TOLERANCE
+
+
+@dataclass(frozen=True)
+class ClippedSamples:
+    """Where one sensor's clipped samples lie, for the laps and segments that hold them.
+
+    t : time of each clipped sample (s, the time base of the recorded rows, as
+        :attr:`PreparedRecord.t` and the laps); weight_s : the time each stands for (half the
+        intervals either side, a hole counted as at most 3 median intervals), so that a sum
+        over a lap is the lap's clipped time, also on irregular rows.
+    """
+
+    sensor: str
+    t: np.ndarray = field(repr=False)
+    weight_s: np.ndarray = field(repr=False)
+
+    def within(self, t_start: float, t_end: float) -> tuple[int, float]:
+        """``(samples, seconds)`` clipped with ``t_start <= t < t_end``."""
+        i0, i1 = np.searchsorted(self.t, (t_start, t_end), side="left")
+        return int(i1 - i0), float(self.weight_s[i0:i1].sum())
 
 
 @dataclass(frozen=True)
@@ -90,6 +111,9 @@ class PreparedRecord:
     holes: SamplingHoles | None = None
     #: (start, end) in s from the record's start of each stretch with clipped samples.
     clipped_spans: tuple = ()
+    #: name → :class:`ClippedSamples` of each sensor with clipped samples (laps and segments
+    #: count theirs from it: :func:`analysis.stretch_clipping.clipping_in`).
+    clipped: dict = field(default_factory=dict)
 
 
 def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float | None = None,
@@ -145,7 +169,7 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         raise AnalysisInputError(
             f"record is {tu.size / fs_out:.3g} s long; at least {min_duration_s:g} s is needed for "
             f"the 1 s running r.m.s. (ISO 2631-1 6.3.1); use a longer record or wider --start/--end")
-    out_raw, out_dyn, grav, clip, cal = {}, {}, {}, {}, {}
+    out_raw, out_dyn, grav, clip, cal, where = {}, {}, {}, {}, {}, {}
     spans = []
     for i, k in enumerate(names):
         raw = vu[:, 3 * i:3 * i + 3]
@@ -153,6 +177,10 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
         clip[k] = detect_clipping(both[:, 3 * i:3 * i + 3], full_scale=scale)
         warnings.extend(_clipping_warnings(k, clip[k], tt, t0))
         spans += _spans(clip[k].rows, tt, t0)
+        if any(clip[k].clipped):
+            rows = np.flatnonzero(clip[k].rows)
+            rows = rows[np.argsort(tt[rows], kind="stable")]
+            where[k] = ClippedSamples(k, tt[rows], _sample_weights(tt)[rows])
         gp = project_gravity(raw)
         cal[k] = GravityCalibration(gp.gravity_magnitude, G0 / gp.gravity_magnitude,
                                     calibrate_gravity)
@@ -165,7 +193,7 @@ def prepare(channels: dict, *, t=None, fs: float | None = None, start_s: float |
     return PreparedRecord(fs_out, tu, out_dyn, out_raw, grav, held, jitter, clip, resampled,
                           (lo, float(tu[-1] - t0)), tuple(notes), tuple(warnings),
                           continuous_breaks(tu, fs_out, gaps=gaps), cal, holes,
-                          tuple(_merged(spans)))
+                          tuple(_merged(spans)), where)
 
 
 def _gravity_lines(k: str, cal: GravityCalibration, gp, notes: list, warnings: list) -> None:
@@ -376,14 +404,18 @@ def _clipping_warnings(name: str, c, tt, t0: float) -> list[str]:
         spans = _spans(c.rows, tt, t0)
         where = ", ".join(f"{a:.1f}-{b:.1f} s" for a, b in spans[:3]) + (
             f" and {len(spans) - 3} more" if len(spans) > 3 else "")
-        # Each sample stands for half the intervals either side (a hole counts as at most
-        # 3 median intervals): the share of time, also on irregular rows.
-        w = np.minimum(np.gradient(tt), HOLE_FACTOR * float(np.median(np.diff(tt))))
+        w = _sample_weights(tt)
         share = float(w[c.rows].sum() / w.sum()) if w.sum() > 0 else c.share_rows
         out.append(f"{name}: {100 * share:.2f} % of the time is clipped ({where} from "
                    f"the record's start): a_w, MTVV, VDV and peaks over those stretches are "
                    f"lower bounds")
     return out
+
+
+def _sample_weights(tt) -> np.ndarray:
+    """The time each row stands for: half the intervals either side, a hole counted as at
+    most 3 median intervals (so that a share of time holds on irregular rows too)."""
+    return np.minimum(np.gradient(tt), HOLE_FACTOR * float(np.median(np.diff(tt))))
 
 
 def _nice_rate(rate: float) -> float:

@@ -29,6 +29,7 @@ from analysis.errors import AnalysisInputError
 from analysis.report.recording import AXES, EvaluatedRows, Lap
 from analysis.report.settings import ReportSettings
 from analysis.report.values import CLAUSES, NAN, Trace, Value, _invalid, _trace, _value
+from analysis.stretch_clipping import StretchClipping, clipping_in, clipping_text
 
 __all__ = ["AxisComfort", "ComfortRow", "RunAgreement", "ExposureRow", "ComfortSection"]
 
@@ -63,6 +64,9 @@ class ComfortRow:
     ``a_v`` is the total value (ISO 2631-1 6.5, k = 1 for comfort), ``label`` the Annex C
     reaction the paper uses (first band whose upper edge is not below a_v) and
     ``labels_overlap`` every Annex C band containing a_v (the bands overlap by design).
+    ``clipping`` the clipped samples per sensor inside the stretch (the recording's one
+    clipping check, :func:`analysis.stretch_clipping.clipping_in`): when the seat's is not
+    empty, its a_w, MTVV, VDV, crest factor, peak and a_v are lower bounds.
     """
 
     scope: str
@@ -75,6 +79,7 @@ class ComfortRow:
     a_v: Value
     label: str
     labels_overlap: tuple[str, ...]
+    clipping: tuple[StretchClipping, ...] = ()
 
     def axis(self, name: str) -> AxisComfort | None:
         """The :class:`AxisComfort` of axis ``name`` (x, y, z), or None if not recorded."""
@@ -151,6 +156,8 @@ class _Stretch:
     lap: Lap | None
     segment: str | None
     sl: slice
+    #: (t_start, t_end) of the lap or segment, in the recorded rows' time base.
+    span: tuple[float, float] = (-math.inf, math.inf)
 
 
 def _stretch_label(stretch: _Stretch) -> str:
@@ -165,10 +172,13 @@ def _stretch_label(stretch: _Stretch) -> str:
 def _stretches(data: EvaluatedRows, settings: ReportSettings) -> list[_Stretch]:
     out = [_Stretch("recording", None, None, slice(0, data.n_samples))]
     for lap in data.laps:
-        out.append(_Stretch("lap", lap, None, data.index_range(lap.t_start, lap.t_end)))
+        out.append(_Stretch("lap", lap, None, data.index_range(lap.t_start, lap.t_end),
+                            (lap.t_start, lap.t_end)))
         if settings.segments:
             for seg in lap.segments:
-                out.append(_Stretch("segment", lap, seg.name, data.index_range(seg.t_start, seg.t_end)))
+                out.append(_Stretch("segment", lap, seg.name,
+                                    data.index_range(seg.t_start, seg.t_end),
+                                    (seg.t_start, seg.t_end)))
     return out
 
 
@@ -286,6 +296,12 @@ def _comfort_row(data, stretch: _Stretch, settings, weighted: _Weighted) -> tupl
     else:
         label, overlap = "not evaluated", ()
     lap = stretch.lap
+    sl_n = stretch.sl.stop - stretch.sl.start
+    # From the recording's one clipping check (the recording's own is in its warnings).
+    clipping = clipping_in(data.clipped, *stretch.span, sl_n / data.fs)
+    if clipping and stretch.scope == "lap":
+        warnings.append(f"{where}: clipped: {clipping_text(clipping)} at the rail: its a_w, "
+                        "MTVV, VDV, a_v, crest factor and peak are lower bounds")
     row = ComfortRow(
         scope=stretch.scope,
         lap_id=None if lap is None else lap.id,
@@ -297,6 +313,7 @@ def _comfort_row(data, stretch: _Stretch, settings, weighted: _Weighted) -> tupl
         a_v=a_v,
         label=label,
         labels_overlap=tuple(overlap),
+        clipping=clipping,
     )
     return row, warnings
 

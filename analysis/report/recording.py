@@ -5,7 +5,7 @@ the rows every number is computed on (one preparation of the recording).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
 import numpy as np
@@ -124,6 +124,8 @@ class EvaluatedRows(_Rows):
     gaps: tuple[Gap, ...]
     name: str
     range_g: float | None
+    #: Sensor → :class:`analysis.preparation.ClippedSamples`: the preparation's clipped samples.
+    clipped: Mapping = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -310,4 +312,5 @@ def _evaluated_rows(t, seat, diff, prepared, laps, gaps, name, range_g) -> Evalu
     grid = np.array(prepared.t, dtype=np.float64)
     grid.setflags(write=False)
     return EvaluatedRows(grid, out["seat"], out.get("diff"), float(prepared.fs),
-                         tuple(prepared.breaks), laps, gaps, name, range_g)
+                         tuple(prepared.breaks), laps, gaps, name, range_g,
+                         dict(prepared.clipped))

@@ -42,6 +42,7 @@ COLUMN_NAMES: dict[str, str] = {
     "tyre_load_recommended": "tyre load r.m.s. recommended (N)",
     "rate_hz": "rate (Hz)", "lost_frames": "lost frames", "gaps": "gaps", "gap_s": "gaps (s)",
     "clipped": "clipped samples", "held": "held samples", "status": "status",
+    "clipped_lower_bound": "clipped (figures are lower bounds)",
     "reason": "reason", "quantity": "quantity", "sensor": "sensor", "weighting": "weighting",
     "clause / equation": "clause / equation", "item": "item",
     "shocks": "shocks", "t_from_record_start_s": "t from record start (s)",

@@ -62,6 +62,7 @@ def _comfort_table(report, segments: bool = False) -> Table:
                 value_of(z.crest_factor) if z else math.nan,
                 value_of(z.peak) if z else math.nan,
                 ", ".join(a.axis for a in r.axes if a.additional_methods_needed) or "no",
+                _clipping_cell(r),
             )
         )
     if segments:
@@ -81,7 +82,10 @@ def _comfort_table(report, segments: bool = False) -> Table:
         "Wk z; k = 1, ISO 2631-1 6.5, 8.2.3); MTVV, VDV, crest factor and peak of the vertical "
         "axis (Wk); "
         "additional_methods: the axes where ISO 2631-1 6.3.3 asks for more than the basic method "
-        "(reasons in report.json). The CSV holds the segments too (scope = segment).",
+        "(reasons in report.json); clipped: the sensors with clipped samples in the row, "
+        "their count and share of its time - that row's figures are lower bounds (the "
+        "signal went past what the sensor records). The CSV holds the segments too "
+        "(scope = segment).",
         _COMFORT_HEADERS,
         tuple(rows),
         tuple(r for r in rows if r[0] != "segment"),
@@ -91,8 +95,15 @@ def _comfort_table(report, segments: bool = False) -> Table:
 _COMFORT_HEADERS = (
     "scope", "lap", "speed_kmh", "run", "segment", "t_start_s", "t_end_s", "n",
     "a_wx", "a_wy", "a_wz", "a_v", "label", "annex_c_bands", "mtvv_z", "vdv_z", "crest_z",
-    "peak_z", "additional_methods",
+    "peak_z", "additional_methods", "clipped_lower_bound",
 )
+
+
+def _clipping_cell(row) -> str:
+    """"seat 40 samples (0.8 % of the time)" per clipped sensor of a comfort row, or "no"."""
+    from analysis.stretch_clipping import clipping_text
+
+    return clipping_text(row.clipping) or "no"
 
 
 def _agreement_table(report) -> Table:

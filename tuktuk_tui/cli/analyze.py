@@ -140,6 +140,7 @@ def _lap_table(recording, args) -> list[dict]:
     """
     from analysis.errors import AnalysisInputError
     from analysis.iso2631 import weight_continuous
+    from analysis.stretch_clipping import clipping_in
 
     prep, breaks = recording.prepared, recording.breaks
     seat = prep.channels.get("seat")
@@ -155,6 +156,9 @@ def _lap_table(recording, args) -> list[dict]:
         row = {"id": lap.id, "label": lap.label, "speed_kmh": lap.speed_kmh, "run": lap.run,
                "t_start": lap.t_start, "t_end": lap.t_end,
                "n_samples": max(0, sl.stop - sl.start)}
+        # From the recording's one clipping check: the lap's numbers are lower bounds if any.
+        row["clipped"] = to_jsonable(clipping_in(prep.clipped, lap.t_start, lap.t_end,
+                                                 row["n_samples"] / prep.fs))
         if trimmed and (lap.t_start < prep.t[0] - 1.0 / prep.fs
                         or lap.t_end > prep.t[-1] + 1.0 / prep.fs):
             # A lap cut by the trim is not the lap: it would differ from --lap N.

@@ -97,6 +97,26 @@ def _lap_peak_notes(rows: list[dict], key: str) -> list[str]:
     return out
 
 
+def _clipped_cell(row: dict) -> str:
+    """The sensors with clipped samples in the lap ("seat", "seat+diff"), or "-"."""
+    return "+".join(c["sensor"] for c in row.get("clipped", ())) or "-"
+
+
+def _lap_clipping_notes(rows: list[dict]) -> list[str]:
+    """One line per clipped lap: samples and share of time per sensor, and what that means."""
+    out = []
+    for r in rows:
+        if "error" in r or not r.get("clipped"):
+            continue
+        each = "; ".join(f"{c['sensor']} {c['n_samples']} sample"
+                         f"{'s' if c['n_samples'] != 1 else ''} "
+                         f"({100 * c['share']:.1f} % of the lap's time)" for c in r["clipped"])
+        sensors = " and ".join(c["sensor"] for c in r["clipped"])
+        out.append(f"  clipped: lap {r['id']}: {each} at the rail: the {sensors} figures of "
+                   f"this lap (a_w, MTVV, VDV, a_v, crest factor, peaks) are lower bounds")
+    return out
+
+
 def _hours(h: float) -> str:
     if not math.isfinite(h):
         return "never"
@@ -211,7 +231,7 @@ def table(res: dict, args) -> str:
                    + ("seat, wheel from the differential)" if wheel else
                       "seat; no differential, so no wheel mode)"))
         out.append(f"  {'lap':>3} {'km/h':>5} {'run':>3} {'T s':>6} {'a_w z':>7} {'MTVV z':>7} "
-                   f"{'VDV z':>6} {'a_v':>6} {'body':>7} {head:>9}  comfort")
+                   f"{'VDV z':>6} {'a_v':>6} {'body':>7} {head:>9} {'clipped':>9}  comfort")
         for r in res["laps"]:
             head = f"  {r['id']!s:>3} {r['speed_kmh']!s:>5} {r['run']!s:>3}"
             if "error" in r:
@@ -219,7 +239,8 @@ def table(res: dict, args) -> str:
                 continue
             out.append(f"{head} {r['duration_s']:6.1f} {r['a_w_z']:7.3f} {r['mtvv_z']:7.3f} "
                        f"{r['vdv_z']:6.2f} {r['a_v']:6.3f} {_peak_cell(r, 'sprung'):>7} "
-                       f"{_peak_cell(r, key):>9}  {r['comfort']}")
+                       f"{_peak_cell(r, key):>9} {_clipped_cell(r):>9}  {r['comfort']}")
+        out.extend(_lap_clipping_notes(res["laps"]))
         out.extend(_lap_spectra_notes(res["laps"]))
         out.extend(_lap_peak_notes(res["laps"], key))
     return "\n".join(out)
