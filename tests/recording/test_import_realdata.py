@@ -72,6 +72,24 @@ def test_bus_phone_hold_clipping_and_low_scale(realdata_dir, capsys):
     assert "possible clipping: the peak 19.447 m/s² is just under a ±2 g range" in warnings
 
 
+def test_bus_phone_low_scale_is_a_calibration_warning_with_the_factor(realdata_dir, capsys):
+    path = _folder(realdata_dir, "bus-phone") / "08_L31_SOR_NB18.csv"
+    assert main(["analyze", str(path)]) == 0
+    out = capsys.readouterr().out
+    # |g| = 9.591 m/s² is 2.2 % below 1 g (more than the 2 % tolerance): a WARNING line that
+    # gives the gain error and the factor 9.80665 / 9.591 that --calibrate-gravity applies.
+    (line,) = [w for w in out.splitlines() if "static gravity" in w]
+    assert line.startswith("  WARNING: accelerometer: static gravity 9.591 m/s² is -2.2 % from "
+                           "1 g (9.80665 m/s²)")
+    assert "a_w, a_v, VDV and peaks are 2.2 % low" in line
+    assert line.endswith("--calibrate-gravity scales it by 1.0225")
+    assert main(["analyze", str(path), "--calibrate-gravity"]) == 0
+    out = capsys.readouterr().out
+    assert "static gravity 9.591 m/s² is" not in out
+    assert ("accelerometer: scaled by 1.0225 so that its static gravity 9.591 m/s² (0.978 g) "
+            "is 1 g") in out
+
+
 def test_sensorlogger_car_reads_the_file_with_gravity(realdata_dir):
     folder = _folder(realdata_dir, "sensorlogger-car")
     for path in (folder, folder / "Accelerometer.csv", folder / "TotalAcceleration.csv"):
