@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping
 
-__all__ = ["StretchClipping", "clipping_in", "clipping_text"]
+__all__ = ["StretchClipping", "clipping_in", "clipping_text", "clipping_consequence"]
 
 
 @dataclass(frozen=True)
@@ -74,4 +74,30 @@ def clipping_text(clipping) -> str:
     'seat 48 samples (3.9 % of the time)'
     """
     return "; ".join(f"{c.sensor} {c.n_samples} sample{'s' if c.n_samples != 1 else ''} "
-                     f"({100 * c.share:.1f} % of the time)" for c in clipping)
+                     f"({_percent(c.share)} of the time)" for c in clipping)
+
+
+def clipping_consequence(clipping) -> str:
+    """Which figures the clipped sensors make lower bounds, in words ("" when none).
+
+    The seat (or a single sensor, the evaluation position) gives the comfort figures; the
+    differential gives the wheel mode and, with the seat, the transmissibility.
+
+    Examples
+    --------
+    >>> clipping_consequence((StretchClipping("diff", 3, 0.012, 0.001),))
+    "the differential's wheel-mode peak and the transmissibility are distorted"
+    """
+    names = {c.sensor for c in clipping}
+    out = []
+    if names - {"diff"}:
+        out.append(f"the {' and '.join(sorted(names - {'diff'}))} figures (a_w, MTVV, VDV, a_v, "
+                   "crest factor, peak) are lower bounds")
+    if "diff" in names:
+        out.append("the differential's wheel-mode peak and the transmissibility are distorted")
+    return "; ".join(out)
+
+
+def _percent(share: float) -> str:
+    """A share as a percentage, two decimals under 0.1 % (one sample of a lap is not 0.0 %)."""
+    return f"{100 * share:.1f} %" if share >= 0.001 else f"{100 * share:.2f} %"

@@ -29,7 +29,8 @@ from analysis.errors import AnalysisInputError
 from analysis.report.recording import AXES, EvaluatedRows, Lap
 from analysis.report.settings import ReportSettings
 from analysis.report.values import CLAUSES, NAN, Trace, Value, _invalid, _trace, _value
-from analysis.stretch_clipping import StretchClipping, clipping_in, clipping_text
+from analysis.stretch_clipping import (StretchClipping, clipping_consequence, clipping_in,
+                                       clipping_text)
 
 __all__ = ["AxisComfort", "ComfortRow", "RunAgreement", "ExposureRow", "ComfortSection"]
 
@@ -300,8 +301,8 @@ def _comfort_row(data, stretch: _Stretch, settings, weighted: _Weighted) -> tupl
     # From the recording's one clipping check (the recording's own is in its warnings).
     clipping = clipping_in(data.clipped, *stretch.span, sl_n / data.fs)
     if clipping and stretch.scope == "lap":
-        warnings.append(f"{where}: clipped: {clipping_text(clipping)} at the rail: its a_w, "
-                        "MTVV, VDV, a_v, crest factor and peak are lower bounds")
+        warnings.append(f"{where}: clipped: {clipping_text(clipping)} at the rail: "
+                        f"{clipping_consequence(clipping)}")
     row = ComfortRow(
         scope=stretch.scope,
         lap_id=None if lap is None else lap.id,

@@ -27,13 +27,19 @@ import numpy as np
 
 from analysis.report.recording import RecordingData
 from analysis.report.values import NAN
+from analysis.stretch_clipping import StretchClipping, clipping_in, clipping_text
 
 __all__ = ["LapQuality", "MetricValidity", "DataQualitySection"]
 
 
 @dataclass(frozen=True)
 class LapQuality:
-    """Data quality of one lap (lap_id None: the whole recording)."""
+    """Data quality of one lap (lap_id None: the whole recording).
+
+    ``clipped_samples`` counts the samples with a clipped value, summed over the sensors, and
+    ``clipping`` gives them per sensor (count and share of the lap's time): both from the
+    recording's one clipping check, each sensor against its own range.
+    """
 
     lap_id: int | None
     n_samples: int
@@ -43,6 +49,7 @@ class LapQuality:
     clipped_samples: int
     held_samples: int
     rate_hz: float
+    clipping: tuple[StretchClipping, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -88,7 +95,7 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
         held_rows = ~preprocess.detect_held_samples(values, data.t).keep
     else:
         held_rows = np.zeros(data.n_samples, bool)
-    full_scale = data.range_g * 9.80665 if data.range_g else None
+    ev = data.evaluated
     laps = [(None, None, slice(0, data.n_samples))] + [
         (lap.id, lap, data.index_range(lap.t_start, lap.t_end)) for lap in data.laps
     ]
@@ -110,12 +117,10 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
                     if part > 0:
                         n_lost, n_gaps, gap_s = n_lost + part, n_gaps + 1, gap_s + part * nominal
         duration = float(data.t[sl.stop - 1] - data.t[sl.start]) if n > 1 else 0.0
-        clipped = 0
-        if n and values.shape[1]:
-            fresh = values[sl][~held_rows[sl]]
-            if fresh.shape[0]:
-                clip = preprocess.detect_clipping(fresh, full_scale=full_scale)
-                clipped = int(round(clip.fraction_clipped * fresh.size))
+        # The preparation's clipping (each sensor against its own range), as every lap table.
+        span = (-np.inf, np.inf) if lap is None else (lap.t_start, lap.t_end)
+        ev_sl = ev.index_range(*span) if lap is not None else slice(0, ev.n_samples)
+        clipping = clipping_in(ev.clipped, *span, (ev_sl.stop - ev_sl.start) / ev.fs)
         rows.append(
             LapQuality(
                 lap_id=lap_id,
@@ -123,9 +128,10 @@ def _quality(data: RecordingData, settings, not_identified: str | None = None
                 lost_frames=n_lost,
                 gaps=n_gaps,
                 gap_s=gap_s,
-                clipped_samples=clipped,
+                clipped_samples=sum(c.n_samples for c in clipping),
                 held_samples=int(np.count_nonzero(held_rows[sl])),
                 rate_hz=(n - 1) / duration if duration > 0 else NAN,
+                clipping=clipping,
             )
         )
     seat_axes, diff_axes = data.seat_axes(), data.diff_axes()
@@ -214,8 +220,7 @@ def _quality_warnings(data: RecordingData, total: LapQuality, fs_measured: float
         warnings.append(f"the manifest lists {len(data.gaps)} gap(s) "
                         f"({sum(g.lost_frames for g in data.gaps)} lost frames)")
     if total.clipped_samples:
-        scale = f"±{data.range_g:g} g full scale" if data.range_g else "a flat top"
-        warnings.append(f"{total.clipped_samples} clipped values ({scale}): peaks and VDV are "
+        warnings.append(f"clipped samples: {clipping_text(total.clipping)}: peaks and VDV are "
                         "underestimated")
     if total.held_samples:
         warnings.append(f"{total.held_samples} held (repeated) samples: the sensor delivered "

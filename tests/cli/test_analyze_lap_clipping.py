@@ -74,9 +74,9 @@ def test_analyze_marks_only_the_clipped_lap(session, capsys):
     assert cell == {1: "-", 2: "seat", 3: "-"}
     notes = [line for line in out.splitlines() if line.startswith("  clipped: lap")]
     assert len(notes) == 1
-    assert notes[0].startswith(f"  clipped: lap 2: seat {PLATEAU} samples (0.8 % of the lap's "
-                               "time)")
-    assert "lower bounds" in notes[0] and "a_w, MTVV, VDV" in notes[0]
+    assert notes[0] == (f"  clipped: lap 2: seat {PLATEAU} samples (0.8 % of the time) at the "
+                        "rail: the seat figures (a_w, MTVV, VDV, a_v, crest factor, peak) are "
+                        "lower bounds")
 
 
 def test_analyze_json_counts_the_clipped_samples_per_lap(session, capsys):
@@ -110,3 +110,22 @@ def test_report_lap_table_says_which_lap_is_clipped(session, capsys, tmp_path):
     assert f"seat {PLATEAU} samples" in row2
     row1 = next(line for line in md.splitlines() if line.startswith("| lap | 1 |"))
     assert "samples (" not in row1
+    quality = {q["lap_id"]: q for q in report["data_quality"]["laps"]}
+    assert {k: q["clipped_samples"] for k, q in quality.items()} == {None: PLATEAU, 1: 0,
+                                                                     2: PLATEAU, 3: 0}
+    assert quality[2]["clipping"] == laps[2]["clipping"]
+
+
+def test_report_checks_each_sensor_against_its_own_range(tmp_path):
+    """The ±16 g differential's 6.4 g wheel peaks are not clipping at the seat's ±4 g."""
+    from analysis.report.build import build_report
+    from tests.support.synth_report import write_session
+    from tuktuk_tui.recording.loader import report_data
+
+    folder = write_session(tmp_path / "ranges", lap_s=25.0, speeds=(20,), runs=(1, 2))
+    data = report_data(folder)
+    assert abs(data.diff[:, 2] - G0).max() > 4 * G0  # beyond the seat's range, inside its own
+    report = build_report(data)
+    assert [q.clipped_samples for q in report.data_quality.laps] == [0, 0, 0]
+    assert all(r.clipping == () for r in report.comfort.rows)
+    assert not any("clipped" in w for w in report.warnings)

@@ -104,16 +104,15 @@ def _clipped_cell(row: dict) -> str:
 
 def _lap_clipping_notes(rows: list[dict]) -> list[str]:
     """One line per clipped lap: samples and share of time per sensor, and what that means."""
+    from analysis.stretch_clipping import StretchClipping, clipping_consequence, clipping_text
+
     out = []
     for r in rows:
         if "error" in r or not r.get("clipped"):
             continue
-        each = "; ".join(f"{c['sensor']} {c['n_samples']} sample"
-                         f"{'s' if c['n_samples'] != 1 else ''} "
-                         f"({100 * c['share']:.1f} % of the lap's time)" for c in r["clipped"])
-        sensors = " and ".join(c["sensor"] for c in r["clipped"])
-        out.append(f"  clipped: lap {r['id']}: {each} at the rail: the {sensors} figures of "
-                   f"this lap (a_w, MTVV, VDV, a_v, crest factor, peaks) are lower bounds")
+        clip = tuple(StretchClipping(**c) for c in r["clipped"])
+        out.append(f"  clipped: lap {r['id']}: {clipping_text(clip)} at the rail: "
+                   f"{clipping_consequence(clip)}")
     return out
 
 
