@@ -88,6 +88,22 @@ def test_analyze_json_counts_the_clipped_samples_per_lap(session, capsys):
     assert seat["share"] == pytest.approx(PLATEAU / FS / laps[2]["duration_s"], rel=1e-3)
 
 
+def test_analyze_one_lap_warns_only_on_the_clipped_lap(session, capsys):
+    out = _run(capsys, "analyze", session, "--lap", "2")
+    assert (f"  WARNING: lap 2: clipped: seat {PLATEAU} samples (0.8 % of the time) at the rail: "
+            "the seat figures (a_w, MTVV, VDV, a_v, crest factor, peak) are lower bounds"
+            ) in out.splitlines()
+    assert "lap 1: clipped" not in _run(capsys, "analyze", session, "--lap", "1")
+    data = json.loads(_run(capsys, "analyze", session, "--lap", "2", "--json"))
+    (seat,) = data["lap_clipped"]
+    assert (seat["sensor"], seat["n_samples"]) == ("seat", PLATEAU)
+    assert json.loads(_run(capsys, "analyze", session, "--lap", "3", "--json"))[
+        "lap_clipped"] == []
+    # Trimmed to the lap's first 5 s (24-29 s), the plateau at 32 s is outside.
+    data = json.loads(_run(capsys, "analyze", session, "--lap", "2", "--end", "5", "--json"))
+    assert data["lap_clipped"] == []
+
+
 def test_report_lap_table_says_which_lap_is_clipped(session, capsys, tmp_path):
     out_dir = tmp_path / "bundle"
     _run(capsys, "report", session, "--out", out_dir, "--format", "md,json,csv")

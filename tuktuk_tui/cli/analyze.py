@@ -107,7 +107,18 @@ def analyze_path(args) -> dict:
                          pieces=pieces)
     laps = _lap_table(recording, args) if recording.laps and args.lap is None else []
     return {"recording": recording.source, "prepared": prep, "evaluation": ev, "laps": laps,
-            "select": select, "breaks": breaks}
+            "select": select, "breaks": breaks,
+            "lap_clipped": _lap_clipped(recording, args, select) if select is not None else ()}
+
+
+def _lap_clipped(recording, args, sl: slice) -> tuple:
+    """``--lap N``: the preparation's clipped samples inside the evaluated part of the lap."""
+    from analysis.stretch_clipping import clipping_in
+
+    lap, t = recording.lap(args.lap), recording.prepared.t
+    lo = lap.t_start if args.start is None else float(t[sl.start])
+    hi = lap.t_end if args.end is None else float(t[sl.stop - 1]) + 0.5 / recording.fs
+    return clipping_in(recording.prepared.clipped, lo, hi, (sl.stop - sl.start) / recording.fs)
 
 
 def _lap_slice(recording, args) -> slice:
@@ -266,6 +277,7 @@ def _json_report(res: dict, args) -> dict:
                     "stretches": [{"label": p.label, "start": p.start, "stop": p.stop,
                                    "n_samples": p.n_samples} for p in ev.pieces]},
         "laps": to_jsonable(res["laps"]),
+        "lap_clipped": to_jsonable(res["lap_clipped"]),
         "warnings": list(prep.warnings) + list(ev.warnings),
     }
 

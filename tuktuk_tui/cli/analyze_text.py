@@ -207,6 +207,11 @@ def table(res: dict, args) -> str:
         out.append(f"  note: {n}")
     for w in list(prep.warnings) + list(ev.warnings):
         out.append(f"  WARNING: {w}")
+    if res.get("lap_clipped"):
+        from analysis.stretch_clipping import clipping_consequence, clipping_text
+
+        out.append(f"  WARNING: lap {args.lap}: clipped: {clipping_text(res['lap_clipped'])} at "
+                   f"the rail: {clipping_consequence(res['lap_clipped'])}")
     for s in ev.sensors:
         out.extend(_sensor_lines(s, ev, args))
     if ev.modes is not None:
