@@ -107,7 +107,18 @@ def analyze_path(args) -> dict:
                          pieces=pieces)
     laps = _lap_table(recording, args) if recording.laps and args.lap is None else []
     return {"recording": recording.source, "prepared": prep, "evaluation": ev, "laps": laps,
-            "select": select, "breaks": breaks}
+            "select": select, "breaks": breaks,
+            "lap_clipped": _lap_clipped(recording, args, select) if select is not None else ()}
+
+
+def _lap_clipped(recording, args, sl: slice) -> tuple:
+    """``--lap N``: the preparation's clipped samples inside the evaluated part of the lap."""
+    from analysis.stretch_clipping import clipping_in
+
+    lap, t = recording.lap(args.lap), recording.prepared.t
+    lo = lap.t_start if args.start is None else float(t[sl.start])
+    hi = lap.t_end if args.end is None else float(t[sl.stop - 1]) + 0.5 / recording.fs
+    return clipping_in(recording.prepared.clipped, lo, hi, (sl.stop - sl.start) / recording.fs)
 
 
 def _lap_slice(recording, args) -> slice:
@@ -140,6 +151,7 @@ def _lap_table(recording, args) -> list[dict]:
     """
     from analysis.errors import AnalysisInputError
     from analysis.iso2631 import weight_continuous
+    from analysis.stretch_clipping import clipping_in
 
     prep, breaks = recording.prepared, recording.breaks
     seat = prep.channels.get("seat")
@@ -155,6 +167,9 @@ def _lap_table(recording, args) -> list[dict]:
         row = {"id": lap.id, "label": lap.label, "speed_kmh": lap.speed_kmh, "run": lap.run,
                "t_start": lap.t_start, "t_end": lap.t_end,
                "n_samples": max(0, sl.stop - sl.start)}
+        # From the recording's one clipping check: the lap's numbers are lower bounds if any.
+        row["clipped"] = to_jsonable(clipping_in(prep.clipped, lap.t_start, lap.t_end,
+                                                 row["n_samples"] / prep.fs))
         if trimmed and (lap.t_start < prep.t[0] - 1.0 / prep.fs
                         or lap.t_end > prep.t[-1] + 1.0 / prep.fs):
             # A lap cut by the trim is not the lap: it would differ from --lap N.
@@ -262,6 +277,7 @@ def _json_report(res: dict, args) -> dict:
                     "stretches": [{"label": p.label, "start": p.start, "stop": p.stop,
                                    "n_samples": p.n_samples} for p in ev.pieces]},
         "laps": to_jsonable(res["laps"]),
+        "lap_clipped": to_jsonable(res["lap_clipped"]),
         "warnings": list(prep.warnings) + list(ev.warnings),
     }
 

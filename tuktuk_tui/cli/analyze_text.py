@@ -97,6 +97,25 @@ def _lap_peak_notes(rows: list[dict], key: str) -> list[str]:
     return out
 
 
+def _clipped_cell(row: dict) -> str:
+    """The sensors with clipped samples in the lap ("seat", "seat+diff"), or "-"."""
+    return "+".join(c["sensor"] for c in row.get("clipped", ())) or "-"
+
+
+def _lap_clipping_notes(rows: list[dict]) -> list[str]:
+    """One line per clipped lap: samples and share of time per sensor, and what that means."""
+    from analysis.stretch_clipping import StretchClipping, clipping_consequence, clipping_text
+
+    out = []
+    for r in rows:
+        if "error" in r or not r.get("clipped"):
+            continue
+        clip = tuple(StretchClipping(**c) for c in r["clipped"])
+        out.append(f"  clipped: lap {r['id']}: {clipping_text(clip)} at the rail: "
+                   f"{clipping_consequence(clip)}")
+    return out
+
+
 def _hours(h: float) -> str:
     if not math.isfinite(h):
         return "never"
@@ -188,6 +207,11 @@ def table(res: dict, args) -> str:
         out.append(f"  note: {n}")
     for w in list(prep.warnings) + list(ev.warnings):
         out.append(f"  WARNING: {w}")
+    if res.get("lap_clipped"):
+        from analysis.stretch_clipping import clipping_consequence, clipping_text
+
+        out.append(f"  WARNING: lap {args.lap}: clipped: {clipping_text(res['lap_clipped'])} at "
+                   f"the rail: {clipping_consequence(res['lap_clipped'])}")
     for s in ev.sensors:
         out.extend(_sensor_lines(s, ev, args))
     if ev.modes is not None:
@@ -211,7 +235,7 @@ def table(res: dict, args) -> str:
                    + ("seat, wheel from the differential)" if wheel else
                       "seat; no differential, so no wheel mode)"))
         out.append(f"  {'lap':>3} {'km/h':>5} {'run':>3} {'T s':>6} {'a_w z':>7} {'MTVV z':>7} "
-                   f"{'VDV z':>6} {'a_v':>6} {'body':>7} {head:>9}  comfort")
+                   f"{'VDV z':>6} {'a_v':>6} {'body':>7} {head:>9} {'clipped':>9}  comfort")
         for r in res["laps"]:
             head = f"  {r['id']!s:>3} {r['speed_kmh']!s:>5} {r['run']!s:>3}"
             if "error" in r:
@@ -219,7 +243,8 @@ def table(res: dict, args) -> str:
                 continue
             out.append(f"{head} {r['duration_s']:6.1f} {r['a_w_z']:7.3f} {r['mtvv_z']:7.3f} "
                        f"{r['vdv_z']:6.2f} {r['a_v']:6.3f} {_peak_cell(r, 'sprung'):>7} "
-                       f"{_peak_cell(r, key):>9}  {r['comfort']}")
+                       f"{_peak_cell(r, key):>9} {_clipped_cell(r):>9}  {r['comfort']}")
+        out.extend(_lap_clipping_notes(res["laps"]))
         out.extend(_lap_spectra_notes(res["laps"]))
         out.extend(_lap_peak_notes(res["laps"], key))
     return "\n".join(out)
