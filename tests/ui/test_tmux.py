@@ -51,8 +51,8 @@ def test_tmux_records_a_lap_with_segments(tmp_path):
                    timeout=20, what="the live screen streaming at about 250 frames/s",
                    shows=screen, poll_s=0.1)
         keys("l")
-        # The panels redraw on the refresh timer; on a loaded 2-core machine (two busy
-        # processes beside the suite) one redraw has been seen to wait more than 10 s.
+        # The first lap also starts the recording (folder, lock file, manifest, each with an
+        # fsync): seconds on a loaded disk before the lap panel is redrawn.
         wait_until(lambda: "LAP 20 km/h run 1" in screen(), timeout=30,
                    what="the lap to start", shows=screen, poll_s=0.1)
         for expected in ("1. straight 1", "2. left curve 1", "3. straight 2"):
