@@ -171,20 +171,56 @@ def test_sensorlog_ios_82_columns(tmp_path):
     assert rec.channels["accelerometer"][:, 2].mean() == pytest.approx(G0, rel=1e-3)  # z up
 
 
-def test_androsensor(tmp_path):
+def _androsensor_rows(t, acc, sep):
+    """Rows of an AndroSensor recording: GPS cells (one blank), the satellites as text, the ms
+    since the start, the date with a colon before the milliseconds, then the accelerometer."""
+    rows = []
+    for i, (ti, (a, b, c)) in enumerate(zip(t, acc)):
+        when = START + timedelta(seconds=ti)
+        stamp = f"{when:%Y-%m-%d %H:%M:%S}:{when.microsecond // 1000:03d}"
+        rows.append(sep.join(["52.1875", "-1.9012", "12.5", "" if i % 3 else "120.5", "18 / 19",
+                              f"{ti * 1000 + 5:.0f}", stamp, f"{a:.4f}", f"{b:.4f}", f"{c:.4f}",
+                              "0.0123", "0.0457", "9.8066"]))
+    return rows
+
+
+def test_androsensor_newer_export(tmp_path):
+    """AndroSensor's newer layout, as in the IO-VNBD phone recordings: ", " separated, a header
+    of ``GPS LATITUDE (degrees), ... GPS SATELLITES IN RANGE, TIME SINCE START (ms), DATE
+    (YYYY-MO-DD HH-MI-SS_SSS), ACCELEROMETER X (m/s²) , ... GRAVITY Z (m/s²)`` with leading and
+    trailing spaces in the names, Windows-1252 ``²``, satellites as text (``18 / 19``), blank
+    GPS cells, the date as ``2019-09-07 09:13:29:506``; time from the ms column, m/s² with
+    gravity."""
+    t, acc = _truth(fs=50.0)
+    names = ["GPS LATITUDE (degrees)", " GPS LONGITUDE (degrees)", " GPS SPEED (Kmh)",
+             " GPS ORIENTATION (°)", "GPS SATELLITES IN RANGE", " TIME SINCE START (ms)",
+             " DATE (YYYY-MO-DD HH-MI-SS_SSS)", " ACCELEROMETER X (m/s²) ",
+             " ACCELEROMETER Y (m/s²)", " ACCELEROMETER Z (m/s²)", " GRAVITY X (m/s²)",
+             " GRAVITY Y (m/s²)", " GRAVITY Z (m/s²)"]
+    lines = [",".join(names)] + _androsensor_rows(t, acc, ", ")
+    path = tmp_path / "S-M.csv"
+    path.write_bytes(("\r\n".join(lines) + "\r\n").encode("cp1252"))
+    rec = load_text(path)
+    _check(rec, "AndroSensor", "m/s^2", 50.0, acc, 1e-4)
+    assert "TIME SINCE START (ms)" in rec.time_source
+
+
+def test_androsensor_older_export(tmp_path):
+    """AndroSensor's older layout, as read by scripts of real 2015 and 2018 recordings: ";"
+    separated, one line before the header (those scripts skip it; its content is not known
+    here, so the specimen has a title line), the accelerometer first (``ACCELEROMETER X
+    (m/s²);...``), then ``Time since start in ms ;YYYY-MO-DD HH-MI-SS_SSS`` at the end, the
+    date written ``2018-04-04 20:50:12:345``; decimal points."""
     t, acc = _truth(fs=50.0)
     names = ["ACCELEROMETER X (m/s²)", "ACCELEROMETER Y (m/s²)", "ACCELEROMETER Z (m/s²)",
-             "GRAVITY X (m/s²)", "GRAVITY Y (m/s²)", "GRAVITY Z (m/s²)",
-             "LINEAR ACCELERATION X (m/s²)", "LINEAR ACCELERATION Y (m/s²)",
-             "LINEAR ACCELERATION Z (m/s²)", "LOCATION Speed ( Kmh)", "Time since start in ms ",
+             "LOCATION Latitude : ", "LOCATION Longitude : ", "LOCATION Speed ( Kmh)",
+             "LOCATION ORIENTATION (°)", "Satellites in range", "Time since start in ms ",
              "YYYY-MO-DD HH-MI-SS_SSS"]
-    lines = [";".join(names)]
-    for ti, (a, b, c) in zip(t, acc):
-        when = START + timedelta(seconds=ti)
-        lines.append(";".join([f"{a:.4f}", f"{b:.4f}", f"{c:.4f}", "0", "0", "9.81",
-                               f"{a:.4f}", f"{b:.4f}", f"{c - G0:.4f}", "12", f"{ti * 1000:.0f}",
-                               f"{when:%Y-%m-%d %H-%M-%S}_{when.microsecond // 1000:03d}"]))
-    rec = load_text(_write(tmp_path / "Sensor_record_20260301_143929_AndroSensor.csv", lines))
+    lines = ["AndroSensor recording", ";".join(names)]
+    for row in _androsensor_rows(t, acc, ";"):
+        cells = row.split(";")
+        lines.append(";".join(cells[7:10] + cells[0:5] + cells[5:7]))
+    rec = load_text(_write(tmp_path / "Sensor_record_20180404_213936_AndroSensor.csv", lines))
     _check(rec, "AndroSensor", "m/s^2", 50.0, acc, 1e-4)
 
 
@@ -199,27 +235,108 @@ def test_arduino_serial_monitor_with_timestamps(tmp_path):
     assert "clock" in rec.time_source
 
 
-def test_serial_studio_csv(tmp_path):
+def _serial_studio(path, header, rows):
+    # Serial Studio writes UTF-8 with a byte-order mark and "\n" line ends.
+    path.write_bytes(b"\xef\xbb\xbf" + ("\n".join([header] + rows) + "\n").encode("utf-8"))
+    return path
+
+
+def test_serial_studio_1x_export(tmp_path):
+    """Serial Studio 1.x: ``RX Date/Time,(Group) Dataset [units],...``, the host's receive time
+    as ``yyyy/MM/dd/ HH:mm:ss::zzz`` (a slash after the day, milliseconds after ``::``), the
+    values as the device sent them; the units in the brackets (here g)."""
     t, acc = _truth(fs=100.0)
-    names = ["RX Date/Time", "Gyroscope/X", "Gyroscope/Y", "Gyroscope/Z", "Accelerometer/X",
-             "Accelerometer/Y", "Accelerometer/Z"]
-    lines = [",".join(names)]
+    rows = []
+    for ti, (a, b, c) in zip(t, acc / G0):
+        when = START + timedelta(seconds=ti)
+        rows.append(f"{when:%Y/%m/%d/ %H:%M:%S}::{when.microsecond // 1000:03d},"
+                    f"{a:.6f},{b:.6f},{c:.6f},1.5,-0.25")
+    header = ("RX Date/Time,(MPU6050) Accel X [g],(MPU6050) Accel Y [g],(MPU6050) Accel Z [g],"
+              "(MPU6050) Gyro X [°/s],(MPU6050) Temperature [°C]")
+    rec = load_text(_serial_studio(tmp_path / "14-39-29.csv", header, rows))
+    _check(rec, "Serial Studio", "g", 100.0, acc, 1e-5 * G0)
+    assert rec.units_source == "Serial Studio writes g"
+    assert rec.columns["accelerometer"][0] == "(MPU6050) Accel X [g]"
+
+
+def test_serial_studio_2x_export(tmp_path):
+    """Serial Studio 2.x/3.x: ``RX Date/Time,Group/Dataset,...`` (no units in the names), the
+    receive time as ``yyyy/MM/dd HH:mm:ss::zzz``; units decided from gravity."""
+    t, acc = _truth(fs=100.0)
+    rows = []
     for ti, (a, b, c) in zip(t, acc):
         when = START + timedelta(seconds=ti)
-        lines.append(f"{when:%Y/%m/%d/ %H:%M:%S}::{when.microsecond // 1000:03d},0.1,0.2,0.3,"
-                     f"{a:.5f},{b:.5f},{c:.5f}")
-    rec = load_text(_write(tmp_path / "Serial Studio export.csv", lines))
+        rows.append(f"{when:%Y/%m/%d %H:%M:%S}::{when.microsecond // 1000:03d},0.1,0.2,0.3,"
+                    f"{a:.5f},{b:.5f},{c:.5f}")
+    names = ["RX Date/Time", "Gyroscope/Gyro X", "Gyroscope/Gyro Y", "Gyroscope/Gyro Z",
+             "Accelerometer/Accelerometer X", "Accelerometer/Accelerometer Y",
+             "Accelerometer/Accelerometer Z"]
+    rec = load_text(_serial_studio(tmp_path / "2026_Mar_01 14_39_29.csv", ",".join(names), rows))
     _check(rec, "Serial Studio", "m/s^2", 100.0, acc, 1e-5)
     assert rec.columns["accelerometer"] == names[4:]
 
 
-def test_endaq_csv_export(tmp_path):
+def test_serial_studio_elapsed_sparse_export(tmp_path):
+    """Serial Studio's current export: ``Elapsed (s),Group/Dataset,...`` with the seconds from
+    the first frame (9 decimals), values to 10 significant digits, and sparse rows: a dataset
+    not sampled at an instant is an empty cell (here a battery voltage between the frames)."""
+    t, acc = _truth(fs=100.0)
+    rows = []
+    for i, (ti, (a, b, c)) in enumerate(zip(t, acc)):
+        rows.append(f"{ti:.9f},{a:.10g},{b:.10g},{c:.10g},")
+        if i % 25 == 0:
+            rows.append(f"{ti + 0.004:.9f},,,,3.71")
+    header = "Elapsed (s),Accelerometer/X,Accelerometer/Y,Accelerometer/Z,Battery/Voltage"
+    rec = load_text(_serial_studio(tmp_path / "2026-03-01_14-39-29.csv", header, rows))
+    _check(rec, "Serial Studio", "m/s^2", 100.0, acc, 1e-9)
+    assert any("80 rows without acceleration" in n for n in rec.notes), rec.notes
+
+
+def test_serial_studio_row_with_some_axes_empty_is_refused(tmp_path, capsys):
+    """A sparse row with only some axes filled cannot be evaluated: one line, exit 2."""
+    t, acc = _truth(fs=100.0)
+    rows = [f"{ti:.9f},{a:.10g},{b:.10g},{c:.10g}" for ti, (a, b, c) in zip(t, acc)]
+    rows[40] = f"{t[40]:.9f},{acc[40, 0]:.10g},,"
+    header = "Elapsed (s),Accelerometer/X,Accelerometer/Y,Accelerometer/Z"
+    path = _serial_studio(tmp_path / "partial.csv", header, rows)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "empty or NaN acceleration" in err[0], err
+
+
+def _endaq_lines(t, acc_g, time_scale):
+    """idelib's CSV writer: quoted names, ", " between cells, "%.6f" everywhere."""
+    return ['"Time", "X (40g)", "Y (40g)", "Z (40g)"'] + [
+        f"{ti * time_scale:.6f}, {a:.6f}, {b:.6f}, {c:.6f}" for ti, (a, b, c) in zip(t, acc_g)]
+
+
+def test_endaq_export_time_in_microseconds(tmp_path):
+    """idelib's CSV export with headers (``ide2csv``): ``"Time", "X (40g)", "Y (40g)", "Z
+    (40g)"``, ", " separated, ``Time`` in µs from the recording's start (idelib's native time
+    unit; no unit in the name), acceleration in g, the range in the names."""
     t, acc = _truth(fs=200.0)
-    lines = ["Time,X (40g),Y (40g),Z (40g)"] + [
-        f"{ti:.6f},{a:.7f},{b:.7f},{c:.7f}" for ti, (a, b, c) in zip(t, acc / G0)]
-    rec = load_text(_write(tmp_path / "enDAQ_S3_0001.csv", lines))
+    rec = load_text(_write(tmp_path / "SSX70065_Ch80.csv", _endaq_lines(t, acc / G0, 1e6)))
     _check(rec, "enDAQ CSV", "g", 200.0, acc, 1e-6 * G0)
+    assert "in µs" in rec.time_source
     assert rec.full_scale == pytest.approx(40 * G0)
+
+
+def test_endaq_export_time_in_seconds(tmp_path):
+    """The same layout with ``Time`` in s, enDAQ Lab's default time format."""
+    t, acc = _truth(fs=200.0)
+    rec = load_text(_write(tmp_path / "enDAQ_S3_0001_Ch80.csv", _endaq_lines(t, acc / G0, 1.0)))
+    _check(rec, "enDAQ CSV", "g", 200.0, acc, 1e-6 * G0)
+    assert "in s" in rec.time_source
+
+
+def test_endaq_export_with_the_mean_removed_is_refused(tmp_path, capsys):
+    """An export with mean removal has no gravity, so no vertical: one line, exit 2."""
+    t, acc = _truth(fs=200.0)
+    lines = _endaq_lines(t, (acc - acc.mean(axis=0)) / G0, 1e6)
+    path = _write(tmp_path / "mean_removed_Ch80.csv", lines)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "mean was removed" in err[0], err
 
 
 def test_analyze_names_format_units_gravity_and_rate(tmp_path, capsys):

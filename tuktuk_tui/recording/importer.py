@@ -173,6 +173,8 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     data, n_rows, empty, more, parser = read_columns(
         source, lay, cols, time_idx if time_kind == "clock" else None, p, transform)
     notes += more
+    if known and known.sparse:
+        n_rows = _skip_other_datasets(data, [i for _, idx in groups for i in idx], n_rows, notes)
     if n_rows < 3:
         raise InputError(f"{p}: only {n_rows} data rows; too short to analyse")
     channels, used = _channels(data, lay, groups, empty, p)
@@ -213,6 +215,19 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         gravity="included", rate_hz=_median_rate(t))
 
 
+def _skip_other_datasets(data: dict, axes: list, n_rows: int, notes: list) -> int:
+    """Drop the rows of a sparse export where no axis has a value (another dataset's instant)."""
+    other = np.all([~np.isfinite(data[i]) for i in axes], axis=0)
+    if not other.any():
+        return n_rows
+    keep = ~other
+    for k in data:
+        data[k] = data[k][keep]
+    notes.append(f"{int(other.sum())} rows without acceleration (other datasets' instants in a "
+                 "sparse export) skipped")
+    return int(keep.sum())
+
+
 def _median_rate(t) -> float | None:
     if t is None or t.size < 2:
         return None
@@ -229,6 +244,10 @@ def _without_gravity(p: Path, fmt: str, mag: float, rate, options: dict, notes: 
                 f"its companion {companion.name}, with gravity, was read instead")
         return replace(rec, notes=tuple(dict.fromkeys((*notes, note, *rec.notes))))
     at = f" at {rate:.4g} Hz" if rate else ""
+    if fmt.startswith("enDAQ"):
+        raise InputError(f"{p}: {fmt}{at}: the mean was removed in the export (mean acceleration "
+                         f"{mag:.2f} m/s², not 1 g), so there is no vertical to project on; "
+                         "export again without mean removal")
     raise InputError(f"{p}: {fmt}{at}: gravity was removed by the app (mean acceleration "
                      f"{mag:.2f} m/s², not 1 g), so there is no vertical to project on; export "
                      "the acceleration with gravity (Sensor Logger: TotalAcceleration, phyphox: 'Acceleration "
@@ -358,6 +377,12 @@ def _scaled_time(tv: np.ndarray, tname: str, time_kind: str):
     step = float(np.median(np.diff(tv)))
     if time_kind == "ns":
         return (tv - tv[0]) * 1e-9, f"time column {tname!r} in ns"
+    if time_kind == "s_or_us":
+        # idelib's native time is µs; enDAQ Lab writes s. A step of 1 or more is µs
+        # (1 MHz at most), below 1 it is s (above 1 Hz).
+        us = step >= 1.0
+        return ((tv - tv[0]) * (1e-6 if us else 1.0),
+                f"time column {tname!r} in {'µs' if us else 's'} (median step {step:g})")
     if time_kind in ("time", "auto"):
         for floor, scale, what in _EPOCH:
             if abs(float(tv[0])) >= floor:

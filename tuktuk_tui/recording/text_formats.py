@@ -14,11 +14,19 @@ whether the app left gravity in. Layouts, as each app documents or writes them:
   folder holds both and ``Metadata.csv``.
 - **SensorLog** (iOS): 80-odd columns, ``accelerometerTimestamp_sinceReboot(s)`` and
   ``accelerometerAccelerationX(G)``..., in G with Apple's sign (z = -1 g lying face up).
-- **AndroSensor**: ``ACCELEROMETER X (m/s²)``... and ``Time since start in ms``.
-- **Serial Studio**: ``RX Date/Time`` (``YYYY/MM/DD/ HH:MM:SS::ffffff``) then one column per
-  dataset (``group/dataset``).
-- **enDAQ** CSV export: ``Time`` in s and ``X (40g)``, ``Y (40g)``, ``Z (40g)`` in g (the
-  range in the name).
+- **AndroSensor**: ``ACCELEROMETER X (m/s²)``... in m/s² with gravity; time from the
+  ``Time since start in ms`` column (older versions: ``;`` separated, a line before the header)
+  or ``TIME SINCE START (ms)`` (newer: ``, `` separated, Windows-1252 ``²``, text cells such as
+  ``18 / 19`` satellites). The date column (``2019-09-07 09:13:29:506``) is not used.
+- **Serial Studio** (one column per dataset): ``RX Date/Time`` (the host's receive time,
+  ``yyyy/MM/dd/ HH:mm:ss::zzz`` with ``(Group) Dataset [units]`` columns in 1.x,
+  ``yyyy/MM/dd HH:mm:ss::zzz`` with ``Group/Dataset`` columns later), or ``Elapsed (s)``
+  (seconds from the first frame, ``Group/Dataset`` or ``Source/Group/Dataset`` columns, sparse
+  rows: a dataset not sampled at that instant is an empty cell). UTF-8 with a BOM.
+- **enDAQ** CSV export (idelib, which enDAQ's tools use): ``"Time", "X (40g)", "Y (40g)",
+  "Z (40g)"`` (``, `` separated, names quoted), in g with the range in the name; ``Time`` in µs
+  from the recording's start (idelib's native unit) or in s (enDAQ Lab's default), told apart
+  by the step. An export with the mean removed has no gravity and is refused.
 - **Arduino IDE serial monitor** with timestamps: ``HH:MM:SS.mmm -> <the sketch's line>``
   (see :func:`serial_monitor_line`).
 """
@@ -45,6 +53,9 @@ class Known:
     gravity). gravity : "included", "removed", or None (decided from the data).
     sign : -1 where the app writes acceleration with the opposite sign to a sensor's
     specific force (Apple's Core Motion: z = -1 g face up).
+    sparse : rows without any acceleration value belong to other datasets and are skipped
+    (Serial Studio's sparse export); a row with some axes empty is still refused.
+    time_kind "s_or_us" : seconds or microseconds, decided from the median step.
     """
 
     name: str
@@ -56,6 +67,7 @@ class Known:
     full_scale_g: float | None = None
     sign: float = 1.0
     note: str = ""
+    sparse: bool = False
 
 
 def _find(names, pattern) -> int | None:
@@ -113,22 +125,35 @@ def _physics_toolbox(names, clock_style: str | None):
 
 
 def _androsensor(names):
-    axes = _xyz(names, r"ACCELEROMETER {a} \(m/s²\)")
-    t = _find(names, r"Time since start in ms")
+    axes = _xyz(names, r"ACCELEROMETER {a} \(m/s(²|\^?2|\ufffd)\)")
+    t = _find(names, r"Time since start in ms|TIME SINCE START \(ms\)")
     if axes and t is not None:
         return Known("AndroSensor", t, "ms", axes, "m/s^2", "included")
     return None
 
 
+#: ``Group/Dataset X`` (2.x on) or ``(Group) X [unit]`` (1.x); not a gyro, magnetometer, angle.
+_SERIAL_STUDIO_AXIS = (r"(?!.*(gyr|mag|rot|angle|orient))(?P<g>.*)[/ _)-]\s*{a}"
+                       r"(\s*\[(?P<u>[^\]]*)\])?")
+
+
 def _serial_studio(names):
     t = _find(names, r"RX Date/Time")
-    if t is None:
+    elapsed = t is None and bool(names) and names[0].strip() == "Elapsed (s)"
+    if t is None and not elapsed:
         return None
-    axes = _xyz(names, r"(?!.*(gyr|mag|rot|angle|orient)).*[/ _-]{a}")
-    if axes:
-        return Known("Serial Studio", t, "clock", axes, None, None,
-                     note="time from RX Date/Time (the host's receive time)")
-    return None
+    axes = _xyz(names, _SERIAL_STUDIO_AXIS)
+    if not axes or (elapsed and not all("/" in names[i] for i in axes)):
+        return None
+    units = {re.fullmatch(_SERIAL_STUDIO_AXIS.format(a="[xyz]"), names[i].strip(),
+                          re.IGNORECASE).group("u") for i in axes}
+    unit = (units.pop() or "").strip().lower() if len(units) == 1 else ""
+    unit = {"g": "g", "m/s²": "m/s^2", "m/s^2": "m/s^2", "m/s2": "m/s^2"}.get(unit)
+    if elapsed:
+        return Known("Serial Studio", 0, "s", axes, unit, None, sparse=True,
+                     note="time from Elapsed (s) (seconds from the first frame)")
+    return Known("Serial Studio", t, "clock", axes, unit, None,
+                 note="time from RX Date/Time (the host's receive time)")
 
 
 def _endaq(names):
@@ -137,7 +162,8 @@ def _endaq(names):
     t = _find(names, r"(Time|Timestamp|Time \(s\))")
     if all(i is not None for i in axes) and t is not None:
         rng = float(m[axes[0]].group(2))
-        return Known("enDAQ CSV", t, "s", axes, "g", None, full_scale_g=rng,
+        kind = "s" if "(s)" in names[t] else "s_or_us"
+        return Known("enDAQ CSV", t, kind, axes, "g", None, full_scale_g=rng,
                      note=f"range ±{rng:g} g from the column names")
     return None
 
