@@ -276,6 +276,38 @@ def test_serial_studio_2x_export(tmp_path):
     assert rec.columns["accelerometer"] == names[4:]
 
 
+def _batched_receive_times(tmp_path, t, acc):
+    # 100 Hz frames handed to the host every 16 ms: each batch shares one receive time.
+    rx = np.floor(t / 0.016) * 0.016 + 0.016
+    rows = []
+    for ti, (a, b, c) in zip(rx, acc):
+        when = START + timedelta(seconds=float(ti))
+        rows.append(f"{when:%Y/%m/%d %H:%M:%S}::{when.microsecond // 1000:03d},"
+                    f"{a:.5f},{b:.5f},{c:.5f}")
+    header = "RX Date/Time,Accelerometer/X,Accelerometer/Y,Accelerometer/Z"
+    return _serial_studio(tmp_path / "batched.csv", header, rows)
+
+
+def test_serial_studio_receive_times_in_batches_are_refused(tmp_path, capsys):
+    """RX Date/Time is when the host received a frame: frames that arrived together share it,
+    so it is not the sample time (read as such, a 100 Hz stream became 62.5 Hz): one line,
+    exit 2, asking for the device's rate."""
+    t, acc = _truth(fs=100.0)
+    path = _batched_receive_times(tmp_path, t, acc)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "share their 'RX Date/Time'" in err[0] and "--fs" in err[0], err
+
+
+def test_serial_studio_receive_times_in_batches_with_the_rate_given(tmp_path):
+    """With --fs the rows are taken as uniform at the device's rate, nothing resampled."""
+    t, acc = _truth(fs=100.0)
+    rec = load_text(_batched_receive_times(tmp_path, t, acc), fs=100.0)
+    assert rec.t is None and rec.fs == 100.0 and "come in batches" in rec.time_source
+    assert not any("resampled" in n for n in rec.notes), rec.notes
+    np.testing.assert_allclose(rec.channels["accelerometer"], acc, atol=1e-5)
+
+
 def test_serial_studio_elapsed_sparse_export(tmp_path):
     """Serial Studio's current export: ``Elapsed (s),Group/Dataset,...`` with the seconds from
     the first frame (9 decimals), values to 10 significant digits, and sparse rows: a dataset

@@ -180,6 +180,10 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     channels, used = _channels(data, lay, groups, empty, p)
     t, time_source = _time_axis(data, lay.names, time_idx, time_kind, fs, p, notes)
     del data
+    if known and known.receive_time and t is not None:
+        t, time_source = _batched_receive_time(t, lay.names[time_idx], fs, p, time_source)
+        if t is None:  # the rows are uniform at fs: nothing is resampled
+            notes[:] = [n for n in notes if not n.startswith(f"--fs {fs:g} given")]
     first_key = next(iter(channels))
     hinted = (known.units if known else None) or (_units_from_names(lay.names) if lay.header
                                                   else None)
@@ -226,6 +230,24 @@ def _skip_other_datasets(data: dict, axes: list, n_rows: int, notes: list) -> in
     notes.append(f"{int(other.sum())} rows without acceleration (other datasets' instants in a "
                  "sparse export) skipped")
     return int(keep.sum())
+
+
+def _batched_receive_time(t: np.ndarray, name: str, fs, p: Path, time_source: str):
+    """A host's receive time is the sample time only if frames arrived one by one.
+
+    Frames that reach the host together (a USB-serial adapter hands them over every few ms)
+    share one receive time; the median step is then the batch period, not the sample period,
+    and resampling to it would analyse a 100 Hz stream at 62 Hz. With ``fs`` the rows are
+    taken as uniform at that rate instead.
+    """
+    same = float(np.mean(np.diff(t) == 0)) if t.size > 1 else 0.0
+    if same <= 0.05:
+        return t, time_source
+    if fs:
+        return None, f"--fs {fs:g} Hz (the receive times in {name!r} come in batches)"
+    raise InputError(f"{p}: {100 * same:.0f} % of the rows share their {name!r} with the row "
+                     "before: it is the host's receive time of frames that came in batches, not "
+                     "their sample time; give the device's rate with --fs HZ")
 
 
 def _median_rate(t) -> float | None:

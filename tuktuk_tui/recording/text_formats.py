@@ -56,6 +56,7 @@ class Known:
     sparse : rows without any acceleration value belong to other datasets and are skipped
     (Serial Studio's sparse export); a row with some axes empty is still refused.
     time_kind "s_or_us" : seconds or microseconds, decided from the median step.
+    receive_time : the time column is the host's receive time, not the sample time.
     """
 
     name: str
@@ -68,6 +69,7 @@ class Known:
     sign: float = 1.0
     note: str = ""
     sparse: bool = False
+    receive_time: bool = False
 
 
 def _find(names, pattern) -> int | None:
@@ -152,7 +154,7 @@ def _serial_studio(names):
     if elapsed:
         return Known("Serial Studio", 0, "s", axes, unit, None, sparse=True,
                      note="time from Elapsed (s) (seconds from the first frame)")
-    return Known("Serial Studio", t, "clock", axes, unit, None,
+    return Known("Serial Studio", t, "clock", axes, unit, None, receive_time=True,
                  note="time from RX Date/Time (the host's receive time)")
 
 
