@@ -60,7 +60,7 @@ def clock_seconds(tokens) -> np.ndarray:
 
     The last field is the decimal fraction of the second whatever its digit count and
     separator: Physics Toolbox writes ``HH:MM:SS:mmm`` (3 digits) or ``:ffff`` (4), the Arduino
-    serial monitor ``.mmm``, Serial Studio ``::ffffff``.
+    serial monitor ``.mmm``, Serial Studio ``::zzz`` (milliseconds).
     """
     out = np.empty(len(tokens))
     for i, tok in enumerate(tokens):
