@@ -296,7 +296,22 @@ def test_serial_studio_receive_times_in_batches_are_refused(tmp_path, capsys):
     path = _batched_receive_times(tmp_path, t, acc)
     assert main(["analyze", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "share their 'RX Date/Time'" in err[0] and "--fs" in err[0], err
+    assert len(err) == 1 and "'RX Date/Time' is the host's receive time" in err[0], err
+    assert "--fs" in err[0]
+
+
+def test_serial_studio_elapsed_receive_times_in_batches_are_refused(tmp_path, capsys):
+    """The current export stamps each frame on receipt too, a nanosecond or a few µs after
+    the one before when they came together: the same batches, refused the same way."""
+    t, acc = _truth(fs=100.0)
+    rx = np.floor(t / 0.016) * 0.016 + 0.016  # the batch's receive time
+    rx = rx + 2e-6 * (np.arange(t.size) - np.searchsorted(rx, rx))  # 2 µs apart inside it
+    rows = [f"{ti:.9f},{a:.10g},{b:.10g},{c:.10g}" for ti, (a, b, c) in zip(rx, acc)]
+    header = "Elapsed (s),Accelerometer/X,Accelerometer/Y,Accelerometer/Z"
+    path = _serial_studio(tmp_path / "elapsed_batched.csv", header, rows)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'Elapsed (s)' is the host's receive time" in err[0], err
 
 
 def test_serial_studio_receive_times_in_batches_with_the_rate_given(tmp_path):

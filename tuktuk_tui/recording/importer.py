@@ -236,18 +236,23 @@ def _batched_receive_time(t: np.ndarray, name: str, fs, p: Path, time_source: st
     """A host's receive time is the sample time only if frames arrived one by one.
 
     Frames that reach the host together (a USB-serial adapter hands them over every few ms)
-    share one receive time; the median step is then the batch period, not the sample period,
-    and resampling to it would analyse a 100 Hz stream at 62 Hz. With ``fs`` the rows are
+    share one receive time, or times a few µs apart; the median step is then not the sample
+    period, and resampling to it would analyse a 100 Hz stream at 62 Hz. A step below a tenth
+    of the mean step on more than 5 % of the rows is such a batch. With ``fs`` the rows are
     taken as uniform at that rate instead.
     """
-    same = float(np.mean(np.diff(t) == 0)) if t.size > 1 else 0.0
-    if same <= 0.05:
+    if t.size < 3 or t[-1] <= t[0]:
+        return t, time_source
+    mean_step = (t[-1] - t[0]) / (t.size - 1)
+    batched = float(np.mean(np.diff(t) < 0.1 * mean_step))
+    if batched <= 0.05:
         return t, time_source
     if fs:
         return None, f"--fs {fs:g} Hz (the receive times in {name!r} come in batches)"
-    raise InputError(f"{p}: {100 * same:.0f} % of the rows share their {name!r} with the row "
-                     "before: it is the host's receive time of frames that came in batches, not "
-                     "their sample time; give the device's rate with --fs HZ")
+    raise InputError(f"{p}: {100 * batched:.0f} % of the rows follow the row before within a "
+                     f"tenth of the mean step: {name!r} is the host's receive time of frames "
+                     "that came in batches, not their sample time; give the device's rate "
+                     "with --fs HZ")
 
 
 def _median_rate(t) -> float | None:

@@ -152,7 +152,7 @@ def _serial_studio(names):
     unit = (units.pop() or "").strip().lower() if len(units) == 1 else ""
     unit = {"g": "g", "m/s²": "m/s^2", "m/s^2": "m/s^2", "m/s2": "m/s^2"}.get(unit)
     if elapsed:
-        return Known("Serial Studio", 0, "s", axes, unit, None, sparse=True,
+        return Known("Serial Studio", 0, "s", axes, unit, None, sparse=True, receive_time=True,
                      note="time from Elapsed (s) (seconds from the first frame)")
     return Known("Serial Studio", t, "clock", axes, unit, None, receive_time=True,
                  note="time from RX Date/Time (the host's receive time)")
