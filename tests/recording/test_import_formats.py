@@ -376,6 +376,17 @@ def test_endaq_export_time_in_seconds(tmp_path):
     assert "in s" in rec.time_source
 
 
+def test_endaq_ide2csv_export_without_header(tmp_path):
+    """``ide2csv`` without headers: ``<recording>_Ch80.csv``, rows ``time, X, Y, Z`` with ", "
+    between cells and "%.6f", time in µs from the start; at 4 kHz the step (250 µs) would be
+    taken for ms by a file without a name to say otherwise."""
+    t, acc = _truth(fs=4000.0, seconds=5.0)
+    lines = _endaq_lines(t, acc / G0, 1e6)[1:]
+    rec = load_text(_write(tmp_path / "SSX70065_Ch80.csv", lines))
+    _check(rec, "enDAQ CSV (ide2csv, no header)", "g", 4000.0, acc, 1e-6 * G0)
+    assert "in µs" in rec.time_source
+
+
 def test_endaq_export_with_the_mean_removed_is_refused(tmp_path, capsys):
     """An export with mean removal has no gravity, so no vertical: one line, exit 2."""
     t, acc = _truth(fs=200.0)

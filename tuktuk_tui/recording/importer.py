@@ -31,7 +31,7 @@ import numpy as np
 
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.recording.text_formats import (export_folder, is_serial_monitor, recognise,
-                                               serial_monitor_line)
+                                               recognise_headerless, serial_monitor_line)
 from tuktuk_tui.recording.text_stream import open_text
 from tuktuk_tui.recording.text_table import (CLOCK, is_value, layout, pick_separator,
                                              read_columns, split)
@@ -165,6 +165,8 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     if not lines:
         raise InputError(f"{p}: the file is empty; nothing to analyse")
     lay, known = _layout(lines, p)
+    if known is None and not lay.header:
+        known = recognise_headerless(p.name, lay.width, lay.sep)
     fmt = known.name if known else ("Arduino serial monitor" if transform else "text")
     if known and known.note:
         notes.append(known.note)
@@ -404,6 +406,8 @@ def _scaled_time(tv: np.ndarray, tname: str, time_kind: str):
     step = float(np.median(np.diff(tv)))
     if time_kind == "ns":
         return (tv - tv[0]) * 1e-9, f"time column {tname!r} in ns"
+    if time_kind == "us":
+        return (tv - tv[0]) * 1e-6, f"time column {tname!r} in µs"
     if time_kind == "s_or_us":
         # idelib's native time is µs; enDAQ Lab writes s. A step of 1 or more is µs
         # (1 MHz at most), below 1 it is s (above 1 Hz).

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = ["Known", "SERIAL_MONITOR", "export_folder", "is_serial_monitor", "recognise",
-           "serial_monitor_line"]
+           "recognise_headerless", "serial_monitor_line"]
 
 #: ``HH:MM:SS.mmm -> payload``: a line copied from the Arduino IDE's serial monitor.
 SERIAL_MONITOR = re.compile(r"^(\d{1,2}:\d{2}:\d{2}\.\d+)\s*->\s?(.*)$")
@@ -55,7 +55,7 @@ class Known:
     specific force (Apple's Core Motion: z = -1 g face up).
     sparse : rows without any acceleration value belong to other datasets and are skipped
     (Serial Studio's sparse export); a row with some axes empty is still refused.
-    time_kind "s_or_us" : seconds or microseconds, decided from the median step.
+    time_kind "s_or_us" : seconds or microseconds, decided from the median step; "us" : µs.
     receive_time : the time column is the host's receive time, not the sample time.
     """
 
@@ -167,6 +167,17 @@ def _endaq(names):
         kind = "s" if "(s)" in names[t] else "s_or_us"
         return Known("enDAQ CSV", t, kind, axes, "g", None, full_scale_g=rng,
                      note=f"range ±{rng:g} g from the column names")
+    return None
+
+
+def recognise_headerless(file_name: str, width: int, sep: str | None) -> Known | None:
+    """idelib's ``ide2csv`` without headers: ``<recording>_ChNN.csv``, ``, `` separated, time
+    in µs from the recording's start then the channel's subchannels (X, Y, Z in g for an
+    accelerometer channel), or None."""
+    if re.search(r"_Ch\d{2,}\.(csv|txt)$", file_name) and width == 4 and sep == ",":
+        return Known("enDAQ CSV (ide2csv, no header)", 0, "us", (1, 2, 3), "g", None,
+                     note="time in µs and X, Y, Z in g by position, as ide2csv writes a "
+                          "channel file (_ChNN)")
     return None
 
 
