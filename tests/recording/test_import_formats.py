@@ -241,6 +241,19 @@ def _serial_studio(path, header, rows):
     return path
 
 
+def test_arduino_serial_monitor_lines_received_in_batches_are_refused(tmp_path, capsys):
+    """The serial monitor's timestamp is the host's receive time as well: lines that came in
+    one USB transfer share it, and are refused the same way as Serial Studio's."""
+    t, acc = _truth(fs=100.0)
+    rx = np.floor(t / 0.016) * 0.016 + 0.016
+    lines = [f"{_clock(START, ti, 3, '.')} -> {a:.4f},{b:.4f},{c:.4f}"
+             for ti, (a, b, c) in zip(rx, acc)]
+    path = _write(tmp_path / "serial.txt", lines)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is the host's receive time" in err[0], err
+
+
 def test_serial_studio_1x_export(tmp_path):
     """Serial Studio 1.x: ``RX Date/Time,(Group) Dataset [units],...``, the host's receive time
     as ``yyyy/MM/dd/ HH:mm:ss::zzz`` (a slash after the day, milliseconds after ``::``), the

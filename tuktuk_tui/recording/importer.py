@@ -182,7 +182,7 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     channels, used = _channels(data, lay, groups, empty, p)
     t, time_source = _time_axis(data, lay.names, time_idx, time_kind, fs, p, notes)
     del data
-    if known and known.receive_time and t is not None:
+    if t is not None and ((known and known.receive_time) or transform is not None):
         t, time_source = _batched_receive_time(t, lay.names[time_idx], fs, p, time_source)
         if t is None:  # the rows are uniform at fs: nothing is resampled
             notes[:] = [n for n in notes if not n.startswith(f"--fs {fs:g} given")]
@@ -237,7 +237,7 @@ def _skip_other_datasets(data: dict, axes: list, n_rows: int, notes: list) -> in
 def _batched_receive_time(t: np.ndarray, name: str, fs, p: Path, time_source: str):
     """A host's receive time is the sample time only if frames arrived one by one.
 
-    Frames that reach the host together (a USB-serial adapter hands them over every few ms)
+    Serial Studio's and the serial monitor's time columns are receive times. Frames that reach the host together (a USB-serial adapter hands them over every few ms)
     share one receive time, or times a few µs apart; the median step is then not the sample
     period, and resampling to it would analyse a 100 Hz stream at 62 Hz. A step below a tenth
     of the mean step on more than 5 % of the rows is such a batch. With ``fs`` the rows are
