@@ -31,7 +31,7 @@ import numpy as np
 
 from tuktuk_tui.errors import InputError
 from tuktuk_tui.recording.text_formats import (export_folder, is_serial_monitor, recognise,
-                                               serial_monitor_line)
+                                               recognise_headerless, serial_monitor_line)
 from tuktuk_tui.recording.text_stream import open_text
 from tuktuk_tui.recording.text_table import (CLOCK, is_value, layout, pick_separator,
                                              read_columns, split)
@@ -165,6 +165,8 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     if not lines:
         raise InputError(f"{p}: the file is empty; nothing to analyse")
     lay, known = _layout(lines, p)
+    if known is None and not lay.header:
+        known = recognise_headerless(p.name, lay.width, lay.sep)
     fmt = known.name if known else ("Arduino serial monitor" if transform else "text")
     if known and known.note:
         notes.append(known.note)
@@ -173,11 +175,17 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
     data, n_rows, empty, more, parser = read_columns(
         source, lay, cols, time_idx if time_kind == "clock" else None, p, transform)
     notes += more
+    if known and known.sparse:
+        n_rows = _skip_other_datasets(data, [i for _, idx in groups for i in idx], n_rows, notes)
     if n_rows < 3:
         raise InputError(f"{p}: only {n_rows} data rows; too short to analyse")
     channels, used = _channels(data, lay, groups, empty, p)
     t, time_source = _time_axis(data, lay.names, time_idx, time_kind, fs, p, notes)
     del data
+    if t is not None and ((known and known.receive_time) or transform is not None):
+        t, time_source = _batched_receive_time(t, lay.names[time_idx], fs, p, time_source)
+        if t is None:  # the rows are uniform at fs: nothing is resampled
+            notes[:] = [n for n in notes if not n.startswith(f"--fs {fs:g} given")]
     first_key = next(iter(channels))
     hinted = (known.units if known else None) or (_units_from_names(lay.names) if lay.header
                                                   else None)
@@ -213,6 +221,42 @@ def load_text(path, *, fs: float | None = None, units: str | None = None,
         gravity="included", rate_hz=_median_rate(t))
 
 
+def _skip_other_datasets(data: dict, axes: list, n_rows: int, notes: list) -> int:
+    """Drop the rows of a sparse export where no axis has a value (another dataset's instant)."""
+    other = np.all([~np.isfinite(data[i]) for i in axes], axis=0)
+    if not other.any():
+        return n_rows
+    keep = ~other
+    for k in data:
+        data[k] = data[k][keep]
+    notes.append(f"{int(other.sum())} rows without acceleration (other datasets' instants in a "
+                 "sparse export) skipped")
+    return int(keep.sum())
+
+
+def _batched_receive_time(t: np.ndarray, name: str, fs, p: Path, time_source: str):
+    """A host's receive time is the sample time only if frames arrived one by one.
+
+    Serial Studio's and the serial monitor's time columns are receive times. Frames that reach the host together (a USB-serial adapter hands them over every few ms)
+    share one receive time, or times a few µs apart; the median step is then not the sample
+    period, and resampling to it would analyse a 100 Hz stream at 62 Hz. A step below a tenth
+    of the mean step on more than 5 % of the rows is such a batch. With ``fs`` the rows are
+    taken as uniform at that rate instead.
+    """
+    if t.size < 3 or t[-1] <= t[0]:
+        return t, time_source
+    mean_step = (t[-1] - t[0]) / (t.size - 1)
+    batched = float(np.mean(np.diff(t) < 0.1 * mean_step))
+    if batched <= 0.05:
+        return t, time_source
+    if fs:
+        return None, f"--fs {fs:g} Hz (the receive times in {name!r} come in batches)"
+    raise InputError(f"{p}: {100 * batched:.0f} % of the rows follow the row before within a "
+                     f"tenth of the mean step: {name!r} is the host's receive time of frames "
+                     "that came in batches, not their sample time; give the device's rate "
+                     "with --fs HZ")
+
+
 def _median_rate(t) -> float | None:
     if t is None or t.size < 2:
         return None
@@ -229,6 +273,10 @@ def _without_gravity(p: Path, fmt: str, mag: float, rate, options: dict, notes: 
                 f"its companion {companion.name}, with gravity, was read instead")
         return replace(rec, notes=tuple(dict.fromkeys((*notes, note, *rec.notes))))
     at = f" at {rate:.4g} Hz" if rate else ""
+    if fmt.startswith("enDAQ"):
+        raise InputError(f"{p}: {fmt}{at}: the mean was removed in the export (mean acceleration "
+                         f"{mag:.2f} m/s², not 1 g), so there is no vertical to project on; "
+                         "export again without mean removal")
     raise InputError(f"{p}: {fmt}{at}: gravity was removed by the app (mean acceleration "
                      f"{mag:.2f} m/s², not 1 g), so there is no vertical to project on; export "
                      "the acceleration with gravity (Sensor Logger: TotalAcceleration, phyphox: 'Acceleration "
@@ -358,6 +406,14 @@ def _scaled_time(tv: np.ndarray, tname: str, time_kind: str):
     step = float(np.median(np.diff(tv)))
     if time_kind == "ns":
         return (tv - tv[0]) * 1e-9, f"time column {tname!r} in ns"
+    if time_kind == "us":
+        return (tv - tv[0]) * 1e-6, f"time column {tname!r} in µs"
+    if time_kind == "s_or_us":
+        # idelib's native time is µs; enDAQ Lab writes s. A step of 1 or more is µs
+        # (1 MHz at most), below 1 it is s (above 1 Hz).
+        us = step >= 1.0
+        return ((tv - tv[0]) * (1e-6 if us else 1.0),
+                f"time column {tname!r} in {'µs' if us else 's'} (median step {step:g})")
     if time_kind in ("time", "auto"):
         for floor, scale, what in _EPOCH:
             if abs(float(tv[0])) >= floor:
