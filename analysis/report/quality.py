@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analysis.frame_loss import cap_lost_frames, clock_lost_frames
 from analysis.report.recording import RecordingData
 from analysis.report.values import NAN
 
@@ -158,16 +159,13 @@ def _lost_frames(seq, dt, nominal: float):
     them, the device time still bounds how many frames can have been lost in an interval (a
     counter that stepped back would otherwise count a wrap of 65,536 frames).
     """
-    by_time = np.maximum(np.rint(dt / nominal).astype(np.int64) - 1, 0)
     if seq is None:
-        return by_time, None
-    lost_each = np.maximum(np.diff(seq) - 1, 0)
-    # One frame of slack: an interval of 1.49 periods rounds to none lost by the clock.
-    over = lost_each > by_time + 1
+        return clock_lost_frames(dt, nominal), None
+    claimed = np.maximum(np.diff(seq) - 1, 0)
+    lost_each, over = cap_lost_frames(claimed, dt, nominal)  # the live decoder's rule too
     if not over.any():
         return lost_each, None
-    capped = (int(over.sum()), int(lost_each.sum()), int(np.max(lost_each[over])))
-    return np.minimum(lost_each, by_time), capped
+    return lost_each, (int(over.sum()), int(claimed.sum()), int(np.max(claimed[over])))
 
 
 def _validity(data, seat_axes, diff_axes, not_identified: str | None = None

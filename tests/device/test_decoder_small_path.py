@@ -316,12 +316,13 @@ def test_small_path_decodes_a_burst_with_a_config_frame_itself():
 
 
 def test_small_path_times_samples_with_the_rate_in_force_after_a_config_frame():
-    # A config announcing no rate (0) keeps 100 Hz; the clock then jumps 40000 periods with the
-    # u16 counter +1: the wrap guess from device time (period 10 ms) says 65536 frames lost.
+    # A config announcing no rate (0) keeps 100 Hz; the clock then jumps 65537 periods with the
+    # u16 counter +1: the wrap guess from device time (period 10 ms) says 65536 frames lost
+    # (at 250 Hz it would say 131072, more than the clock allows).
     c = np.zeros((3, 6), np.int16)
     start = P.encode_config_frame(0, 0, rate_hz=100) + P.encode_sample_frames([0], [0], c[:1], 3)
     burst = (P.encode_config_frame(1, 10_000, rate_hz=0)
-             + P.encode_sample_frames([1, 2], [10_000, 10_000 + 40_000 * 10_000], c[1:], 3))
+             + P.encode_sample_frames([1, 2], [10_000, 10_000 + 65_537 * 10_000], c[1:], 3))
     results = []
     for dec in (_CountingDecoder(), _vectorised_only()):
         results.append((SampleBlock.concat([dec.feed(start), dec.feed(burst)]), dec))

@@ -15,7 +15,9 @@ Robustness: after garbage the decoder re-locks on the next 0x00
 delimiter, so at most the frame that the garbage touched is lost; a segment whose length,
 COBS structure or CRC is wrong is rejected and counted; sequence gaps are counted as lost
 frames and reported as :class:`SeqGap`; the u16 sequence number and u32 ``micros()`` are
-unwrapped (and a long silence is disambiguated with the elapsed device time).
+unwrapped (and a long silence is disambiguated with the elapsed device time); a sequence step
+claiming more lost frames than the elapsed device time allows (a counter that stepped back)
+counts the clock's figure and is reported as a capped :class:`SeqGap` (``claimed``).
 
 Examples
 --------
@@ -35,10 +37,12 @@ from dataclasses import replace
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
+from analysis.frame_loss import cap_lost_frames
 from tuktuk_tui.device.protocol import (
     ENCODED_LEN, FRAME_CONFIG, FRAME_LEN, FRAME_SAMPLE, FRAME_SENSOR, FRAME_TEXT, DEFAULT_RATE_HZ,
     G0, PAYLOAD_LEN, SAMPLE_DTYPE, TEXT_MAX, DeviceConfig, cobs_decode, crc16_mcrf4xx,
     crc16_rows, parse_config_payload)
+from tuktuk_tui.device.cobs_rows import cobs_decode_rows
 from tuktuk_tui.device.samples import DecoderStats, SampleBlock, SeqGap
 from tuktuk_tui.device.sensor_frame import SensorConfig, parse_sensor_payload
 from tuktuk_tui.device.small_path import SMALL_MAX, feed_small
@@ -199,7 +203,7 @@ class FrameDecoder:
         if fixed.size:
             # Row gather through a strided window view: one 23-byte copy per frame.
             mat = sliding_window_view(arr, ENCODED_LEN)[starts[fixed]]
-            frames, cobs_ok = _cobs_decode_fixed(mat)
+            frames, cobs_ok = cobs_decode_rows(mat)
             crc_ok = crc16_rows(frames[:, :PAYLOAD_LEN]) == (
                 frames[:, PAYLOAD_LEN].astype(np.uint16)
                 | (frames[:, PAYLOAD_LEN + 1].astype(np.uint16) << 8)
@@ -382,6 +386,26 @@ class FrameDecoder:
             if outage:
                 dt[i0] = max(int(dt[i0]), int(round(outage * 1e6)))
 
+    def _cap_by_clock(self, dseq: np.ndarray, dt: np.ndarray, period_us: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Sequence steps bounded by the device time, and the frames each capped step claimed
+        lost (-1 where the counter and the clock agree).
+
+        A counter that stepped back by 300 unwraps to a step of 65,237 in one sample period:
+        counted as is, one glitch would add 65,236 lost frames to a 15 s recording. The clock
+        allows ``rint(dt / period) - 1`` (:func:`analysis.frame_loss.cap_lost_frames`, the rule
+        a recording's data-quality section applies too); the unwrapped ``seq`` follows it.
+        A restart's step is 1 already, a duplicate's 0: neither is ever capped.
+        """
+        lost, capped = cap_lost_frames(dseq - 1, dt, period_us)
+        claimed = np.full(dseq.shape[0], -1, np.int64)
+        if not capped.any():
+            return dseq, claimed
+        claimed[capped] = dseq[capped] - 1
+        self.stats.seq_jumps_capped += int(capped.sum())
+        self.stats.lost_frames_over_clock += int((claimed[capped] - lost[capped]).sum())
+        return lost + 1, claimed
+
     def _samples(self, rec: np.ndarray, ranges: np.ndarray, rates: np.ndarray) -> SampleBlock:
         stats = self.stats
         seq16 = rec["seq"].astype(np.int64)
@@ -417,11 +441,12 @@ class FrameDecoder:
         wraps = np.rint((expected - dseq) / 65536.0)
         wraps[(wraps < 0) | restart] = 0  # a restart's dt is the host's, not the counter's
         dseq = dseq + (wraps.astype(np.int64) << 16)
+        dseq, claimed = self._cap_by_clock(dseq, dt, period_us)
         if duplicate.any():
             stats.duplicates += int(duplicate.sum())
             keep = ~duplicate
             rec, ranges, dseq, dt = rec[keep], ranges[keep], dseq[keep], dt[keep]
-            restart = restart[keep]
+            restart, claimed = restart[keep], claimed[keep]
             seq16, t32 = seq16[keep], t32[keep]
             n = int(keep.sum())
             if n == 0:
@@ -430,11 +455,12 @@ class FrameDecoder:
             seq16[0] + np.cumsum(dseq) - 1
         )
         t_us = (self._last_t_us if not first_ever else t32[0]) + np.cumsum(dt)
-        gap_idx = np.flatnonzero((dseq > 1) | restart)
+        gap_idx = np.flatnonzero((dseq > 1) | restart | (claimed >= 0))
         t = t_us / 1e6
         gaps = [SeqGap(int(seq[i] - dseq[i]), int(seq[i]),
                        float(t[i - 1]) if i > 0 else self._last_t_us / 1e6, float(t[i]),
-                       bool(restart[i])) for i in gap_idx.tolist()]
+                       bool(restart[i]), int(claimed[i]) if claimed[i] >= 0 else None)
+                for i in gap_idx.tolist()]
         lost = int((dseq[gap_idx] - 1).sum())
         stats.lost_frames += lost
         stats.frames += n
@@ -454,26 +480,6 @@ class FrameDecoder:
             counts=counts.copy(),
             gaps=tuple(gaps),
         )
-
-
-def _cobs_decode_fixed(mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vectorised COBS decode of ``(n, 23)`` encoded rows into ``(n, 22)`` frames.
-
-    The chain of code bytes is followed for all rows at once; the loop runs once per zero
-    in the longest row (at most 22 times). A row is valid when its chain lands exactly on
-    the end. Codes are never 0xFF here: a 22-byte frame has no 254-byte run.
-    """
-    out = mat[:, 1:].copy()
-    pos = mat[:, 0].astype(np.int64)
-    rows = np.flatnonzero(pos < ENCODED_LEN)
-    while rows.size:
-        p = pos[rows]
-        out[rows, p - 1] = 0
-        p = p + mat[rows, p]
-        pos[rows] = p
-        rows = rows[p < ENCODED_LEN]
-    ok = pos == ENCODED_LEN
-    return out, ok
 
 
 def decode_bytes(data: bytes, range_g: int = _DEFAULT_RANGE_G) -> tuple[SampleBlock, FrameDecoder]:

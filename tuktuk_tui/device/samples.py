@@ -33,11 +33,21 @@ class SeqGap:
     #: frames lost is unknown (0 here) and ``t_after - t_before`` is the host clock's
     #: estimate of the outage (:meth:`FrameDecoder.note_outage`), or one sample period.
     restart: bool = False
+    #: Frames the sequence numbers alone claim were lost, where that is more than the device
+    #: time across the gap allows (a counter that stepped back or was reset without its
+    #: clock): ``seq_after`` then follows the clock (:func:`analysis.frame_loss.cap_lost_frames`)
+    #: and :attr:`lost_frames` is the clock's figure. ``None`` where the two agree.
+    claimed: int | None = None
 
     @property
     def lost_frames(self) -> int:
         """Number of samples the device counted but the host never received."""
         return self.seq_after - self.seq_before - 1
+
+    @property
+    def capped(self) -> bool:
+        """Whether the counter claimed more lost frames than the device time allows."""
+        return self.claimed is not None
 
 
 @dataclass(frozen=True)
@@ -138,6 +148,10 @@ class DecoderStats:
     resyncs: int = 0
     bytes_discarded: int = 0
     lost_frames: int = 0
+    #: Places where the sequence numbers claimed more lost frames than the device time
+    #: allows, and the frames claimed beyond it there (not in ``lost_frames``).
+    seq_jumps_capped: int = 0
+    lost_frames_over_clock: int = 0
     duplicates: int = 0
     restarts: int = 0
     tx_dropped_total: int = 0

@@ -7,11 +7,12 @@ feed) would cost more than the frames. :func:`feed_small` decodes such a burst w
 check passed, commits).
 
 Only the healthy steady state is decoded here: every delimited segment is a valid sample or
-config frame, the decoder is synced and holds no samples, and no sample is a duplicate or a
-restart. Anything else returns ``None`` *before any state changed* and the caller runs the
-vectorised path on the same buffer (a text frame, a damaged burst: rare), so there both paths
-agree by construction. The arithmetic repeats the vectorised path's operation for operation
-(the same float64 steps, the same round-half-even), so the healthy case agrees too.
+config frame, the decoder is synced and holds no samples, and no sample is a duplicate, a
+restart or a sequence step beyond what the device time allows. Anything else returns ``None``
+*before any state changed* and the caller runs the vectorised path on the same buffer (a
+text frame, a damaged burst: rare), so there both paths agree by construction. The
+arithmetic repeats the vectorised path's operation for operation (the same float64 steps,
+the same round-half-even), so the healthy case agrees too.
 
 Everything is checked on the bit-reversed stream: CRC-16/MCRF4XX is ``crc_hqx`` there (see
 ``_BIT_REVERSED``), 0x00 stays 0x00 so the delimiters and COBS zeros are at the same places,
@@ -26,6 +27,7 @@ from itertools import accumulate, repeat
 
 import numpy as np
 
+from analysis.frame_loss import cap_lost_frames
 from tuktuk_tui.device.protocol import (
     ENCODED_LEN,
     FRAME_CONFIG,
@@ -214,7 +216,8 @@ def _frames(buf: bytes):
 def _sequence(dec, seq16: list, t32: list, configs: list, n: int):
     """Unwrapped seq and device times of the burst: (seq, times, gaps, lost, last_seq, last_t).
 
-    ``None`` for a restart or a duplicate (the vectorised path handles them).
+    ``None`` for a restart, a duplicate or a step the device time caps (the vectorised path
+    handles them).
     """
     last16, last32 = dec._last_seq16, dec._last_t32
     last_seq, last_t = dec._last_seq, dec._last_t_us
@@ -248,6 +251,8 @@ def _sequence(dec, seq16: list, t32: list, configs: list, n: int):
             if wraps > 0:
                 dseq += wraps << 16
         if dseq > 1:
+            if cap_lost_frames(dseq - 1, dt, period_us)[1]:
+                return None  # more frames than the device time allows: the vectorised path
             gaps.append(SeqGap(last_seq, last_seq + dseq, last_t / 1e6, (last_t + dt) / 1e6))
             lost += dseq - 1
         last_seq += dseq
