@@ -24,7 +24,7 @@ from typing import ClassVar
 
 __all__ = [
     "LinkState", "AcquisitionStats", "AcquisitionEvent", "LinkOpened", "LinkReconnected",
-    "OpenFailed", "LinkLost", "GapRecorded", "StatsUpdated", "FormatDetected", "ConfigReceived",
+    "OpenFailed", "LinkLost", "GapRecorded", "LostFramesCapped", "StatsUpdated", "FormatDetected", "ConfigReceived",
     "SensorWarned", "TextReceived", "RecordingFailed", "DiskFull", "ReaderFailed", "Stopped",
 ]
 
@@ -209,6 +209,36 @@ class GapRecorded(AcquisitionEvent):
         """The manifest's gap entry."""
         return {"t_start": self.t_start, "t_end": self.t_end, "lost_frames": self.lost_frames,
                 "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class LostFramesCapped(AcquisitionEvent):
+    """The sequence numbers claimed more lost frames than the device time allows (a counter
+    that stepped back, or was reset without its clock): the clock's figure was counted.
+
+    One event per place; device times in seconds.
+    """
+
+    label: ClassVar[str] = "lost_frames_capped"
+    t_before: float
+    t_after: float
+    claimed: int
+    counted: int
+
+    @property
+    def detail(self) -> str:
+        """Both counts and the device time between them."""
+        ms = 1e3 * (self.t_after - self.t_before)
+        return (f"the sequence numbers claim {self.claimed} frames lost between "
+                f"{self.t_before:.3f} s and {self.t_after:.3f} s, where {ms:.0f} ms of device "
+                f"time allow {self.counted}: {self.counted} counted (the counter stepped back "
+                "or was reset)")
+
+    @property
+    def short(self) -> str:
+        """The warning in few words, for one message line of 80 columns."""
+        return (f"lost frames capped at {self.t_before:.1f} s: seq claims {self.claimed}, "
+                f"device time allows {self.counted}")
 
 
 @dataclass(frozen=True)

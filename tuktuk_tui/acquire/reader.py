@@ -6,9 +6,9 @@ recorded, and fills the :class:`~tuktuk_tui.acquire.ring.RingBuffer` the screen 
 own timer. It reports only *rare* events through a callback, never one per sample: the
 dataclasses of :mod:`tuktuk_tui.acquire.events` (link opened, lost, reconnected, a gap
 recorded, statistics about once a second, format, device text, config, a sensor warning, a
-recording that failed, stopped). The callback runs on the producer thread: keep it short
-(Textual: ``post_message``, never ``call_from_thread``, which blocks the reader until the
-event loop answers).
+lost-frame count capped by the device time, a recording that failed, stopped). The callback
+runs on the producer thread: keep it short (Textual: ``post_message``, never
+``call_from_thread``, which blocks the reader until the event loop answers).
 
 A lost link (error or silence) is closed and reopened with back-off; the session stays the
 same, and the gap — from the last sample before to the first sample after, with the number
@@ -383,6 +383,9 @@ class Acquisition:
         first_after_loss = self._lost_since_sample
         self._lost_since_sample = False
         for k, gap in enumerate(gaps):
+            if gap.capped:
+                self._emit(ev.LostFramesCapped(t_before=gap.t_before, t_after=gap.t_after,
+                                               claimed=gap.claimed, counted=gap.lost_frames))
             after_loss = first_after_loss and k == 0 and gap.seq_after == int(block.seq[0])
             if not (after_loss or gap.restart) and gap.t_after - gap.t_before < self._gap_min_s:
                 continue

@@ -188,7 +188,8 @@ def _stream(args: argparse.Namespace, acq, events, stop, session) -> int:
     failure = ""
     messages: list[str] = []
     shown = (ev.LinkLost, ev.LinkReconnected, ev.GapRecorded, ev.RecordingFailed,
-             ev.FormatDetected, ev.ConfigReceived, ev.TextReceived, ev.SensorWarned)
+             ev.FormatDetected, ev.ConfigReceived, ev.TextReceived, ev.SensorWarned,
+             ev.LostFramesCapped)
     while not stop.is_set():
         elapsed = time.monotonic() - started
         if args.duration is not None and elapsed >= args.duration:
