@@ -62,7 +62,8 @@ class LiveFeed:
     """One connection: acquisition + (optional) recording session + live evaluation."""
 
     class LinkChanged(Message):
-        """The link opened, failed to open, was lost, reconnected, or a gap was recorded.
+        """The link opened, failed to open, was lost, reconnected, a gap was recorded, or a
+        lost-frame count was capped by the device time.
 
         ``event`` is the acquisition's event (:mod:`tuktuk_tui.acquire.events`); receivers
         dispatch on its class.
@@ -205,7 +206,7 @@ class LiveFeed:
                 self.link_state = LinkState.OPENING
             self.link_detail = event.reason
             self._post(self.LinkChanged(event))
-        elif isinstance(event, ev.GapRecorded):
+        elif isinstance(event, (ev.GapRecorded, ev.LostFramesCapped)):
             self._post(self.LinkChanged(event))
         elif isinstance(event, ev.RecordingFailed):
             # The acquisition has already closed the session; the UI thread forgets it.

@@ -317,6 +317,8 @@ class LiveScreen(Screen[None]):
         elif isinstance(event, ev.GapRecorded):
             self.link_outage = False
             self.say(f"link gap {event.short}")
+        elif isinstance(event, ev.LostFramesCapped):
+            self.say(event.short)
         elif self.link_outage:
             pass
         elif isinstance(event, (ev.LinkOpened, ev.LinkReconnected)):
