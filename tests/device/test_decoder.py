@@ -233,7 +233,8 @@ def test_duplicates_and_restart():
 @pytest.mark.parametrize("module", ["device.protocol", "device.decoder", "device.text_decoder", "acquire.ring", "recording.session",
                                     "device.link", "acquire.reader", "sim.vehicle",
                                     "sim.rates", "sim.course", "sim.faults", "sim.stream",
-                                    "device.samples", "acquire.events", "fieldtest.field_test"])
+                                    "device.samples", "acquire.events", "fieldtest.field_test",
+                                    "device.cobs_rows"])
 def test_docstring_examples_run(module):
     import doctest
     import importlib
