@@ -397,14 +397,20 @@ class FrameDecoder:
         a recording's data-quality section applies too); the unwrapped ``seq`` follows it.
         A restart's step is 1 already, a duplicate's 0: neither is ever capped.
         """
-        lost, capped = cap_lost_frames(dseq - 1, dt, period_us)
         claimed = np.full(dseq.shape[0], -1, np.int64)
+        steps = np.flatnonzero(dseq > 1)  # only a skipped number can claim too much
+        if not steps.size:
+            return dseq, claimed
+        lost, capped = cap_lost_frames(dseq[steps] - 1, dt[steps], period_us[steps])
         if not capped.any():
             return dseq, claimed
-        claimed[capped] = dseq[capped] - 1
-        self.stats.seq_jumps_capped += int(capped.sum())
-        self.stats.lost_frames_over_clock += int((claimed[capped] - lost[capped]).sum())
-        return lost + 1, claimed
+        at = steps[capped]
+        claimed[at] = dseq[at] - 1
+        self.stats.seq_jumps_capped += int(at.size)
+        self.stats.lost_frames_over_clock += int((claimed[at] - lost[capped]).sum())
+        dseq = dseq.copy()
+        dseq[at] = lost[capped] + 1
+        return dseq, claimed
 
     def _samples(self, rec: np.ndarray, ranges: np.ndarray, rates: np.ndarray) -> SampleBlock:
         stats = self.stats
