@@ -6,9 +6,9 @@ recorded, and fills the :class:`~tuktuk_tui.acquire.ring.RingBuffer` the screen 
 own timer. It reports only *rare* events through a callback, never one per sample: the
 dataclasses of :mod:`tuktuk_tui.acquire.events` (link opened, lost, reconnected, a gap
 recorded, statistics about once a second, format, device text, config, a sensor warning, a
-recording that failed, stopped). The callback runs on the producer thread: keep it short
-(Textual: ``post_message``, never ``call_from_thread``, which blocks the reader until the
-event loop answers).
+lost-frame count capped by the device time, a recording that failed, stopped). The callback
+runs on the producer thread: keep it short (Textual: ``post_message``, never
+``call_from_thread``, which blocks the reader until the event loop answers).
 
 A lost link (error or silence) is closed and reopened with back-off; the session stays the
 same, and the gap — from the last sample before to the first sample after, with the number
@@ -104,10 +104,10 @@ class Acquisition:
         self._session_lock = threading.RLock()
         self._lost_since_sample = False
         self._lost_reason = ""
-        # The newest frame's 16-bit seq when the link was lost: the loss's gap is the one
-        # after it (samples held for a config frame come out with the first block after the
-        # reconnect, before the gap).
-        self._seq16_at_loss: int | None = None
+        # Sample frames decoded when the link was lost: the first sample after the loss is the
+        # next one (samples held for a config frame come out with the first block after the
+        # reconnect, before it).
+        self._frames_at_loss: int | None = None
         # Host time of the last chunk, for the outage estimate a restarted device needs.
         self._last_data_host: float | None = None
         self._outage_noted = False
@@ -269,7 +269,7 @@ class Acquisition:
                     if self._rig_window is not None:
                         self._rig_window.link_lost()
                     self._lost_since_sample = True
-                    self._seq16_at_loss = self.decoder.newest_seq16()
+                    self._frames_at_loss = self.decoder.frames_decoded()
                     self._outage_noted = False
                     self._lost_reason = str(exc)
                     self.state = LinkState.RECONNECTING
@@ -387,10 +387,16 @@ class Acquisition:
 
     def _record_gaps(self, block: SampleBlock, session: Session | None) -> None:
         gaps = list(block.gaps)
-        first_after_loss = self._lost_since_sample
-        self._lost_since_sample = False
-        loss_gap = self._loss_gap(gaps, block) if first_after_loss else None
+        first = self._first_after_loss(block) if self._lost_since_sample else None
+        loss_gap = None
+        if first is not None:
+            self._lost_since_sample = False
+            loss_gap = next((k for k, g in enumerate(gaps) if g.seq_after == int(block.seq[first])),
+                            None)
         for k, gap in enumerate(gaps):
+            if gap.capped:
+                self._emit(ev.LostFramesCapped(t_before=gap.t_before, t_after=gap.t_after,
+                                               claimed=gap.claimed, counted=gap.lost_frames))
             after_loss = k == loss_gap
             if not (after_loss or gap.restart) and gap.t_after - gap.t_before < self._gap_min_s:
                 continue
@@ -399,31 +405,23 @@ class Acquisition:
                 reason = ("link lost: " + self._lost_reason + "; " if after_loss else "") + \
                     RESTART_REASON
             self._add_gap(gap.t_before, gap.t_after, gap.lost_frames, reason, session)
-        if first_after_loss and loss_gap is None:
+        if first is not None and loss_gap is None:
             # The link dropped but no frame was lost (only silence): still a gap in time,
             # from the last sample before the loss to the first after it.
-            seq16 = block.seq & 0xFFFF
-            after = np.flatnonzero(seq16[:-1] == self._seq16_at_loss) + 1 \
-                if self._seq16_at_loss is not None else np.array([], int)
-            if after.size:
-                i = int(after[0])
-                self._add_gap(float(block.t[i - 1]), float(block.t[i]), 0,
-                              "link lost: " + self._lost_reason, session)
-            elif self._last_t is not None:
-                self._add_gap(self._last_t, float(block.t[0]), 0,
+            before = float(block.t[first - 1]) if first > 0 else self._last_t
+            if before is not None:
+                self._add_gap(before, float(block.t[first]), 0,
                               "link lost: " + self._lost_reason, session)
 
-    def _loss_gap(self, gaps: list, block: SampleBlock) -> int | None:
-        """Index in ``gaps`` of the gap the link loss made: the one after the newest frame
-        seen before the loss, else one at the block's first sample; ``None``: no frame lost."""
-        at_loss = self._seq16_at_loss
-        if at_loss is not None:
-            for k, gap in enumerate(gaps):
-                if gap.seq_before & 0xFFFF == at_loss:
-                    return k
-        if gaps and gaps[0].seq_after == int(block.seq[0]):
+    def _first_after_loss(self, block: SampleBlock) -> int | None:
+        """Index in ``block`` of the first sample received after the link loss; ``None`` while
+        the block holds only samples from before it (released late by the decoder)."""
+        if self._frames_at_loss is None:
             return 0
-        return None
+        first = self._frames_at_loss - (self.decoder.stats.frames - len(block))
+        if first >= len(block):
+            return None
+        return max(0, first)
 
     def _add_gap(self, t0: float, t1: float, lost: int, reason: str, session) -> None:
         gap = ev.GapRecorded(t_start=t0, t_end=t1, lost_frames=lost, reason=reason)

@@ -320,10 +320,10 @@ class AutoDecoder:
         """
         self._binary.continue_after(seq, t_s, outage_s)
 
-    def newest_seq16(self) -> int | None:
-        """The binary decoder's newest frame seq (:meth:`FrameDecoder.newest_seq16`); ``None``
-        for a text sketch, whose rows carry no sequence number of the device's."""
-        return self._binary.newest_seq16() if self.mode == "binary" else None
+    def frames_decoded(self) -> int:
+        """Sample frames decoded so far, held ones included (:meth:`FrameDecoder.frames_decoded`);
+        a text sketch holds none."""
+        return self._binary.frames_decoded() if self.mode == "binary" else self.stats.frames
 
     def flush(self) -> SampleBlock:
         """Release samples the binary decoder holds until its first config frame."""
