@@ -14,7 +14,7 @@ from tuktuk_tui.device.protocol import G0, lsb_per_g
 from tuktuk_tui.sim.virtual import VirtualTukTuk
 
 SPEED = 30.0
-T0 = 12.0
+T0 = 12.0          # device clock at the first sample; printed times count from that sample
 POTHOLE_S = 45.0   # seconds into the lap: 375 m, in straight 5
 
 
@@ -56,7 +56,7 @@ def test_segments_json_shows_the_proposal_and_the_marks_problems(pothole_lap, ca
     assert out["lap"] == 1 and out["speed_kmh"] == SPEED
     assert len(out["segments"]) == len(route)
     starts = [s["t_start"] for s in out["segments"]]
-    assert np.max(np.abs(np.array(starts) - [T0 + f.start_m / v for f in route])) < 1.0
+    assert np.max(np.abs(np.array(starts) - [f.start_m / v for f in route])) < 1.0
     kinds = [s["kind"] for s in out["segments"]]
     assert kinds.count("left curve") == 4 and kinds.count("uphill turn") == 3
     status = {c["mark"]: c["status"] for c in out["checks"]}
@@ -82,7 +82,7 @@ def test_shocks_json_finds_the_pothole_in_its_lap_and_segment(pothole_lap, capsy
     big = [e for e in out["shocks"] if e["peak_m_s2"] < -15]
     assert len(big) == 1
     e = big[0]
-    assert e["t"] == pytest.approx(T0 + POTHOLE_S + 0.07, abs=0.05)
+    assert e["t"] == pytest.approx(POTHOLE_S + 0.07, abs=0.05)
     assert e["lap"] == 1 and e["segment"] == "straight 5"
     assert e["road_input"] is True and 0.02 < e["lead_s"] < 0.1
     assert e["vdv4_share"] > 0.3

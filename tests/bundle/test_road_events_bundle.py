@@ -42,8 +42,9 @@ def test_the_shock_table_holds_the_shocks_of_tuktuk_shocks(bundle):
     assert len(rows) == len(shocks["shocks"])
     first_t = 1.873  # the demo's first sample (samples.csv), device seconds
     for row, ref in zip(rows, shocks["shocks"]):
-        assert float(row["t_device_s"]) == pytest.approx(ref["t"], abs=1e-3)
-        assert float(row["t_from_record_start_s"]) == pytest.approx(ref["t"] - first_t, abs=1e-3)
+        # tuktuk shocks counts from the first sample, as the table's first column
+        assert float(row["t_from_record_start_s"]) == pytest.approx(ref["t"], abs=1e-3)
+        assert float(row["t_device_s"]) == pytest.approx(ref["t"] + first_t, abs=1e-3)
         assert int(row["lap"]) == ref["lap"]
         assert row["segment"] == ref["segment"]
         assert float(row["peak_m_s2"]) == pytest.approx(ref["peak_m_s2"], abs=1e-3)
@@ -81,6 +82,8 @@ def test_the_time_history_csv_is_the_running_rms_and_vdv_of_each_lap(bundle):
     assert {r["lap"] for r in rows} == {"1", "2", "3", "4", "5", "6"}
     for k in (0, len(mine) // 2, len(mine) - 1):
         assert float(mine[k]["t_lap_s"]) == pytest.approx(k + 1.0)
+        # the device clock: the lap's start from the first sample, plus the clock there
+        assert float(mine[k]["t_device_s"]) == pytest.approx(lap.t0 + k + 1.0 + lap.record_t0)
         assert float(mine[k]["rms_z_m_s2"]) == pytest.approx(float(h.running_rms["z"][k]), rel=1e-9)
         assert float(mine[k]["vdv_z_m_s1.75"]) == pytest.approx(float(h.vdv["z"][k]), rel=1e-9)
     # the last second's VDV is the lap's (it accumulates over the lap)

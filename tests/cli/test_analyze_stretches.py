@@ -193,8 +193,10 @@ def test_transmissibility_and_lap_peaks_per_stretch(tmp_path, capsys):
     # The lap spans the gap: its peaks come from its two stretches (never across the gap).
     lap = res["laps"][0]
     assert lap["psd_stretches"] == 2 and lap["psd_nperseg"] == 2500
+    # the lap's device times 13-143 s count from the first sample (device t = 3 s), as prep.t
+    assert (lap["t_start"], lap["t_end"]) == (10.0, 140.0)
     assert lap["psd_segments"] == sum(1 + (n - 2500) // 1250 for n in (cut - int(np.searchsorted(
-        prep.t, 13.0)), int(np.searchsorted(prep.t, 143.0)) - cut))
+        prep.t, 10.0)), int(np.searchsorted(prep.t, 140.0)) - cut))
     code, out, err = _run([path], capsys)
     assert code == 0, err
     assert f"lap 1 {lap['psd_segments']} segments in 2 stretches" in out

@@ -91,8 +91,11 @@ async def test_recordings_h_shows_the_chart_and_the_checked_marks_and_a_accepts(
         await wait_for(pilot, lambda: "segments written" in view.query_one(
             "#history-message").content, 10, "the accept")
         manifest = json.loads((demo_copy / "manifest.json").read_text("utf-8"))
+        # the manifest keeps device seconds: the proposal's times from the first sample, plus
+        # the device clock there
         assert [(m["name"], round(m["t"], 6)) for m in manifest["laps"][0]["segments"]] == [
-            (n, round(t, 6)) for n, t in recon.accepted]
+            (n, round(t + lap.record_t0, 6)) for n, t in recon.accepted]
+        assert lap.record_t0 == pytest.approx(1.873)
         assert manifest["segments_marked"]["1"] == marks_before
         assert manifest["laps"][1]["segments"] != []  # the other laps keep their marks
         # the proposal read again: now every boundary has its mark, on time

@@ -29,7 +29,7 @@ def _shock_table(road) -> Table:
     for title, e in road.summary.events:
         lap = lap_of[title]
         road_first = "" if e.road_input is None else ("yes" if e.road_input else "no")
-        rows.append((e.t_s - lap.record_t0, e.t_s, lap.lap, e.segment or "", e.peak,
+        rows.append((e.t_s, e.t_s + lap.record_t0, lap.lap, e.segment or "", e.peak,
                      100.0 * e.vdv_share, road_first,
                      math.nan if e.lead_s is None else e.lead_s))
     shown = None
@@ -61,7 +61,7 @@ def _history_table(road) -> Table:
         t0 = x.lap.t0
         for r in lap_rows:
             segment = next((s[0] for s in x.segments if s[1] <= r[0] < s[2]), "")
-            rows.append((x.lap.lap, r[0] - t0, r[0], segment, *r[1:]))
+            rows.append((x.lap.lap, r[0] - t0, r[0] + x.lap.record_t0, segment, *r[1:]))
     header = header or ("t_s", "rms_z_m_s2", "vdv_z_m_s1.75")
     clause = next((x.history.clause for x in road.laps if x.history is not None), "")
     return Table(

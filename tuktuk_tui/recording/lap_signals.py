@@ -4,7 +4,8 @@
 and the report bundle's time histories and shock tables read a recording: through
 :func:`tuktuk_tui.recording.loader.open_recording`, the rows as recorded (gravity in: the segment
 finder reads the grade from its tilt), a sensor mounted upside down turned so gravity is +z,
-gaps bridged on a uniform grid and said so in each lap's ``notes``.
+gaps bridged on a uniform grid and said so in each lap's ``notes``. Times count from the
+record's first sample, as the loader reads them; the device clock there is ``record_t0``.
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ __all__ = ["LapRecord", "read_laps"]
 class LapRecord:
     """One lap on a uniform time grid: seat and differential (n, 3) m/s², gravity included.
 
-    marks : the helper's (segment name, t) marks in the lap; ``notes`` what was done to the
-    samples (gaps bridged, grid); ``record_t0`` the time of the recording's first sample, s.
+    t0 and marks : the lap's first grid time and the helper's (segment name, t) marks, s from
+    the recording's first sample; ``notes`` what was done to the samples (gaps bridged, grid)
+    and the time base; ``record_t0`` the device clock at the recording's first sample, s (a
+    label: add it to get device time, as the manifest stores it).
     """
 
     source: str
@@ -133,6 +136,9 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     t = (np.arange(next(iter(rec.channels.values())).shape[0]) / float(rec.fs) if rec.t is None
          else np.asarray(rec.t, dtype=float))
     notes: list[str] = [p for p in opened.problems if p.startswith(INTERRUPTED)]
+    if rec.source_format == "tuktuk-session":
+        notes.append(f"times in seconds from the recording's first sample (device clock "
+                     f"{opened.device_t0:.3f} s there)")
     if seat is None:
         if len(rec.channels) != 1:
             raise InputError(f"{path}: no seat sensor among {', '.join(rec.channels)}; "
@@ -171,5 +177,5 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
         out.append(LapRecord(source=str(path), lap=x.get("id"), speed_kmh=x.get("speed_kmh"),
                              run=x.get("run"), fs=fs, t0=t0, seat=grid["seat"],
                              diff=grid["diff"], marks=marks, notes=tuple(notes + lap_notes),
-                             record_t0=float(t[0])))
+                             record_t0=opened.device_t0))
     return out

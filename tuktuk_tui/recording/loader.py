@@ -9,6 +9,11 @@ centripetal acceleration in curves), and the rows where a new gap-free stretch s
 lap and segment is a slice of that preparation, for ``tuktuk analyze``, ``report``, ``modal``,
 ``tune`` and the app's reports and recordings screens alike, so their numbers agree exactly.
 
+One time base: every time read (samples, laps, segments, gaps) counts in seconds from the
+record's first sample, the base of ``--start``/``--end``, for session folders and other tools'
+files alike. The device clock (or the file's clock time) at that sample is kept as a label in
+``source.time_source`` and ``Recording.device_t0``; the manifest on disk keeps device seconds.
+
 Every problem a user can fix raises :class:`tuktuk_tui.errors.InputError` with one line.
 """
 
@@ -78,6 +83,8 @@ class Recording:
     sensors : the sensors recorded; device : the manifest's device entry.
     seq, flags : per recorded row (sessions only), for lost-frame and sensor checks.
     problems : what the reader tolerated or left out, in words.
+    device_t0 : the device clock at the first sample, s (sessions; 0 for other tools' files):
+        a label, since every time here counts from that sample.
     """
 
     path: str
@@ -93,6 +100,7 @@ class Recording:
     flags: np.ndarray | None = field(default=None, repr=False)
     metadata: dict = field(default_factory=dict)
     rate_hz: float | None = None
+    device_t0: float = 0.0
 
     @property
     def fs(self) -> float:
@@ -204,7 +212,7 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
         For other tools' files: the rate when there is no time column (or to resample to),
         the units (detected from gravity otherwise) and the sensor range in g.
     start_s, end_s : float, optional
-        Keep only this part, seconds after the first sample (other tools' files).
+        Keep only this part, seconds after the first sample (the base of every time here).
     drop_held : bool
         Treat rows that repeat the previous row exactly as held, not as samples.
     strict_manifest : bool
@@ -243,8 +251,7 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
                            calibrate_gravity=calibrate_gravity)
     except AnalysisInputError as exc:
         raise InputError(f"{p}: {exc}") from exc
-    return Recording(rec.path, rec.name, src, prepared, rec.laps, rec.gaps, rec.sensors,
-                     rec.device, rec.problems, rec.seq, rec.flags, rec.metadata, rec.rate_hz)
+    return dataclasses.replace(rec, prepared=prepared)
 
 
 def _from_start(src: ImportedRecording) -> ImportedRecording:
@@ -311,14 +318,7 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
     t, seat, diff = (np.asarray(block.t, float), np.asarray(block.seat, float),
                      np.asarray(block.diff, float))
     seq, flags = np.asarray(block.seq), np.asarray(block.flags)
-    order = np.argsort(t, kind="stable")
-    keep = np.concatenate([[True], np.diff(t[order]) > 0])
-    if not np.all(order == np.arange(t.size)) or not np.all(keep):
-        dropped = int(np.count_nonzero(~keep))
-        problems.append("samples sorted by time" + (
-            f", {dropped} with repeated times dropped" if dropped else ""))
-        order = order[keep]
-        t, seat, diff, seq, flags = t[order], seat[order], diff[order], seq[order], flags[order]
+    t, seat, diff, seq, flags, origin = _session_from_start(t, seat, diff, seq, flags, problems)
     manifest = session.manifest
     device = manifest.get("device") if isinstance(manifest.get("device"), dict) else {}
     rg = range_g or _device_number(device, "range_g", problems,
@@ -328,14 +328,15 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
               "diff": range_g or _device_number(device, "range_diff_g", problems,
                                                 "the device range_g is used") or rg}
     channels = _session_channels(p, t, seat, diff, flags, problems, ranges)
-    laps, lap_problems = read_laps(session.laps, t_last=float(t[-1]))
-    gaps, gap_problems = read_gaps(manifest.get("gaps"))
+    laps, lap_problems = read_laps(session.laps, t_last=float(t[-1]) + origin, origin=origin)
+    gaps, gap_problems = read_gaps(manifest.get("gaps"), origin)
     problems += lap_problems + gap_problems
     rate_hz = _device_number(device, "rate_hz", problems, "the rate is taken from the time stamps")
+    base = f"seconds from the first sample (device clock {origin:.3f} s there)"
     src = ImportedRecording(
         path=str(p), source_format="tuktuk-session", channels=channels, t=t, fs=None,
         units="m/s^2", units_source="tuktuk session (samples.csv is m/s²)",
-        time_source="t_s column (device micros, unwrapped)",
+        time_source=f"t_s column (device micros, unwrapped); {base}",
         full_scale=float(rg) * G0 if rg else None,
         columns={k: [f"{k}_{a}" for a in "xyz"] for k in channels}, separator=",",
         decimal=".", header=True, notes=tuple(problems),
@@ -343,12 +344,31 @@ def _read_session(p: Path, range_g: float | None, strict: bool) -> Recording:
                   "device": device})
     meta = {k: manifest.get(k) for k in ("vehicle", "created", "notes", "status")
             if manifest.get(k)}
+    meta["time_base"] = base
     if device.get("firmware"):
         meta["firmware"] = device["firmware"]
     sensors = tuple(SensorInfo(k, float(ranges[k]) if ranges[k] else None,
                                tuple(src.columns[k])) for k in channels)
     return Recording(str(p), p.resolve().name, src, None, laps, gaps, sensors, dict(device),
-                     tuple(dict.fromkeys(problems)), seq, flags, meta, rate_hz)
+                     tuple(dict.fromkeys(problems)), seq, flags, meta, rate_hz, origin)
+
+
+def _session_from_start(t, seat, diff, seq, flags, problems: list) -> tuple:
+    """Rows sorted by device time (repeated times dropped), times from the first sample.
+
+    Returns ``(t, seat, diff, seq, flags, origin)``: ``t`` in seconds from the first sample,
+    ``origin`` the device time of that sample (the manifest's laps and gaps are read less it).
+    """
+    order = np.argsort(t, kind="stable")
+    keep = np.concatenate([[True], np.diff(t[order]) > 0])
+    if not np.all(order == np.arange(t.size)) or not np.all(keep):
+        dropped = int(np.count_nonzero(~keep))
+        problems.append("samples sorted by time" + (
+            f", {dropped} with repeated times dropped" if dropped else ""))
+        order = order[keep]
+        t, seat, diff, seq, flags = t[order], seat[order], diff[order], seq[order], flags[order]
+    origin = float(t[0])
+    return t - origin, seat, diff, seq, flags, origin
 
 
 def _session_channels(p: Path, t, seat, diff, flags, problems: list, ranges: dict) -> dict:

@@ -7,6 +7,10 @@ reads them through :func:`read_laps` and :func:`read_gaps`, so a lap is an
 spelling. The objects are defined in :mod:`analysis.report` because the pure report builder
 takes them as input; this module is where they are read.
 
+The manifest keeps device seconds (the recorder writes them live); ``origin`` (the device time of
+the recording's first sample) is subtracted as they are read, so every lap, segment and gap
+counts from the record's start, the base of ``--start``/``--end``.
+
 Examples
 --------
 >>> laps, problems = read_laps([{"id": 1, "speed_kmh": 30, "run": 2, "t_start": 5.0,
@@ -14,6 +18,8 @@ Examples
 ...                            t_last=60.0)
 >>> laps[0].label, laps[0].segments[0].t_end, problems
 ('30 km/h run 2', 45.0, [])
+>>> read_laps([{"id": 1, "t_start": 5.0, "t_end": 45.0}], t_last=60.0, origin=2.0)[0][0].t_start
+3.0
 """
 
 from __future__ import annotations
@@ -25,20 +31,23 @@ from analysis.report import Gap, Lap, Segment, lap_label
 __all__ = ["Gap", "Lap", "Segment", "lap_label", "read_laps", "read_gaps"]
 
 
-def _segments(marks, t_end: float) -> tuple[Segment, ...]:
-    """Each mark runs to the next mark or to the lap's end."""
+def _segments(marks, t_end: float, origin: float) -> tuple[Segment, ...]:
+    """Each mark runs to the next mark or to the lap's end (``t_end`` already from ``origin``)."""
     ordered = sorted(marks, key=lambda m: float(m["t"]))
-    return tuple(Segment(str(m["name"]), float(m["t"]),
-                         float(ordered[i + 1]["t"]) if i + 1 < len(ordered) else t_end)
+    return tuple(Segment(str(m["name"]), float(m["t"]) - origin,
+                         float(ordered[i + 1]["t"]) - origin if i + 1 < len(ordered) else t_end)
                  for i, m in enumerate(ordered))
 
 
-def read_laps(entries, *, t_last: float) -> tuple[tuple[Lap, ...], list[str]]:
+def read_laps(entries, *, t_last: float,
+              origin: float = 0.0) -> tuple[tuple[Lap, ...], list[str]]:
     """The manifest's lap entries as :class:`Lap` objects, and the problems found.
 
     ``entries`` are lap dicts already checked for types by the session reader. A lap that was
     never ended runs to ``t_last`` (the last sample), with a problem that says so. A lap that
     contradicts the others or itself (see :func:`_consistent`) is left out, one line each.
+    ``t_last`` is in the manifest's device seconds; every time returned (and printed in a
+    problem) is ``origin`` less.
     """
     laps, problems = [], []
     for entry in entries:
@@ -48,10 +57,11 @@ def read_laps(entries, *, t_last: float) -> tuple[tuple[Lap, ...], list[str]]:
             problems.append(f"lap {entry['id']} was never ended: it runs to the last sample")
         dist = entry.get("distance_m")
         speed = entry.get("speed_kmh")
+        t1 = float(t1) - origin
         laps.append(Lap(int(entry["id"]), float(speed) if speed is not None else math.nan,
                         int(entry.get("run") or 0), None if dist is None else float(dist),
-                        float(entry["t_start"]), float(t1),
-                        _segments(entry.get("segments") or (), float(t1))))
+                        float(entry["t_start"]) - origin, t1,
+                        _segments(entry.get("segments") or (), t1, origin)))
     return _consistent(sorted(laps, key=lambda lap: (lap.t_start, lap.id)), problems), problems
 
 
@@ -83,12 +93,14 @@ def _consistent(laps: list, problems: list) -> tuple[Lap, ...]:
     return tuple(kept)
 
 
-def read_gaps(entries) -> tuple[tuple[Gap, ...], list[str]]:
-    """The manifest's gap entries as :class:`Gap` objects; a malformed entry is skipped."""
+def read_gaps(entries, origin: float = 0.0) -> tuple[tuple[Gap, ...], list[str]]:
+    """The manifest's gap entries as :class:`Gap` objects, ``origin`` seconds earlier (see
+    :func:`read_laps`); a malformed entry is skipped."""
     gaps, problems = [], []
     for g in entries or ():
         try:
-            gaps.append(Gap(float(g["t_start"]), float(g["t_end"]), int(g.get("lost_frames", 0))))
+            gaps.append(Gap(float(g["t_start"]) - origin, float(g["t_end"]) - origin,
+                            int(g.get("lost_frames", 0))))
         except (KeyError, TypeError, ValueError, AttributeError):
             problems.append("a gap entry in manifest.json is malformed and was skipped")
     return tuple(sorted(gaps, key=lambda g: g.t_start)), problems

@@ -34,7 +34,7 @@ class LapEvents:
         shorter than the 1 s window).
     shocks : :class:`analysis.shock_events.ShockTable` (each event with the segment it is in).
     segments : (name, t_start, t_end) of the helper's marks, each to the next mark or the lap's
-        end, s (device time).
+        end, s from the recording's first sample.
     proposal, reconciliation : :class:`analysis.segmentation.SegmentProposal` and, when the lap
         has marks, :class:`~analysis.segmentation.Reconciliation` (None unless asked for).
     """
@@ -133,7 +133,9 @@ def accept_segments(session, lap_id: int, events: LapEvents) -> list[dict]:
 
     The helper's marks are kept first under ``segments_marked[str(lap_id)]`` (only at the first
     accept: accepting twice keeps the helper's, not the first proposal), then the lap's
-    ``segments`` are replaced, both through the session's own saving methods. To go back, copy
+    ``segments`` are replaced, both through the session's own saving methods. The marks are
+    written in device seconds, as the recorder writes them (the proposal's times count from
+    the recording's first sample: ``record_t0`` is added back). To go back, copy
     ``segments_marked`` of the lap into its ``segments`` (``Session.relabel_lap(lap_id,
     segments=...)``).
     """
@@ -152,7 +154,7 @@ def accept_segments(session, lap_id: int, events: LapEvents) -> list[dict]:
     if str(lap_id) not in kept:
         kept[str(lap_id)] = lap.get("segments", [])
         session.update(**{MARKED_KEY: kept})
-    written = [{"name": str(name), "t": float(t)} for name, t in marks]
+    written = [{"name": str(name), "t": float(t) + events.lap.record_t0} for name, t in marks]
     session.relabel_lap(lap_id, segments=written)
     return written
 
