@@ -124,7 +124,9 @@ def read_laps(path, lap: int | None = None) -> list[LapRecord]:
     from tuktuk_tui.recording.loader import open_recording
     from tuktuk_tui.recording.repair import INTERRUPTED
 
-    opened = open_recording(path)
+    # The rows go on this module's own grid (gravity kept): the loader's preparation would be
+    # computed and discarded.
+    opened = open_recording(path, with_preparation=False)
     # The rows as read (gravity in: the segment finder reads the grade from its tilt), and the
     # manifest's laps as the one loader read them (an open lap already runs to the last sample).
     rec = opened.source

@@ -201,7 +201,8 @@ def sensors_present(flags: np.ndarray) -> tuple[bool, bool]:
 def open_recording(path, *, fs: float | None = None, units: str | None = None,
                    range_g: float | None = None, start_s: float | None = None,
                    end_s: float | None = None, drop_held: bool = True,
-                   strict_manifest: bool = False, calibrate_gravity: bool = False) -> Recording:
+                   strict_manifest: bool = False, calibrate_gravity: bool = False,
+                   with_preparation: bool = True) -> Recording:
     """Read and prepare a recording (see the module docstring).
 
     Parameters
@@ -220,6 +221,9 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
     calibrate_gravity : bool
         Scale each sensor so that its static gravity is 1 g (the factor per sensor is in
         ``prepared.calibration``, and a note says so).
+    with_preparation : bool
+        False: the rows as read and checked (full scale, laps, gaps), ``prepared`` None; for
+        readers that put the rows on their own grid (the road commands) and would discard it.
     """
     from analysis.errors import AnalysisInputError
     from analysis.preparation import prepare
@@ -245,6 +249,8 @@ def open_recording(path, *, fs: float | None = None, units: str | None = None,
     # Each sensor against its own range (a session's differential may be ±16 g, its seat ±4 g).
     scales = {s.name: s.range_g * G0 for s in rec.sensors if s.range_g} or src.full_scale
     _check_full_scale(src.channels, src.t, scales, p)
+    if not with_preparation:
+        return rec
     try:
         prepared = prepare(src.channels, t=src.t, fs=fs, start_s=start_s, end_s=end_s,
                            drop_held=drop_held, full_scale=scales, gaps=rec.gaps,
