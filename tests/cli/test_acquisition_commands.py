@@ -113,6 +113,9 @@ def test_export_demo_lap_and_segment(tmp_path, capsys):
     assert main(["export", str(DEMO), "--list"]) == 0
     listing = capsys.readouterr().out
     assert "lap 6: 40 km/h run 2" in listing and "uphill turn 3" in listing
+    # The listing's times are on analyze's base: seconds from the first sample.
+    assert listing.startswith("times: seconds from the first sample (device clock 1.873 s")
+    assert "lap 2: 20 km/h run 2, 129.00–255.00 s" in listing
 
 
 def test_export_errors_are_one_line(tmp_path, capsys):

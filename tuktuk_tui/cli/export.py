@@ -42,12 +42,19 @@ def run(args: argparse.Namespace) -> int:
                 print(json.dumps({"recording": str(session.path), "laps": laps,
                                   "gaps": session.gaps}, indent=1))
             else:
+                # Seconds from the record's first sample, as every other command prints them;
+                # the CSV itself (and the JSON above, the manifest's entries) keep device seconds.
+                origin = _first_sample_t(session)
+                if laps:
+                    print(f"times: seconds from the first sample (device clock {origin:.3f} s "
+                          "there)")
                 for lap in laps:
+                    end = "open" if lap["t_end"] is None else f"{lap['t_end'] - origin:.2f}"
                     print(f"lap {lap['id']}: {lap_label(lap['speed_kmh'], lap['run'])}, "
-                          f"{lap['t_start']:.2f}–{lap['t_end'] if lap['t_end'] is None else round(lap['t_end'], 2)} s, "
+                          f"{lap['t_start'] - origin:.2f}–{end} s, "
                           f"{len(lap['segments'])} segments")
                     for name, t0, t1 in session.segment_ranges(lap["id"]):
-                        print(f"    {t0:9.2f}–{t1:9.2f} s  {name}")
+                        print(f"    {t0 - origin:9.2f}–{t1 - origin:9.2f} s  {name}")
                 if not laps:
                     print("no laps marked")
             # "no laps marked" alone hid a damaged manifest or malformed lap entries.
@@ -73,3 +80,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"{rows} samples written to {out}")
     return 0
+
+
+def _first_sample_t(session) -> float:
+    """The device clock at the record's first sample (0 when the manifest does not say)."""
+    value = session.manifest.get("t_first")
+    return float(value) if isinstance(value, (int, float)) else 0.0
