@@ -4,53 +4,16 @@ The live screen reads the laps on the UI thread (the lap panel) and in the spect
 "waiting for 4 s of samples of this lap" line). A read in one thread must never leave laps
 cached that are older than the session's: the lap panel then says "no lap" through a whole
 lap, and ``l`` answers "a lap is already running". The session folder is real, on disk; the
-samples are the virtual tuk-tuk's bytes through the real decoder into the real ring.
+samples are firmware-framed bytes (tests.support.replay) through the real decoder into the ring.
 """
 
 from __future__ import annotations
 
 import threading
 
-from tuktuk_tui.acquire.events import AcquisitionStats, LinkState
+from tests.support.replay import ReplayAcquisition
 from tuktuk_tui.acquire.ring import RingBuffer
-from tuktuk_tui.device.decoder import FrameDecoder
 from tuktuk_tui.fieldtest.live_feed import LiveFeed
-from tuktuk_tui.sim.stream import FirmwareStream
-from tuktuk_tui.sim.vehicle import VirtualTukTuk
-
-
-class Replay:
-    """The virtual tuk-tuk's bytes decoded into the ring on :meth:`advance` (no port)."""
-
-    def __init__(self, ring) -> None:
-        self.ring = ring
-        self.stream = FirmwareStream(VirtualTukTuk(20.0, seed=5))
-        self.decoder = FrameDecoder()
-        self.session = None
-
-    def start(self) -> None:
-        pass
-
-    def stop(self) -> None:
-        pass
-
-    def advance(self, seconds: float) -> None:
-        self.ring.append(self.decoder.feed(self.stream.next_bytes(int(round(seconds * 250)))))
-
-    def stats(self) -> AcquisitionStats:
-        return AcquisitionStats(
-            state=LinkState.STREAMING, port="replay", format="tuktuk-binary",
-            bytes_per_s=6000.0, frames_per_s=250.0, reconnects=0, losses=0, gaps=0,
-            recording=self.session is not None, latest_t=self.ring.latest_t(),
-            decoder=self.decoder.stats.as_dict(), device={"rate_hz": 250})
-
-    def start_recording(self, session) -> None:
-        self.session = session
-
-    def stop_recording(self) -> None:
-        if self.session is not None:
-            self.session.close()
-        self.session = None
 
 
 def _feed(tmp_path) -> LiveFeed:
@@ -58,9 +21,8 @@ def _feed(tmp_path) -> LiveFeed:
     recordings = tmp_path / "recordings"
     recordings.mkdir()
     feed = LiveFeed("replay://", ring=ring, recordings_dir=recordings,
-                    acquisition=Replay(ring))
+                    acquisition=ReplayAcquisition(ring, initial_s=1.0))
     feed.start()
-    feed.acquisition.advance(1.0)
     return feed
 
 
