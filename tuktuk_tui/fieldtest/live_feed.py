@@ -265,10 +265,6 @@ class LiveFeed:
         laps = self.laps()
         return next((lap for lap in reversed(laps) if lap.get("t_end") is None), None)
 
-    def laps_changed(self) -> None:
-        """Read the laps from the session again at the next look (after a relabel)."""
-        self._laps = None
-
     def start_lap(self, speed_kmh: float, run: int, distance_m: float) -> int:
         """Start a lap now (recording starts first if needed); a_w restarts."""
         t, _ = self.device_now()

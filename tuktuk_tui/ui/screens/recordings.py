@@ -250,7 +250,6 @@ class RecordingsScreen(WorkerScreen):
 
                     def relabel() -> None:
                         self._session(path).relabel_lap(lap_id, speed_kmh=speed, run=run)
-                        self._changed(path)
                         self.say(f"lap {lap_id} is now {lap_label(speed, run)}")
                         self._rescan_keeping_message()
                     self._guarded(relabel)
@@ -281,7 +280,6 @@ class RecordingsScreen(WorkerScreen):
 
                     def rename() -> None:
                         self._session(path).rename_segment(lap_id, index, text)
-                        self._changed(path)
                         self.say(f"lap {lap_id}: {old} → {text}")
                         self._rescan_keeping_message()
                     self._guarded(rename)
@@ -301,7 +299,6 @@ class RecordingsScreen(WorkerScreen):
                 raise InputError(f"{path.name} has no laps")
             lap = self._selected_lap_row()[0] if self.lap_rows else laps[0]
             def back(_result) -> None:  # an accepted proposal changed the laps' segments
-                self._changed(path)
                 self.fill_laps()
 
             self.app.push_screen(LapHistoryScreen(path, laps, lap, session_for=self._session),
@@ -436,12 +433,6 @@ class RecordingsScreen(WorkerScreen):
             if session is not None and Path(session.path).resolve() == Path(path).resolve():
                 return feed
         return None
-
-    def _changed(self, path: Path) -> None:
-        """Tell the live feed (if it records ``path``) that its laps were changed here."""
-        feed = self._live_feed(path)
-        if feed is not None:
-            feed.laps_changed()
 
     def _session(self, path: Path):
         """The session to change: the live one when ``path`` is being recorded.
